@@ -1,0 +1,1 @@
+"""Scene scripts (one per figure or table), installed as coathanger.scenes."""

@@ -1,0 +1,139 @@
+# Build of coathanger: the compiled engine `coathanger._core` (Fortran engine +
+# generated problem modules + f90wrap/f2py wrappers) and the pure-Python package.
+#
+# Chain (see /work/shared/notes/build-notes.md):
+#   tools/generate_problems.py -> problem_*.f90       (custom_target)
+#   f90wrap api.f90            -> f90wrap_api.f90, core.py (shadow module)
+#   f90wrap's f2py             -> _coremodule.c, _core-f2pywrappers.f
+#   one extension_module('_core') compiles all of it; meson orders the modules.
+project('coathanger', 'c', 'fortran',
+  version: '0.1.0',
+  meson_version: '>=1.1.0',
+  # pip/meson-python builds use buildtype=release (-O3); a plain
+  # `meson setup` gets -O2 -g. Never -ffast-math.
+  default_options: ['warning_level=1', 'optimization=2'],
+)
+
+py = import('python').find_installation(pure: false)
+py_dep = py.dependency()
+# The engine relies on IEEE arithmetic (NaN checks, exact comparisons).
+add_project_arguments('-fno-fast-math', language: 'fortran')
+
+lapack_dep = dependency('lapack')
+blas_dep = dependency('blas')
+
+# numpy headers and f2py's fortranobject.{c,h}.
+numpy_inc = run_command(py, ['-c', 'import numpy; print(numpy.get_include())'],
+  check: true).stdout().strip()
+f2py_inc = run_command(py, ['-c', 'import numpy.f2py; print(numpy.f2py.get_include())'],
+  check: true).stdout().strip()
+inc_np = include_directories(numpy_inc, f2py_inc)
+fortranobject_c = files(f2py_inc / 'fortranobject.c')
+
+# ---------------------------------------------------------------------------
+# Fortran engine (hand-written). Only api.f90 is wrapped by f90wrap.
+engine_dir = 'fortran/engine'
+engine_srcs = files(
+  engine_dir / 'kinds.f90',
+  engine_dir / 'problem.f90',
+  engine_dir / 'collocation.f90',
+  engine_dir / 'abd_solver.f90',
+  engine_dir / 'mesh.f90',
+  engine_dir / 'continuation.f90',
+  engine_dir / 'api.f90',
+)
+api_f90 = files(engine_dir / 'api.f90')
+
+# ---------------------------------------------------------------------------
+# Generated problem modules (bind(c) routines the engine calls by address).
+# The generator imports coathanger.symbolic / coathanger.problems from the
+# source tree (pure Python + sympy, a build requirement).
+python_src = meson.current_source_dir() / 'python'
+# Rebuild the problems when any Python source changes (list taken at configure time).
+generator_deps = run_command(py, ['-c',
+  'import pathlib, sys; print("\\n".join(sorted(str(p) for p in pathlib.Path(sys.argv[1]).rglob("*.py"))))',
+  python_src / 'coathanger'], check: true).stdout().strip()
+generator_deps = generator_deps == '' ? [] : generator_deps.split('\n')
+problem_names = ['exp', 'bvp', 'lin', 'rod']
+problem_outputs = []
+foreach n : problem_names
+  problem_outputs += 'problem_' + n + '.f90'
+endforeach
+problem_srcs = custom_target('problem-modules',
+  input: 'tools/generate_problems.py',
+  output: problem_outputs,
+  command: [py, '@INPUT@', '@OUTDIR@'],
+  env: {'PYTHONPATH': python_src, 'PYTHONDONTWRITEBYTECODE': '1'},
+  depend_files: generator_deps,
+)
+
+# ---------------------------------------------------------------------------
+# f90wrap: Fortran-side wrappers + the Python shadow module `core.py`
+# (it imports `coathanger._core`; installed as coathanger/core.py).
+# run_f90wrap.py also writes the kind map (real(dp) -> double,
+# integer(8) -> long long) that f90wrap and f2py are given.
+run_f90wrap = files('tools/run_f90wrap.py')
+f90wrap_outputs = custom_target('f90wrap',
+  input: api_f90,
+  output: ['f90wrap_api.f90', 'core.py'],
+  command: [py, run_f90wrap, '--outdir', '@OUTDIR@', '--log', 'f90wrap.log',
+    '--kind-map', 'kind_map_f90wrap',
+    '--expect', 'f90wrap_api.f90', '--expect', 'core.py', '--',
+    '--f90wrap', '-m', 'core', '--f90-mod-name', 'coathanger._core',
+    '-k', 'kind_map_f90wrap', '@INPUT@'],
+  depend_files: run_f90wrap,
+  install: true,
+  install_dir: [false, py.get_install_dir() / 'coathanger'],
+  install_tag: 'python-runtime',
+)
+
+# f90wrap's patched f2py, as a source generator only (no -c).
+f2py_outputs = custom_target('f2py-core',
+  input: f90wrap_outputs[0],
+  output: ['_coremodule.c', '_core-f2pywrappers.f'],
+  command: [py, run_f90wrap, '--outdir', '@OUTDIR@', '--log', 'f2py.log',
+    '--kind-map', 'kind_map_f2py',
+    '--expect', '_coremodule.c', '--expect', '_core-f2pywrappers.f', '--',
+    '--f2py-f90wrap', '@INPUT@', '-m', '_core', '--lower', '--f2cmap', 'kind_map_f2py'],
+  depend_files: run_f90wrap,
+)
+
+# ---------------------------------------------------------------------------
+# The extension. Symbols keep default visibility so that the problem modules'
+# bind(c) routines are exported (Python looks them up with ctypes).
+core_ext = py.extension_module('_core',
+  engine_srcs, problem_srcs, f90wrap_outputs[0], f2py_outputs, fortranobject_c,
+  include_directories: inc_np,
+  dependencies: [py_dep, lapack_dep, blas_dep],
+  c_args: ['-DNPY_NO_DEPRECATED_API=NPY_1_9_API_VERSION', '-Wno-unused-function',
+    '-Wno-missing-field-initializers', '-Wno-unused-parameter'],
+  fortran_args: ['-Wno-unused-dummy-argument', '-Wno-unused-variable',
+    '-Wno-conversion', '-Wno-maybe-uninitialized'],
+  gnu_symbol_visibility: 'default',
+  link_language: 'fortran',
+  install: true,
+  subdir: 'coathanger',
+)
+
+# ---------------------------------------------------------------------------
+# Pure Python: the whole source package (new .py files are picked up without
+# editing this file), minus byte-code caches.
+pycache_dirs = run_command(py, ['-c',
+  'import pathlib, sys; r = pathlib.Path(sys.argv[1]); print("\\n".join(sorted(str(p.relative_to(r)) for p in r.rglob("__pycache__"))))',
+  python_src / 'coathanger'], check: true).stdout().strip()
+install_subdir('python/coathanger',
+  install_dir: py.get_install_dir(),
+  exclude_directories: pycache_dirs == '' ? [] : pycache_dirs.split('\n'),
+  install_tag: 'python-runtime',
+)
+
+# Scene scripts: demos/ (source of truth) installed as coathanger/scenes.
+demo_pycache = run_command(py, ['-c',
+  'import pathlib, sys; r = pathlib.Path(sys.argv[1]); print("\\n".join(sorted(str(p.relative_to(r)) for p in r.rglob("__pycache__"))))',
+  meson.current_source_dir() / 'demos'], check: true).stdout().strip()
+install_subdir('demos',
+  install_dir: py.get_install_dir() / 'coathanger' / 'scenes',
+  strip_directory: true,
+  exclude_directories: demo_pycache == '' ? [] : demo_pycache.split('\n'),
+  install_tag: 'python-runtime',
+)

@@ -1,0 +1,105 @@
+#!/usr/bin/env python3
+"""Run f90wrap (or f90wrap's f2py) inside an output directory, checking its outputs.
+
+f90wrap 0.3.0 writes into the current directory and may fail yet exit 0 (for
+example with a bad kind-map file), leaving no outputs. meson needs every
+output named in advance, so this wrapper:
+
+  1. turns every argument that names an existing file by a path (or a
+     Fortran source) into an absolute path (meson passes paths relative to
+     the build directory),
+  2. runs ``python -m f90wrap ARGS...`` with the output directory as cwd,
+  3. fails unless every ``--expect`` file exists afterwards and is newer than
+     the start of the run.
+
+``--kind-map NAME`` first writes the project's kind map (KIND_MAP below, in
+f2py's f2cmap format, used by f90wrap ``-k`` and by f2py ``--f2cmap``) to
+NAME inside the output directory; refer to it by that bare name.
+
+Usage (from meson.build):
+  run_f90wrap.py --outdir DIR --kind-map kind_map --expect core.py \
+      --expect f90wrap_api.f90 -- --f90wrap -m core -k kind_map ... api.f90
+  run_f90wrap.py --outdir DIR --kind-map kind_map --expect _coremodule.c ... \
+      -- --f2py-f90wrap f90wrap_api.f90 -m _core --lower --f2cmap kind_map
+"""
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+
+# real(dp) -> double (dp = c_double in coathanger_kinds); integer(kind=8)
+# (the routine addresses) -> long long. Keys are lower case, as f2py wants.
+KIND_MAP = {
+    "real": {"dp": "double", "8": "double", "c_double": "double"},
+    "integer": {"8": "long_long", "c_int": "int", "c_intptr_t": "long_long"},
+}
+
+
+SOURCE_SUFFIXES = (".f90", ".f", ".F90", ".F", ".f95", ".f03", ".f08")
+
+
+def _is_path(arg):
+    """True for an existing file given as a path or a Fortran source name
+    (not for option values such as `-m core` that happen to name a file)."""
+    if arg.startswith("-") or not os.path.isfile(arg):
+        return False
+    return os.sep in arg or arg.endswith(SOURCE_SUFFIXES)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--outdir", required=True, help="directory to run in")
+    parser.add_argument("--expect", action="append", default=[],
+                        help="output file (relative to --outdir) that must exist")
+    parser.add_argument("--kind-map", metavar="NAME",
+                        help="write the kind map to NAME in --outdir first")
+    parser.add_argument("--log", help="file (relative to --outdir) for the tool's output")
+    parser.add_argument("args", nargs=argparse.REMAINDER,
+                        help="arguments for `python -m f90wrap`, after --")
+    opts = parser.parse_args(argv)
+    args = opts.args[1:] if opts.args[:1] == ["--"] else opts.args
+    if not args:
+        parser.error("no f90wrap arguments given (put them after --)")
+
+    args = [os.path.abspath(a) if _is_path(a) else a for a in args]
+    outdir = os.path.abspath(opts.outdir)
+    os.makedirs(outdir, exist_ok=True)
+    if opts.kind_map:
+        with open(os.path.join(outdir, opts.kind_map), "w") as fh:
+            fh.write(repr(KIND_MAP) + "\n")
+
+    # Remove stale outputs so that a silent failure cannot pass on old files.
+    for name in opts.expect:
+        path = os.path.join(outdir, name)
+        if os.path.exists(path):
+            os.remove(path)
+
+    cmd = [sys.executable, "-m", "f90wrap"] + args
+    start = time.time() - 1.0
+    proc = subprocess.run(cmd, cwd=outdir, stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, text=True)
+    if opts.log:
+        with open(os.path.join(outdir, opts.log), "w") as fh:
+            fh.write(proc.stdout)
+
+    missing = [name for name in opts.expect
+               if not os.path.isfile(os.path.join(outdir, name))
+               or os.path.getmtime(os.path.join(outdir, name)) < start]
+    if proc.returncode != 0 or missing:
+        sys.stderr.write(proc.stdout)
+        sys.stderr.write("\nrun_f90wrap: command: %s\n" % " ".join(cmd))
+        sys.stderr.write("run_f90wrap: in directory: %s\n" % outdir)
+        if proc.returncode != 0:
+            sys.stderr.write("run_f90wrap: f90wrap exited with status %d\n" % proc.returncode)
+        if missing:
+            sys.stderr.write("run_f90wrap: expected output(s) missing: %s\n" % ", ".join(missing))
+        produced = sorted(os.listdir(outdir))
+        sys.stderr.write("run_f90wrap: directory now holds: %s\n" % ", ".join(produced))
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
