@@ -1,0 +1,264 @@
+! Bordered almost-block-diagonal solver for the collocation system.
+!
+! Rows: ntst collocation blocks (ncol*ndim rows each, coupling the ncol+1
+! nodes of one interval and the free parameters), nbc boundary rows (u at
+! s=0 and s=1, parameters) and ndense dense rows (integral conditions and
+! the continuation row, touching every node). Elimination order:
+!  1. condensation of parameters: per interval, the interior nodes;
+!  2. sequential elimination of the interior mesh nodes;
+!  3. a dense final system in u(0), u(1) and the free parameters.
+! Each step is an LU with partial pivoting of a tall panel (LAPACK), so the
+! cost is linear in ntst. Factors are kept for repeated right-hand sides.
+module abd_solver
+  use coathanger_kinds, only: dp
+  implicit none
+  private
+
+  type, public :: abd_system
+     integer :: ndim = 0, ntst = 0, ncol = 0, nfpar = 0, nbc = 0, ndense = 0
+     integer :: nint_cols = 0, ncoll = 0, ny = 0, nfinal = 0
+     ! Collocation blocks, columns [interior | left | right | parameters].
+     real(dp), allocatable :: coll(:,:,:)
+     ! Boundary rows, columns [u(0) | u(1) | parameters].
+     real(dp), allocatable :: bc(:,:)
+     ! Dense rows: interior nodes per interval, mesh nodes, parameters.
+     real(dp), allocatable :: dense_int(:,:,:), dense_mesh(:,:,:), dense_p(:,:)
+     ! Factors.
+     integer, allocatable :: piv_c(:,:), piv_m(:,:), piv_f(:)
+     real(dp), allocatable :: stack(:,:,:), w_m(:,:,:), final(:,:)
+     real(dp) :: log_det = 0.0_dp
+     integer :: det_sign = 1
+  end type abd_system
+
+  public :: abd_allocate, abd_factor, abd_solve
+
+contains
+
+  subroutine abd_allocate(sys, ndim, ntst, ncol, nfpar, nbc, ndense)
+    type(abd_system), intent(inout) :: sys
+    integer, intent(in) :: ndim, ntst, ncol, nfpar, nbc, ndense
+    if (allocated(sys%coll)) then
+       if (sys%ndim == ndim .and. sys%ntst == ntst .and. sys%ncol == ncol .and. &
+           sys%nfpar == nfpar .and. sys%nbc == nbc .and. sys%ndense == ndense) return
+       deallocate(sys%coll, sys%bc, sys%dense_int, sys%dense_mesh, sys%dense_p, &
+            sys%piv_c, sys%piv_m, sys%piv_f, sys%stack, sys%w_m, sys%final)
+    end if
+    sys%ndim = ndim; sys%ntst = ntst; sys%ncol = ncol
+    sys%nfpar = nfpar; sys%nbc = nbc; sys%ndense = ndense
+    sys%nint_cols = (ncol - 1) * ndim
+    sys%ncoll = ncol * ndim
+    sys%ny = 2 * ndim + nfpar
+    sys%nfinal = 2 * ndim + nfpar
+    allocate(sys%coll(sys%ncoll, sys%nint_cols + sys%ny, ntst))
+    allocate(sys%bc(nbc, sys%ny))
+    allocate(sys%dense_int(ndense, sys%nint_cols, ntst), sys%dense_mesh(ndense, ndim, 0:ntst))
+    allocate(sys%dense_p(ndense, nfpar))
+    allocate(sys%piv_c(sys%nint_cols, ntst), sys%piv_m(ndim, 2:max(2, ntst)), sys%piv_f(sys%nfinal))
+    allocate(sys%stack(2 * ndim, ndim + sys%ny, 2:max(2, ntst)), sys%w_m(ndense, ndim, 2:max(2, ntst)))
+    allocate(sys%final(sys%nfinal, sys%nfinal))
+  end subroutine abd_allocate
+
+  ! LU of a tall panel with partial pivoting; the rest columns and the dense
+  ! rows are reduced by it. On return rest(1:n,:) holds L11^-1 P rest (the
+  ! back-substitution rows) and rest(n+1:m,:) the reduced equations;
+  ! dpanel holds the dense multipliers W = D U11^-1.
+  subroutine eliminate_panel(m, n, panel, nrest, rest, nd, dpanel, drest, ipiv, log_det, det_sign, info)
+    integer, intent(in) :: m, n, nrest, nd
+    real(dp), intent(inout) :: panel(m, n), rest(m, nrest), dpanel(nd, n), drest(nd, nrest)
+    integer, intent(out) :: ipiv(n), info
+    real(dp), intent(inout) :: log_det
+    integer, intent(inout) :: det_sign
+    integer :: i
+    call dgetrf(m, n, panel, m, ipiv, info)
+    if (info /= 0) return
+    do i = 1, n
+       if (ipiv(i) /= i) det_sign = -det_sign
+       if (panel(i, i) < 0.0_dp) det_sign = -det_sign
+       log_det = log_det + log(abs(panel(i, i)))
+    end do
+    call dlaswp(nrest, rest, m, 1, n, ipiv, 1)
+    call dtrsm('L', 'L', 'N', 'U', n, nrest, 1.0_dp, panel, m, rest, m)
+    if (m > n) call dgemm('N', 'N', m - n, nrest, n, -1.0_dp, panel(n + 1, 1), m, rest, m, &
+         1.0_dp, rest(n + 1, 1), m)
+    if (nd > 0) then
+       call dtrsm('R', 'U', 'N', 'N', nd, n, 1.0_dp, panel, m, dpanel, nd)
+       call dgemm('N', 'N', nd, nrest, n, -1.0_dp, dpanel, nd, rest, m, 1.0_dp, drest, nd)
+    end if
+  end subroutine eliminate_panel
+
+  ! Apply a panel's elimination to a right-hand side.
+  subroutine forward_panel(m, n, panel, ipiv, nd, w, r, rd)
+    integer, intent(in) :: m, n, nd
+    real(dp), intent(in) :: panel(m, n), w(nd, n)
+    integer, intent(in) :: ipiv(n)
+    real(dp), intent(inout) :: r(m), rd(nd)
+    call dlaswp(1, r, m, 1, n, ipiv, 1)
+    call dtrsv('L', 'N', 'U', n, panel, m, r, 1)
+    if (m > n) call dgemv('N', m - n, n, -1.0_dp, panel(n + 1, 1), m, r, 1, 1.0_dp, r(n + 1), 1)
+    if (nd > 0) call dgemv('N', nd, n, -1.0_dp, w, nd, r, 1, 1.0_dp, rd, 1)
+  end subroutine forward_panel
+
+  ! x = U11^-1 (rtilde - Rtilde y)
+  subroutine back_panel(m, n, panel, rest, ny, y, rtilde, x)
+    integer, intent(in) :: m, n, ny
+    real(dp), intent(in) :: panel(m, n), rest(m, ny), y(ny), rtilde(n)
+    real(dp), intent(out) :: x(n)
+    x = rtilde
+    call dgemv('N', n, ny, -1.0_dp, rest, m, y, 1, 1.0_dp, x, 1)
+    call dtrsv('U', 'N', 'N', n, panel, m, x, 1)
+  end subroutine back_panel
+
+  subroutine abd_factor(sys, info)
+    type(abd_system), intent(inout) :: sys
+    integer, intent(out) :: info
+    integer :: j, n, nd, ndim, ny, nf
+    real(dp), allocatable :: drest(:,:), dpan(:,:)
+    n = sys%nint_cols; nd = sys%ndense; ndim = sys%ndim; ny = sys%ny; nf = sys%nfinal
+    sys%log_det = 0.0_dp
+    sys%det_sign = 1
+    allocate(drest(nd, ny), dpan(nd, ndim))
+    ! 1. Condensation of the interior nodes of each interval.
+    do j = 1, sys%ntst
+       call pack_dense(sys, j - 1, j, drest)
+       call eliminate_panel(sys%ncoll, n, sys%coll(:, 1:n, j), ny, sys%coll(:, n + 1:n + ny, j), &
+            nd, sys%dense_int(:, :, j), drest, sys%piv_c(:, j), sys%log_det, sys%det_sign, info)
+       if (info /= 0) then
+          info = j
+          return
+       end if
+       call unpack_dense(sys, j - 1, j, drest)
+    end do
+    ! 2. Sequential elimination of mesh nodes 1..ntst-1. The accumulated
+    ! block (ndim rows in [u(0) | node j-1 | p]) starts as interval 1's.
+    do j = 2, sys%ntst
+       associate (st => sys%stack(:, :, j))
+         st = 0.0_dp
+         if (j == 2) then
+            st(1:ndim, 1:ndim) = sys%coll(n + 1:, n + ndim + 1:n + 2 * ndim, 1)
+            st(1:ndim, ndim + 1:2 * ndim) = sys%coll(n + 1:, n + 1:n + ndim, 1)
+            st(1:ndim, 3 * ndim + 1:) = sys%coll(n + 1:, n + 2 * ndim + 1:n + ny, 1)
+         else
+            st(1:ndim, 1:ndim) = sys%stack(ndim + 1:, 2 * ndim + 1:3 * ndim, j - 1)
+            st(1:ndim, ndim + 1:2 * ndim) = sys%stack(ndim + 1:, ndim + 1:2 * ndim, j - 1)
+            st(1:ndim, 3 * ndim + 1:) = sys%stack(ndim + 1:, 3 * ndim + 1:, j - 1)
+         end if
+         st(ndim + 1:, 1:ndim) = sys%coll(n + 1:, n + 1:n + ndim, j)
+         st(ndim + 1:, 2 * ndim + 1:3 * ndim) = sys%coll(n + 1:, n + ndim + 1:n + 2 * ndim, j)
+         st(ndim + 1:, 3 * ndim + 1:) = sys%coll(n + 1:, n + 2 * ndim + 1:n + ny, j)
+         sys%w_m(:, :, j) = sys%dense_mesh(:, :, j - 1)
+         call pack_dense(sys, 0, j, drest)
+         call eliminate_panel(2 * ndim, ndim, st(:, 1:ndim), ny, st(:, ndim + 1:), nd, &
+              sys%w_m(:, :, j), drest, sys%piv_m(:, j), sys%log_det, sys%det_sign, info)
+         if (info /= 0) then
+            info = sys%ntst + j
+            return
+         end if
+         call unpack_dense(sys, 0, j, drest)
+       end associate
+    end do
+    ! 3. The final dense system in [u(0) | u(1) | p].
+    associate (f => sys%final)
+      if (sys%ntst == 1) then
+         f(1:ndim, :) = sys%coll(n + 1:, n + 1:n + ny, 1)
+      else
+         f(1:ndim, :) = sys%stack(ndim + 1:, ndim + 1:, sys%ntst)
+      end if
+      f(ndim + 1:ndim + sys%nbc, :) = sys%bc
+      call pack_dense(sys, 0, sys%ntst, drest)
+      f(ndim + sys%nbc + 1:, :) = drest
+      call dgetrf(nf, nf, f, nf, sys%piv_f, info)
+      if (info /= 0) then
+         ! Exactly singular: the determinant is zero; report it as tiny.
+         sys%log_det = -huge(1.0_dp)
+         info = -1
+         return
+      end if
+      do j = 1, nf
+         if (sys%piv_f(j) /= j) sys%det_sign = -sys%det_sign
+         if (f(j, j) < 0.0_dp) sys%det_sign = -sys%det_sign
+         sys%log_det = sys%log_det + log(abs(f(j, j)))
+      end do
+    end associate
+    info = 0
+    deallocate(drest, dpan)
+  end subroutine abd_factor
+
+  ! Dense-row columns [node a | node b | p] gathered into one block.
+  subroutine pack_dense(sys, a, b, drest)
+    type(abd_system), intent(in) :: sys
+    integer, intent(in) :: a, b
+    real(dp), intent(out) :: drest(:,:)
+    integer :: ndim
+    ndim = sys%ndim
+    drest(:, 1:ndim) = sys%dense_mesh(:, :, a)
+    drest(:, ndim + 1:2 * ndim) = sys%dense_mesh(:, :, b)
+    drest(:, 2 * ndim + 1:) = sys%dense_p
+  end subroutine pack_dense
+
+  subroutine unpack_dense(sys, a, b, drest)
+    type(abd_system), intent(inout) :: sys
+    integer, intent(in) :: a, b
+    real(dp), intent(in) :: drest(:,:)
+    integer :: ndim
+    ndim = sys%ndim
+    sys%dense_mesh(:, :, a) = drest(:, 1:ndim)
+    sys%dense_mesh(:, :, b) = drest(:, ndim + 1:2 * ndim)
+    sys%dense_p = drest(:, 2 * ndim + 1:)
+  end subroutine unpack_dense
+
+  ! Solve with the stored factors. r_coll(ncoll, ntst), r_bc(nbc), r_dense(ndense)
+  ! are destroyed. Solution on the nodes x(ndim, ntst*ncol+1) and parameters xp.
+  subroutine abd_solve(sys, r_coll, r_bc, r_dense, x, xp)
+    type(abd_system), intent(in) :: sys
+    real(dp), intent(inout) :: r_coll(:,:), r_bc(:), r_dense(:)
+    real(dp), intent(out) :: x(:,:), xp(:)
+    integer :: j, n, nd, ndim, ny, ncol, nf, info
+    real(dp), allocatable :: rs(:,:), acc(:), y(:), rhs_f(:,:)
+    n = sys%nint_cols; nd = sys%ndense; ndim = sys%ndim; ny = sys%ny
+    ncol = sys%ncol; nf = sys%nfinal
+    allocate(rs(2 * ndim, 2:max(2, sys%ntst)), acc(ndim), y(ny), rhs_f(nf, 1))
+    do j = 1, sys%ntst
+       call forward_panel(sys%ncoll, n, sys%coll(:, 1:n, j), sys%piv_c(:, j), nd, &
+            sys%dense_int(:, :, j), r_coll(:, j), r_dense)
+    end do
+    acc = r_coll(n + 1:, 1)
+    do j = 2, sys%ntst
+       rs(1:ndim, j) = acc
+       rs(ndim + 1:, j) = r_coll(n + 1:, j)
+       call forward_panel(2 * ndim, ndim, sys%stack(:, 1:ndim, j), sys%piv_m(:, j), nd, &
+            sys%w_m(:, :, j), rs(:, j), r_dense)
+       acc = rs(ndim + 1:, j)
+    end do
+    rhs_f(1:ndim, 1) = acc
+    rhs_f(ndim + 1:ndim + sys%nbc, 1) = r_bc
+    rhs_f(ndim + sys%nbc + 1:, 1) = r_dense
+    call dgetrs('N', nf, 1, sys%final, nf, sys%piv_f, rhs_f, nf, info)
+    x(:, 1) = rhs_f(1:ndim, 1)
+    x(:, sys%ntst * ncol + 1) = rhs_f(ndim + 1:2 * ndim, 1)
+    xp = rhs_f(2 * ndim + 1:, 1)
+    ! Mesh nodes, last to first: node j-1 from [u(0) | node j | p].
+    do j = sys%ntst, 2, -1
+       y(1:ndim) = x(:, 1)
+       y(ndim + 1:2 * ndim) = x(:, j * ncol + 1)
+       y(2 * ndim + 1:) = xp
+       call back_panel(2 * ndim, ndim, sys%stack(:, 1:ndim, j), sys%stack(:, ndim + 1:, j), ny, y, &
+            rs(1:ndim, j), x(:, (j - 1) * ncol + 1))
+    end do
+    ! Interior nodes of each interval from [left | right | p].
+    do j = 1, sys%ntst
+       y(1:ndim) = x(:, (j - 1) * ncol + 1)
+       y(ndim + 1:2 * ndim) = x(:, j * ncol + 1)
+       y(2 * ndim + 1:) = xp
+       call back_interior(j)
+    end do
+  contains
+    subroutine back_interior(jj)
+      integer, intent(in) :: jj
+      real(dp) :: xi(n)
+      call back_panel(sys%ncoll, n, sys%coll(:, 1:n, jj), sys%coll(:, n + 1:n + ny, jj), ny, y, &
+           r_coll(1:n, jj), xi)
+      x(:, (jj - 1) * ncol + 2:jj * ncol) = reshape(xi, [ndim, ncol - 1])
+    end subroutine back_interior
+  end subroutine abd_solve
+
+end module abd_solver

@@ -1,0 +1,58 @@
+! The problem interface: a BVP u' = f(u,p), b(u(0),u(1),p) = 0, int q(u,p) ds = 0,
+! reached through the addresses of generated bind(c) routines.
+module problem_interface
+  use iso_c_binding, only: c_int, c_double, c_intptr_t, c_funptr, c_f_procpointer
+  use coathanger_kinds, only: dp
+  implicit none
+  private
+
+  abstract interface
+     subroutine func_routine(ndim, u, npar, par, ijac, f, dfdu, dfdp) bind(c)
+       import :: c_int, c_double
+       integer(c_int), value :: ndim, npar, ijac
+       real(c_double), intent(in) :: u(ndim), par(npar)
+       real(c_double), intent(inout) :: f(ndim), dfdu(ndim, ndim), dfdp(ndim, npar)
+     end subroutine func_routine
+     subroutine bcnd_routine(ndim, u0, u1, npar, par, nbc, ijac, fb, dbdu0, dbdu1, dbdp) bind(c)
+       import :: c_int, c_double
+       integer(c_int), value :: ndim, npar, nbc, ijac
+       real(c_double), intent(in) :: u0(ndim), u1(ndim), par(npar)
+       real(c_double), intent(inout) :: fb(nbc), dbdu0(nbc, ndim), dbdu1(nbc, ndim), dbdp(nbc, npar)
+     end subroutine bcnd_routine
+     subroutine icnd_routine(ndim, u, npar, par, nint, ijac, fi, didu, didp) bind(c)
+       import :: c_int, c_double
+       integer(c_int), value :: ndim, npar, nint, ijac
+       real(c_double), intent(in) :: u(ndim), par(npar)
+       real(c_double), intent(inout) :: fi(nint), didu(nint, ndim), didp(nint, npar)
+     end subroutine icnd_routine
+  end interface
+
+  type, public :: problem_t
+     integer :: ndim = 0, nbc = 0, nint = 0, npar = 0
+     procedure(func_routine), pointer, nopass :: func => null()
+     procedure(bcnd_routine), pointer, nopass :: bcnd => null()
+     procedure(icnd_routine), pointer, nopass :: icnd => null()
+  end type problem_t
+
+  public :: problem_from_addresses
+
+contains
+
+  subroutine problem_from_addresses(prob, func_addr, bcnd_addr, icnd_addr, ndim, nbc, nint, npar)
+    type(problem_t), intent(out) :: prob
+    integer(c_intptr_t), intent(in) :: func_addr, bcnd_addr, icnd_addr
+    integer, intent(in) :: ndim, nbc, nint, npar
+    type(c_funptr) :: fp
+    prob%ndim = ndim
+    prob%nbc = nbc
+    prob%nint = nint
+    prob%npar = npar
+    fp = transfer(func_addr, fp)
+    call c_f_procpointer(fp, prob%func)
+    fp = transfer(bcnd_addr, fp)
+    call c_f_procpointer(fp, prob%bcnd)
+    fp = transfer(icnd_addr, fp)
+    call c_f_procpointer(fp, prob%icnd)
+  end subroutine problem_from_addresses
+
+end module problem_interface
