@@ -1,0 +1,220 @@
+"""Compile a symbolic model at run time and hand its routines to the engine.
+
+:func:`compile_problem` generates the model's Fortran module, compiles it with
+``gfortran -O2 -fPIC -shared`` into a shared object kept in a cache directory
+(keyed by a hash of the source and the compiler command), loads it with ctypes
+and returns a :class:`CompiledProblem` holding the dimensions, names, the
+model and the three routine addresses the engine needs.
+
+:func:`builtin_problem` returns the same kind of object for the problems
+compiled into the extension ``coathanger._core``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["CompiledProblem", "CompileError", "compile_problem", "builtin_problem", "cache_dir",
+           "FFLAGS"]
+
+#: compiler flags for run-time compiled problems
+FFLAGS = ["-O2", "-fPIC", "-shared"]
+
+_c_int = ctypes.c_int
+_dp = ctypes.POINTER(ctypes.c_double)
+_FUNC_T = ctypes.CFUNCTYPE(None, _c_int, _dp, _c_int, _dp, _c_int, _dp, _dp, _dp)
+_BCND_T = ctypes.CFUNCTYPE(None, _c_int, _dp, _dp, _c_int, _dp, _c_int, _c_int, _dp, _dp, _dp, _dp)
+_ICND_T = ctypes.CFUNCTYPE(None, _c_int, _dp, _c_int, _dp, _c_int, _c_int, _dp, _dp, _dp)
+
+
+class CompileError(RuntimeError):
+    """gfortran is missing, or compiling a generated problem failed."""
+
+
+def cache_dir() -> Path:
+    """Where compiled problems are kept: $COATHANGER_CACHE, else $XDG_CACHE_HOME/coathanger/problems."""
+    env = os.environ.get("COATHANGER_CACHE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "coathanger" / "problems"
+
+
+class CompiledProblem:
+    """A problem whose routines are loaded: what the engine needs to run it.
+
+    Attributes: ``name``, ``model`` (may be None for a built-in without its
+    model), ``ndim``, ``nbc``, ``nint``, ``npar``, ``unames`` (tuple),
+    ``parnames`` ({slot: name}), ``func_addr``, ``bcnd_addr``, ``icnd_addr``
+    (integer addresses, for the engine's ``integer(c_intptr_t)`` arguments),
+    ``library`` (path of the shared object), ``source`` (generated Fortran or None).
+
+    ``eval_func`` / ``eval_bcnd`` / ``eval_icnd`` call the compiled routines
+    from Python (for tests and checks; the engine calls them directly).
+    """
+
+    def __init__(self, name, model, ndim, nbc, nint, npar, unames, parnames, lib, library, source=None):
+        self.name = name
+        self.model = model
+        self.ndim, self.nbc, self.nint, self.npar = int(ndim), int(nbc), int(nint), int(npar)
+        self.unames = tuple(unames)
+        self.parnames = dict(parnames)
+        self.library = str(library)
+        self.source = source
+        self._lib = lib  # keeps the shared object loaded
+        try:
+            f, b, i = (getattr(lib, f"{name}_{r}") for r in ("func", "bcnd", "icnd"))
+        except AttributeError as exc:
+            raise CompileError(f"problem {name!r}: routine missing from {library}: {exc}") from None
+        self.func_addr = ctypes.cast(f, ctypes.c_void_p).value
+        self.bcnd_addr = ctypes.cast(b, ctypes.c_void_p).value
+        self.icnd_addr = ctypes.cast(i, ctypes.c_void_p).value
+        self._func = _FUNC_T(self.func_addr)
+        self._bcnd = _BCND_T(self.bcnd_addr)
+        self._icnd = _ICND_T(self.icnd_addr)
+
+    @property
+    def addresses(self):
+        """(func_addr, bcnd_addr, icnd_addr)."""
+        return self.func_addr, self.bcnd_addr, self.icnd_addr
+
+    # -- calling the compiled routines from Python
+    @staticmethod
+    def _ptr(a):
+        return a.ctypes.data_as(_dp)
+
+    def _par(self, par):
+        par = np.ascontiguousarray(par, dtype=float)
+        if par.shape != (self.npar,):
+            raise ValueError(f"problem {self.name!r}: par has shape {par.shape}, expected ({self.npar},)")
+        return par
+
+    def _vec(self, u, what):
+        u = np.ascontiguousarray(u, dtype=float)
+        if u.shape != (self.ndim,):
+            raise ValueError(f"problem {self.name!r}: {what} has shape {u.shape}, expected ({self.ndim},)")
+        return u
+
+    def eval_func(self, u, par, ijac=0):
+        """f (and dfdu, dfdp for ijac >= 1, 2) from the compiled routine."""
+        u, par = self._vec(u, "u"), self._par(par)
+        n, p = self.ndim, self.npar
+        f = np.zeros(n)
+        dfdu = np.zeros((n, n), order="F")
+        dfdp = np.zeros((n, max(p, 1)), order="F")
+        self._func(n, self._ptr(u), p, self._ptr(par), int(ijac), self._ptr(f), self._ptr(dfdu), self._ptr(dfdp))
+        out = (f, dfdu, dfdp[:, :p])
+        return f if ijac == 0 else out[: 1 + min(int(ijac), 2)]
+
+    def eval_bcnd(self, u0, u1, par, ijac=0):
+        """fb (and dbdu0, dbdu1, dbdp) from the compiled routine."""
+        u0, u1, par = self._vec(u0, "u0"), self._vec(u1, "u1"), self._par(par)
+        n, p, m = self.ndim, self.npar, self.nbc
+        fb = np.zeros(max(m, 1))
+        d0 = np.zeros((max(m, 1), n), order="F")
+        d1 = np.zeros((max(m, 1), n), order="F")
+        dp = np.zeros((max(m, 1), max(p, 1)), order="F")
+        self._bcnd(n, self._ptr(u0), self._ptr(u1), p, self._ptr(par), m, int(ijac), self._ptr(fb),
+                   self._ptr(d0), self._ptr(d1), self._ptr(dp))
+        if ijac == 0:
+            return fb[:m]
+        if ijac == 1:
+            return fb[:m], d0[:m], d1[:m]
+        return fb[:m], d0[:m], d1[:m], dp[:m, :p]
+
+    def eval_icnd(self, u, par, ijac=0):
+        """fi (and didu, didp) from the compiled routine."""
+        u, par = self._vec(u, "u"), self._par(par)
+        n, p, m = self.ndim, self.npar, self.nint
+        fi = np.zeros(max(m, 1))
+        du = np.zeros((max(m, 1), n), order="F")
+        dp = np.zeros((max(m, 1), max(p, 1)), order="F")
+        self._icnd(n, self._ptr(u), p, self._ptr(par), m, int(ijac), self._ptr(fi), self._ptr(du), self._ptr(dp))
+        if ijac == 0:
+            return fi[:m]
+        if ijac == 1:
+            return fi[:m], du[:m]
+        return fi[:m], du[:m], dp[:m, :p]
+
+    def __repr__(self):
+        return (f"CompiledProblem({self.name!r}, ndim={self.ndim}, nbc={self.nbc}, nint={self.nint}, "
+                f"npar={self.npar}, library={self.library!r})")
+
+
+def _compiler():
+    fc = os.environ.get("FC") or "gfortran"
+    path = shutil.which(fc)
+    if path is None:
+        raise CompileError(f"Fortran compiler {fc!r} not found on PATH: install gfortran "
+                           "(Debian: apt-get install gfortran) or set FC")
+    return path
+
+
+def compile_problem(model, workdir=None, fflags=None) -> CompiledProblem:
+    """Generate, compile (cached) and load a model's problem module.
+
+    ``workdir``: cache directory (default :func:`cache_dir`).  The shared
+    object is named ``problem_NAME-HASH.so``; HASH covers the generated source,
+    the compiler and its flags, so an unchanged model is compiled only once.
+    """
+    from .symbolic.fortran import generate_fortran  # sympy is imported only here
+
+    source = generate_fortran(model)
+    fc = _compiler()
+    flags = list(FFLAGS if fflags is None else fflags)
+    key = hashlib.sha256("\0".join([source, os.path.basename(fc)] + flags).encode()).hexdigest()[:20]
+    wd = Path(workdir) if workdir is not None else cache_dir()
+    wd.mkdir(parents=True, exist_ok=True)
+    stem = f"problem_{model.name}-{key}"
+    so = wd / f"{stem}.so"
+    if not so.exists():
+        tmp = Path(tempfile.mkdtemp(prefix=f".{stem}-", dir=wd))
+        try:
+            src = tmp / f"problem_{model.name}.f90"
+            src.write_text(source)
+            cmd = [fc, *flags, "-J", str(tmp), "-o", str(tmp / "lib.so"), str(src)]
+            try:
+                res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp)
+            except OSError as exc:
+                raise CompileError(f"could not run {fc}: {exc}") from exc
+            if res.returncode != 0:
+                raise CompileError(f"compiling problem {model.name!r} failed ({' '.join(cmd)}), "
+                                   f"exit {res.returncode}:\n{res.stderr.strip()}")
+            shutil.copyfile(src, wd / f"{stem}.f90")
+            os.replace(tmp / "lib.so", so)  # atomic: concurrent compilers agree
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    try:
+        lib = ctypes.CDLL(str(so))
+    except OSError as exc:
+        raise CompileError(f"could not load {so}: {exc}") from exc
+    return CompiledProblem(model.name, model, model.ndim, model.nbc, model.nint, model.npar,
+                           model.unames, model.parnames, lib, so, source)
+
+
+def builtin_problem(name) -> CompiledProblem:
+    """A problem compiled into the extension ``coathanger._core`` (see coathanger.problems)."""
+    from .problems import get_model
+
+    model = get_model(name)
+    try:
+        from . import _core
+    except ImportError as exc:
+        raise CompileError(f"built-in problem {name!r}: the extension coathanger._core is not "
+                           f"available ({exc}); build/install the package, or use "
+                           "compile_problem(get_model(name))") from exc
+    lib = ctypes.CDLL(_core.__file__)
+    try:
+        return CompiledProblem(name, model, model.ndim, model.nbc, model.nint, model.npar,
+                               model.unames, model.parnames, lib, _core.__file__)
+    except CompileError as exc:
+        raise CompileError(f"built-in problem {name!r}: {exc} (is problem_{name}.f90 compiled into "
+                           "the extension, with default symbol visibility?)") from None

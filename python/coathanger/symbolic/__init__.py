@@ -1,0 +1,14 @@
+"""Problems declared symbolically (sympy) and generated into Fortran.
+
+- :class:`Model` / :func:`symbols_for`: declare a BVP once (model.py).
+- :func:`generate_fortran`: the engine's ``problem_NAME`` module (fortran.py).
+- :func:`generate_auto07p` / :func:`auto07p_constants`: the same equations as
+  an AUTO-07p user file and constants file (auto07p.py).
+"""
+
+from .model import Model, SymbolSet, symbols_for
+from .fortran import generate_fortran
+from .auto07p import generate_auto07p, auto07p_constants
+
+__all__ = ["Model", "SymbolSet", "symbols_for", "generate_fortran",
+           "generate_auto07p", "auto07p_constants"]

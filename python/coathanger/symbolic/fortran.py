@@ -1,0 +1,363 @@
+"""Fortran generator: a :class:`~coathanger.symbolic.model.Model` -> module ``problem_NAME``.
+
+The module implements the engine's problem interface (docs/interfaces.md,
+section 1): three ``bind(c)`` routines ``NAME_func``, ``NAME_bcnd`` and
+``NAME_icnd`` with exact derivatives (sympy differentiation), common
+subexpressions eliminated per routine and per ``ijac`` level (``sympy.cse``),
+printed by sympy's Fortran printer (2003 standard, free form), real literals
+in double precision.  Generated code has no global state, never stops and
+never prints.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import sympy
+from sympy.printing.fortran import FCodePrinter
+
+from .model import Model
+
+__all__ = ["generate_fortran", "FortranPrinter", "wrap_line", "MAX_LINE"]
+
+#: generated lines are wrapped to at most this many characters (free form allows 132)
+MAX_LINE = 100
+
+
+
+def _float_literal(x: float) -> str:
+    """Shortest round-trip decimal of a double, as a Fortran double literal."""
+    if not math.isfinite(x):
+        raise ValueError(f"non-finite number {x!r} in a generated expression")
+    r = repr(float(x))
+    if "e" in r:
+        mant, exp = r.split("e")
+        if "." not in mant:
+            mant += ".0"
+        return f"{mant}d{int(exp)}"
+    if "." not in r:
+        r += ".0"
+    return r + "d0"
+
+
+class FortranPrinter(FCodePrinter):
+    """FCodePrinter with symbol -> array element names and double literals everywhere.
+
+    Integers print as double literals (so ``merge`` arms agree in type and no
+    integer division can arise) except integer exponents, which stay integer
+    (``x**2``, valid for negative x).
+    """
+
+    def __init__(self, names, settings=None):
+        base = {"standard": 2003, "source_format": "free", "precision": 17}
+        base.update(settings or {})
+        super().__init__(base)
+        self._names = dict(names)
+        self._number_symbols = set()
+
+    def doprint_expr(self, expr):
+        """One expression as a single-line Fortran string (no assignment, no wrapping)."""
+        return self._print(expr)
+
+    def _print_Symbol(self, expr):
+        try:
+            return self._names[expr]
+        except KeyError:
+            return super()._print_Symbol(expr)
+
+    _print_Dummy = _print_Symbol
+
+    def _print_NumberSymbol(self, expr):
+        return _float_literal(float(expr.evalf(30)))
+
+    _print_Pi = _print_NumberSymbol
+    _print_Exp1 = _print_NumberSymbol
+    _print_EulerGamma = _print_NumberSymbol
+    _print_GoldenRatio = _print_NumberSymbol
+    _print_Catalan = _print_NumberSymbol
+
+    def _print_Integer(self, expr):
+        return _float_literal(float(int(expr)))
+
+    _print_Zero = _print_Integer
+    _print_One = _print_Integer
+    _print_NegativeOne = _print_Integer
+
+    def _print_Rational(self, expr):
+        p, q = int(expr.p), int(expr.q)
+        return f"{_float_literal(float(p))}/{_float_literal(float(q))}"
+
+    _print_Half = _print_Rational
+
+    def _print_Float(self, expr):
+        return _float_literal(float(expr))
+
+    def _print_Pow(self, expr):
+        b, e = expr.base, expr.exp
+        PREC = sympy.printing.precedence.precedence(expr)
+        if e == sympy.S.Half:
+            return f"sqrt({self._print(b)})"
+        if e == -sympy.S.Half:
+            return f"1.0d0/sqrt({self._print(b)})"
+        if e == -1:
+            return f"1.0d0/{self.parenthesize(b, PREC)}"
+        if e.is_Integer:
+            ei = int(e)
+            if abs(ei) > 2**31 - 1:
+                return f"{self.parenthesize(b, PREC)}**{_float_literal(float(ei))}"
+            if ei < 0:
+                return f"1.0d0/{self.parenthesize(b, PREC)}**{-ei}"
+            return f"{self.parenthesize(b, PREC)}**{ei}"
+        return f"{self.parenthesize(b, PREC)}**{self.parenthesize(e, PREC)}"
+
+    def _print_sign(self, expr):
+        a = self._print(expr.args[0])
+        return f"merge(0.0d0, sign(1.0d0, {a}), {a} == 0.0d0)"
+
+    def _print_Heaviside(self, expr):
+        a = self._print(expr.args[0])
+        return f"merge(1.0d0, 0.0d0, {a} > 0.0d0)"
+
+    def _print_Piecewise(self, expr):
+        if expr.args[-1].cond != True:  # noqa: E712  (sympy boolean)
+            raise ValueError("a Piecewise must end with a (value, True) default branch to be printed")
+        code = self._print(expr.args[-1].expr)
+        for e, c in reversed(expr.args[:-1]):
+            code = f"merge({self._print(e)}, {code}, {self._print(c)})"
+        return code
+
+
+_TOKEN = re.compile(
+    r"""\s+|(?:\d+\.?\d*|\.\d+)(?:[dDeE][+-]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|\*\*|==|/=|<=|>=|"[^"]*"|'[^']*'|."""
+)
+
+
+_BREAK_AFTER = {",", "+", "-", "*", "/", "**", "==", "/=", "<=", ">=", "<", ">"}
+
+
+def wrap_line(line: str, indent: str, width: int = MAX_LINE) -> list[str]:
+    """Wrap a free-form Fortran statement at token boundaries with ``&``.
+
+    Tokens (names, real literals such as ``1.5d-3``, ``**``) are never split;
+    breaks go after a comma or an operator where possible.
+    """
+    if len(indent) + len(line) <= width:
+        return [indent + line]
+    tokens = [t for t in _TOKEN.findall(line)]
+    out, cur, lead = [], [], indent
+    cont = indent + "    "
+
+    def length(toks):
+        return sum(len(t) for t in toks)
+
+    for tok in tokens:
+        if cur and len(lead) + length(cur) + len(tok) + 2 > width:
+            # prefer a break after a comma/operator in the second half of the line
+            k = len(cur)
+            for j in range(len(cur) - 1, 0, -1):
+                if length(cur[:j + 1]) < (width - len(lead)) // 2:
+                    break
+                if cur[j].strip() in _BREAK_AFTER or (cur[j].isspace() and j + 1 < len(cur)):
+                    k = j + 1
+                    break
+            head, rest = cur[:k], cur[k:]
+            out.append(lead + "".join(head).rstrip() + " &")
+            lead = cont
+            while rest and rest[0].isspace():
+                rest = rest[1:]
+            cur = rest
+            if tok.isspace() and not cur:
+                continue
+        cur.append(tok)
+    if "".join(cur).strip():
+        out.append(lead + "".join(cur).rstrip())
+    return out
+
+
+class _Block:
+    """Assignments of one ijac level, after cse, with their own temporaries."""
+
+    def __init__(self, printer, prefix, targets, exprs):
+        self.prefix = prefix
+        self.targets = targets
+        self.temps = []        # real temporaries
+        self.logicals = []     # logical temporaries (cse of Piecewise conditions)
+        self.lines = []
+        if not exprs:
+            return
+        syms = sympy.numbered_symbols(prefix, real=True)
+        repl, reduced = sympy.cse(list(exprs), symbols=syms, order="canonical")
+        for sym, e in repl:
+            name = sym.name
+            printer._names[sym] = name
+            if isinstance(e, sympy.logic.boolalg.Boolean) and not isinstance(e, sympy.Expr):
+                self.logicals.append(name)
+            else:
+                self.temps.append(name)
+        for sym, e in repl:
+            self.lines.append(f"{sym.name} = {printer.doprint_expr(e)}")
+        for tgt, e in zip(targets, reduced):
+            self.lines.append(f"{tgt} = {printer.doprint_expr(e)}")
+
+
+def _nonzeros(matrix, name):
+    tg, ex = [], []
+    for i in range(matrix.rows):
+        for j in range(matrix.cols):
+            e = matrix[i, j]
+            if e != 0:
+                tg.append(f"{name}({i + 1}, {j + 1})")
+                ex.append(e)
+    return tg, ex
+
+
+def _decls(names, indent="  ", kind="real(c_double)"):
+    out = []
+    for k in range(0, len(names), 8):
+        out.append(f"{indent}{kind} :: " + ", ".join(names[k:k + 8]))
+    return out
+
+
+def _emit_routine(header, decl_lines, blocks_by_level, zero_fills, indent="  "):
+    """header: list of lines; blocks_by_level: {0: [blocks], 1: [...], 2: [...]}."""
+    temps, logicals = [], []
+    for lev in (0, 1, 2):
+        for b in blocks_by_level.get(lev, []):
+            temps += b.temps
+            logicals += b.logicals
+    body = (list(header) + [indent + d for d in decl_lines] + _decls(temps, indent)
+            + _decls(logicals, indent, "logical"))
+    for lev in (0, 1, 2):
+        blocks = blocks_by_level.get(lev, [])
+        fills = zero_fills.get(lev, [])
+        if lev == 0:
+            for b in blocks:
+                for ln in b.lines:
+                    body += wrap_line(ln, indent)
+            continue
+        if not any(b.lines for b in blocks) and not fills:
+            continue
+        body.append(f"{indent}if (ijac >= {lev}) then")
+        inner = indent + "  "
+        for z in fills:
+            body.append(f"{inner}{z} = 0.0d0")
+        for b in blocks:
+            for ln in b.lines:
+                body += wrap_line(ln, inner)
+        body.append(f"{indent}end if")
+    return body
+
+
+def _printer_for(model: Model, arrays):
+    """arrays: dict with keys 'u' / 'u0' / 'u1' -> Fortran array names."""
+    names = {}
+    for key, arr in arrays.items():
+        for i, sym in enumerate(getattr(model, key)):
+            names[sym] = f"{arr}({i + 1})"
+    for slot, sym in model.par_symbols:
+        names[sym] = f"par({slot})"
+    return FortranPrinter(names)
+
+
+def generate_fortran(model: Model) -> str:
+    """Source of the Fortran module ``problem_NAME`` implementing the model."""
+    if not isinstance(model, Model):
+        raise TypeError(f"generate_fortran needs a Model, got {type(model).__name__}")
+    n = model.name
+    J = model.jacobians()
+    out = [
+        f"! generated by coathanger from model {n}; do not edit",
+        *( [f"! {model.doc}"] if model.doc else [] ),
+        f"! ndim = {model.ndim}, nbc = {model.nbc}, nint = {model.nint}, npar = {model.npar}",
+        "! states: " + ", ".join(f"u({i + 1}) = {v}" for i, v in enumerate(model.unames)),
+        "! parameters: " + (", ".join(f"par({k}) = {v}" for k, v in model.parslots.items()) or "(none)"),
+        f"module problem_{n}",
+        "  use iso_c_binding, only: c_int, c_double",
+        "  implicit none",
+        "  private",
+        f"  public :: {n}_func, {n}_bcnd, {n}_icnd",
+        "",
+        "contains",
+        "",
+    ]
+    # header comments may be long: wrap them
+    out = [ln if len(ln) <= MAX_LINE or not ln.startswith("!") else _wrap_comment(ln) for ln in out]
+
+    # ---- func
+    pr = _printer_for(model, {"u": "u"})
+    tg, ex = _nonzeros(J["dfdu"], "dfdu")
+    tp, exp_ = _nonzeros(J["dfdp"], "dfdp")
+    blocks = {
+        0: [_Block(pr, "tf", [f"f({i + 1})" for i in range(model.ndim)], model.f)],
+        1: [_Block(pr, "tu", tg, ex)],
+        2: [_Block(pr, "tp", tp, exp_)],
+    }
+    decls = [
+        "integer(c_int), value :: ndim, npar, ijac",
+        "real(c_double), intent(in) :: u(ndim), par(npar)",
+        "real(c_double), intent(out) :: f(ndim), dfdu(ndim, ndim), dfdp(ndim, npar)",
+    ]
+    out += _sub_header(f"{n}_func", "ndim, u, npar, par, ijac, f, dfdu, dfdp")
+    out += _emit_routine([], decls, blocks, {1: ["dfdu"], 2: ["dfdp"]}, indent="    ")
+    out += [f"  end subroutine {n}_func", ""]
+
+    # ---- bcnd
+    pr = _printer_for(model, {"u0": "u0", "u1": "u1"})
+    t0, e0 = _nonzeros(J["dbdu0"], "dbdu0")
+    t1, e1 = _nonzeros(J["dbdu1"], "dbdu1")
+    tp, exp_ = _nonzeros(J["dbdp"], "dbdp")
+    blocks = {
+        0: [_Block(pr, "tb", [f"fb({i + 1})" for i in range(model.nbc)], model.bc)],
+        1: [_Block(pr, "tv", t0 + t1, e0 + e1)],
+        2: [_Block(pr, "tq", tp, exp_)],
+    }
+    out += _sub_header(f"{n}_bcnd", "ndim, u0, u1, npar, par, nbc, ijac, fb, dbdu0, dbdu1, dbdp")
+    decls = [
+        "integer(c_int), value :: ndim, npar, nbc, ijac",
+        "real(c_double), intent(in) :: u0(ndim), u1(ndim), par(npar)",
+        "real(c_double), intent(out) :: fb(nbc), dbdu0(nbc, ndim), dbdu1(nbc, ndim), dbdp(nbc, npar)",
+    ]
+    out += _emit_routine([], decls, blocks, {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]}, indent="    ")
+    out += [f"  end subroutine {n}_bcnd", ""]
+
+    # ---- icnd
+    pr = _printer_for(model, {"u": "u"})
+    tg, ex = _nonzeros(J["didu"], "didu")
+    tp, exp_ = _nonzeros(J["didp"], "didp")
+    blocks = {
+        0: [_Block(pr, "ti", [f"fi({i + 1})" for i in range(model.nint)], model.ic)],
+        1: [_Block(pr, "tw", tg, ex)],
+        2: [_Block(pr, "tr", tp, exp_)],
+    }
+    out += _sub_header(f"{n}_icnd", "ndim, u, npar, par, nint, ijac, fi, didu, didp")
+    decls = [
+        "integer(c_int), value :: ndim, npar, nint, ijac",
+        "real(c_double), intent(in) :: u(ndim), par(npar)",
+        "real(c_double), intent(out) :: fi(nint), didu(nint, ndim), didp(nint, npar)",
+    ]
+    fills = {1: ["didu"], 2: ["didp"]} if model.nint else {}
+    out += _emit_routine([], decls, blocks, fills, indent="    ")
+    out += [f"  end subroutine {n}_icnd", "", f"end module problem_{n}", ""]
+    return "\n".join(out)
+
+
+def _sub_header(rname, args):
+    line = f"  subroutine {rname}({args}) bind(c, name=\"{rname}\")"
+    if len(line) <= MAX_LINE:
+        return [line]
+    return [f"  subroutine {rname}({args}) &", f"      bind(c, name=\"{rname}\")"]
+
+
+def _wrap_comment(line, width=MAX_LINE):
+    words = line[1:].split(" ")
+    lines, cur = [], "!"
+    for w in words:
+        if not w:
+            continue
+        if len(cur) + 1 + len(w) > width and cur != "!":
+            lines.append(cur)
+            cur = "!  "
+        cur = (cur + " " + w) if cur not in ("!",) else "! " + w
+    lines.append(cur)
+    return "\n".join(lines)

@@ -1,0 +1,523 @@
+"""Symbolic problem declaration: the single source of truth of a problem.
+
+A :class:`Model` holds a boundary value problem of AUTO's IPS=4 kind::
+
+    u'(s) = f(u, par),   b(u(0), u(1), par) = 0,   int_0^1 q(u, par) ds = 0
+
+as sympy expressions, together with names, parameter slots and defaults, a
+starting solution and optional named measures.  The Fortran generator
+(:mod:`coathanger.symbolic.fortran`) turns it into a module ``problem_NAME``;
+the AUTO-07p emitter (:mod:`coathanger.symbolic.auto07p`) into an AUTO
+equations file.
+
+Symbols are created from the declared names, so they can be had before the
+model exists (:func:`symbols_for`) or from the model itself::
+
+    m = Model('bratu', unames=['u', 'v'], parnames=['lam'],
+              f=lambda u, p: [u.v, -p.lam * sympy.exp(u.u)],
+              bc=lambda u0, u1, p: [u0.u, u1.u],
+              start=[0, 0], start_par={'lam': 0})
+    m.u.u, m.u0.u, m.u1.u, m.p.lam, m.s      # the model's symbols
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import sympy
+
+__all__ = ["Model", "SymbolSet", "symbols_for", "S_NAME"]
+
+#: name of the independent variable of the starting solution
+S_NAME = "s"
+
+_FORTRAN_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+_MAX_NAME = 63
+
+
+def _state_symbol(name):
+    return sympy.Symbol(name, real=True)
+
+
+def _end_symbol(name, end):
+    # "x(0)" / "x(1)": cannot collide with any declared (identifier) name
+    return sympy.Symbol(f"{name}({end})", real=True)
+
+
+def _par_symbol(name):
+    return sympy.Symbol(name, real=True)
+
+
+def _s_symbol():
+    return sympy.Symbol(S_NAME, real=True)
+
+
+class SymbolSet(Sequence):
+    """Ordered named symbols: ``ss.x``, ``ss['x']``, ``ss[0]``, ``a, b = ss``."""
+
+    def __init__(self, names, symbols):
+        object.__setattr__(self, "_names", tuple(names))
+        object.__setattr__(self, "_symbols", tuple(symbols))
+        object.__setattr__(self, "_byname", dict(zip(self._names, self._symbols)))
+
+    @property
+    def names(self):
+        return self._names
+
+    def __getattr__(self, name):
+        try:
+            return self.__dict__["_byname"][name]
+        except KeyError:
+            raise AttributeError(
+                f"no symbol named {name!r}; known: {', '.join(self.__dict__['_names'])}"
+            ) from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError("SymbolSet is read-only")
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            try:
+                return self._byname[key]
+            except KeyError:
+                raise KeyError(f"no symbol named {key!r}; known: {', '.join(self._names)}") from None
+        return self._symbols[key]
+
+    def __len__(self):
+        return len(self._symbols)
+
+    def __iter__(self):
+        return iter(self._symbols)
+
+    def __contains__(self, item):
+        return item in self._byname or item in self._symbols
+
+    def __dir__(self):
+        return list(self._names) + ["names"]
+
+    def __repr__(self):
+        return f"SymbolSet({', '.join(self._names)})"
+
+
+def _normalise_parnames(model_name, parnames, npar):
+    """Return (slot -> name dict, npar). parnames: list (slot i+1) or {slot: name}."""
+    if parnames is None:
+        parnames = []
+    if isinstance(parnames, Mapping):
+        slots = {}
+        for k, v in parnames.items():
+            try:
+                k = int(k)
+            except (TypeError, ValueError):
+                raise ValueError(f"model {model_name!r}: parameter slot {k!r} is not an integer") from None
+            if k < 1:
+                raise ValueError(f"model {model_name!r}: parameter slot {k} for {v!r} must be >= 1 (PAR(i) is 1-based)")
+            slots[k] = v
+    elif isinstance(parnames, str):
+        raise ValueError(f"model {model_name!r}: parnames must be a list or a dict, not a string")
+    else:
+        slots = {i + 1: n for i, n in enumerate(parnames)}
+    used = max(slots) if slots else 0
+    if npar is None:
+        npar = used
+    npar = int(npar)
+    if npar < used:
+        raise ValueError(f"model {model_name!r}: npar={npar} is smaller than the highest named slot PAR({used})")
+    return dict(sorted(slots.items())), npar
+
+
+def symbols_for(unames, parnames):
+    """The symbols a model with these names uses: ``(u, u0, u1, p, s)``.
+
+    ``u``, ``u0`` (= u(0)), ``u1`` (= u(1)) and ``p`` are :class:`SymbolSet`,
+    ``s`` the independent variable of the starting solution.
+    """
+    unames = list(unames)
+    slots, _ = _normalise_parnames("?", parnames, None)
+    pnames = list(slots.values())
+    return (
+        SymbolSet(unames, [_state_symbol(n) for n in unames]),
+        SymbolSet(unames, [_end_symbol(n, 0) for n in unames]),
+        SymbolSet(unames, [_end_symbol(n, 1) for n in unames]),
+        SymbolSet(pnames, [_par_symbol(n) for n in pnames]),
+        _s_symbol(),
+    )
+
+
+class Model:
+    """A boundary value problem declared symbolically.
+
+    Parameters
+    ----------
+    name : str
+        Problem name (a Fortran identifier): the generated module is
+        ``problem_NAME`` with routines ``NAME_func``, ``NAME_bcnd``, ``NAME_icnd``.
+    unames : list of str
+        State names, in the order of u(1), u(2), ...
+    parnames : list of str or dict {slot: name}
+        Parameter names; a list maps item i to PAR(i+1), a dict names slots
+        explicitly (gaps allowed).
+    f : list of expressions, or callable ``f(u, p)`` returning one
+        Right-hand side of u' = f(u, par) (autonomous: no s).
+    bc : list, or callable ``bc(u0, u1, p)``
+        Boundary conditions b(u(0), u(1), par) = 0.
+    ic : list, or callable ``ic(u, p)``
+        Integrands q(u, par) of the integral conditions int_0^1 q ds = 0.
+    start : list of expressions in s (and parameters), callable ``start(s, p)``
+        returning such a list, or a numeric callable ``start(s, par)`` taking a
+        numpy array s (n,) and the parameter vector (npar,) and returning an
+        (n, ndim) array (detected by calling it once; or say ``numeric_start=True``).
+    defaults : dict {name: value} or sequence (by slot)
+        Parameter defaults (unlisted slots are 0).
+    start_par : dict {name: value}
+        Parameter values of the starting solution (override ``defaults``).
+    npar : int
+        Number of parameter slots (>= highest named slot); reserves slots.
+    measures : dict {name: callable(solution) -> float}
+        Named functionals of a solution (anything with ``t``, ``u``, ``par``).
+    doc : str
+        One-line description, written into generated files.
+    """
+
+    def __init__(self, name, unames, parnames=(), f=None, bc=(), ic=(), start=None,
+                 defaults=None, start_par=None, npar=None, measures=None, doc="",
+                 numeric_start=None):
+        self.name = name
+        if not isinstance(name, str) or not _FORTRAN_NAME.match(name):
+            raise ValueError(f"model name {name!r} is not a valid Fortran identifier "
+                             "(letter first, then letters, digits or _)")
+        if len("problem_" + name) > _MAX_NAME:
+            raise ValueError(f"model name {name!r} is too long (module problem_{name} exceeds {_MAX_NAME} chars)")
+        if isinstance(unames, str):
+            raise ValueError(f"model {name!r}: unames must be a list of names, not a string")
+        self.unames = tuple(unames)
+        self.parslots, self.npar = _normalise_parnames(name, parnames, npar)
+        self.doc = doc
+        self._check_names()
+
+        self.u, self.u0, self.u1, self.p, self.s = symbols_for(self.unames, self.parslots)
+        # name -> canonical symbol, for expressions built from user-made symbols
+        self._canon = {}
+        for ss in (self.u, self.u0, self.u1, self.p):
+            for sym in ss:
+                self._canon[sym.name] = sym
+        self._canon[self.s.name] = self.s
+
+        self.defaults = self._par_values(defaults, "defaults", base=np.zeros(self.npar))
+        self.start_par = dict(start_par or {})
+        self._par_values(self.start_par, "start_par", base=self.defaults.copy())  # validate names
+
+        self.f = self._exprs(f, "f", (self.u, self.p), allowed=set(self.u) | set(self.p))
+        self.bc = self._exprs(bc, "bc", (self.u0, self.u1, self.p),
+                              allowed=set(self.u0) | set(self.u1) | set(self.p))
+        self.ic = self._exprs(ic, "ic", (self.u, self.p), allowed=set(self.u) | set(self.p))
+        if len(self.f) != self.ndim:
+            raise ValueError(f"model {name!r}: f has {len(self.f)} components but there are "
+                             f"{self.ndim} states ({', '.join(self.unames)})")
+
+        if numeric_start is None:
+            numeric_start = self._looks_numeric(start)
+        self.numeric_start = bool(numeric_start)
+        if start is None:
+            self.start = None
+        elif self.numeric_start:
+            if not callable(start):
+                raise ValueError(f"model {name!r}: numeric_start=True needs a callable start(s, par)")
+            self.start = start
+        else:
+            self.start = self._exprs(start, "start", (self.s, self.p),
+                                     allowed={self.s} | set(self.p))
+            if len(self.start) != self.ndim:
+                raise ValueError(f"model {name!r}: start has {len(self.start)} components, "
+                                 f"expected {self.ndim}")
+
+        self.measures = dict(measures or {})
+        for k, v in self.measures.items():
+            if not isinstance(k, str) or not callable(v):
+                raise ValueError(f"model {name!r}: measure {k!r} must be a name mapped to a callable")
+        self._cache = {}
+
+    def _looks_numeric(self, start):
+        """A callable start that maps a numpy s array to an (n, ndim) array is numeric."""
+        if start is None or not callable(start) or isinstance(start, sympy.Basic):
+            return False
+        try:
+            out = start(np.linspace(0.0, 1.0, 3), self.start_par_vector())
+        except Exception:
+            return False
+        return isinstance(out, np.ndarray) and out.shape == (3, self.ndim) and out.dtype.kind in "fi"
+
+    # ------------------------------------------------------------------ checks
+    def _check_names(self):
+        seen = {}
+        items = [("state", n) for n in self.unames] + [("parameter", n) for n in self.parslots.values()]
+        if not self.unames:
+            raise ValueError(f"model {self.name!r}: no states declared")
+        for kind, n in items:
+            if not isinstance(n, str) or not _FORTRAN_NAME.match(n) or len(n) > _MAX_NAME:
+                raise ValueError(f"model {self.name!r}: {kind} name {n!r} is not a valid Fortran identifier")
+            if n == S_NAME:
+                raise ValueError(f"model {self.name!r}: {kind} name {n!r} is reserved for the "
+                                 "independent variable s")
+            key = n.lower()
+            if key in seen:
+                raise ValueError(f"model {self.name!r}: name {n!r} ({kind}) duplicates {seen[key][1]!r} "
+                                 f"({seen[key][0]}); names are compared case-insensitively")
+            seen[key] = (kind, n)
+
+    def _par_values(self, values, what, base):
+        out = np.array(base, dtype=float)
+        if values is None:
+            return out
+        if isinstance(values, Mapping):
+            for k, v in values.items():
+                out[self.par_index(k, what) - 1] = float(v)
+        else:
+            values = list(values)
+            if len(values) > self.npar:
+                raise ValueError(f"model {self.name!r}: {what} has {len(values)} values for {self.npar} slots")
+            out[: len(values)] = [float(v) for v in values]
+        return out
+
+    def _exprs(self, spec, what, args, allowed):
+        if spec is None:
+            spec = []
+        if callable(spec) and not isinstance(spec, sympy.Basic):
+            spec = spec(*args)
+        if isinstance(spec, (sympy.MatrixBase,)):
+            spec = list(spec)
+        if isinstance(spec, (sympy.Basic, int, float)):
+            spec = [spec]
+        out = []
+        for i, e in enumerate(spec):
+            try:
+                e = sympy.sympify(e)
+            except (sympy.SympifyError, TypeError) as exc:
+                raise ValueError(f"model {self.name!r}: {what}[{i}] is not a sympy expression: {e!r}") from exc
+            if not isinstance(e, sympy.Expr):
+                raise ValueError(f"model {self.name!r}: {what}[{i}] = {e!r} is not a scalar expression")
+            # user-made symbols with a declared name -> the model's symbol
+            repl = {}
+            for sym in e.free_symbols:
+                canon = self._canon.get(sym.name)
+                if canon is not None and canon is not sym and canon != sym:
+                    repl[sym] = canon
+            if repl:
+                e = e.xreplace(repl)
+            bad = [sym for sym in e.free_symbols if sym not in allowed]
+            if bad:
+                names = ", ".join(sorted(str(b) for b in bad))
+                hint = {
+                    "f": "states and parameters",
+                    "ic": "states and parameters",
+                    "bc": "u0.NAME / u1.NAME end values and parameters",
+                    "start": "s and parameters",
+                }[what]
+                raise ValueError(f"model {self.name!r}: {what}[{i}] = {e} uses undeclared symbol(s) {names}; "
+                                 f"allowed here: {hint}")
+            if e.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
+                raise ValueError(f"model {self.name!r}: {what}[{i}] = {e} is not finite")
+            if e.atoms(sympy.Derivative, sympy.Integral):
+                raise ValueError(f"model {self.name!r}: {what}[{i}] contains unevaluated derivatives/integrals")
+            out.append(e)
+        return tuple(out)
+
+    # ------------------------------------------------------------- dimensions
+    @property
+    def ndim(self):
+        return len(self.unames)
+
+    @property
+    def nbc(self):
+        return len(self.bc)
+
+    @property
+    def nint(self):
+        return len(self.ic)
+
+    @property
+    def parnames(self):
+        """{slot: name}, slots 1-based (AUTO's ``parnames``)."""
+        return dict(self.parslots)
+
+    @property
+    def unames_dict(self):
+        """{index: name}, 1-based (AUTO's ``unames``)."""
+        return {i + 1: n for i, n in enumerate(self.unames)}
+
+    def par_index(self, name, what="parameter"):
+        """1-based slot of a parameter given by name (or slot number)."""
+        if isinstance(name, (int, np.integer)):
+            if not 1 <= int(name) <= self.npar:
+                raise ValueError(f"model {self.name!r}: {what}: slot {name} outside 1..{self.npar}")
+            return int(name)
+        for k, v in self.parslots.items():
+            if v == name:
+                return k
+        raise ValueError(f"model {self.name!r}: {what}: unknown parameter {name!r}; "
+                         f"known: {', '.join(self.parslots.values())}")
+
+    def state_index(self, name):
+        """1-based index of a state given by name."""
+        try:
+            return self.unames.index(name) + 1
+        except ValueError:
+            raise ValueError(f"model {self.name!r}: unknown state {name!r}; known: {', '.join(self.unames)}") from None
+
+    def par_symbol(self, slot):
+        """Symbol of PAR(slot) (slot 1-based, must be named)."""
+        if slot not in self.parslots:
+            raise ValueError(f"model {self.name!r}: PAR({slot}) has no name")
+        return self.p[self.parslots[slot]]
+
+    @property
+    def par_symbols(self):
+        """[(slot, symbol)] of the named parameters."""
+        return [(k, self.p[v]) for k, v in self.parslots.items()]
+
+    # ----------------------------------------------------------- parameters
+    def par_vector(self, values=None, **kw):
+        """Parameter vector (npar,) = defaults updated by values / keywords."""
+        out = self.defaults.copy()
+        if values is not None:
+            out = self._par_values(values, "par", base=out)
+        if kw:
+            out = self._par_values(kw, "par", base=out)
+        return out
+
+    def start_par_vector(self, values=None, **kw):
+        """Parameter vector of the starting solution (defaults, start_par, then overrides)."""
+        out = self._par_values(self.start_par, "start_par", base=self.defaults.copy())
+        if values is not None:
+            out = self._par_values(values, "par", base=out)
+        if kw:
+            out = self._par_values(kw, "par", base=out)
+        return out
+
+    # ------------------------------------------------------------ derivatives
+    def jacobians(self):
+        """Dict of sympy matrices: dfdu, dfdp, dbdu0, dbdu1, dbdp, didu, didp.
+
+        Parameter derivatives are (rows, npar): unnamed slots give zero columns.
+        """
+        if "jac" not in self._cache:
+            u, u0, u1 = list(self.u), list(self.u0), list(self.u1)
+            pcols = [self.p[self.parslots[k]] if k in self.parslots else None for k in range(1, self.npar + 1)]
+
+            def jac(exprs, syms):
+                return sympy.Matrix(len(exprs), len(syms),
+                                    lambda i, j: sympy.S.Zero if syms[j] is None else sympy.diff(exprs[i], syms[j]))
+
+            f, b, q = list(self.f), list(self.bc), list(self.ic)
+            self._cache["jac"] = {
+                "dfdu": jac(f, u), "dfdp": jac(f, pcols),
+                "dbdu0": jac(b, u0), "dbdu1": jac(b, u1), "dbdp": jac(b, pcols),
+                "didu": jac(q, u), "didp": jac(q, pcols),
+            }
+        return self._cache["jac"]
+
+    # --------------------------------------------------- numeric evaluation
+    def _lambdified(self):
+        if "lam" not in self._cache:
+            J = self.jacobians()
+            pars = [sympy.Symbol(f"PAR_{k}_", real=True) for k in range(1, self.npar + 1)]
+            prepl = {self.p[v]: pars[k - 1] for k, v in self.parslots.items()}
+
+            def lam(args, exprs):
+                exprs = [sympy.sympify(e).xreplace(prepl) for e in exprs]
+                fn = sympy.lambdify(args, exprs, modules="numpy", dummify=True)
+                return fn
+
+            u, u0, u1 = list(self.u), list(self.u0), list(self.u1)
+            self._cache["lam"] = {
+                "f": lam(u + pars, list(self.f)),
+                "dfdu": lam(u + pars, list(J["dfdu"])),
+                "dfdp": lam(u + pars, list(J["dfdp"])),
+                "bc": lam(u0 + u1 + pars, list(self.bc)),
+                "dbdu0": lam(u0 + u1 + pars, list(J["dbdu0"])),
+                "dbdu1": lam(u0 + u1 + pars, list(J["dbdu1"])),
+                "dbdp": lam(u0 + u1 + pars, list(J["dbdp"])),
+                "ic": lam(u + pars, list(self.ic)),
+                "didu": lam(u + pars, list(J["didu"])),
+                "didp": lam(u + pars, list(J["didp"])),
+                "start": None if (self.start is None or self.numeric_start)
+                else lam([self.s] + pars, list(self.start)),
+            }
+        return self._cache["lam"]
+
+    def _par_arg(self, par):
+        par = self.par_vector() if par is None else np.asarray(par, dtype=float)
+        if par.shape != (self.npar,):
+            raise ValueError(f"model {self.name!r}: parameter vector has shape {par.shape}, expected ({self.npar},)")
+        return list(par)
+
+    @staticmethod
+    def _arr(vals, shape):
+        return np.array([float(v) for v in vals], dtype=float).reshape(shape)
+
+    def eval_f(self, u, par=None, ijac=0):
+        """numpy evaluation (sympy.lambdify) of f (and dfdu, dfdp for ijac >= 1, 2)."""
+        L, n = self._lambdified(), self.ndim
+        args = list(np.asarray(u, dtype=float)) + self._par_arg(par)
+        out = [self._arr(L["f"](*args), (n,))]
+        if ijac >= 1:
+            out.append(self._arr(L["dfdu"](*args), (n, n)))
+        if ijac >= 2:
+            out.append(self._arr(L["dfdp"](*args), (n, self.npar)))
+        return out[0] if ijac == 0 else tuple(out)
+
+    def eval_bc(self, u0, u1, par=None, ijac=0):
+        """numpy evaluation of b (and dbdu0, dbdu1, dbdp)."""
+        L, n, m = self._lambdified(), self.ndim, self.nbc
+        args = list(np.asarray(u0, dtype=float)) + list(np.asarray(u1, dtype=float)) + self._par_arg(par)
+        out = [self._arr(L["bc"](*args), (m,))]
+        if ijac >= 1:
+            out += [self._arr(L["dbdu0"](*args), (m, n)), self._arr(L["dbdu1"](*args), (m, n))]
+        if ijac >= 2:
+            out.append(self._arr(L["dbdp"](*args), (m, self.npar)))
+        return out[0] if ijac == 0 else tuple(out)
+
+    def eval_ic(self, u, par=None, ijac=0):
+        """numpy evaluation of q (and didu, didp)."""
+        L, n, m = self._lambdified(), self.ndim, self.nint
+        args = list(np.asarray(u, dtype=float)) + self._par_arg(par)
+        out = [self._arr(L["ic"](*args), (m,))]
+        if ijac >= 1:
+            out.append(self._arr(L["didu"](*args), (m, n)))
+        if ijac >= 2:
+            out.append(self._arr(L["didp"](*args), (m, self.npar)))
+        return out[0] if ijac == 0 else tuple(out)
+
+    def starting_solution(self, s, par=None, **kw):
+        """Starting solution at the points s: returns (u (len(s), ndim), par (npar,)).
+
+        ``par`` / keywords override the starting parameters (e.g. ``T=2``).
+        """
+        if self.start is None:
+            raise ValueError(f"model {self.name!r} declares no starting solution")
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        pv = self.start_par_vector(par, **kw)
+        if self.numeric_start:
+            u = np.asarray(self.start(s, pv.copy()), dtype=float)
+        else:
+            vals = self._lambdified()["start"](s, *pv)
+            u = np.column_stack([np.broadcast_to(np.asarray(v, dtype=float), s.shape) for v in vals])
+        if u.shape != (s.size, self.ndim):
+            raise ValueError(f"model {self.name!r}: starting solution has shape {u.shape}, "
+                             f"expected ({s.size}, {self.ndim})")
+        return u, pv
+
+    def measure(self, name, solution):
+        """Evaluate the named measure on a solution (an object with t, u, par)."""
+        try:
+            fn = self.measures[name]
+        except KeyError:
+            raise ValueError(f"model {self.name!r}: unknown measure {name!r}; "
+                             f"known: {', '.join(self.measures) or '(none)'}") from None
+        return fn(solution)
+
+    def __repr__(self):
+        return (f"Model({self.name!r}, ndim={self.ndim}, nbc={self.nbc}, nint={self.nint}, "
+                f"npar={self.npar})")

@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""Generate the Fortran modules of the built-in problems.
+
+    generate_problems.py OUTDIR [NAME ...]     write OUTDIR/problem_NAME.f90
+    generate_problems.py --list                print the file names it writes
+
+Without names, every problem of ``coathanger.problems.BUILTIN`` is written
+(exp, bvp, lin, rod, rod_int); each file is written atomically.  The package is
+imported from ../python next to this script unless it is already importable
+from PYTHONPATH (the build sets PYTHONPATH to the source tree).
+"""
+
+import os
+import sys
+
+
+def _import_package():
+    here = os.path.dirname(os.path.abspath(__file__))
+    src = os.path.join(os.path.dirname(here), "python")
+    if os.path.isdir(os.path.join(src, "coathanger")) and src not in sys.path:
+        sys.path.insert(0, src)
+    from coathanger.problems import BUILTIN, get_model
+    from coathanger.symbolic import generate_fortran
+    return BUILTIN, get_model, generate_fortran
+
+
+def main(argv):
+    BUILTIN, get_model, generate_fortran = _import_package()
+    args = argv[1:]
+    if args == ["--list"]:
+        print("\n".join(f"problem_{n}.f90" for n in BUILTIN))
+        return 0
+    if not args or args[0].startswith("-"):
+        sys.stderr.write(__doc__)
+        return 2
+    outdir, names = args[0], args[1:] or list(BUILTIN)
+    unknown = [n for n in names if n not in BUILTIN]
+    if unknown:
+        sys.stderr.write(f"generate_problems.py: unknown problem(s) {', '.join(unknown)}; "
+                         f"known: {', '.join(BUILTIN)}\n")
+        return 2
+    os.makedirs(outdir, exist_ok=True)
+    for n in names:
+        text = generate_fortran(get_model(n))
+        path = os.path.join(outdir, f"problem_{n}.f90")
+        tmp = path + ".tmp"
+        with open(tmp, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
