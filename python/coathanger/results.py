@@ -1,0 +1,968 @@
+"""Result objects of a continuation: labelled solutions, branches, diagrams.
+
+The data model follows ``docs/interfaces.md`` section 3 and AUTO-07p's
+conventions, so that AUTO users find what they expect:
+
+- :class:`Solution` is one labelled solution (what AUTO stores in an s-file):
+  the mesh nodes ``t`` (mesh points plus NCOL-1 equally spaced interior points
+  per interval, ``nnodes = NTST*NCOL + 1``), the profile ``u`` (nnodes, ndim),
+  all parameters ``par`` (``par[i-1]`` is PAR(i)), the free parameter indices
+  ``icp`` (1-based), and the tangent (``udot``, ``pardot``) when known.
+- :class:`Branch` is one branch of a bifurcation diagram (what AUTO stores in a
+  b-file section), with a row per computed point: ``pt``, ``ty``, ``lab``,
+  ``par`` (npoints, npar), ``l2norm``, ``umax``, ``umin``, ``u0``, ``u1``
+  (npoints, ndim), plus the labelled ``solutions``.
+- :class:`BifurcationDiagram` is an ordered list of branches, with AUTO-style
+  label access (``d(3)``, ``d("BP1")``, ``d("BP")``), concatenation
+  (``d1 + d2``) and relabelling (``d.relabel()``, AUTO's ``rl``).
+
+TY codes are AUTO-07p's (``TY_NAMES``); for boundary value problems the ones
+that occur are 0 (regular, unlabelled), 4 (regular labelled every NPR steps,
+``RG``), 5 (``LP``), 6 (``BP``), -4 (``UZ``), 9 (``EP``), -9 (``MX``).  On
+branches continued in extended systems AUTO adds ``10*ITPST`` (e.g. 65); the
+name is taken from the last digit, as AUTO does.
+
+This module is pure Python + numpy and never imports the compiled engine.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import re
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any, Iterable, Iterator, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+__all__ = [
+    "TY_NAMES", "TY_REGULAR", "TY_RG", "TY_UZ", "TY_LP", "TY_BP", "TY_EP",
+    "TY_MX", "ty_name", "ty_code", "parse_label_spec", "normalize_names",
+    "newton_cotes_weights", "auto_l2norm", "auto_integral",
+    "auto_l2norm_component", "Solution", "Point", "Branch",
+    "BifurcationDiagram",
+]
+
+# --------------------------------------------------------------------------
+# TY codes (AUTO-07p, src/support.f90 ATYPES/LBTYPE and python parseB.py)
+# --------------------------------------------------------------------------
+
+TY_REGULAR = 0   #: regular point, not labelled (b-file only)
+TY_RG = 4        #: regular point labelled every NPR steps (AUTO prints no name)
+TY_UZ = -4       #: user-requested point (UZR, UZSTOP)
+TY_LP = 5        #: fold of a BVP (AUTO's "LP (ODE)")
+TY_BP = 6        #: branch point of a BVP
+TY_EP = 9        #: end point, normal begin or end
+TY_MX = -9       #: abnormal termination (no convergence)
+
+#: AUTO-07p's short names by TY code.  4 is "RG" in AUTO's Python layer
+#: (the Fortran screen output prints blanks for it).  1/2 are BP/LP of
+#: algebraic problems, 5/6 LP/BP of differential equations.
+TY_NAMES: dict[int, str] = {
+    0: "", 1: "BP", 2: "LP", 3: "HB", 4: "RG", -4: "UZ", 5: "LP", 6: "BP",
+    7: "PD", 8: "TR", 9: "EP", -9: "MX", -1: "BT", -2: "CP", -3: "ZH",
+    -5: "R1", -6: "R2", -7: "R3", -8: "R4", -32: "GH",
+    23: "LTR", 83: "LTR", 77: "PTR", 87: "PTR", 28: "LPD", 78: "LPD",
+    88: "TTR",
+}
+
+_ALL_TY_NAMES = sorted({n for n in TY_NAMES.values() if n}, key=len,
+                       reverse=True)
+
+
+def ty_name(code: int) -> str:
+    """AUTO's short name for a TY code ('' for 0, 'RG' for 4, 'BP' for 6...).
+
+    Codes of special points on branches of extended systems (``10*ITPST``
+    added, e.g. 65 or -24) are named after their last digit, as AUTO does.
+    """
+    code = int(code)
+    if code in (-32, 23, 83, 77, 87, 28, 78, 88):
+        return TY_NAMES[code]
+    reduced = code % 10 if code >= 0 else -((-code) % 10)
+    return TY_NAMES.get(reduced, "??")
+
+
+def ty_code(name: str, bvp: bool = True) -> int:
+    """Basic TY code of a short name: 'BP' -> 6 (BVP) or 1, 'LP' -> 5 or 2,
+    'UZ' -> -4, 'EP' -> 9, 'MX' -> -9, 'RG' -> 4, '' -> 0."""
+    name = name.strip().upper()
+    if name == "":
+        return 0
+    if name == "BP":
+        return 6 if bvp else 1
+    if name == "LP":
+        return 5 if bvp else 2
+    for code, n in TY_NAMES.items():
+        if n == name:
+            return code
+    raise ValueError(f"unknown AUTO point type {name!r}")
+
+
+def _ty_matches(code: int, name: str) -> bool:
+    return int(code) != 0 and ty_name(code) == name
+
+
+def parse_label_spec(spec: str) -> tuple[str, Optional[int]]:
+    """Split an AUTO label string: 'BP1' -> ('BP', 1), 'UZ' -> ('UZ', None),
+    'LPD2' -> ('LPD', 2).  Raises ValueError for anything else."""
+    s = spec.strip()
+    m = re.fullmatch(r"([A-Za-z]{2,3})(\d*)", s)
+    if not m or m.group(1).upper() not in _ALL_TY_NAMES:
+        raise ValueError(
+            f"{spec!r} is not an AUTO label: use a number, a type name "
+            f"({', '.join(sorted(_ALL_TY_NAMES))}) or a type name with a "
+            f"count such as 'BP1'")
+    return m.group(1).upper(), (int(m.group(2)) if m.group(2) else None)
+
+
+def normalize_names(names: Any) -> dict[int, str]:
+    """unames/parnames as AUTO's ``{index: name}`` (1-based).
+
+    Accepts a dict (keys int or digit strings), a list of names (index =
+    position + 1, ``None`` or '' skipped), a list of ``(index, name)`` pairs,
+    or None."""
+    if names is None:
+        return {}
+    out: dict[int, str] = {}
+    if isinstance(names, Mapping):
+        items = names.items()
+    else:
+        names = list(names)
+        if names and all(isinstance(x, (tuple, list)) and len(x) == 2
+                         for x in names):
+            items = names
+        else:
+            items = [(i + 1, n) for i, n in enumerate(names)]
+    for k, v in items:
+        if v is None or v == "":
+            continue
+        out[int(k)] = str(v)
+    return dict(sorted(out.items()))
+
+
+# --------------------------------------------------------------------------
+# AUTO's solution measures (src/mesh.f90: WINT, RNRMSQ, RINTG, RNRM2)
+# --------------------------------------------------------------------------
+
+_NC_CACHE: dict[int, np.ndarray] = {}
+
+
+def newton_cotes_weights(ncol: int) -> np.ndarray:
+    """Weights of the closed Newton-Cotes rule on NCOL+1 equally spaced points
+    of [0, 1] (AUTO's WINT; exact rationals, e.g. 7/90, 32/90, 12/90, ... for
+    NCOL=4)."""
+    if ncol < 1:
+        raise ValueError("ncol must be >= 1")
+    if ncol not in _NC_CACHE:
+        n = ncol
+        # solve sum_k w_k (k/n)^j = 1/(j+1), j = 0..n, exactly
+        a = [[Fraction(k, n) ** j for k in range(n + 1)] for j in range(n + 1)]
+        b = [Fraction(1, j + 1) for j in range(n + 1)]
+        m = len(b)
+        for col in range(m):
+            piv = next(r for r in range(col, m) if a[r][col] != 0)
+            a[col], a[piv] = a[piv], a[col]
+            b[col], b[piv] = b[piv], b[col]
+            for r in range(m):
+                if r != col and a[r][col] != 0:
+                    f = a[r][col] / a[col][col]
+                    a[r] = [x - f * y for x, y in zip(a[r], a[col])]
+                    b[r] -= f * b[col]
+        _NC_CACHE[n] = np.array([float(b[k] / a[k][k]) for k in range(m)])
+    return _NC_CACHE[ncol].copy()
+
+
+def _interval_data(t: np.ndarray, ncol: int) -> tuple[np.ndarray, int]:
+    t = np.asarray(t, dtype=float)
+    if (len(t) - 1) % ncol != 0:
+        raise ValueError(f"{len(t)} nodes do not fit NCOL={ncol} "
+                         "(need NTST*NCOL+1 nodes)")
+    ntst = (len(t) - 1) // ncol
+    dtm = t[ncol::ncol] - t[:-1:ncol]
+    return dtm, ntst
+
+
+def auto_l2norm(t, u, ncol: int, thu=None) -> float:
+    """AUTO's L2-NORM of a BVP solution (the b-file column for IPLT=0):
+    ``sqrt( sum_j dtm_j * sum_k w_k * sum_i THU(i) u_i(t_jk)^2 )`` with the
+    Newton-Cotes weights of :func:`newton_cotes_weights` on the NCOL+1 stored
+    nodes of each mesh interval (not the Gauss points)."""
+    u = np.asarray(u, dtype=float)
+    if u.ndim == 1:
+        u = u[:, None]
+    dtm, ntst = _interval_data(t, ncol)
+    w = newton_cotes_weights(ncol)
+    thu = np.ones(u.shape[1]) if thu is None else np.asarray(thu, float)
+    sq = (u ** 2) @ thu
+    total = 0.0
+    for j in range(ntst):
+        total += dtm[j] * float(w @ sq[j * ncol:(j + 1) * ncol + 1])
+    return math.sqrt(total)
+
+
+def auto_integral(t, u, ncol: int, i: int) -> float:
+    """AUTO's INTEGRAL U(i) (IPLT = NDIM + i): integral over [0, 1] of
+    component i (1-based) with the same quadrature as :func:`auto_l2norm`."""
+    u = np.asarray(u, dtype=float)
+    dtm, ntst = _interval_data(t, ncol)
+    w = newton_cotes_weights(ncol)
+    c = u[:, i - 1]
+    return float(sum(dtm[j] * (w @ c[j * ncol:(j + 1) * ncol + 1])
+                     for j in range(ntst)))
+
+
+def auto_l2norm_component(t, u, ncol: int, i: int) -> float:
+    """AUTO's L2-NORM U(i) (IPLT = 2*NDIM + i)."""
+    u = np.asarray(u, dtype=float)
+    dtm, ntst = _interval_data(t, ncol)
+    w = newton_cotes_weights(ncol)
+    c = u[:, i - 1] ** 2
+    return math.sqrt(sum(dtm[j] * (w @ c[j * ncol:(j + 1) * ncol + 1])
+                         for j in range(ntst)))
+
+
+# --------------------------------------------------------------------------
+# helpers for names
+# --------------------------------------------------------------------------
+
+_INDEXED = re.compile(r"^\s*(PAR|U)\s*\(\s*(\d+)\s*\)\s*$", re.IGNORECASE)
+
+
+def _resolve(key: Union[int, str], names: Mapping[int, str], kind: str,
+             n: Optional[int] = None) -> Optional[int]:
+    """1-based index of key (int, 'PAR(i)'/'U(i)' or a name), or None."""
+    if isinstance(key, (int, np.integer)) and not isinstance(key, bool):
+        i = int(key)
+    else:
+        s = str(key)
+        m = _INDEXED.match(s)
+        if m and m.group(1).upper() == kind:
+            i = int(m.group(2))
+        else:
+            i = next((k for k, v in names.items() if v == s), None)
+            if i is None:
+                return None
+    if i < 1 or (n is not None and i > n):
+        return None
+    return i
+
+
+def _jsonable(x: Any) -> Any:
+    """Plain Python numbers/lists for JSON (NaN and infinities -> None)."""
+    if isinstance(x, np.ndarray):
+        return [_jsonable(v) for v in x.tolist()]
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, Mapping):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    return x
+
+
+# --------------------------------------------------------------------------
+# Solution
+# --------------------------------------------------------------------------
+
+@dataclass(eq=False)
+class Solution:
+    """One labelled solution, as in an AUTO s-file.
+
+    ``t`` (nnodes,), ``u`` (nnodes, ndim), ``par`` (npar,) with
+    ``par[i-1] = PAR(i)``, ``icp`` the free parameters (1-based, NFPR of them),
+    ``udot`` (nnodes, ndim) and ``pardot`` (NFPR,) the branch direction (may be
+    None).  ``isw``, ``ips``, ``npari``, ``ipriv`` are the remaining fields of
+    AUTO's s-file header; ``header_nfpr`` keeps the header's NFPR for a
+    solution read without direction (whose icp AUTO does not store).
+    """
+
+    label: int
+    ty: int
+    pt: int
+    branch: int
+    ntst: int
+    ncol: int
+    t: np.ndarray
+    u: np.ndarray
+    par: np.ndarray
+    icp: list = field(default_factory=lambda: [1])
+    udot: Optional[np.ndarray] = None
+    pardot: Optional[np.ndarray] = None
+    unames: dict = field(default_factory=dict)
+    parnames: dict = field(default_factory=dict)
+    isw: int = 1
+    ips: int = 4
+    npari: int = 0
+    ipriv: int = 0
+    header_nfpr: int = 0
+
+    def __post_init__(self):
+        self.label, self.ty, self.pt = int(self.label), int(self.ty), int(self.pt)
+        self.branch, self.ntst, self.ncol = (int(self.branch), int(self.ntst),
+                                             int(self.ncol))
+        self.t = np.asarray(self.t, dtype=float).reshape(-1)
+        u = np.asarray(self.u, dtype=float)
+        if u.ndim == 1:
+            u = u.reshape(len(self.t), -1) if len(self.t) else u[None, :]
+        self.u = u
+        if u.shape[0] != len(self.t):
+            raise ValueError(f"Solution {self.label}: u has {u.shape[0]} rows "
+                             f"but t has {len(self.t)} nodes")
+        if self.ntst > 0 and len(self.t) != self.ntst * self.ncol + 1:
+            raise ValueError(
+                f"Solution {self.label}: {len(self.t)} nodes, but NTST={self.ntst}"
+                f" NCOL={self.ncol} need NTST*NCOL+1 = "
+                f"{self.ntst * self.ncol + 1}")
+        self.par = np.asarray(self.par, dtype=float).reshape(-1)
+        self.icp = [int(i) for i in np.atleast_1d(self.icp)]
+        if self.udot is not None:
+            self.udot = np.asarray(self.udot, dtype=float).reshape(u.shape)
+        if self.pardot is not None:
+            self.pardot = np.asarray(self.pardot, dtype=float).reshape(-1)
+        self.unames = normalize_names(self.unames)
+        self.parnames = normalize_names(self.parnames)
+
+    # --- sizes and names
+    @property
+    def ndim(self) -> int:
+        return self.u.shape[1]
+
+    @property
+    def npar(self) -> int:
+        return len(self.par)
+
+    @property
+    def nnodes(self) -> int:
+        return len(self.t)
+
+    @property
+    def nfpr(self) -> int:
+        """Number of free parameters: len(icp), or the NFPR of the s-file
+        header this solution came from when its icp is not known."""
+        return len(self.icp) if self.icp else self.header_nfpr
+
+    @property
+    def ty_name(self) -> str:
+        return ty_name(self.ty)
+
+    @property
+    def has_direction(self) -> bool:
+        return self.udot is not None and self.pardot is not None
+
+    def __repr__(self) -> str:
+        return (f"Solution(label={self.label}, {self.ty_name or self.ty!r}, "
+                f"branch={self.branch}, pt={self.pt}, ntst={self.ntst}, "
+                f"ncol={self.ncol}, ndim={self.ndim}, npar={self.npar})")
+
+    def uname(self, i: int) -> str:
+        """Name of component i (1-based): its uname or 'U(i)'."""
+        return self.unames.get(i, f"U({i})")
+
+    def parname(self, i: int) -> str:
+        """Name of parameter i (1-based): its parname or 'PAR(i)'."""
+        return self.parnames.get(i, f"PAR({i})")
+
+    def component_index(self, key: Union[int, str]) -> int:
+        i = _resolve(key, self.unames, "U", self.ndim)
+        if i is None:
+            raise KeyError(f"no solution component {key!r} (components: "
+                           f"{[self.uname(k) for k in range(1, self.ndim + 1)]})")
+        return i
+
+    def parameter_index(self, key: Union[int, str]) -> int:
+        i = _resolve(key, self.parnames, "PAR", self.npar)
+        if i is None:
+            raise KeyError(f"no parameter {key!r} (parameters: "
+                           f"{[self.parname(k) for k in range(1, self.npar + 1)]})")
+        return i
+
+    def component(self, key: Union[int, str]) -> np.ndarray:
+        """Column of u by 1-based index, 'U(i)' or uname."""
+        return self.u[:, self.component_index(key) - 1]
+
+    def parameter(self, key: Union[int, str]) -> float:
+        """PAR value by 1-based index, 'PAR(i)' or parname."""
+        return float(self.par[self.parameter_index(key) - 1])
+
+    def __getitem__(self, key):
+        """AUTO-like access: 't', a component name ('u', 'U(1)') -> array;
+        a parameter name ('lambda', 'PAR(1)') -> value; 'LAB', 'TY',
+        'TY name', 'PT', 'BR', 'NTST', 'NCOL', 'ISW' -> header fields."""
+        simple = {"t": lambda: self.t, "LAB": lambda: self.label,
+                  "TY": lambda: self.ty_name, "TY number": lambda: self.ty,
+                  "TY name": lambda: self.ty_name, "PT": lambda: self.pt,
+                  "BR": lambda: self.branch, "NTST": lambda: self.ntst,
+                  "NCOL": lambda: self.ncol, "ISW": lambda: self.isw,
+                  "IPS": lambda: self.ips}
+        if isinstance(key, str) and key in simple:
+            return simple[key]()
+        if isinstance(key, str):
+            m = _INDEXED.match(key)
+            if m:
+                if m.group(1).upper() == "U":
+                    return self.component(key)
+                return self.parameter(key)
+            if key in self.unames.values():
+                return self.component(key)
+            if key in self.parnames.values():
+                return self.parameter(key)
+        raise KeyError(key)
+
+    # --- measures
+    def l2norm(self, thu=None) -> float:
+        """AUTO's L2-NORM of this solution (see :func:`auto_l2norm`)."""
+        return auto_l2norm(self.t, self.u, self.ncol, thu)
+
+    def integral(self, key: Union[int, str]) -> float:
+        return auto_integral(self.t, self.u, self.ncol,
+                             self.component_index(key))
+
+    @property
+    def mesh(self) -> np.ndarray:
+        """The NTST+1 mesh points (every NCOL-th node)."""
+        return self.t[::self.ncol] if self.ncol > 0 else self.t.copy()
+
+    def copy(self) -> "Solution":
+        return copy.deepcopy(self)
+
+    def to_dict(self, arrays: bool = True) -> dict:
+        d = {"label": self.label, "ty": self.ty, "ty_name": self.ty_name,
+             "pt": self.pt, "branch": self.branch, "ntst": self.ntst,
+             "ncol": self.ncol, "ndim": self.ndim, "npar": self.npar,
+             "isw": self.isw, "icp": list(self.icp),
+             "par": {self.parname(i + 1): float(v)
+                     for i, v in enumerate(self.par)},
+             "l2norm": self.l2norm() if self.ntst > 0 else None}
+        if arrays:
+            d["t"] = self.t
+            d["u"] = {self.uname(i + 1): self.u[:, i] for i in range(self.ndim)}
+            if self.udot is not None:
+                d["udot"] = {self.uname(i + 1): self.udot[:, i]
+                             for i in range(self.ndim)}
+            if self.pardot is not None:
+                d["pardot"] = self.pardot
+        return _jsonable(d)
+
+
+# --------------------------------------------------------------------------
+# Point (one row of a branch)
+# --------------------------------------------------------------------------
+
+@dataclass(eq=False)
+class Point:
+    """One computed point of a branch (a b-file row) and, when the point is
+    labelled and stored, its :class:`Solution`."""
+
+    branch: "Branch"
+    index: int
+
+    @property
+    def pt(self) -> int:
+        return int(self.branch.pt[self.index])
+
+    @property
+    def ty(self) -> int:
+        return int(self.branch.ty[self.index])
+
+    @property
+    def ty_name(self) -> str:
+        return ty_name(self.ty)
+
+    @property
+    def lab(self) -> int:
+        return int(self.branch.lab[self.index])
+
+    label = lab
+
+    @property
+    def par(self) -> np.ndarray:
+        return self.branch.par[self.index]
+
+    @property
+    def l2norm(self) -> float:
+        return float(self.branch.l2norm[self.index])
+
+    @property
+    def solution(self) -> Optional[Solution]:
+        if self.lab == 0:
+            return None
+        return self.branch._solution_by_label(self.lab)
+
+    def __getitem__(self, name: str):
+        return self.branch.column(name)[self.index]
+
+    def __repr__(self) -> str:
+        return (f"Point(BR={self.branch.number}, PT={self.pt}, "
+                f"TY={self.ty_name or self.ty}, LAB={self.lab})")
+
+
+# --------------------------------------------------------------------------
+# Branch
+# --------------------------------------------------------------------------
+
+def _as_2d(a, n: int, width: Optional[int], what: str) -> np.ndarray:
+    if a is None:
+        return np.full((n, width or 0), np.nan)
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 1:
+        a = a.reshape(n, -1) if n else a.reshape(0, -1)
+    if a.shape[0] != n:
+        raise ValueError(f"Branch: {what} has {a.shape[0]} rows, expected {n}")
+    return a
+
+
+@dataclass(eq=False)
+class Branch:
+    """One branch: a row per computed point plus the labelled solutions.
+
+    Arrays: ``pt``, ``ty``, ``lab`` (npoints,) int; ``par`` (npoints, npar);
+    ``l2norm`` (npoints,); ``umax``, ``umin``, ``u0``, ``u1`` (npoints, ndim).
+    Unknown values are NaN (e.g. parameters that a b-file does not list).
+    ``icp`` is AUTO's user ICP list (the first NFPR entries are the free
+    parameters, further ones are only printed).  ``columns`` holds extra named
+    columns, e.g. those read from a b-file ('INTEGRAL u') or measures the
+    engine supplies; :meth:`column` finds them by name.
+    """
+
+    number: int = 1
+    icp: Sequence[int] = (1,)
+    pt: Optional[np.ndarray] = None
+    ty: Optional[np.ndarray] = None
+    lab: Optional[np.ndarray] = None
+    par: Optional[np.ndarray] = None
+    l2norm: Optional[np.ndarray] = None
+    umax: Optional[np.ndarray] = None
+    umin: Optional[np.ndarray] = None
+    u0: Optional[np.ndarray] = None
+    u1: Optional[np.ndarray] = None
+    solutions: list = field(default_factory=list)
+    constants: Optional[Mapping] = None
+    parnames: dict = field(default_factory=dict)
+    unames: dict = field(default_factory=dict)
+    columns: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.number = int(self.number)
+        icp = self.icp
+        icp = [icp] if isinstance(icp, (str, int, np.integer)) else list(icp)
+        self.icp = [i if isinstance(i, str) else int(i) for i in icp]
+        n = None
+        for a in (self.pt, self.ty, self.lab, self.par, self.l2norm,
+                  self.umax):
+            if a is not None:
+                n = len(a)
+                break
+        n = 0 if n is None else n
+        self.pt = (np.arange(1, n + 1) if self.pt is None
+                   else np.asarray(self.pt, dtype=int).reshape(-1))
+        self.ty = (np.zeros(n, int) if self.ty is None
+                   else np.asarray(self.ty, dtype=int).reshape(-1))
+        self.lab = (np.zeros(n, int) if self.lab is None
+                    else np.asarray(self.lab, dtype=int).reshape(-1))
+        for name in ("pt", "ty", "lab"):
+            if len(getattr(self, name)) != n:
+                raise ValueError(f"Branch {self.number}: {name} has "
+                                 f"{len(getattr(self, name))} entries, expected {n}")
+        self.parnames = normalize_names(self.parnames)
+        self.unames = normalize_names(self.unames)
+        sol0 = self.solutions[0] if self.solutions else None
+        if not self.parnames and sol0 is not None:
+            self.parnames = dict(sol0.parnames)
+        if not self.unames and sol0 is not None:
+            self.unames = dict(sol0.unames)
+        npar = None
+        if self.par is None:
+            npar = max([sol0.npar if sol0 is not None else 0]
+                       + [i for i in self.icp if isinstance(i, int)]
+                       + list(self.parnames))
+        self.par = _as_2d(self.par, n, npar, "par")
+        ndim = None
+        for a in (self.umax, self.umin, self.u0, self.u1):
+            if a is not None:
+                a = np.asarray(a)
+                ndim = a.shape[1] if a.ndim == 2 else (a.size // n if n else 0)
+                break
+        if ndim is None:
+            ndim = sol0.ndim if sol0 is not None else max([0] + list(self.unames))
+        self.umax = _as_2d(self.umax, n, ndim, "umax")
+        self.umin = _as_2d(self.umin, n, ndim, "umin")
+        self.u0 = _as_2d(self.u0, n, ndim, "u0")
+        self.u1 = _as_2d(self.u1, n, ndim, "u1")
+        self.l2norm = (np.full(n, np.nan) if self.l2norm is None
+                       else np.asarray(self.l2norm, dtype=float).reshape(-1))
+        self.solutions = list(self.solutions)
+        self.columns = {k: np.asarray(v) for k, v in self.columns.items()}
+
+    # --- sizes and names
+    def __len__(self) -> int:
+        return len(self.pt)
+
+    @property
+    def npoints(self) -> int:
+        return len(self.pt)
+
+    @property
+    def npar(self) -> int:
+        return self.par.shape[1]
+
+    @property
+    def ndim(self) -> int:
+        return self.umax.shape[1]
+
+    @property
+    def ty_names(self) -> list[str]:
+        return [ty_name(c) for c in self.ty]
+
+    def __repr__(self) -> str:
+        labs = ", ".join(f"{ty_name(t) or t}{l}" for t, l in
+                         zip(self.ty, self.lab) if l != 0)
+        return (f"Branch({self.number}, {self.npoints} points, icp={self.icp}, "
+                f"labels: {labs or 'none'}, {len(self.solutions)} solutions)")
+
+    def uname(self, i: int) -> str:
+        return self.unames.get(i, f"U({i})")
+
+    def parname(self, i: int) -> str:
+        return self.parnames.get(i, f"PAR({i})")
+
+    def icp_indices(self) -> list[int]:
+        """ICP as 1-based indices (names resolved through parnames)."""
+        out = []
+        for k in self.icp:
+            i = _resolve(k, self.parnames, "PAR")
+            if i is None:
+                raise KeyError(f"Branch {self.number}: ICP entry {k!r} is not "
+                               f"a known parameter")
+            out.append(i)
+        return out
+
+    # --- columns
+    def column(self, name: Union[str, int]) -> np.ndarray:
+        """A column by name: a parameter ('lambda', 'PAR(1)', or a 1-based
+        index), 'L2-NORM', 'MAX x' / 'MIN x' (x a uname or 'U(i)'),
+        'x(0)' / 'x(1)' (the value at t=0 / t=1), 'PT', 'TY', 'TY name',
+        'LAB', 'BR', or any name in ``self.columns`` (e.g. 'INTEGRAL u' read
+        from a b-file)."""
+        if isinstance(name, str):
+            if name in self.columns:
+                return self.columns[name]
+            s = name.strip()
+            if s in self.columns:
+                return self.columns[s]
+            fixed = {"PT": self.pt, "TY": self.ty, "TY number": self.ty,
+                     "LAB": self.lab, "BR": np.full(len(self), self.number),
+                     "L2-NORM": self.l2norm}
+            if s in fixed:
+                return fixed[s]
+            if s == "TY name":
+                return np.array(self.ty_names, dtype=object)
+            m = re.fullmatch(r"(MAX|MIN)\s+(.+)", s)
+            if m:
+                i = _resolve(m.group(2), self.unames, "U", self.ndim)
+                if i is not None:
+                    arr = self.umax if m.group(1) == "MAX" else self.umin
+                    return arr[:, i - 1]
+            m = re.fullmatch(r"(.+)\(([01])\)", s)
+            if m:
+                i = _resolve(m.group(1), self.unames, "U", self.ndim)
+                if i is not None:
+                    return (self.u0 if m.group(2) == "0" else self.u1)[:, i - 1]
+        i = _resolve(name, self.parnames, "PAR", self.npar)
+        if i is not None:
+            return self.par[:, i - 1]
+        raise KeyError(f"Branch {self.number}: no column {name!r}; known: "
+                       f"{self.column_names()}")
+
+    def __getitem__(self, key):
+        if isinstance(key, (int, np.integer)):
+            return self.point(int(key))
+        return self.column(key)
+
+    def column_names(self) -> list[str]:
+        names = [self.parname(i) for i in range(1, self.npar + 1)]
+        names += ["L2-NORM"]
+        names += [f"MAX {self.uname(i)}" for i in range(1, self.ndim + 1)]
+        names += [f"MIN {self.uname(i)}" for i in range(1, self.ndim + 1)]
+        names += [f"{self.uname(i)}(0)" for i in range(1, self.ndim + 1)]
+        names += [f"{self.uname(i)}(1)" for i in range(1, self.ndim + 1)]
+        return names + [k for k in self.columns if k not in names]
+
+    # --- points and labels
+    def point(self, index: int) -> Point:
+        n = len(self)
+        if index < 0:
+            index += n
+        if not 0 <= index < n:
+            raise IndexError(f"Branch {self.number} has {n} points")
+        return Point(self, index)
+
+    def points(self) -> list[Point]:
+        return [Point(self, i) for i in range(len(self))]
+
+    def labels(self) -> list[int]:
+        """Labels of the labelled points, in order."""
+        if len(self):
+            return [int(l) for l in self.lab if l != 0]
+        return [s.label for s in self.solutions]
+
+    def indices_of_type(self, name: str) -> list[int]:
+        name = name.upper()
+        return [i for i, c in enumerate(self.ty) if _ty_matches(c, name)]
+
+    def points_of_type(self, name: str) -> list[Point]:
+        """Points whose TY has this AUTO name ('BP', 'LP', 'UZ', 'EP', 'MX',
+        'RG'); AUTO's ``branch("BP")`` selection."""
+        return [Point(self, i) for i in self.indices_of_type(name)]
+
+    def _solution_by_label(self, label: int) -> Optional[Solution]:
+        for s in self.solutions:
+            if s.label == label:
+                return s
+        return None
+
+    def solution(self, label: Union[int, str]) -> Solution:
+        """The stored solution by label number or AUTO label string ('BP1' =
+        first BP of this branch)."""
+        if isinstance(label, str) and not label.strip().lstrip("-").isdigit():
+            name, count = parse_label_spec(label)
+            if count is None:
+                raise KeyError(f"{label!r} names a type, not one solution; "
+                               f"use points_of_type or {label}1")
+            lab = self._nth_label_of_type(name, count)
+            if lab is None:
+                raise KeyError(f"Branch {self.number}: no {label}")
+            label = lab
+        s = self._solution_by_label(int(label))
+        if s is None:
+            raise KeyError(f"Branch {self.number}: no stored solution with "
+                           f"label {label}")
+        return s
+
+    def _labelled_of_type(self, name: str) -> list[int]:
+        if len(self):
+            return [int(self.lab[i]) for i in self.indices_of_type(name)
+                    if self.lab[i] != 0]
+        return [s.label for s in self.solutions if _ty_matches(s.ty, name)]
+
+    def _nth_label_of_type(self, name: str, count: int) -> Optional[int]:
+        labs = self._labelled_of_type(name)
+        return labs[count - 1] if 1 <= count <= len(labs) else None
+
+    def __call__(self, label=None):
+        return BifurcationDiagram([self])(label)
+
+    def __add__(self, other):
+        return BifurcationDiagram([self]) + other
+
+    def copy(self) -> "Branch":
+        return copy.deepcopy(self)
+
+    def to_dict(self, solutions: bool = False) -> dict:
+        """Machine-readable numbers: every column by name, the labelled points
+        with their parameter values, and optionally the solution arrays."""
+        cols: dict[str, Any] = {"PT": self.pt, "TY": self.ty,
+                                "TY name": self.ty_names, "LAB": self.lab}
+        for i in range(1, self.npar + 1):
+            cols[self.parname(i)] = self.par[:, i - 1]
+        cols["L2-NORM"] = self.l2norm
+        for i in range(1, self.ndim + 1):
+            cols[f"MAX {self.uname(i)}"] = self.umax[:, i - 1]
+            cols[f"MIN {self.uname(i)}"] = self.umin[:, i - 1]
+            cols[f"{self.uname(i)}(0)"] = self.u0[:, i - 1]
+            cols[f"{self.uname(i)}(1)"] = self.u1[:, i - 1]
+        for k, v in self.columns.items():
+            cols.setdefault(k, v)
+        labelled = []
+        for i in range(len(self)):
+            if self.lab[i] == 0:
+                continue
+            labelled.append({
+                "label": int(self.lab[i]), "ty": int(self.ty[i]),
+                "ty_name": ty_name(self.ty[i]), "pt": int(self.pt[i]),
+                "index": i,
+                "par": {self.parname(j + 1): self.par[i, j]
+                        for j in range(self.npar)},
+                "l2norm": self.l2norm[i]})
+        d = {"number": self.number, "icp": list(self.icp),
+             "npoints": len(self), "parnames": self.parnames,
+             "unames": self.unames, "columns": cols, "labelled": labelled}
+        if solutions:
+            d["solutions"] = [s.to_dict() for s in self.solutions]
+        return _jsonable(d)
+
+
+# --------------------------------------------------------------------------
+# BifurcationDiagram
+# --------------------------------------------------------------------------
+
+class BifurcationDiagram:
+    """An ordered list of :class:`Branch` objects with AUTO-style access.
+
+    - ``d[i]`` the i-th branch, ``d["BP1"]`` / ``d.solution("BP1")`` the
+      first BP solution across the diagram, ``d.solution(5)`` the solution with
+      label 5;
+    - ``d("BP")`` all BP solutions, ``d([2, 'UZ3'])`` a list, ``d()`` all;
+    - ``d1 + d2`` concatenation, ``d.relabel()`` labels renumbered 1..N in
+      branch order (AUTO's ``rl``);
+    - ``d.to_dict()``, ``d.to_json()`` machine-readable numbers.
+    """
+
+    def __init__(self, branches: Iterable[Branch] = ()):
+        self.branches: list[Branch] = []
+        for b in branches:
+            self.append(b)
+
+    # --- list behaviour
+    def append(self, branch: Branch) -> None:
+        if not isinstance(branch, Branch):
+            raise TypeError(f"expected a Branch, got {type(branch).__name__}")
+        self.branches.append(branch)
+
+    def extend(self, branches: Iterable[Branch]) -> None:
+        for b in branches:
+            self.append(b)
+
+    def __len__(self) -> int:
+        return len(self.branches)
+
+    def __iter__(self) -> Iterator[Branch]:
+        return iter(self.branches)
+
+    def __getitem__(self, key):
+        if isinstance(key, slice):
+            return BifurcationDiagram(self.branches[key])
+        if isinstance(key, (int, np.integer)):
+            return self.branches[int(key)]
+        return self.solution(key)
+
+    def __add__(self, other) -> "BifurcationDiagram":
+        if isinstance(other, Branch):
+            other = [other]
+        elif isinstance(other, BifurcationDiagram):
+            other = other.branches
+        else:
+            other = list(other)
+        return BifurcationDiagram(self.branches + list(other))
+
+    def __radd__(self, other) -> "BifurcationDiagram":
+        if other == 0:      # sum([...])
+            return BifurcationDiagram(self.branches)
+        if isinstance(other, Branch):
+            other = [other]
+        return BifurcationDiagram(list(other) + self.branches)
+
+    def __repr__(self) -> str:
+        return (f"BifurcationDiagram({len(self)} branches, labels "
+                f"{self.labels()})")
+
+    # --- solutions and labels
+    @property
+    def solutions(self) -> list[Solution]:
+        return [s for b in self.branches for s in b.solutions]
+
+    def labels(self) -> list[int]:
+        return [l for b in self.branches for l in b.labels()]
+
+    def points_of_type(self, name: str) -> list[Point]:
+        return [p for b in self.branches for p in b.points_of_type(name)]
+
+    def solution(self, label: Union[int, str]) -> Solution:
+        """A solution by label number (first match in branch order) or AUTO
+        label string ('BP1' = first BP across the diagram, 'UZ3' third UZ)."""
+        if isinstance(label, (int, np.integer)) or (
+                isinstance(label, str) and label.strip().lstrip("-").isdigit()):
+            label = int(label)
+            for b in self.branches:
+                s = b._solution_by_label(label)
+                if s is not None:
+                    return s
+            raise KeyError(f"no solution with label {label} "
+                           f"(labels: {self.labels()})")
+        name, count = parse_label_spec(label)
+        if count is None:
+            raise KeyError(f"{label!r} names a type, not one solution: use "
+                           f"diagram({label!r}) for all of them or {label}1")
+        n = count
+        for b in self.branches:
+            labs = b._labelled_of_type(name)
+            if n <= len(labs):
+                s = b._solution_by_label(labs[n - 1])
+                if s is None:
+                    raise KeyError(f"{label} (label {labs[n - 1]}) has no "
+                                   "stored solution")
+                return s
+            n -= len(labs)
+        raise KeyError(f"no {label}: the diagram has "
+                       f"{count - n} {name} points")
+
+    getLabel = solution   # AUTO's name
+
+    def solutions_of_type(self, name: str) -> list[Solution]:
+        name = name.upper()
+        out = []
+        for b in self.branches:
+            for lab in b._labelled_of_type(name):
+                s = b._solution_by_label(lab)
+                if s is not None:
+                    out.append(s)
+        return out
+
+    def __call__(self, label=None):
+        """AUTO's ``bd(label)``: None -> all solutions; an int or 'BP1' ->
+        that solution; a type name 'BP' -> list of those solutions; a list ->
+        list of the solutions named by its items."""
+        if label is None:
+            return self.solutions
+        if isinstance(label, (list, tuple)):
+            out = []
+            for item in label:
+                r = self(item)
+                out.extend(r if isinstance(r, list) else [r])
+            return out
+        if isinstance(label, str):
+            name, count = parse_label_spec(label) if not \
+                label.strip().lstrip("-").isdigit() else (None, None)
+            if name is not None and count is None:
+                return self.solutions_of_type(name)
+        return self.solution(label)
+
+    # --- transformations
+    def relabel(self, start: int = 1) -> "BifurcationDiagram":
+        """A copy with labels renumbered start, start+1, ... over all labelled
+        points, branch by branch in order (AUTO's ``rl``); stored solutions
+        get their point's new label."""
+        new = copy.deepcopy(self)
+        label = start
+        for b in new.branches:
+            mapping: dict[int, list[int]] = {}
+            if len(b):
+                for i in range(len(b)):
+                    if b.lab[i] != 0:
+                        mapping.setdefault(int(b.lab[i]), []).append(label)
+                        b.lab[i] = label
+                        label += 1
+            for s in b.solutions:
+                queue = mapping.get(s.label)
+                if queue:
+                    s.label = queue.pop(0)
+                elif not len(b):
+                    s.label = label
+                    label += 1
+        return new
+
+    def copy(self) -> "BifurcationDiagram":
+        return copy.deepcopy(self)
+
+    def to_dict(self, solutions: bool = False) -> dict:
+        return {"branches": [b.to_dict(solutions=solutions)
+                             for b in self.branches]}
+
+    def to_json(self, solutions: bool = False, **kw) -> str:
+        kw.setdefault("indent", 1)
+        return json.dumps(self.to_dict(solutions=solutions), **kw)
