@@ -99,7 +99,7 @@ contains
     select case (mode)
     case (start_fresh)
        call set_parameter_row(ws, st, x, 1)
-       call newton(ws, prob, st, x, nit, ok, why)
+       call newton(ws, prob, st, x, nit, ok, why, refactor=.true.)
        if (.not. ok) then
           call fail(rec, status_mx, 'starting solution did not converge: '//trim(why))
           return
@@ -111,7 +111,7 @@ contains
     case (start_with_tangent)
        call normalise(ws, st, x)
        call set_arclength_row(ws, st, x, 0.0_dp)
-       call newton(ws, prob, st, x, nit, ok, why)
+       call newton(ws, prob, st, x, nit, ok, why, refactor=.true.)
        if (.not. ok) then
           call fail(rec, status_mx, 'restart solution did not converge: '//trim(why))
           return
@@ -218,7 +218,8 @@ contains
        end if
        if (st%iad > 0) then
           steps_since_adapt = steps_since_adapt + 1
-          if (steps_since_adapt >= st%iad) then
+          ! Not at a located event: its test value is ~0 with either sign.
+          if (steps_since_adapt >= st%iad .and. ev == 0) then
              steps_since_adapt = 0
              call adapt(ws, prob, st, x, tau)
           end if
@@ -400,8 +401,8 @@ contains
   end function residual_has_nan
 
   ! Newton (Jacobian updated in the first NWTN iterations, chord after) on the
-  ! bordered system; on success the factorisation is that of the converged point.
-  subroutine newton(ws, prob, st, x, nit, ok, why)
+  ! bordered system; with refactor, the factorisation is that of the converged point.
+  subroutine newton(ws, prob, st, x, nit, ok, why, refactor)
     type(workspace_t), intent(inout) :: ws
     type(problem_t), intent(in) :: prob
     type(settings_t), intent(in) :: st
@@ -409,6 +410,7 @@ contains
     integer, intent(out) :: nit
     logical, intent(out) :: ok
     character(len=*), intent(out) :: why
+    logical, intent(in), optional :: refactor
     integer :: it, info
     real(dp) :: du, dp_, umax, pmax
     logical :: jac
@@ -440,6 +442,11 @@ contains
        du = maxval(abs(ws%dx)) / (1.0_dp + umax)
        dp_ = maxval(abs(ws%dxp)) / (1.0_dp + pmax)
        if (du <= st%epsu .and. dp_ <= st%epsl) then
+          ! Regular steps reuse the last factorisation (as AUTO does) for
+          ! the tangent and the tests; event location refactors here.
+          ok = .true.
+          if (.not. present(refactor)) return
+          if (.not. refactor) return
           call evaluate_system(ws, prob, st, x, .true., info)
           if (residual_has_nan(ws) .or. info == -2) then
              why = 'NaN at the converged point'
@@ -598,7 +605,7 @@ contains
        xs%u = x%u + s * x%udot
        xs%par(st%icp) = x%par(st%icp) + s * x%pdot
        call set_arclength_row(ws, st, x, s)
-       call newton(ws, prob, st, xs, nit, ok, why)
+       call newton(ws, prob, st, xs, nit, ok, why, refactor=.true.)
        if (.not. ok) exit
        call tangent(ws, xs)
        call normalise(ws, st, xs)
@@ -625,7 +632,7 @@ contains
        xs%u = x%u + sa * x%udot
        xs%par(st%icp) = x%par(st%icp) + sa * x%pdot
        call set_arclength_row(ws, st, x, sa)
-       call newton(ws, prob, st, xs, nit, ok, why)
+       call newton(ws, prob, st, xs, nit, ok, why, refactor=.true.)
        call tangent(ws, xs)
        call normalise(ws, st, xs)
     end if
@@ -731,6 +738,7 @@ contains
     t = ws%col%t
     call adapt_and_interpolate(prob%ndim, st%ntst, st%ncol, t, x%u, x%udot, status)
     if (status /= 0) return
+    if (all(t == ws%col%t)) return
     call collocation_set_mesh(ws%col, t)
     call normalise(ws, st, x)
     if (ws%ev_bp > 0) then

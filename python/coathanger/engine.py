@@ -1,0 +1,178 @@
+"""Thin facade over the compiled engine (``coathanger._core`` via f90wrap).
+
+It packs constants and a starting solution into the flat arrays of
+``coathanger_api.run_continuation`` and turns the ``continuation_run`` it
+fills into a :class:`~coathanger.results.Branch`. Everything numerical happens
+in Fortran; this module only moves arrays.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+
+from .results import Branch, Solution
+
+#: Integer constants, in the order of api.f90's ``iconst``.
+INT_KEYS = ("NTST", "NCOL", "IAD", "ISP", "ISW", "ILP", "NMX", "NPR", "ITNW", "NWTN",
+            "IADS", "ITMX", "STOP_BP", "STOP_LP", "_SPARE1", "_SPARE2")
+#: Real constants, in the order of api.f90's ``rconst``.
+REAL_KEYS = ("DS", "DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS", "RL0", "RL1", "A0", "A1")
+
+START_FRESH, START_WITH_TANGENT, START_SWITCH = 0, 1, 2
+STATUS_OK, STATUS_MX, STATUS_NAN, STATUS_INPUT, STATUS_SINGULAR = 0, 1, 2, 3, 4
+
+_UNBOUNDED = float(np.finfo(float).max)
+
+
+class EngineError(RuntimeError):
+    """The engine stopped before the run could start, or on bad input."""
+
+    def __init__(self, message, status=STATUS_INPUT, branch=None):
+        super().__init__(message)
+        self.status = status
+        self.branch = branch
+
+
+@dataclass
+class Start:
+    """A starting point: mesh ``t`` (ntst+1,), ``ncol``, node values ``u``
+    (nnodes, ndim), parameters ``par`` (npar,), optional tangent."""
+
+    t: np.ndarray
+    ncol: int
+    u: np.ndarray
+    par: np.ndarray
+    udot: Optional[np.ndarray] = None
+    pardot: Optional[np.ndarray] = None
+
+    @property
+    def ntst(self) -> int:
+        return len(self.t) - 1
+
+    @classmethod
+    def from_solution(cls, sol: Solution) -> "Start":
+        return cls(t=np.asarray(sol.mesh, float), ncol=sol.ncol, u=sol.u, par=sol.par,
+                   udot=sol.udot, pardot=sol.pardot)
+
+
+@dataclass
+class RunStats:
+    """What a run cost: wall time, steps, Newton iterations, factorisations."""
+
+    seconds: float
+    steps: int
+    newton: int
+    factorisations: int
+
+
+def node_coordinates(t: np.ndarray, ncol: int) -> np.ndarray:
+    """Node coordinates: each mesh interval with ncol-1 equally spaced interior nodes."""
+    t = np.asarray(t, float)
+    h = np.diff(t)
+    inner = t[:-1, None] + h[:, None] * (np.arange(ncol) / ncol)[None, :]
+    return np.append(inner.ravel(), t[-1])
+
+
+def _core_api():
+    from . import core  # f90wrap shadow module of the extension
+    return core
+
+
+def _int_array(a, n=None):
+    a = np.asarray(a, dtype=np.int32).ravel()
+    if a.size == 0:
+        a = np.zeros(1, np.int32)
+    return np.asfortranarray(a)
+
+
+def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: int,
+               *, label0: int = 0, branch: int = 1, thl: Optional[dict] = None,
+               thu: Optional[dict] = None, uzr: Sequence = (), names=None) -> tuple:
+    """One continuation run. ``settings`` maps INT_KEYS/REAL_KEYS names to
+    values; ``icp`` are the free parameters (1-based); ``uzr`` holds
+    (parameter index, value, stop) triples. Returns (Branch, RunStats)."""
+    core = _core_api()
+    ndim, npar = problem.ndim, problem.npar
+    nfpar = len(icp)
+    iconst = np.zeros(len(INT_KEYS), np.int32)
+    for k, key in enumerate(INT_KEYS):
+        iconst[k] = int(settings.get(key, 0))
+    rconst = np.zeros(len(REAL_KEYS))
+    for k, key in enumerate(REAL_KEYS):
+        default = {"RL0": -_UNBOUNDED, "A0": -_UNBOUNDED, "RL1": _UNBOUNDED, "A1": _UNBOUNDED}.get(key, 0.0)
+        value = settings.get(key, default)
+        rconst[k] = default if value is None else float(value)
+    thl_arr = np.ones(npar)
+    for k, w in (thl or {}).items():
+        thl_arr[int(k) - 1] = float(w)
+    thu_arr = np.ones(ndim)
+    for k, w in (thu or {}).items():
+        thu_arr[int(k) - 1] = float(w)
+    uzr = list(uzr)
+    u0 = np.asfortranarray(np.asarray(start.u, float).T)
+    if u0.shape != (ndim, start.ntst * start.ncol + 1):
+        raise EngineError(f"starting solution has shape {np.asarray(start.u).shape}, expected "
+                          f"({start.ntst * start.ncol + 1}, {ndim}) for NTST={start.ntst}, NCOL={start.ncol}")
+    udot0 = np.zeros_like(u0) if start.udot is None else np.asfortranarray(np.asarray(start.udot, float).T)
+    pardot0 = np.zeros(nfpar) if start.pardot is None or len(start.pardot) != nfpar \
+        else np.asarray(start.pardot, float)
+    par0 = np.zeros(npar)
+    p = np.asarray(start.par, float)[:npar]
+    par0[:len(p)] = p
+
+    run = core.coathanger_api.continuation_run()
+    t_start = time.perf_counter()
+    core.coathanger_api.run_continuation(
+        run, int(problem.func_addr), int(problem.bcnd_addr), int(problem.icnd_addr),
+        ndim, problem.nbc, problem.nint, npar, nfpar, _int_array(icp), _int_array(iconst),
+        np.asfortranarray(rconst), thl_arr, thu_arr, len(uzr),
+        _int_array([int(z[0]) for z in uzr]), np.asarray([float(z[1]) for z in uzr] or [0.0]),
+        _int_array([int(bool(z[2])) for z in uzr]),
+        int(mode), start.ntst, int(start.ncol), u0.shape[1],
+        np.asarray(start.t, float), u0, par0, udot0, pardot0, int(label0))
+    seconds = time.perf_counter() - t_start
+    result = _branch_from_run(run, problem, icp, branch, settings, names)
+    stats = RunStats(seconds=seconds, steps=int(run.nsteps), newton=int(run.nnewton),
+                     factorisations=int(run.nfactor))
+    status, message = int(run.status), str(_text(run.message)).strip()
+    return result, stats, status, message
+
+
+def _text(value):
+    if isinstance(value, bytes):
+        return value.decode(errors="replace")
+    if isinstance(value, np.ndarray):
+        return b"".join(value.ravel().tolist()).decode(errors="replace")
+    return value
+
+
+def _branch_from_run(run, problem, icp, number, settings, names):
+    """Copy every array out of the Fortran-owned run (views die with it)."""
+    n = int(run.npoints)
+    unames = dict(enumerate(problem.unames, start=1))
+    parnames = dict(problem.parnames)
+    if n == 0:
+        return Branch(number=number, icp=list(icp), parnames=parnames, unames=unames,
+                      constants=dict(settings))
+    ntst, ncol = int(run.ntst), int(run.ncol)
+    solutions = []
+    for k in range(int(run.nsol)):
+        t = np.array(run.sol_t[:, k])
+        solutions.append(Solution(
+            label=int(run.sol_lab[k]), ty=int(run.sol_ty[k]), pt=int(run.sol_pt[k]), branch=number,
+            ntst=ntst, ncol=ncol, t=node_coordinates(t, ncol), u=np.array(run.sol_u[:, :, k]).T,
+            par=np.array(run.sol_par[:, k]), icp=list(icp), udot=np.array(run.sol_udot[:, :, k]).T,
+            pardot=np.array(run.sol_pardot[:, k]), unames=unames, parnames=parnames))
+    b = Branch(number=number, icp=list(icp), pt=np.array(run.pt[:n]), ty=np.array(run.ty[:n]),
+               lab=np.array(run.lab[:n]), par=np.array(run.par[:, :n]).T,
+               l2norm=np.array(run.l2norm[:n]), umax=np.array(run.umax[:, :n]).T,
+               umin=np.array(run.umin[:, :n]).T, u0=np.array(run.ustart[:, :n]).T,
+               u1=np.array(run.uend[:, :n]).T, solutions=solutions, constants=dict(settings),
+               parnames=parnames, unames=unames)
+    b.columns["NEWTON"] = np.array(run.nit[:n])
+    b.columns["STEP"] = np.array(run.step[:n])
+    return b

@@ -1,0 +1,225 @@
+"""AUTO-style driver: ``run``, restart from a label, switch branch, save, load.
+
+    import coathanger as ch
+    r1 = ch.run("bvp", c="demos/c.bvp")          # constants file, AUTO format
+    r2 = ch.run(r1("BP1"), ISW=-1, NMX=20)       # switch at the first BP
+    ch.save(r1 + r2, "bvp", directory="out")     # b.bvp, s.bvp, d.bvp
+
+A run returns a :class:`~coathanger.results.BifurcationDiagram` holding one
+branch. Constants are AUTO-07p's keys; keyword overrides are validated like a
+file, and every error names the key and where it came from.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import warnings
+from typing import Any, Optional
+
+import numpy as np
+
+from . import engine
+from .constants import Constants, ConstantsError, read_constants, validate
+from .results import BifurcationDiagram, Branch, Solution
+
+log = logging.getLogger("coathanger")
+
+__all__ = ["run", "problem", "NoConvergence", "RunError", "ConstantsError"]
+
+
+class RunError(RuntimeError):
+    """A run could not be carried out; ``diagram`` holds what was computed."""
+
+    def __init__(self, message, diagram=None):
+        super().__init__(message)
+        self.diagram = diagram
+
+
+class NoConvergence(RunError):
+    """Newton failed at DSMIN (an MX stop) and the caller asked to be told."""
+
+
+class NoConvergenceWarning(UserWarning):
+    """A branch ended in an MX point; the branch so far is kept."""
+
+
+_PROBLEMS: dict = {}
+
+
+def problem(source):
+    """A loaded problem from a built-in name, a Model or a CompiledProblem."""
+    from .compile import CompiledProblem, builtin_problem, compile_problem
+    from .symbolic import Model
+    if isinstance(source, CompiledProblem):
+        return source
+    if isinstance(source, Model):
+        key = ("model", id(source))
+        if key not in _PROBLEMS:
+            _PROBLEMS[key] = compile_problem(source)
+        return _PROBLEMS[key]
+    if isinstance(source, str):
+        key = ("builtin", source)
+        if key not in _PROBLEMS:
+            _PROBLEMS[key] = builtin_problem(source)
+        return _PROBLEMS[key]
+    raise TypeError(f"not a problem: {source!r} (give a built-in name, a Model or a CompiledProblem)")
+
+
+def _base_constants(c) -> Constants:
+    if c is None:
+        return Constants()
+    if isinstance(c, Constants):
+        return c.copy()
+    if isinstance(c, (str, os.PathLike)):
+        return read_constants(c)
+    return Constants(dict(c), source="<constants dict>")
+
+
+def _find_solution(store, irs, source_name) -> Solution:
+    if isinstance(store, (str, os.PathLike)):
+        from .autofiles import read_s
+        store = read_s(store)
+    if isinstance(store, Solution):
+        return store
+    if isinstance(store, (list, tuple)):
+        store = BifurcationDiagram([Branch(number=1, solutions=list(store))])
+    try:
+        return store(irs)
+    except Exception as exc:
+        raise ConstantsError(f"{source_name}: IRS = {irs!r}: no such labelled solution ({exc})",
+                             key="IRS", value=irs) from None
+
+
+def _stop_counts(c: Constants) -> dict:
+    """SP/STOP entries as engine switches: 'LP0' turns fold detection off,
+    'BP3' stops at the third branch point."""
+    out = {}
+    for key in ("SP", "STOP"):
+        for item in c[key]:
+            kind, num = item[:2].upper(), item[2:]
+            if kind not in ("LP", "BP", "UZ", "EP", "MX"):
+                raise ConstantsError(f"{c.source}: {key} entry {item!r}: coathanger's BVP engine "
+                                     "detects LP, BP and UZ points only", key=key, value=item)
+            if not num:
+                continue
+            n = int(num)
+            if kind in ("LP", "BP"):
+                if n == 0:
+                    out["ILP" if kind == "LP" else "ISP"] = 0
+                else:
+                    out["STOP_" + kind] = n
+    return out
+
+
+def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> BifurcationDiagram:
+    """Run one continuation, AUTO-style.
+
+    ``source``: a built-in problem name, a Model, a CompiledProblem, or a
+    labelled Solution to restart from (then ``problem`` and constants come
+    from its run unless given). ``c``: constants (file path, Constants or
+    dict). ``s``: where IRS labels are looked up (s-file path, diagram or
+    solutions). Keywords override constants (``NMX=50``, ``ICP=['B']``,
+    ``UZR={'B': [35]}``, ``PAR={'T': 2}``, ``ISW=-1``, ``DS='-'``).
+    ``problem=`` names the problem explicitly.
+
+    An MX stop keeps the branch and warns (``strict=True`` raises
+    :class:`NoConvergence` carrying the diagram).
+    """
+    prob_source = overrides.pop("problem", None)
+    start_sol: Optional[Solution] = None
+    if isinstance(source, Solution):
+        start_sol = source
+    elif isinstance(source, (BifurcationDiagram, Branch)):
+        s = source if s is None else s
+    elif source is not None:
+        prob_source = source if prob_source is None else prob_source
+    if prob_source is None and start_sol is not None:
+        prob_source = getattr(start_sol, "problem", None)
+    if prob_source is None and isinstance(s, (BifurcationDiagram, Branch)):
+        sols = s.solutions if isinstance(s, BifurcationDiagram) else s.solutions
+        prob_source = getattr(sols[0], "problem", None) if sols else None
+    if prob_source is None:
+        raise RunError("run(): no problem given (a built-in name, a Model, or a solution of an earlier run)")
+    prob = problem(prob_source)
+
+    if c is None and start_sol is not None and getattr(start_sol, "constants", None) is not None:
+        # Inherit the run's constants, but not its starting overrides.
+        base = start_sol.constants.copy()
+        base["IRS"] = 0
+        base["PAR"] = {}
+        base["U"] = {}
+    else:
+        base = _base_constants(c)
+    consts = base.updated(**overrides)
+    consts = validate(consts, prob.ndim, prob.nbc, prob.nint, prob.npar,
+                      parnames=prob.parnames, unames=dict(enumerate(prob.unames, 1)),
+                      source=consts.source)
+    if start_sol is None and consts["IRS"] not in (0, "0", None):
+        if s is None:
+            raise ConstantsError(f"{consts.source}: IRS = {consts['IRS']!r} but no solutions (s=) were given",
+                                 key="IRS", value=consts["IRS"])
+        start_sol = _find_solution(s, consts["IRS"], consts.source)
+
+    nfree = prob.nbc + prob.nint - prob.ndim + 1
+    icp = [int(i) for i in consts["ICP"]][:nfree]
+    ntst, ncol = int(consts["NTST"]), int(consts["NCOL"])
+    settings = {k: consts[k] for k in engine.INT_KEYS + engine.REAL_KEYS if k in consts}
+    settings["NMX"] = consts["NMX"] if consts["NMX"] > 0 else 100000
+    settings.update(_stop_counts(consts))
+
+    label0, number, mode = 0, int(consts["IBR"]) or 1, engine.START_FRESH
+    if start_sol is None:
+        t = np.linspace(0.0, 1.0, ntst + 1)
+        u, par = prob.model.starting_solution(engine.node_coordinates(t, ncol), par=dict(consts["PAR"]))
+        start = engine.Start(t=t, ncol=ncol, u=u, par=par)
+    else:
+        start = engine.Start.from_solution(start_sol)
+        label0 = int(getattr(start_sol, "max_label", start_sol.label))
+        same_free = list(start_sol.icp[:nfree]) == icp and start_sol.udot is not None
+        if consts["ISW"] == -1:
+            if start_sol.ty_name != "BP":
+                raise RunError(f"ISW = -1 switches branches at a BP, but label {start_sol.label} "
+                               f"is {start_sol.ty_name or 'a regular point'}")
+            mode = engine.START_SWITCH
+            number = int(consts["IBR"]) or start_sol.branch + 1
+        else:
+            # Changed parameters make the stored tangent meaningless.
+            fresh = not same_free or bool(consts["PAR"]) or bool(consts["U"])
+            mode = engine.START_FRESH if fresh else engine.START_WITH_TANGENT
+            number = int(consts["IBR"]) or start_sol.branch
+    par = np.array(start.par, float)
+    if len(par) < prob.npar:
+        par = np.concatenate([par, np.zeros(prob.npar - len(par))])
+    for i, v in consts["PAR"].items():
+        par[int(i) - 1] = float(v)
+    start.par = par
+    for i, v in consts["U"].items():
+        start.u = np.array(start.u, float)
+        start.u[:, int(i) - 1] = float(v)
+
+    uzr = [(i, v, False) for i, vals in consts["UZR"].items() for v in vals]
+    uzr += [(i, v, True) for i, vals in consts["UZSTOP"].items() for v in vals]
+    branch, stats, status, message = engine.run_engine(
+        prob, settings, icp, start, mode, label0=label0, branch=number,
+        thl=consts["THL"], thu=consts["THU"], uzr=uzr)
+    branch.constants = consts
+    branch.stats = stats
+    branch.status, branch.message = status, message
+    max_label = max([label0] + [int(x) for x in branch.lab])
+    for sol in branch.solutions:
+        sol.problem = prob
+        sol.constants = consts
+        sol.max_label = max_label
+    diagram = BifurcationDiagram([branch])
+    diagram.status, diagram.message = status, message
+    if status == engine.STATUS_OK:
+        log.info("%s: branch %d, %d points, %.3f s", prob.name, number, len(branch), stats.seconds)
+        return diagram
+    if status in (engine.STATUS_MX, engine.STATUS_NAN):
+        text = f"{prob.name}: branch {number} ended in MX: {message}"
+        if strict:
+            raise NoConvergence(text, diagram)
+        warnings.warn(text, NoConvergenceWarning, stacklevel=2)
+        return diagram
+    raise RunError(f"{prob.name}: {message}", diagram)
