@@ -711,9 +711,11 @@ contains
     real(dp), intent(in) :: ds
     integer, intent(in) :: nit
     real(dp) :: factor
+    ! Few iterations: the predictor was good, lengthen the step; close to
+    ! ITNW: shorten it before Newton starts failing.
     if (nit <= 1) then
        factor = 2.0_dp
-    else if (nit == 2) then
+    else if (nit <= max(2, st%itnw / 3)) then
        factor = 1.5_dp
     else if (nit >= st%itnw - 1 .and. st%itnw > 3) then
        factor = 0.5_dp

@@ -149,6 +149,7 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         base["IRS"] = 0
         base["PAR"] = {}
         base["U"] = {}
+        base["ISW"] = 1
     else:
         base = _base_constants(c)
     consts = base.updated(**overrides)

@@ -1,0 +1,70 @@
+"""What every scene shares: --set parsing, timing, the JSON summary, the figure.
+
+A scene module defines ``NAME``, ``DESCRIPTION`` (one line),
+``compute(settings) -> dict`` (the numbers its figure needs, computed and
+nothing more) and ``draw(result, path)``. ``run_scene`` times ``compute``,
+writes ``NAME.json`` (machine-readable numbers) and ``NAME.png``.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import os
+import time
+
+from coathanger.rod.driver import DEFAULT_CONSTANTS, DEFAULT_PARAMS, ROD_PARAMS
+
+CONSTANT_KEYS = ("NTST", "NCOL", "IAD", "EPSL", "EPSU", "EPSS", "ITNW", "NWTN", "DSMAX", "DS",
+                 "DSMIN", "NMX", "THL", "THU")
+
+
+def parse_settings(items) -> dict:
+    """KEY=VALUE strings: rod parameters (B, omega, T, chi, P, R, Gamma) or constants."""
+    out = {}
+    for item in items:
+        if "=" not in item:
+            raise ValueError(f"--set {item!r}: expected KEY=VALUE")
+        key, text = (x.strip() for x in item.split("=", 1))
+        if key not in ROD_PARAMS and key not in CONSTANT_KEYS:
+            raise ValueError(f"--set {key}: not a rod parameter ({', '.join(ROD_PARAMS)}) "
+                             f"nor a constant ({', '.join(CONSTANT_KEYS)})")
+        try:
+            out[key] = ast.literal_eval(text)
+        except (ValueError, SyntaxError):
+            raise ValueError(f"--set {key}={text}: not a number") from None
+    return out
+
+
+def split(settings, scene_params=None, scene_constants=None):
+    """(rod parameters, constants) for a scene: defaults, the scene's own, --set."""
+    params = {**DEFAULT_PARAMS, **(scene_params or {})}
+    consts = {**DEFAULT_CONSTANTS, **(scene_constants or {})}
+    for k, v in settings.items():
+        (params if k in ROD_PARAMS else consts)[k] = v
+    return params, consts
+
+
+def run_scene(module, out, settings) -> dict:
+    os.makedirs(out, exist_ok=True)
+    t0 = time.perf_counter()
+    result = module.compute(settings)
+    seconds = time.perf_counter() - t0
+    result = {"scene": module.NAME, **result, "seconds": seconds}
+    fig = os.path.join(out, f"{module.NAME}.png")
+    js = os.path.join(out, f"{module.NAME}.json")
+    with open(js, "w") as f:
+        json.dump(result, f, indent=1, default=float)
+    module.draw(result, fig)
+    return {"figure": fig, "json": js, "seconds": seconds}
+
+
+def main(module, argv=None):
+    """Command line of a scene script: ``python demos/NAME.py --out DIR --set K=V``."""
+    import argparse
+    p = argparse.ArgumentParser(description=module.DESCRIPTION)
+    p.add_argument("--out", default="out")
+    p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
+    a = p.parse_args(argv)
+    s = run_scene(module, a.out, parse_settings(a.set))
+    print(f"{module.NAME}: wrote {s['figure']} and {s['json']} ({s['seconds']:.2f} s)")
