@@ -15,7 +15,10 @@ if [ "$(id -u)" != 0 ]; then
     SUDO="sudo"
 fi
 
-DEB_PACKAGES="gfortran liblapack-dev libblas-dev pkg-config auto-07p \
+# libopenblas0-serial: Debian alternatives then serve liblapack.so.3/libblas.so.3 from
+# OpenBLAS (about twice as fast as the reference BLAS here); the serial build,
+# since the engine's dense panels are small and threads only add overhead.
+DEB_PACKAGES="gfortran liblapack-dev libblas-dev libopenblas0-serial pkg-config auto-07p \
 python3 python3-dev python3-pip python3-venv ca-certificates"
 
 missing=""
