@@ -132,7 +132,13 @@ contains
     call set_arclength_row(ws, st, x, 0.0_dp)
     call evaluate_system(ws, prob, st, x, .true., info)
     call evaluate_tests(ws, st, x, tau)
-    call record_point(ws, prob, rec, x, pt, ty_ep, lab, 0, 0.0_dp, .true.)
+    ! As in AUTO-07p: a fresh start is EP with the first label; a restart's
+    ! first point repeats a stored solution and is not labelled again.
+    if (mode == start_fresh) then
+       call record_point(ws, prob, rec, x, pt, ty_ep, lab, 0, 0.0_dp, .true.)
+    else
+       call record_point(ws, prob, rec, x, pt, ty_regular, lab, 0, 0.0_dp, .false.)
+    end if
 
     steps_since_adapt = 0
     istep = 0
