@@ -84,6 +84,10 @@ def cmd_scene(args) -> int:
               file=sys.stderr)
         return 2
     from .scenes import _scene
+    if not args.quiet:
+        # one line per continuation run: progress on long scenes
+        import logging
+        logging.basicConfig(level=logging.INFO, format="  %(message)s")
     mod = importlib.import_module(f"coathanger.scenes.{args.name}")
     try:
         settings = _scene.parse_settings(args.set or [])
@@ -121,6 +125,7 @@ def main(argv=None) -> int:
     sc.add_argument("--set", nargs="*", metavar="KEY=VALUE",
                     help="rod parameters (B, omega, T, chi, P, R, Gamma) or constants (NTST, DSMAX, ...)")
     sc.add_argument("--list", action="store_true", help="list the scenes")
+    sc.add_argument("--quiet", action="store_true", help="no progress lines")
     sc.set_defaults(func=cmd_scene)
     pr = sub.add_parser("problems", help="list the built-in problems")
     pr.set_defaults(func=cmd_problems)

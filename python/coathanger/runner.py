@@ -215,7 +215,8 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
     diagram = BifurcationDiagram([branch])
     diagram.status, diagram.message = status, message
     if status == engine.STATUS_OK:
-        log.info("%s: branch %d, %d points, %.3f s", prob.name, number, len(branch), stats.seconds)
+        log.info("%s: branch %d, %d points, PAR(ICP(1)) %.6g -> %.6g, %.3f s", prob.name, number,
+                 len(branch), branch.par[0, icp[0] - 1], branch.par[-1, icp[0] - 1], stats.seconds)
         return diagram
     if status in (engine.STATUS_MX, engine.STATUS_NAN):
         text = f"{prob.name}: branch {number} ended in MX: {message}"
