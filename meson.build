@@ -63,7 +63,9 @@ problem_srcs = custom_target('problem-modules',
   input: 'tools/generate_problems.py',
   output: problem_outputs,
   command: [py, '@INPUT@', '@OUTDIR@'],
-  env: {'PYTHONPATH': python_src, 'PYTHONDONTWRITEBYTECODE': '1'},
+  # No PYTHONPATH here: pip's isolated build environment reaches its packages
+  # (sympy) through PYTHONPATH; the script finds ../python by itself.
+  env: {'PYTHONDONTWRITEBYTECODE': '1'},
   depend_files: generator_deps,
 )
 
