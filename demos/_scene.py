@@ -15,7 +15,7 @@ import time
 
 from coathanger.rod.driver import DEFAULT_CONSTANTS, DEFAULT_PARAMS, ROD_PARAMS
 
-CONSTANT_KEYS = ("NTST", "NCOL", "IAD", "EPSL", "EPSU", "EPSS", "ITNW", "NWTN", "DSMAX", "DS",
+CONSTANT_KEYS = ("NTST", "NCOL", "IAD", "EPSL", "EPSU", "EPSS", "ITNW", "NWTN", "DSMAX", "DS", "NPR",
                  "DSMIN", "NMX", "THL", "THU")
 
 

@@ -1,0 +1,113 @@
+"""Fig. 10: the helix radius r/L on b1 at B = 35 against the whirl rate omega.
+
+b1 is left from the first branch point of the static straight rod (omega = 0,
+problem ``rod``: pinned, then centred with k1 y(1) = 1 - d33^2, ENDBC = 1)
+and followed to B slightly above 35, with a user point at B = 35 exactly.
+That solution is continued in omega (ICP = ['omega'], B fixed) up to
+omega = +3 and, separately, down to omega = -3.  The centring condition is
+exact for centred helices with whirl too, so 'rod' with ENDBC = 1 stays
+valid off the straight rod; the computed radius is checked against
+Appendix B (exact.helix_at_B(1, 35, omega=w)), which depends on omega^2
+only.  The Hopf point of the paper (omega ~ 1.75 at gamma = 0.05) needs the
+stability computation and is only marked.
+"""
+
+
+import numpy as np
+
+try:
+    from . import _scene
+except ImportError:  # run as a script from demos/
+    import _scene
+
+from coathanger import run
+from coathanger.rod import driver, exact
+
+NAME = "fig10"
+DESCRIPTION = "isotropic rod, b1 at B = 35: helix radius r/L against omega (continuation in omega)"
+
+B_FIX = 35.0          #: the load of the figure
+OMEGA_MAX = 3.0       #: omega is continued over [-OMEGA_MAX, OMEGA_MAX]
+HOPF_PAPER = 1.75     #: Section 6.2: Hopf point on b1 at B = 35 for gamma = 0.05 (not computed here)
+GAMMA_HOPF = 0.05
+
+
+def compute(settings):
+    params, consts = _scene.split(settings)
+    B_fix = float(params["B"]) if params["B"] else B_FIX
+    params["B"] = 0.0                       # the straight branch starts at B = 0
+    if params["omega"] != 0.0:
+        raise ValueError("fig10 continues in omega from omega = 0; do not --set omega")
+    keep = {k: params[k] for k in ("T", "chi", "P", "R", "Gamma")}
+    straight = driver.straight_branch(params, dict(consts), nbp=1)
+    bp = straight.branch_points[0]
+    b_n = float(bp.par[0])
+    if not b_n < B_fix:
+        raise ValueError(f"B = {B_fix} lies below the first branch point {b_n:.6g}")
+    b1 = driver.helical_branch(bp, 1, B_stop=B_fix + 1.0,
+                               constants={**consts, "UZR": {"B": [B_fix]}})[0]
+    uz = [s for s in b1.solutions if s.ty_name == "UZ"]
+    if not uz:
+        raise RuntimeError(f"b1 did not reach B = {B_fix} (ended: {b1.message or 'EP'})")
+    start = uz[0]
+
+    # omega continuation, both directions from omega = 0 (B fixed, ENDBC = 1 kept).
+    dsmax = consts.get("DSMAX", 0.1)
+    legs = []
+    for sign in (-1, +1):
+        d = run(start, ICP=["omega"], RL0=-OMEGA_MAX, RL1=OMEGA_MAX, DS=sign * 0.05,
+                DSMAX=min(dsmax, 0.1), NMX=400, ISP=0, ILP=0, THL={}, THU={})
+        legs.append(d[0])
+    neg, pos = legs
+    omega = np.concatenate([neg.par[::-1, 1], pos.par[1:, 1]])
+    r = np.abs(np.concatenate([driver.radius(neg)[::-1], driver.radius(pos)[1:]]))
+    r_exact = np.array([exact.helix_at_B(1, B_fix, omega=w, **keep).r for w in omega])
+    err = np.abs(r - r_exact)
+    return {
+        "params": {**params, "B": B_fix, "omega_range": [-OMEGA_MAX, OMEGA_MAX],
+                   "ENDBC": 1.0, "problem": start.problem.name,
+                   **{k: consts[k] for k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS")}},
+        "branch_points": [b_n],
+        "branch_points_exact": [exact.branch_point(1, **keep)],
+        "branches": [{"n": 1, "B": b1.par[:, 0].tolist(), "r": np.abs(driver.radius(b1)).tolist()}],
+        "omega": omega.tolist(), "r": r.tolist(), "r_exact": r_exact.tolist(),
+        "max_error": float(err.max()),
+        "r_at_B_omega0": driver.solution_radius(start),
+        "hopf_paper": {"omega": HOPF_PAPER, "gamma": GAMMA_HOPF, "computed": False},
+        "ends": [leg.message or "EP" for leg in legs],
+    }
+
+
+def draw(result, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    p = result["params"]
+    keep = {k: p[k] for k in ("T", "chi", "P", "R", "Gamma")}
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    w = np.linspace(-OMEGA_MAX, OMEGA_MAX, 301)
+    ax.plot(w, [exact.helix_at_B(1, p["B"], omega=x, **keep).r for x in w], "-", color="0.75",
+            lw=4, label="exact helix (Appendix B)")
+    ax.plot(result["omega"], result["r"], ".-", color="C0", lw=1.0, ms=3.5,
+            label="continuation in $\\omega$")
+    h = result["hopf_paper"]
+    ax.axvline(h["omega"], color="C3", ls=":", lw=1.3)
+    r_h = exact.helix_at_B(1, p["B"], omega=h["omega"], **keep).r
+    ax.plot([h["omega"]], [r_h], "o", mfc="none", mec="C3", ms=7)
+    ax.text(h["omega"] - 0.08, 0.97,
+            f"Hopf (paper, $\\gamma$ = {h['gamma']:g}, $\\omega$ ≈ {h['omega']:g}):\nnot computed here",
+            transform=ax.get_xaxis_transform(), ha="right", va="top", fontsize=8, color="C3")
+    ax.set_xlabel("$\\omega$")
+    ax.set_ylabel("r / L")
+    ax.set_xlim(-OMEGA_MAX, OMEGA_MAX)
+    ax.set_title("b1 at B = %g (R = %g, P = %g): max |r - r$_{exact}$| = %.1e"
+                 % (p["B"], p["R"], p["P"], result["max_error"]), fontsize=10)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 0.83))
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    _scene.main(__import__(__name__))

@@ -1,0 +1,112 @@
+"""Fig. 11: bifurcation diagram of the whirling isotropic rod, r/L against B at omega = 2.
+
+The straight rod is continued in B with problem ``rod_int`` (the integral
+centring int_0^1 y ds = 0, regular on the straight rod and exact on centred
+helices; the pin y(1) = 0 would move the branch points to 28.43, 246.80,
+836.36, see docs/rod-exact.md).  Its first three branch points are compared
+with the paper (29.75, 247.44, 836.80) and formula (B) (29.7456, 247.4387,
+836.7828), and b1..b3 are followed until r/L is within 1 % of 1/(n pi),
+drawn over the exact helices of Appendix B.
+"""
+
+import math
+
+import numpy as np
+
+try:
+    from . import _scene
+except ImportError:  # run as a script from demos/
+    import _scene
+
+from coathanger.rod import driver, exact
+
+NAME = "fig11"
+DESCRIPTION = "whirling isotropic rod (omega = 2): straight branch, three branch points, b1..b3 (r/L vs B)"
+
+NBP = 3
+BP_PAPER = [29.75, 247.44, 836.80]          # Section 6.2 (valid for omega = 2, R = 1 only)
+KEEP = ("T", "omega", "chi", "P", "R", "Gamma")
+
+
+def _exact_radius(n, B, keep):
+    """Exact |r| at B on branch n; 0 on the straight side of the branch point."""
+    try:
+        return abs(exact.radius(n, B, **keep))
+    except ValueError:
+        return 0.0
+
+
+def compute(settings):
+    params, consts = _scene.split(settings, scene_params={"omega": 2.0})
+    keep = {k: params[k] for k in KEEP}
+    straight = driver.straight_branch(params, dict(consts), nbp=NBP)
+    bps = [float(bp.par[0]) for bp in straight.branch_points]
+    exact_bps = [exact.branch_point(n, **keep) for n in range(1, NBP + 1)]
+    branches = []
+    for n, bp in enumerate(straight.branch_points, start=1):
+        b_stop = driver.stop_for_radius(n, 0.99, **keep)
+        b = driver.helical_branch(bp, n, B_stop=b_stop, constants=dict(consts))[0]
+        B = b.par[:, 0]
+        r = np.abs(driver.radius(b))
+        r_ex = np.array([_exact_radius(n, x, keep) for x in B])
+        # The first point is the branch point itself (the straight rod, r = 0):
+        # there dr/dB is infinite, so its radius error only measures the
+        # ~1e-10 error in B_n.  It is left out of the radius error and covered
+        # by the (well-conditioned) error in B at the computed radius.
+        B_at_r = exact.helix_B(n, np.arcsin(np.minimum(r * n * math.pi, 1.0)), **keep)
+        branches.append({
+            "n": n, "B": B.tolist(), "r": r.tolist(), "r_exact": r_ex.tolist(),
+            "max_radius_error": float(np.abs(r - r_ex)[1:].max()),
+            "max_B_error_rel": float(np.max(np.abs(B_at_r - B) / B)),
+            "points": len(b), "end": b.message or "EP", "B_stop": b_stop,
+        })
+    return {
+        "params": {**params, "problem": straight.diagram[0].solutions[0].problem.name,
+                   **{k: consts[k] for k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS")}},
+        "branch_points": bps,
+        "branch_points_paper": BP_PAPER if (params["omega"] == 2.0 and params["R"] == 1.0
+                                            and params["T"] == 0.0 and params["chi"] == 0.0) else None,
+        "branch_points_exact": exact_bps,
+        "branch_point_rel_error": [abs(a / b - 1) for a, b in zip(bps, exact_bps)],
+        "branches": branches,
+        "max_radius_error": max(b["max_radius_error"] for b in branches),
+        "straight": {"B": straight.diagram[0].par[:, 0].tolist()},
+    }
+
+
+def draw(result, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    p = result["params"]
+    keep = {k: p[k] for k in KEEP}
+    fig, ax = plt.subplots(figsize=(7, 4.6))
+    bmax = max(max(b["B"]) for b in result["branches"])
+    ax.plot([0, bmax], [0, 0], "k-", lw=1.2)
+    for b in result["branches"]:
+        n = b["n"]
+        th = np.linspace(0.0, math.asin(0.995), 300)
+        ax.plot(exact.helix_B(n, th, **keep), np.sin(th) / (n * math.pi), "-", color="0.75", lw=4,
+                label="exact helices (App. B)" if n == 1 else None)
+        ax.plot(b["B"], b["r"], ".-", color=f"C{n - 1}", lw=1.1, ms=2.5,
+                label=f"b{n}  (max |r - r$_{{ex}}$| = {b['max_radius_error']:.0e})")
+        ax.axhline(1 / (n * math.pi), color="0.85", lw=0.6, ls=":")
+    ax.plot(result["branch_points"], [0] * len(result["branch_points"]), "o", color="C3", ms=5,
+            label="BP: " + ", ".join(f"{x:.4f}" for x in result["branch_points"]))
+    if result.get("branch_points_paper"):
+        ax.plot(result["branch_points_paper"], [0] * len(result["branch_points_paper"]), "x",
+                color="k", ms=7, label="paper: " + ", ".join(f"{x:.2f}" for x in result["branch_points_paper"]))
+    ax.set_xscale("symlog", linthresh=100)
+    ax.set_xlim(0, bmax * 1.05)
+    ax.set_xlabel("B")
+    ax.set_ylabel("r / L")
+    ax.set_title("whirling rod, $\\omega$ = %g, R = %g (problem %s, $\\int y\\,ds = 0$)"
+                 % (p["omega"], p["R"], p["problem"]), fontsize=10)
+    ax.legend(fontsize=7.5, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    _scene.main(__import__(__name__))

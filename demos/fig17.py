@@ -1,0 +1,193 @@
+"""Fig. 17: bifurcation diagram of the static anisotropic rod, R = 0.5512 (omega = 0).
+
+The straight rod (problem ``rod``, ENDBC = 0: y(1) = 0) is continued in B
+past its third branch point; the branch points are compared with
+(char_coat) B_n = (n pi)^3 sqrt(R) and with the paper's printed values.
+b1..b3 are switched onto with driver.helical_branch (pinned for a few
+steps, then ENDBC = 1) over the same range of B/B_n as fig04's helices
+(B_n/B_n^iso times the B at which the isotropic helix is within 1 % of
+its limit radius).  These branches are not helices; how far they are is
+measured along each branch:
+
+* from the labelled profiles (NPR): the relative variation over s,
+  (max - min)/mean, of the distance sqrt(x^2 + (y - ybar)^2) from the
+  axis of the supports and of the total curvature kappa = sqrt(M1^2 +
+  (M2/R)^2).  Both are exactly 0 on a centred helix.  ybar = int y ds:
+  at omega = 0 a translation along e2 is a symmetry, fixed only by the
+  (arbitrary, for non-helices) end condition ENDBC = 1; ybar removes it
+  (on a centred helix int y ds = 0, so nothing changes there);
+* from the point data (umax/umin, at every continuation point): the
+  anisotropy 1 - min/max of the amplitudes of x and y (X = max|x|,
+  Y = (max y - min y)/2) and of the curvature components (max|k1|,
+  max|k2|), both 0 on a helix.
+
+The linearisation about the straight rod has the mode x = -A sin(n pi s),
+y = sqrt(R) A cos(n pi s) + const (an ellipse with axis ratio sqrt(R),
+not a circle): at the branch point the point-data measures tend to
+1 - sqrt(R) and the profile measures to (1 - sqrt(R)) / ((2/pi) E(1 - R))
+(E the complete elliptic integral, parameter m).  The helix deviation is
+therefore O(1) already at the branch point; it does not grow from zero.
+"""
+
+import math
+
+import numpy as np
+
+try:
+    from . import _scene
+except ImportError:  # run as a script from demos/
+    import _scene
+
+from coathanger.rod import driver, exact
+
+NAME = "fig17"
+DESCRIPTION = "anisotropic rod R = 0.5512 (omega = 0): branch points, b1..b3 and their distance from helices"
+
+NBP = 3
+R_PAPER = 0.5512
+BP_PAPER = [23.058, 184.56, 622.55]         # Section 6.3, R = 0.5512
+NPR = 5
+
+
+def _mean(t, v):
+    return float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(t)) / (t[-1] - t[0]))
+
+
+def _variation(t, v):
+    return float((v.max() - v.min()) / _mean(t, v))
+
+
+def profile_deviation(sol, R):
+    """(radius variation, curvature variation, radius variation about e3) of a labelled solution."""
+    t, u = np.asarray(sol.t, float), sol.u
+    x, y = u[:, 0], u[:, 1]
+    ybar = _mean(t, y)
+    rad = np.hypot(x, y - ybar)
+    kappa = np.hypot(u[:, 6], u[:, 7] / R)
+    return _variation(t, rad), _variation(t, kappa), _variation(t, np.hypot(x, y))
+
+
+def point_deviation(branch, R):
+    """Amplitudes and their anisotropies at every point, from umax/umin."""
+    mx, mn = branch.umax, branch.umin
+    X = np.maximum(mx[:, 0], -mn[:, 0])
+    Y = 0.5 * (mx[:, 1] - mn[:, 1])
+    K1 = np.maximum(mx[:, 6], -mn[:, 6])
+    K2 = np.maximum(mx[:, 7], -mn[:, 7]) / R
+    aniso = lambda a, b: 1.0 - np.minimum(a, b) / np.maximum(a, b)
+    return X, Y, aniso(X, Y), aniso(K1, K2)
+
+
+def linear_mode_limits(R):
+    """Limits of (point-data, profile) measures at the branch point (linear mode, ratio sqrt(R))."""
+    from scipy.special import ellipe
+    q = math.sqrt(R)
+    return 1.0 - q, (1.0 - q) / (2.0 / math.pi * float(ellipe(1.0 - R)))
+
+
+def compute(settings):
+    params, consts = _scene.split(settings, scene_params={"R": R_PAPER})
+    R = params["R"]
+    if params["omega"] != 0.0 or params["T"] != 0.0 or params["chi"] != 0.0:
+        raise ValueError("fig17 is the static untwisted rod: omega = T = chi = 0")
+    npr = int(consts.pop("NPR", NPR))
+    straight = driver.straight_branch(params, dict(consts), nbp=NBP)
+    bps = [float(bp.par[0]) for bp in straight.branch_points]
+    formula = [exact.branch_point(n, R=R) for n in range(1, NBP + 1)]
+    iso = {k: params[k] for k in ("T", "omega", "chi", "P", "Gamma")}
+    branches, deviation = [], []
+    for n, bp in enumerate(straight.branch_points, start=1):
+        b_stop = math.sqrt(R) * driver.stop_for_radius(n, 0.99, **iso, R=1.0)
+        b = driver.helical_branch(bp, n, B_stop=b_stop, constants={**consts, "NPR": npr})[0]
+        X, Y, xy_an, k_an = point_deviation(b, R)
+        sols = list(b.solutions)
+        prof = np.array([profile_deviation(s, R) for s in sols])
+        branches.append({"n": n, "B": b.par[:, 0].tolist(), "r": X.tolist(), "r_measure": "max|x|",
+                         "y_halfwidth": Y.tolist(), "points": len(b), "end": b.message or "EP",
+                         "B_stop": b_stop})
+        deviation.append({
+            "n": n, "B": [float(s.par[0]) for s in sols],
+            "radius_variation": prof[:, 0].tolist(), "curvature_variation": prof[:, 1].tolist(),
+            "radius_variation_about_e3": prof[:, 2].tolist(),
+            "labels": [int(s.label) for s in sols],
+            "points": {"B": b.par[:, 0].tolist(), "xy_anisotropy": xy_an.tolist(),
+                       "curvature_anisotropy": k_an.tolist()},
+        })
+    lim_point, lim_profile = linear_mode_limits(R)
+    return {
+        "params": {**params, "ENDBC_straight": 0.0, "ENDBC_branches": 1.0, "NPR": npr,
+                   **{k: consts[k] for k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS")}},
+        "branch_points": bps,
+        "branch_points_paper": BP_PAPER if R == R_PAPER else None,
+        "branch_points_formula": formula,
+        "branch_point_rel_error": [abs(a / b - 1) for a, b in zip(bps, formula)],
+        "branches": branches,
+        "helix_deviation": deviation,
+        "linear_mode_limit": {"point_data": lim_point, "profiles": lim_profile},
+        "straight": {"B": straight.diagram[0].par[:, 0].tolist()},
+    }
+
+
+def draw(result, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    p = result["params"]
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8))
+    bmax = max(max(b["B"]) for b in result["branches"])
+    ax.plot([0, bmax], [0, 0], "k-", lw=1.2)
+    for b in result["branches"]:
+        c = f"C{b['n'] - 1}"
+        ax.plot(b["B"], b["r"], "-", color=c, lw=1.3, label=f"b{b['n']}: max|x|")
+        ax.plot(b["B"], b["y_halfwidth"], "--", color=c, lw=1.1,
+                label=f"b{b['n']}: (max y - min y)/2")
+    ax.plot(result["branch_points"], [0] * len(result["branch_points"]), "o", color="C3", ms=5,
+            label="BP: " + ", ".join(f"{x:.3f}" for x in result["branch_points"]))
+    if result.get("branch_points_paper"):
+        ax.plot(result["branch_points_paper"], [0] * 3, "x", color="k", ms=7,
+                label="paper: " + ", ".join(f"{x:g}" for x in result["branch_points_paper"]))
+    ax.set_xscale("symlog", linthresh=100)
+    ax.set_xlim(0, bmax * 1.05)
+    ax.set_xlabel("B")
+    ax.set_ylabel("amplitude / L")
+    ax.set_title("R = %g, $\\omega$ = 0: amplitudes of b1..b3 (equal, = r, on a helix)" % p["R"], fontsize=10)
+    ax.legend(fontsize=7, loc="upper right", ncol=1)
+
+    lim = result["linear_mode_limit"]
+    for d in result["helix_deviation"]:
+        c = f"C{d['n'] - 1}"
+        pts = d["points"]
+        bx.plot(pts["B"], pts["curvature_anisotropy"], "-", color=c, lw=1.1)
+        bx.plot(pts["B"], pts["xy_anisotropy"], "--", color=c, lw=1.1)
+        bx.plot(d["B"], d["curvature_variation"], "s", color=c, ms=4, mfc="none")
+        bx.plot(d["B"], d["radius_variation"], "o", color=c, ms=4)
+    bx.axhline(lim["profiles"], color="0.45", lw=0.9, ls=":")
+    bx.axhline(lim["point_data"], color="0.45", lw=0.9, ls="-.")
+    # legend for the measures (colours = branches as on the left)
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], color="k", marker="o", ls="none", ms=4,
+                      label="profiles: (max-min)/mean of $\\sqrt{x^2+(y-\\bar y)^2}$"),
+               Line2D([], [], color="k", marker="s", mfc="none", ls="none", ms=4,
+                      label="profiles: (max-min)/mean of $\\kappa$"),
+               Line2D([], [], color="k", ls="--", label="points: 1 - min/max of (max|x|, y half-width)"),
+               Line2D([], [], color="k", ls="-",
+                      label="points: 1 - min/max of (max|k$_1$|, max|k$_2$|)"),
+               Line2D([], [], color="0.45", ls=":",
+                      label="linear mode at BP, profiles: %.4f" % lim["profiles"]),
+               Line2D([], [], color="0.45", ls="-.",
+                      label="linear mode at BP, points: 1 - $\\sqrt{R}$ = %.4f" % lim["point_data"])]
+    handles += [Line2D([], [], color=f"C{d['n'] - 1}", lw=3, label=f"b{d['n']}")
+                for d in result["helix_deviation"]]
+    bx.legend(handles=handles, fontsize=7, loc="upper center", ncol=2)
+    bx.set_xscale("log")
+    bx.set_ylim(0, 0.47)
+    bx.set_xlabel("B")
+    bx.set_ylabel("deviation from a helix (0 on a helix)")
+    bx.set_title("distance from a helix along b1..b3", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    _scene.main(__import__(__name__))
