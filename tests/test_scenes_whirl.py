@@ -20,15 +20,8 @@ DEMOS = os.path.join(os.path.dirname(__file__), os.pardir, "demos")
 
 
 def _scene_module(name):
-    try:
-        return importlib.import_module(f"coathanger.scenes.{name}")
-    except ImportError:  # not installed as coathanger.scenes: load it from demos/
-        import sys
-        sys.path.insert(0, os.path.abspath(DEMOS))
-        spec = importlib.util.spec_from_file_location(name, os.path.join(DEMOS, f"{name}.py"))
-        mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
-        return mod
+    # demos/ is installed as the package coathanger.scenes
+    return importlib.import_module(f"coathanger.scenes.{name}")
 
 
 @pytest.fixture(scope="module")
