@@ -293,7 +293,8 @@ contains
     ! Event slots: LP, BP, each UZR value, then the bounds.
     ws%nevents = 0
     if (st%ilp > 0) call add_event(ws%ev_lp)
-    if (st%isp > 0) call add_event(ws%ev_bp)
+    ! As AUTO-07p: BVP branch points for |ISP| >= 2 except ISP = 4.
+    if (abs(st%isp) >= 2 .and. abs(st%isp) /= 4) call add_event(ws%ev_bp)
     ws%ev_uz0 = ws%nevents + 1
     ws%nevents = ws%nevents + size(st%uzr_index)
     if (st%rl0 > -huge(1.0_dp)) call add_event(ws%ev_rl0)

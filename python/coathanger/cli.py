@@ -129,7 +129,12 @@ def main(argv=None) -> int:
     sc.set_defaults(func=cmd_scene)
     pr = sub.add_parser("problems", help="list the built-in problems")
     pr.set_defaults(func=cmd_problems)
-    args = p.parse_args(argv)
+    # KEY=VALUE overrides may also follow the options (AUTO users write them last).
+    args, extra = p.parse_known_args(argv)
+    if extra:
+        if args.command != "run" or any(x.startswith("-") for x in extra):
+            p.error(f"unrecognized arguments: {' '.join(extra)}")
+        args.overrides = list(args.overrides) + extra
     return args.func(args)
 
 

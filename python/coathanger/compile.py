@@ -61,6 +61,10 @@ class CompiledProblem:
     from Python (for tests and checks; the engine calls them directly).
     """
 
+    def __deepcopy__(self, memo):
+        # A loaded library is shared, never copied (solutions refer to it).
+        return self
+
     def __init__(self, name, model, ndim, nbc, nint, npar, unames, parnames, lib, library, source=None):
         self.name = name
         self.model = model

@@ -85,10 +85,14 @@ def _find_solution(store, irs, source_name) -> Solution:
     if isinstance(store, (list, tuple)):
         store = BifurcationDiagram([Branch(number=1, solutions=list(store))])
     try:
-        return store(irs)
+        sol = store(irs)
     except Exception as exc:
         raise ConstantsError(f"{source_name}: IRS = {irs!r}: no such labelled solution ({exc})",
                              key="IRS", value=irs) from None
+    # Labels of the new run go on after the largest one of the store (AUTO).
+    sols = store.solutions if isinstance(store, (BifurcationDiagram, Branch)) else [sol]
+    sol.max_label = max([int(s.label) for s in sols] + [int(sol.label)])
+    return sol
 
 
 def _stop_counts(c: Constants) -> dict:
@@ -131,7 +135,12 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
     if isinstance(source, Solution):
         start_sol = source
     elif isinstance(source, (BifurcationDiagram, Branch)):
-        s = source if s is None else s
+        # AUTO's run(r1, ...): restart from r1's last labelled solution.
+        if "IRS" not in overrides and source.solutions:
+            start_sol = source.solutions[-1]
+            start_sol.max_label = max(int(x.label) for x in source.solutions)
+        else:
+            s = source if s is None else s
     elif source is not None:
         prob_source = source if prob_source is None else prob_source
     if prob_source is None and start_sol is not None:
