@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -47,23 +46,14 @@ def _constants(name):
 
 def rl(diagram):
     """AUTO's rl(): the labels renumbered 1, 2, ... over all branches."""
-    try:
-        return diagram.relabel()
-    except Exception:
-        # BifurcationDiagram.relabel() deep-copies, which the compiled problem
-        # attached to run() results does not survive yet: relabel what the
-        # files hold instead (the same numbers).
-        from coathanger.autofiles import load, save
-        with tempfile.TemporaryDirectory() as tmp:
-            save(diagram, "x", directory=tmp)
-            return load("x", directory=tmp).relabel()
+    return diagram.relabel()
 
 
 def exp_script():
-    """exp.auto. AUTO's run(r1, NTST=20) restarts from the last label of r1."""
+    """exp.auto: run(r1, NTST=20) restarts from the last label of r1."""
     from coathanger import run
     r1 = run("exp", c=_constants("exp"))
-    r2 = run(r1.solutions[-1], NTST=20)
+    r2 = run(r1, NTST=20)
     return r1 + r2
 
 

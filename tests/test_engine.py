@@ -11,8 +11,9 @@
 - AUTO-07p's own parseB/parseS read the b./s. files coathanger writes, AUTO
   restarts from our s-file, and AUTO's first steps off the bvp branch points
   agree with ours (skipped when AUTO-07p or its venv is missing);
-- known deviations from AUTO-07p, as strict xfails (remove the marker when
-  the cause named in the reason is fixed).
+- AUTO-07p behaviours that coathanger once missed: rl() on run results,
+  run(r1, ...) restarting from r1's last label, no BVP branch points with
+  ISP=1.
 """
 
 import json
@@ -539,7 +540,7 @@ def test_restart_first_point_is_unlabelled_like_auto(bvp_run, exp_run):
     assert r[0].ty[0] == 0 and r[0].lab[0] == 0 and r[0].labels() == [16]
 
 
-# ------------------------------------------------------------------ known deviations
+# ------------------------------------------------------------------ AUTO behaviours once missed
 def test_relabel_a_run_diagram(bvp_run, bvp_switched):
     """AUTO's rl(): labels 1..N over the run and its switched branches."""
     d = (bvp_run + bvp_switched[1, +1] + bvp_switched[1, -1]).relabel()
