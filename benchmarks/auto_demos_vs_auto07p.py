@@ -43,6 +43,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
 import json
+import shutil
 import sys
 import tempfile
 import time
@@ -156,12 +157,12 @@ def ch_case(case, cfile, repeat):
 
 def exp_budget(cfile, repeat):
     """Where coathanger's factorisations go on Bratu: the demo constants, then without
-    the BP test (ISP=0, AUTO's meaning of ISP=1 for BVPs), without the UZ points, without both."""
+    locating the fold (ILP=0), without the UZ points (UZR={}), without both."""
     import coathanger as ch
-    variants = [("c.exp as is (ISP=1, 6 UZR values)", {}),
-                ("ISP=0 (no BP test: AUTO's ISP=1 for BVPs)", {"ISP": 0}),
+    variants = [("c.exp as is (LP + 12 UZ located)", {}),
+                ("ILP=0 (no LP location)", {"ILP": 0}),
                 ("UZR={} (no UZ location)", {"UZR": {}}),
-                ("ISP=0, UZR={}", {"ISP": 0, "UZR": {}})]
+                ("ILP=0, UZR={} (no location)", {"ILP": 0, "UZR": {}})]
     rows = []
     for label, over in variants:
         best = None
@@ -171,6 +172,8 @@ def exp_budget(cfile, repeat):
             if best is None or st.seconds < best.seconds:
                 best = st
         lps = [s.par[0] for s in d[0].solutions if s.ty_name == "LP"]
+        if not lps:   # ILP=0: the fold is passed, not located; the nearest point on the branch
+            lps = [float(d[0].par[:, 0].max())]
         rows.append({"variant": label, "engine_s": best.seconds, "steps": best.steps, "newton": best.newton,
                      "factorisations": best.factorisations,
                      "lp_error": abs(lps[0] - FOLD) if lps else None})
@@ -244,6 +247,9 @@ def auto_case(case, equations, constants_text, label, repeat, exe_repeat, keep=N
         bps = sorted(s.par[0] for s in sols if s.ty_name == "BP")
         out["error"] = max(abs(b - e) for b, e in zip(bps, BP_EXACT)) if len(bps) >= 5 else None
         out["found"] = [float(x) for x in bps]
+    if keep is None:
+        shutil.rmtree(workdir, ignore_errors=True)
+        out["workdir"] = None
     return out
 
 
@@ -360,7 +366,7 @@ def main(argv=None):
         print()
         print("coathanger on exp: where the factorisations go (engine s = RunStats.seconds, best of "
               f"{repeat})")
-        hb = ["variant", "steps", "Newton", "factorisations", "engine s", "LP error"]
+        hb = ["variant", "steps", "Newton", "factorisations", "engine s", "fold error"]
         lb = [[r["variant"], str(r["steps"]), str(r["newton"]), str(r["factorisations"]), fmt(r["engine_s"]),
                fmt(r["lp_error"], "{:.2e}")] for r in res["exp_budget"]]
         wb = [max(len(x) for x in col) for col in zip(hb, *lb)]
@@ -374,6 +380,7 @@ def main(argv=None):
         for r in c:
             if r.get("compile_and_first_s") is not None:
                 print(f"  {case} {r['tool']}: first run (compile + run) {r['compile_and_first_s']:.3f} s")
+    shutil.rmtree(workroot, ignore_errors=True)
     res["seconds"] = time.perf_counter() - t_start
     res["machine"]["loadavg_end"] = os.getloadavg()
     res["machine"]["busy_after"] = busy_fraction()

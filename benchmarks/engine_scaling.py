@@ -79,16 +79,6 @@ def log(*a):
     print(*a, file=sys.stderr, flush=True)
 
 
-def best_of(fn, reps):
-    """Run fn() reps times; return the result with the smallest 'key' (seconds)."""
-    best = None
-    for _ in range(reps):
-        r = fn()
-        if best is None or r[0] < best[0]:
-            best = r
-    return best
-
-
 def table(rows, cols, fmt=None):
     """Plain-text table: rows are dicts, cols (key, header) pairs."""
     fmt = fmt or {}
@@ -638,7 +628,8 @@ def part_d(cases, step_times, nrep):
     rows = []
     for kind, size in cases:
         if kind == "rod":
-            model, ntst, ndim, icp = get_model("rod"), size, 18, [model_index(get_model("rod"), "B")]
+            model, ntst, ndim = get_model("rod"), size, 18
+            icp = [model.par_index("B")]
         else:
             model, ntst, ndim = chain(size), 20, size
             icp = [model.par_index("lam")]
@@ -687,10 +678,6 @@ def part_d(cases, step_times, nrep):
         rows.append(row)
         log(f"  d: {row['problem']}: factor {row['factor_ms']:.3f} ms, assembly {row['assemble_jac_ms']:.3f} ms")
     return rows
-
-
-def model_index(model, name):
-    return model.par_index(name)
 
 
 # ----------------------------------------------------------------- part e
@@ -782,7 +769,13 @@ def main(argv=None):
         m = res["machine"]
         print(f"# coathanger engine scaling  ({m['cpu']}, {m['ncpu']} cores, load {m['loadavg'][0]:.2f}, "
               f"{100 * (m['busy_before'] or 0):.0f}% of the machine busy just before the start)")
-        print(f"# extension BLAS/LAPACK: {', '.join(info['loaded'])}")
+        print(f"# extension {info['extension']}")
+        print(f"#   BLAS/LAPACK mapped in this process: {', '.join(info['loaded'])}")
+        for ln in info["ldd"].splitlines():
+            print(f"#   ldd: {ln}")
+        for ln in info["alternatives"].splitlines():
+            if "currently points" in ln or "priority" in ln:
+                print(f"#   alternatives libblas.so.3: {ln.strip()}")
         if info["openblas_core"]:
             print(f"# OpenBLAS: {info['openblas_config']}; core: {info['openblas_core']}")
         print(f"# numpy {np.__version__}, its own BLAS: {info['numpy_blas']}")
@@ -813,8 +806,8 @@ def main(argv=None):
                          "factor_mflop": "{:.2f}", "gflops_incl_assembly": "{:.2f}", "run_engine_s": "{:.4f}",
                          "python_overhead_s": "{:.4f}"}))
             print(f"   us/step/NTST and GF/s(step) (= factorisation flops / time per step) use the {args.clock} clock;")
-            print(f"   engine s = RunStats.seconds (wall) of the")
-            print(f"   NMX={5 + k} run, front s = wall time of coathanger.run minus that\n")
+            print(f"   engine s = RunStats.seconds (wall) of the NMX={5 + k} run; front s = wall time of")
+            print("   coathanger.run minus RunStats.seconds (the Python front)\n")
     if "b" in parts:
         log("part b: NDIM scaling (coupled Bratu chain)")
         rows = part_b(ndims, 3, max(5, k // 4), reps)
