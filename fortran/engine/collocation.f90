@@ -95,8 +95,8 @@ contains
     nfpar = size(icp)
     n = (ncol - 1) * ndim
     ijac = merge(2, 0, jacobian)
+    ! Every collocation block is written below; only the dense rows accumulate.
     if (jacobian) then
-       sys%coll = 0.0_dp
        sys%dense_int(1:nint, :, :) = 0.0_dp
        sys%dense_mesh(1:nint, :, :) = 0.0_dp
        sys%dense_p(1:nint, :) = 0.0_dp

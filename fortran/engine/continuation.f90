@@ -83,7 +83,9 @@ contains
     type(test_value), allocatable :: tau(:), taunew(:), taustar(:)
     real(dp) :: ds, fraction, best
     integer :: lab, pt, nit, ev, e, nbp, nlp, steps_since_adapt, info, istep, sty
-    logical :: ok, stop_now
+    logical :: ok, stop_now, pinned
+    integer :: kpin
+    real(dp) :: target
     character(len=256) :: why
 
     call check_settings(prob, st, ntst0, ncol0, rec)
@@ -194,13 +196,23 @@ contains
           end if
           call record_point(ws, prob, rec, x, pt, sty, lab, nit, ds, sty /= ty_regular)
        else
-          call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info)
-          ! At a BP the bordered system is singular: keep the old tangent.
-          if (ev == ws%ev_bp) then
+          pinned = pinned_parameter(ws, st, ev, kpin, target)
+          if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), kpin, target, &
+               xstar, pinned)
+          if (.not. pinned) call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info)
+          ! At a BP the bordered system is singular, and a pinned parameter
+          ! row says nothing about the tangent: keep the old tangent.
+          if (ev == ws%ev_bp .or. pinned) then
              xstar%udot = x%udot
              xstar%pdot = x%pdot
           end if
           call evaluate_tests(ws, st, xstar, taustar)
+          if (pinned) then
+             ! That factorisation had the parameter row: BP and LP tests keep
+             ! the values of x (no crossing was found before this event).
+             if (ws%ev_bp > 0) taustar(ws%ev_bp) = tau(ws%ev_bp)
+             if (ws%ev_lp > 0) taustar(ws%ev_lp) = tau(ws%ev_lp)
+          end if
           ! The located event counts as crossed.
           taustar(ev) = taunew(ev)
           call move_point(xstar, x)
@@ -386,20 +398,11 @@ contains
        end if
     end do
     ws%sys%dense_p(nd, :) = ws%cp
-    if (has_nan_matrix(ws)) then
-       info = -2
-       return
-    end if
+    ! A NaN in the matrix surfaces as a NaN determinant or correction.
     call abd_factor(ws%sys, info)
+    if (ieee_is_nan(ws%sys%log_det)) info = -2
     ws%nfactor = ws%nfactor + 1
   end subroutine evaluate_system
-
-  logical function has_nan_matrix(ws)
-    type(workspace_t), intent(in) :: ws
-    has_nan_matrix = any(ieee_is_nan(ws%sys%coll)) .or. any(ieee_is_nan(ws%sys%bc)) &
-         .or. any(ieee_is_nan(ws%sys%dense_int)) .or. any(ieee_is_nan(ws%sys%dense_mesh)) &
-         .or. any(ieee_is_nan(ws%sys%dense_p))
-  end function has_nan_matrix
 
   logical function residual_has_nan(ws)
     type(workspace_t), intent(in) :: ws
@@ -580,6 +583,56 @@ contains
        event_type = ty_uz
     end if
   end function event_type
+
+  ! Is event ev a value of a free parameter (UZR on one, RL0, RL1)? Then it is
+  ! located directly: one Newton solve with that parameter pinned.
+  logical function pinned_parameter(ws, st, ev, k, target)
+    type(workspace_t), intent(in) :: ws
+    type(settings_t), intent(in) :: st
+    integer, intent(in) :: ev
+    integer, intent(out) :: k
+    real(dp), intent(out) :: target
+    integer :: j, m
+    pinned_parameter = .false.
+    k = 0
+    target = 0.0_dp
+    if (ev == ws%ev_rl0 .or. ev == ws%ev_rl1) then
+       k = 1
+       target = merge(st%rl0, st%rl1, ev == ws%ev_rl0)
+       pinned_parameter = .true.
+    else if (ev >= ws%ev_uz0 .and. ev < ws%ev_uz0 + size(st%uzr_index)) then
+       j = ev - ws%ev_uz0 + 1
+       do m = 1, size(st%icp)
+          if (st%icp(m) == st%uzr_index(j)) then
+             k = m
+             target = st%uzr_value(j)
+             pinned_parameter = .true.
+          end if
+       end do
+    end if
+  end function pinned_parameter
+
+  subroutine locate_value(ws, prob, st, x, ds, tau_a, tau_b, k, target, xs, ok)
+    type(workspace_t), intent(inout) :: ws
+    type(problem_t), intent(in) :: prob
+    type(settings_t), intent(in) :: st
+    type(point_t), intent(in) :: x
+    real(dp), intent(in) :: ds, target
+    type(test_value), intent(in) :: tau_a, tau_b
+    integer, intent(in) :: k
+    type(point_t), intent(inout) :: xs
+    logical, intent(out) :: ok
+    real(dp) :: s
+    integer :: nit
+    character(len=256) :: why
+    s = ds / (1.0_dp - ratio(tau_b, tau_a))
+    call copy_point(x, xs)
+    xs%u = x%u + s * x%udot
+    xs%par(st%icp) = x%par(st%icp) + s * x%pdot
+    xs%par(st%icp(k)) = target
+    call set_parameter_row(ws, st, xs, k)
+    call newton(ws, prob, st, xs, nit, ok, why)
+  end subroutine locate_value
 
   ! Locate the zero of test ev between x (arclength 0) and arclength ds by
   ! the Illinois variant of regula falsi, each trial a corrected point.
