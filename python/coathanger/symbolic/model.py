@@ -420,31 +420,10 @@ class Model:
 
     # --------------------------------------------------- numeric evaluation
     def _lambdified(self):
+        """Numeric versions of the expressions, each built on first use
+        (differentiating and lambdifying everything up front costs ~1 s on the rod)."""
         if "lam" not in self._cache:
-            J = self.jacobians()
-            pars = [sympy.Symbol(f"PAR_{k}_", real=True) for k in range(1, self.npar + 1)]
-            prepl = {self.p[v]: pars[k - 1] for k, v in self.parslots.items()}
-
-            def lam(args, exprs):
-                exprs = [sympy.sympify(e).xreplace(prepl) for e in exprs]
-                fn = sympy.lambdify(args, exprs, modules="numpy", dummify=True)
-                return fn
-
-            u, u0, u1 = list(self.u), list(self.u0), list(self.u1)
-            self._cache["lam"] = {
-                "f": lam(u + pars, list(self.f)),
-                "dfdu": lam(u + pars, list(J["dfdu"])),
-                "dfdp": lam(u + pars, list(J["dfdp"])),
-                "bc": lam(u0 + u1 + pars, list(self.bc)),
-                "dbdu0": lam(u0 + u1 + pars, list(J["dbdu0"])),
-                "dbdu1": lam(u0 + u1 + pars, list(J["dbdu1"])),
-                "dbdp": lam(u0 + u1 + pars, list(J["dbdp"])),
-                "ic": lam(u + pars, list(self.ic)),
-                "didu": lam(u + pars, list(J["didu"])),
-                "didp": lam(u + pars, list(J["didp"])),
-                "start": None if (self.start is None or self.numeric_start)
-                else lam([self.s] + pars, list(self.start)),
-            }
+            self._cache["lam"] = _LazyLambdas(self)
         return self._cache["lam"]
 
     def _par_arg(self, par):
@@ -521,3 +500,35 @@ class Model:
     def __repr__(self):
         return (f"Model({self.name!r}, ndim={self.ndim}, nbc={self.nbc}, nint={self.nint}, "
                 f"npar={self.npar})")
+
+
+class _LazyLambdas(dict):
+    """name -> lambdified function of a Model, made when first asked for."""
+
+    _ARGS = {"f": "u", "dfdu": "u", "dfdp": "u", "ic": "u", "didu": "u", "didp": "u",
+             "bc": "b", "dbdu0": "b", "dbdu1": "b", "dbdp": "b", "start": "s"}
+
+    def __init__(self, model):
+        super().__init__()
+        self._m = model
+        self._pars = [sympy.Symbol(f"PAR_{k}_", real=True) for k in range(1, model.npar + 1)]
+        self._prepl = {model.p[v]: self._pars[k - 1] for k, v in model.parslots.items()}
+
+    def __missing__(self, key):
+        m = self._m
+        if key not in self._ARGS:
+            raise KeyError(key)
+        if key == "start":
+            if m.start is None or m.numeric_start:
+                self[key] = None
+                return None
+            args, exprs = [m.s], list(m.start)
+        else:
+            kind = self._ARGS[key]
+            args = list(m.u) if kind == "u" else list(m.u0) + list(m.u1)
+            base = {"f": m.f, "bc": m.bc, "ic": m.ic}
+            exprs = list(base[key]) if key in base else list(m.jacobians()[key])
+        exprs = [sympy.sympify(e).xreplace(self._prepl) for e in exprs]
+        fn = sympy.lambdify(args + self._pars, exprs, modules="numpy", dummify=True)
+        self[key] = fn
+        return fn
