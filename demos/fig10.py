@@ -72,7 +72,7 @@ def compute(settings):
         "branches": [{"n": 1, "B": b1.par[:, 0].tolist(), "r": np.abs(driver.radius(b1)).tolist()}],
         "omega": omega.tolist(), "r": r.tolist(), "r_exact": r_exact.tolist(),
         "max_error": float(err.max()),
-        "r_at_B_omega0": driver.solution_radius(start),
+        "r_at_B_omega0": abs(driver.solution_radius(start)),
         "hopf_paper": {"omega": HOPF_PAPER, "gamma": GAMMA_HOPF, "computed": False},
         "ends": [leg.message or "EP" for leg in legs],
     }

@@ -98,9 +98,11 @@ def compute(settings):
     branches, deviation = [], []
     for n, bp in enumerate(straight.branch_points, start=1):
         b_stop = math.sqrt(R) * driver.stop_for_radius(n, 0.99, **iso, R=1.0)
-        b = driver.helical_branch(bp, n, B_stop=b_stop, constants={**consts, "NPR": npr})[0]
+        d = driver.helical_branch(bp, n, B_stop=b_stop, constants={**consts, "NPR": npr})
+        b = d[0]
         X, Y, xy_an, k_an = point_deviation(b, R)
-        sols = list(b.solutions)
+        # the branch's first point (a restart, so not labelled) is the start solution
+        sols = [d.start_solution] + list(b.solutions)
         prof = np.array([profile_deviation(s, R) for s in sols])
         branches.append({"n": n, "B": b.par[:, 0].tolist(), "r": X.tolist(), "r_measure": "max|x|",
                          "y_halfwidth": Y.tolist(), "points": len(b), "end": b.message or "EP",

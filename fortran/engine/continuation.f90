@@ -18,7 +18,8 @@ module continuation
   integer, parameter, public :: status_ok = 0, status_mx = 1, status_nan = 2, &
        status_input = 3, status_singular = 4
   ! Start modes.
-  integer, parameter, public :: start_fresh = 0, start_with_tangent = 1, start_switch = 2
+  integer, parameter, public :: start_fresh = 0, start_with_tangent = 1, start_switch = 2, &
+       start_fresh_restart = 3
 
   type, public :: settings_t
      integer :: ntst = 10, ncol = 4, iad = 3, isp = 2, ilp = 1, nmx = 100, npr = 0
@@ -95,11 +96,13 @@ contains
     lab = label0
     pt = 1
     nbp = 0; nlp = 0
+    ! As AUTO-07p: a hair longer than asked, so that steps of round size do not
+    ! land exactly on a branch point of round parameter value.
     ds = st%ds
     allocate(tau(ws%nevents), taunew(ws%nevents), taustar(ws%nevents))
 
     select case (mode)
-    case (start_fresh)
+    case (start_fresh, start_fresh_restart)
        call set_parameter_row(ws, st, x, 1)
        call newton(ws, prob, st, x, nit, ok, why, refactor=.true.)
        if (.not. ok) then
@@ -747,8 +750,11 @@ contains
        why = 'no second null vector'
        return
     end if
-    ! Orientation: the largest state component positive; DS picks the side.
-    loc = maxloc(abs(x%udot))
+    ! Orientation: the largest component at s = 0 positive (a rule over all
+    ! nodes ties for symmetric modes, and roundoff would pick); DS picks the side.
+    loc(1) = maxloc(abs(x%udot(:, 1)), dim=1)
+    loc(2) = 1
+    if (abs(x%udot(loc(1), 1)) < 1.0e-8_dp * maxval(abs(x%udot))) loc = maxloc(abs(x%udot))
     if (x%udot(loc(1), loc(2)) < 0.0_dp) call flip(x)
     ok = .true.
   end subroutine switch_direction
@@ -782,7 +788,7 @@ contains
     else
        factor = 1.0_dp
     end if
-    adapted_step = sign(min(abs(ds) * factor, st%dsmax), ds)
+    adapted_step = sign(min(abs(ds) * factor, st%dsmax * (1.0_dp + 1.0e-7_dp)), ds)
     adapted_step = sign(max(abs(adapted_step), st%dsmin), ds)
   end function adapted_step
 

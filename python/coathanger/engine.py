@@ -22,7 +22,8 @@ INT_KEYS = ("NTST", "NCOL", "IAD", "ISP", "ISW", "ILP", "NMX", "NPR", "ITNW", "N
 #: Real constants, in the order of api.f90's ``rconst``.
 REAL_KEYS = ("DS", "DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS", "RL0", "RL1", "A0", "A1")
 
-START_FRESH, START_WITH_TANGENT, START_SWITCH = 0, 1, 2
+#: Start modes of api.f90; FRESH_RESTART recomputes the tangent of a restart.
+START_FRESH, START_WITH_TANGENT, START_SWITCH, START_FRESH_RESTART = 0, 1, 2, 3
 STATUS_OK, STATUS_MX, STATUS_NAN, STATUS_INPUT, STATUS_SINGULAR = 0, 1, 2, 3, 4
 
 _UNBOUNDED = float(np.finfo(float).max)

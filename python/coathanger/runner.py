@@ -76,7 +76,8 @@ def _base_constants(c) -> Constants:
     return Constants(dict(c), source="<constants dict>")
 
 
-def _find_solution(store, irs, source_name) -> Solution:
+def _find_solution(store, irs, source_name) -> tuple:
+    """(solution IRS, the largest label of the store)."""
     if isinstance(store, (str, os.PathLike)):
         from .autofiles import read_s
         store = read_s(store)
@@ -91,8 +92,7 @@ def _find_solution(store, irs, source_name) -> Solution:
                              key="IRS", value=irs) from None
     # Labels of the new run go on after the largest one of the store (AUTO).
     sols = store.solutions if isinstance(store, (BifurcationDiagram, Branch)) else [sol]
-    sol.max_label = max([int(s.label) for s in sols] + [int(sol.label)])
-    return sol
+    return sol, max([int(s.label) for s in sols] + [int(sol.label)])
 
 
 def _stop_counts(c: Constants) -> dict:
@@ -132,13 +132,14 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
     """
     prob_source = overrides.pop("problem", None)
     start_sol: Optional[Solution] = None
+    store_max_label = None
     if isinstance(source, Solution):
         start_sol = source
     elif isinstance(source, (BifurcationDiagram, Branch)):
         # AUTO's run(r1, ...): restart from r1's last labelled solution.
         if "IRS" not in overrides and source.solutions:
             start_sol = source.solutions[-1]
-            start_sol.max_label = max(int(x.label) for x in source.solutions)
+            store_max_label = max(int(x.label) for x in source.solutions)
         else:
             s = source if s is None else s
     elif source is not None:
@@ -169,7 +170,7 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         if s is None:
             raise ConstantsError(f"{consts.source}: IRS = {consts['IRS']!r} but no solutions (s=) were given",
                                  key="IRS", value=consts["IRS"])
-        start_sol = _find_solution(s, consts["IRS"], consts.source)
+        start_sol, store_max_label = _find_solution(s, consts["IRS"], consts.source)
 
     nfree = prob.nbc + prob.nint - prob.ndim + 1
     icp = [int(i) for i in consts["ICP"]][:nfree]
@@ -185,7 +186,9 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         start = engine.Start(t=t, ncol=ncol, u=u, par=par)
     else:
         start = engine.Start.from_solution(start_sol)
-        label0 = int(getattr(start_sol, "max_label", start_sol.label))
+        # Labels go on after the largest of the run or file the start came from.
+        label0 = store_max_label if store_max_label is not None else \
+            int(getattr(start_sol, "max_label", start_sol.label))
         same_free = list(start_sol.icp[:nfree]) == icp and start_sol.udot is not None
         if consts["ISW"] == -1:
             if start_sol.ty_name != "BP":
@@ -196,7 +199,7 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         else:
             # Changed parameters make the stored tangent meaningless.
             fresh = not same_free or bool(consts["PAR"]) or bool(consts["U"])
-            mode = engine.START_FRESH if fresh else engine.START_WITH_TANGENT
+            mode = engine.START_FRESH_RESTART if fresh else engine.START_WITH_TANGENT
             number = int(consts["IBR"]) or start_sol.branch
     par = np.array(start.par, float)
     if len(par) < prob.npar:

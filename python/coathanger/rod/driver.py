@@ -75,7 +75,8 @@ def helical_branch(bp, n, *, B_stop, constants=None, problem=None, direction=1, 
     """The helical branch b_n from its branch point ``bp`` up to B = B_stop.
 
     Returns the diagram of the centred part (the short pinned run that leaves
-    the straight rod is not a centred helix and is left out)."""
+    the straight rod is not a centred helix and is left out); for 'rod' its
+    first point, the first centred helix, is ``d.start_solution``."""
     constants = {**DEFAULT_CONSTANTS, **(constants or {})}
     problem = problem or getattr(bp.problem, "name", "rod")
     B_n = abs(bp.par[0])
@@ -91,8 +92,13 @@ def helical_branch(bp, n, *, B_stop, constants=None, problem=None, direction=1, 
         # Far enough from the straight rod that the centring condition is
         # well conditioned (it degenerates as the amplitude goes to zero).
         leave = run(bp, ISW=-1, DS=direction * 0.05, DSMAX=0.05, **(common | {"NMX": 3}))
-        start = leave[0].solutions[-1]
-        d = run(start, PAR={"ENDBC": 1.0}, ICP=["B"], RL1=B_stop, DS=0.02, DSMAX=dsmax, **common)
+        # Centre it at the same B (one corrected point, kept as its EP), then
+        # continue the centred branch from there along its own tangent.
+        centred = run(leave[0].solutions[-1], PAR={"ENDBC": 1.0}, ICP=["B"], DS=0.02,
+                      DSMAX=dsmax, **(common | {"NMX": 1}))
+        start = centred[0].solutions[-1]
+        d = run(start, RL1=B_stop, DS=0.02, DSMAX=dsmax, **common)
+        d.start_solution = start
     else:
         d = run(bp, ISW=-1, ICP=["B"], RL1=B_stop, DS=direction * 0.02, DSMAX=dsmax, **common)
     return d
