@@ -16,11 +16,8 @@
   ISP=1.
 """
 
-import json
 import math
-import os
 import shutil
-import subprocess
 import textwrap
 from pathlib import Path
 
@@ -43,48 +40,8 @@ FOLD = 3.513830719125161
 SWITCH = dict(ISW=-1, DSMAX=10, UZR={2: [-6.0, -3.0, 3.0, 6.0]},
               UZSTOP={1: [0.0, 5.5], 2: [-9.0, 9.0]})
 
-# AUTO-07p side by side: reuse tests/test_autofiles.py's helpers when importable.
-try:
-    from test_autofiles import (BVP_F90, EXP_F90, HAVE_AUTO, HAVE_PARSERS,
-                                auto_read, run_auto)
-except ImportError:                                     # pragma: no cover
-    AUTO_PY = "/usr/lib/auto-07p/python"
-    VENV_PY = os.environ.get("COATHANGER_AUTO07P_VENV", "/opt/coathanger-auto07p-venv") + "/bin/python"
-    HAVE_PARSERS = os.path.isdir(os.path.join(AUTO_PY, "auto")) and os.access(VENV_PY, os.X_OK)
-    HAVE_AUTO = False
-    EXP_F90 = BVP_F90 = run_auto = None
-    _READ = textwrap.dedent("""
-        import sys, json
-        sys.path[:0] = [%r, %r]
-        from auto import parseB, parseS
-        from numpy import atleast_1d
-        kind, path = sys.argv[1], sys.argv[2]
-        out = []
-        if kind == 'b':
-            for br in parseB.parseBR(path):
-                labels = []
-                for i, l in br.labels.sortByIndex():
-                    for k, v in l.items():
-                        if 'LAB' in v:
-                            labels.append([int(i), k, int(v['TY number']), int(v['LAB'])])
-                out.append({'BR': int(br['BR']), 'names': list(br.coordnames),
-                            'data': br.coordarray.T.tolist(), 'labels': labels,
-                            'PT': [int(br.getIndex(i)['PT']) for i in range(len(br))]})
-        else:
-            for s in parseS.parseS(path):
-                d = {k: s[k] for k in ('LAB', 'TY number', 'TY name', 'PT', 'BR', 'NTST', 'NCOL')}
-                d['t'] = s.indepvararray.tolist()
-                d['u'] = s.coordarray.T.tolist()
-                d['PAR'] = [float(x) for x in atleast_1d(s.PAR.toarray())]
-                out.append(d)
-        print(json.dumps(out))
-    """) % (AUTO_PY, AUTO_PY + "/auto")
-
-    def auto_read(kind, path):
-        res = subprocess.run([VENV_PY, "-c", _READ, kind, str(path)], capture_output=True,
-                             text=True, timeout=120)
-        assert res.returncode == 0, res.stderr
-        return json.loads(res.stdout)
+# AUTO-07p side by side: the helpers of tests/test_autofiles.py.
+from test_autofiles import BVP_F90, EXP_F90, HAVE_AUTO, HAVE_PARSERS, auto_read, run_auto  # noqa: E402
 
 need_parsers = pytest.mark.skipif(not HAVE_PARSERS, reason="auto-07p or its venv not installed")
 need_auto = pytest.mark.skipif(not HAVE_AUTO, reason="auto-07p, gfortran or the AUTO venv missing")
