@@ -47,6 +47,8 @@ def split(settings, scene_params=None, scene_constants=None):
 
 def run_scene(module, out, settings) -> dict:
     os.makedirs(out, exist_ok=True)
+    # 'seconds' is the computation: library start-up (sympy, ~0.6 s) comes first.
+    import coathanger.symbolic  # noqa: F401
     t0 = time.perf_counter()
     result = module.compute(settings)
     seconds = time.perf_counter() - t0
