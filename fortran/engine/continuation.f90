@@ -82,9 +82,12 @@ contains
     type(workspace_t) :: ws
     type(point_t) :: x, xnew, xstar
     type(test_value), allocatable :: tau(:), taunew(:), taustar(:)
-    real(dp) :: ds, fraction, best
-    integer :: lab, pt, nit, ev, e, nbp, nlp, steps_since_adapt, info, istep, sty
+    real(dp) :: ds
+    integer :: lab, pt, nit, ev, nbp, nlp, steps_since_adapt, info, istep, sty
     logical :: ok, stop_now, pinned
+    type(point_t) :: xa
+    type(test_value), allocatable :: told(:)
+    integer :: last_event
     integer :: kpin
     real(dp) :: target
     character(len=256) :: why
@@ -99,7 +102,8 @@ contains
     ! As AUTO-07p: a hair longer than asked, so that steps of round size do not
     ! land exactly on a branch point of round parameter value.
     ds = st%ds
-    allocate(tau(ws%nevents), taunew(ws%nevents), taustar(ws%nevents))
+    allocate(tau(ws%nevents), taunew(ws%nevents), taustar(ws%nevents), told(ws%nevents))
+    last_event = 0
 
     select case (mode)
     case (start_fresh, start_fresh_restart)
@@ -173,20 +177,30 @@ contains
        end do
        istep = istep + 1
        call tangent(ws, xnew)
+       call normalise(ws, st, xnew)
        call evaluate_tests(ws, st, xnew, taunew)
-
-       ! First event crossed in this step.
-       ev = 0
-       best = 2.0_dp
-       do e = 1, ws%nevents
-          if (tau(e)%sgn * taunew(e)%sgn < 0.0_dp) then
-             fraction = 1.0_dp / (1.0_dp - ratio(taunew(e), tau(e)))
-             if (fraction < best) then
-                best = fraction
-                ev = e
-             end if
-          end if
-       end do
+       ev = first_event(ws, tau, taunew)
+       if (ev /= 0) then
+          ! The step's tests came from the factorisation Newton last made (at
+          ! the predictor with NWTN = 1): confirm the crossing with both ends
+          ! refactored at their converged points, the function locate uses.
+          told = tau
+          call set_arclength_row(ws, st, x, 0.0_dp)
+          call evaluate_system(ws, prob, st, x, .true., info)
+          call copy_point(x, xa)
+          call tangent(ws, xa)
+          call normalise(ws, st, xa)
+          call evaluate_tests(ws, st, xa, tau)
+          ! A point just located keeps the side its event was passed to.
+          if (last_event > 0) tau(last_event) = told(last_event)
+          call set_arclength_row(ws, st, x, ds)
+          call evaluate_system(ws, prob, st, xnew, .true., info)
+          call tangent(ws, xnew)
+          call normalise(ws, st, xnew)
+          call evaluate_tests(ws, st, xnew, taunew)
+          ev = first_event(ws, tau, taunew)
+       end if
+       last_event = 0
 
        stop_now = .false.
        if (ev == 0) then
@@ -220,6 +234,7 @@ contains
           taustar(ev) = taunew(ev)
           call move_point(xstar, x)
           tau = taustar
+          last_event = ev
           pt = pt + 1
           sty = event_type(ws, ev)
           call record_point(ws, prob, rec, x, pt, sty, lab, nit, ds, .true.)
@@ -415,7 +430,7 @@ contains
 
   ! Newton (Jacobian updated in the first NWTN iterations, chord after) on the
   ! bordered system; with refactor, the factorisation is that of the converged point.
-  subroutine newton(ws, prob, st, x, nit, ok, why, refactor)
+  subroutine newton(ws, prob, st, x, nit, ok, why, refactor, near_singular)
     type(workspace_t), intent(inout) :: ws
     type(problem_t), intent(in) :: prob
     type(settings_t), intent(in) :: st
@@ -424,14 +439,27 @@ contains
     logical, intent(out) :: ok
     character(len=*), intent(out) :: why
     logical, intent(in), optional :: refactor
-    integer :: it, info
-    real(dp) :: du, dp_, umax, pmax
+    ! Near a branch point Newton converges only linearly: full Newton and
+    ! four times ITNW iterations there.
+    logical, intent(in), optional :: near_singular
+    integer :: it, info, itmax, njac, stalled
+    real(dp) :: du, dp_, umax, pmax, best_du
     logical :: jac
     ok = .false.
     why = ''
     nit = 0
-    do it = 1, st%itnw
-       jac = it <= max(1, st%nwtn)
+    itmax = st%itnw
+    njac = max(1, st%nwtn)
+    best_du = huge(1.0_dp)
+    stalled = 0
+    if (present(near_singular)) then
+       if (near_singular) then
+          itmax = 4 * st%itnw
+          njac = itmax
+       end if
+    end if
+    do it = 1, itmax
+       jac = it <= njac
        call evaluate_system(ws, prob, st, x, jac, info)
        if (residual_has_nan(ws) .or. info == -2) then
           why = 'NaN in the right-hand side, boundary or integral conditions'
@@ -454,6 +482,21 @@ contains
        pmax = maxval(abs(x%par(st%icp)))
        du = maxval(abs(ws%dx)) / (1.0_dp + umax)
        dp_ = maxval(abs(ws%dxp)) / (1.0_dp + pmax)
+       ! Next to a branch point roundoff, amplified by the near-singular
+       ! matrix, floors the corrections above EPSU: there a correction that
+       ! has stopped shrinking counts as converged once it is below 1e4 EPSU.
+       if (itmax > st%itnw) then
+          if (du < 0.5_dp * best_du) then
+             best_du = du
+             stalled = 0
+          else
+             stalled = stalled + 1
+          end if
+          if (stalled >= 3 .and. du <= 1.0e4_dp * st%epsu .and. dp_ <= 1.0e4_dp * st%epsl) then
+             du = 0.0_dp
+             dp_ = 0.0_dp
+          end if
+       end if
        if (du <= st%epsu .and. dp_ <= st%epsl) then
           ! Regular steps reuse the last factorisation (as AUTO does) for
           ! the tangent and the tests; event location refactors here.
@@ -470,8 +513,8 @@ contains
           return
        end if
     end do
-    write (why, '(a,i0,a,es9.2,a,es9.2)') 'Newton did not converge in ITNW = ', st%itnw, &
-         ' iterations; last relative corrections u ', du, ', par ', dp_
+    write (why, '(a,i0,a,es9.2,a,es9.2)') 'Newton did not converge in ', itmax, &
+         ' iterations (ITNW); last relative corrections u ', du, ', par ', dp_
   end subroutine newton
 
   ! Tangent from the current factorisation: G_X z = 0, border row . z = 1.
@@ -573,6 +616,25 @@ contains
     end if
   end function ratio
 
+  ! The event whose test changes sign first (by linear interpolation), or 0.
+  integer function first_event(ws, tau, taunew)
+    type(workspace_t), intent(in) :: ws
+    type(test_value), intent(in) :: tau(:), taunew(:)
+    integer :: e
+    real(dp) :: fraction, best
+    first_event = 0
+    best = 2.0_dp
+    do e = 1, ws%nevents
+       if (tau(e)%sgn * taunew(e)%sgn < 0.0_dp) then
+          fraction = 1.0_dp / (1.0_dp - ratio(taunew(e), tau(e)))
+          if (fraction < best) then
+             best = fraction
+             first_event = e
+          end if
+       end if
+    end do
+  end function first_event
+
   integer function event_type(ws, ev)
     type(workspace_t), intent(in) :: ws
     integer, intent(in) :: ev
@@ -668,17 +730,17 @@ contains
        xs%u = x%u + s * x%udot
        xs%par(st%icp) = x%par(st%icp) + s * x%pdot
        call set_arclength_row(ws, st, x, s)
-       call newton(ws, prob, st, xs, nit, ok, why, refactor=.true.)
+       call newton(ws, prob, st, xs, nit, ok, why, refactor=.true., &
+            near_singular=event_type(ws, ev) == ty_bp)
        if (.not. ok) exit
        call tangent(ws, xs)
        call normalise(ws, st, xs)
        call evaluate_tests(ws, st, xs, all)
        tt = all(ev)
-       if (tt%sgn == 0.0_dp .or. abs(s - slast) <= tol) then
+       if (tt%sgn == 0.0_dp) then
           info = 0
           exit
        end if
-       slast = s
        if (tt%sgn == ta%sgn) then
           sa = s; ta = tt
           if (side == -1) tb%logabs = tb%logabs - log(2.0_dp)
@@ -688,6 +750,13 @@ contains
           if (side == 1) ta%logabs = ta%logabs - log(2.0_dp)
           side = 1
        end if
+       ! Converged when the bracket is within tolerance (Illinois moves
+       ! both ends), or the iterate stalls far below it.
+       if (abs(sb - sa) <= tol .or. abs(s - slast) <= 1.0e-3_dp * tol) then
+          info = 0
+          exit
+       end if
+       slast = s
     end do
     if (.not. ok) then
        ! Keep the bracket end that converged last.
@@ -695,7 +764,7 @@ contains
        xs%u = x%u + sa * x%udot
        xs%par(st%icp) = x%par(st%icp) + sa * x%pdot
        call set_arclength_row(ws, st, x, sa)
-       call newton(ws, prob, st, xs, nit, ok, why, refactor=.true.)
+       call newton(ws, prob, st, xs, nit, ok, why, refactor=.true., near_singular=.true.)
        call tangent(ws, xs)
        call normalise(ws, st, xs)
     end if
