@@ -439,6 +439,20 @@ def best_of(fn, repeat, *a, **kw):
     return best
 
 
+def git_state():
+    """HEAD and the files modified in the work tree (the engine is rebuilt from the work tree)."""
+    import subprocess
+    root = Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--short", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.split("\n")
+        return {"head": head, "modified": [x.strip() for x in dirty if x.strip()]}
+    except (OSError, subprocess.SubprocessError):
+        return {}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true",
@@ -452,7 +466,7 @@ def main(argv=None):
     a = p.parse_args(argv)
     ntsts = a.ntst or (QUICK_NTSTS if a.quick else NTSTS)
     ncols = a.ncol or (QUICK_NCOLS if a.quick else NCOLS)
-    out = {"ntst": list(ntsts), "ncol": list(ncols), "repeat": a.repeat,
+    out = {"ntst": list(ntsts), "ncol": list(ncols), "repeat": a.repeat, "git": git_state(),
            "constants": dict(driver.DEFAULT_CONSTANTS), "machine": os.uname().nodename,
            "cpus": os.cpu_count()}
 
