@@ -160,6 +160,10 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         base["PAR"] = {}
         base["U"] = {}
         base["ISW"] = 1
+        if prob.name != getattr(getattr(start_sol, "problem", None), "name", prob.name):
+            # another problem (e.g. rod -> rod_int): its own dimensions apply
+            for key in ("NDIM", "NBC", "NINT"):
+                del base[key]
     else:
         base = _base_constants(c)
     consts = base.updated(**overrides)

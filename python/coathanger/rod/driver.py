@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..runner import run
+from ..runner import RunError, run
 from . import exact
 
 ROD_PARAMS = ("B", "omega", "T", "chi", "P", "R", "Gamma")
@@ -63,7 +63,12 @@ def straight_branch(params, constants=None, *, B_max=None, nbp=6, problem=None) 
     constants = {**DEFAULT_CONSTANTS, **(constants or {})}
     problem = problem or problem_for(params)
     if B_max is None:
-        B_max = 1.08 * (nbp * math.pi) ** 3 * math.sqrt(params.get("R", 1.0)) + 50.0
+        try:
+            keep = {k: params[k] for k in ("T", "omega", "chi", "P", "R", "Gamma") if k in params}
+            top = max(exact.branch_point(n, **keep) for n in range(nbp - 1, nbp + 1))
+        except ValueError:  # R /= 1 with T, omega or chi: no formula
+            top = (nbp * math.pi) ** 3 * math.sqrt(params.get("R", 1.0))
+        B_max = 1.08 * abs(top) + 50.0
     extra = {"ENDBC": 0.0} if problem == "rod" else {}
     d = run(problem, ICP=["B"], PAR=_par(params, **extra), ISP=2, ILP=0, STOP=[f"BP{nbp}"],
             RL1=B_max, DS=1.0, DSMAX=constants.pop("DSMAX_STRAIGHT", 150.0), NMX=2000,
@@ -94,14 +99,21 @@ def helical_branch(bp, n, *, B_stop, constants=None, problem=None, direction=1, 
         leave = run(bp, ISW=-1, DS=direction * 0.05, DSMAX=0.05, **(common | {"NMX": 3}))
         # Centre it at the same B (one corrected point, kept as its EP), then
         # continue the centred branch from there along its own tangent.
+        _check(leave, f"leaving BP{n} with y(1) = 0")
         centred = run(leave[0].solutions[-1], PAR={"ENDBC": 1.0}, ICP=["B"], DS=0.02,
                       DSMAX=dsmax, **(common | {"NMX": 1}))
+        _check(centred, f"centring the helix next to BP{n}")
         start = centred[0].solutions[-1]
         d = run(start, RL1=B_stop, DS=0.02, DSMAX=dsmax, **common)
         d.start_solution = start
     else:
         d = run(bp, ISW=-1, ICP=["B"], RL1=B_stop, DS=direction * 0.02, DSMAX=dsmax, **common)
     return d
+
+
+def _check(diagram, what):
+    if diagram.status != 0 or not diagram[0].solutions:
+        raise RunError(f"{what}: {diagram.message or 'no solution'}", diagram)
 
 
 def stop_for_radius(n, fraction=0.99, **params) -> float:
