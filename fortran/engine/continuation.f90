@@ -84,7 +84,7 @@ contains
     type(test_value), allocatable :: tau(:), taunew(:), taustar(:)
     real(dp) :: ds
     integer :: lab, pt, nit, ev, nbp, nlp, steps_since_adapt, info, istep, sty
-    logical :: ok, stop_now, pinned
+    logical :: ok, stop_now, pinned, confirm
     type(point_t) :: xa
     type(test_value), allocatable :: told(:)
     integer :: last_event
@@ -180,8 +180,10 @@ contains
        call normalise(ws, st, xnew)
        call evaluate_tests(ws, st, xnew, taunew)
        ev = first_event(ws, tau, taunew)
-       if (ev /= 0) then
-          ! The step's tests came from the factorisation Newton last made (at
+       confirm = .false.
+       if (ev /= 0) confirm = event_type(ws, ev) == ty_lp .or. event_type(ws, ev) == ty_bp
+       if (confirm) then
+          ! The step's LP and BP tests came from the factorisation Newton last made (at
           ! the predictor with NWTN = 1): confirm the crossing with both ends
           ! refactored at their converged points, the function locate uses.
           told = tau
