@@ -62,7 +62,7 @@ def draw(result, path):
             ax.plot(exact.helix_B(n, th, **keep), np.sin(th) / (n * math.pi), "-", color="0.75", lw=3)
         ax.plot(b["B"], b["r"], "-", lw=1.2, label=f"b{n}")
         ax.axhline(1 / (n * math.pi), color="0.85", lw=0.6, ls=":")
-    ax.plot(result["branch_points"], [0] * len(result["branch_points"]), "o", color="C3", ms=4,
+    ax.plot(result["branch_points"], [0] * len(result["branch_points"]), "o", color="k", ms=4,
             label="BP")
     ax.set_xscale("symlog", linthresh=100)
     ax.set_xlabel("B")

@@ -46,7 +46,7 @@ DESCRIPTION = "anisotropic rod R = 0.5512 (omega = 0): branch points, b1..b3 and
 NBP = 3
 R_PAPER = 0.5512
 BP_PAPER = [23.058, 184.56, 622.55]         # Section 6.3, R = 0.5512
-NPR = 5
+NPR = 3
 
 
 def _mean(t, v):

@@ -852,7 +852,7 @@ contains
     ! ITNW: shorten it before Newton starts failing.
     if (nit <= 1) then
        factor = 2.0_dp
-    else if (nit <= max(2, st%itnw / 3)) then
+    else if (nit <= max(2, st%itnw / 2)) then
        factor = 1.5_dp
     else if (nit >= st%itnw - 1 .and. st%itnw > 3) then
        factor = 0.5_dp
