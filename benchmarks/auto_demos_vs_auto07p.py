@@ -80,20 +80,7 @@ BVP_SWITCH = {"ISW": -1, "DSMAX": 10, "UZR": {2: [-6.0, -3.0, 3.0, 6.0]},
               "UZSTOP": {1: [0.0, 5.5], 2: [-9.0, 9.0]}}
 
 
-def busy_fraction(interval=0.5):
-    """Fraction of the machine's CPU busy over `interval` s (/proc/stat); other jobs slow timings."""
-    def snap():
-        with open("/proc/stat") as fh:
-            v = [int(x) for x in fh.readline().split()[1:]]
-        return sum(v[:8]), v[3] + (v[4] if len(v) > 4 else 0)
-    try:
-        t0, i0 = snap()
-        time.sleep(interval)
-        t1, i1 = snap()
-    except OSError:
-        return None
-    return 1.0 - (i1 - i0) / max(t1 - t0, 1)
-
+from _common import busy_fraction  # noqa: E402
 
 def log(*a):
     print(*a, file=sys.stderr, flush=True)

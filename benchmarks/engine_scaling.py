@@ -75,6 +75,8 @@ BLAS_VARIANTS = {
 
 # ----------------------------------------------------------------- utilities
 
+from _common import busy_fraction  # noqa: E402
+
 def log(*a):
     print(*a, file=sys.stderr, flush=True)
 
@@ -168,25 +170,6 @@ def blas_label(info):
     if info.get("openblas_core"):
         name += f" ({info['openblas_core']} kernels)"
     return name
-
-
-def busy_fraction(interval=0.5):
-    """Fraction of the machine's CPU time that was busy over `interval` seconds (from /proc/stat).
-
-    On these small VMs the vCPUs share a physical core: a busy neighbour slows even the CPU
-    time of a benchmark (by up to 2x here), so the tables record it."""
-    def snap():
-        with open("/proc/stat") as fh:
-            v = [int(x) for x in fh.readline().split()[1:]]
-        idle = v[3] + (v[4] if len(v) > 4 else 0)
-        return sum(v[:8]), idle
-    try:
-        t0, i0 = snap()
-        time.sleep(interval)
-        t1, i1 = snap()
-    except OSError:
-        return None
-    return 1.0 - (i1 - i0) / max(t1 - t0, 1)
 
 
 def machine_info():

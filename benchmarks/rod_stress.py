@@ -37,7 +37,6 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
-import json
 import math
 import time
 import warnings
@@ -56,6 +55,8 @@ PI = math.pi
 KEEP = ("T", "omega", "chi", "P", "R", "Gamma")
 P_DEFAULT = driver.DEFAULT_PARAMS["P"]
 
+
+from _common import write_json  # noqa: E402
 
 def consts(**over):
     return {**driver.DEFAULT_CONSTANTS, **over}
@@ -547,10 +548,7 @@ def main(argv=None):
         report(name, r)
         print(f"  ({_t() - t0:.1f} s)")
     if a.json:
-        Path(a.json).parent.mkdir(parents=True, exist_ok=True)
-        with open(a.json, "w") as f:
-            json.dump(out, f, indent=1, default=lambda x: x.item() if hasattr(x, "item") else str(x))
-        print(f"wrote {a.json}")
+        write_json(a.json, out)
     return out
 
 

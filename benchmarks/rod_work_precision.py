@@ -59,7 +59,6 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
-import json
 import math
 import sys
 import tempfile
@@ -86,6 +85,8 @@ KEEP = ("T", "omega", "chi", "P", "R", "Gamma")
 # ---------------------------------------------------------------------------
 # the common strategy (driver.py's numbers, spelled out for AUTO)
 # ---------------------------------------------------------------------------
+
+from _common import write_json  # noqa: E402
 
 def b_max(nbp=NBP, R=1.0):
     """RL1 of the straight branch, as driver.straight_branch."""
@@ -594,10 +595,7 @@ def main(argv=None):
               f"r error {fmt(d['max_r_err'])}, BP error {fmt(d['max_bp_err'])}")
     out["ratios"] = ratios
     if a.json:
-        Path(a.json).parent.mkdir(parents=True, exist_ok=True)
-        with open(a.json, "w") as f:
-            json.dump(out, f, indent=1, default=lambda x: x.item() if hasattr(x, "item") else str(x))
-        print(f"wrote {a.json}")
+        write_json(a.json, out)
     return out
 
 
