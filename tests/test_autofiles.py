@@ -484,29 +484,11 @@ SUBROUTINE PVLS
 END SUBROUTINE PVLS
 """
 
-C_EXP = """\
-unames = {1: 'u', 2: 'v'}
-parnames = {1: 'lambda'}
-NDIM=   2, IPS =   4, IRS =   0, ILP =   1
-ICP =  ['lambda']
-NTST=  10, NCOL=   4, IAD =   3, ISP =   1, ISW = 1, IPLT= 3, NBC= 2, NINT= 0
-NMX=  100, NPR=  100, MXBF=  10, IID =   2, ITMX= 8, ITNW= 5, NWTN= 3, JAC= 0
-EPSL= 1e-07, EPSU = 1e-07, EPSS =0.0001
-DS  =  0.01, DSMIN= 0.001, DSMAX=   0.2, IADS=   1
-NPAR = 1, THL =  {}, THU =  {}
-UZR =  {'lambda': [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]}
-"""
-
-C_BVP = """\
-NDIM=   2, IPS =   4, IRS =   0, ILP =   1
-ICP =  [1, 2]
-NTST=  20, NCOL=   4, IAD =   3, ISP =   2, ISW = 1, IPLT= 0, NBC= 2, NINT= 1
-NMX=  200, NPR=  200, MXBF=  10, IID =   2, ITMX= 8, ITNW= 5, NWTN= 3, JAC= 0
-EPSL= 1e-07, EPSU = 1e-07, EPSS = 1e-05
-DS  =   0.2, DSMIN= 0.001, DSMAX=   0.2, IADS=   1
-NPAR = 2, THL =  {}, THU =  {}
-UZSTOP = {1: [0.0, 5.5]}
-"""
+# AUTO-07p's demo constants, as the project ships them (tests/test_engine.py
+# checks that they hold AUTO's values).
+_DEMOS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), os.pardir, "demos")
+C_EXP = open(os.path.join(_DEMOS_DIR, "c.exp")).read()
+C_BVP = open(os.path.join(_DEMOS_DIR, "c.bvp")).read()
 
 EXP_AUTO = """\
 r1 = run(e='exp', c='exp')

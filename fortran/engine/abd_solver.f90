@@ -112,11 +112,11 @@ contains
     type(abd_system), intent(inout) :: sys
     integer, intent(out) :: info
     integer :: j, n, nd, ndim, ny, nf
-    real(dp), allocatable :: drest(:,:), dpan(:,:)
+    real(dp), allocatable :: drest(:,:)
     n = sys%nint_cols; nd = sys%ndense; ndim = sys%ndim; ny = sys%ny; nf = sys%nfinal
     sys%log_det = 0.0_dp
     sys%det_sign = 1
-    allocate(drest(nd, ny), dpan(nd, ndim))
+    allocate(drest(nd, ny))
     ! 1. Condensation of the interior nodes of each interval.
     do j = 1, sys%ntst
        call pack_dense(sys, j - 1, j, drest)
@@ -180,7 +180,6 @@ contains
       end do
     end associate
     info = 0
-    deallocate(drest, dpan)
   end subroutine abd_factor
 
   ! Dense-row columns [node a | node b | p] gathered into one block.

@@ -333,19 +333,15 @@ def _coerce(key: str, v: Any) -> Any:
     if kind == _REAL:
         return _real(v, "value")
     if kind == "irs":
-        if isinstance(v, bool):
-            raise ValueError(f"must be a label, got {v!r}")
-        if isinstance(v, int):
-            return v
-        if isinstance(v, float) and v.is_integer():
-            return int(v)
-        if isinstance(v, str):
-            s = v.strip()
-            if re.fullmatch(r"[+-]?\d+", s):
-                return int(s)
-            if re.fullmatch(r"[A-Za-z]{2,3}\d+", s) and \
-                    re.match(r"[A-Za-z]+", s).group(0).upper() in _TY_NAMES:
-                return s
+        try:
+            k = _key_of(v, "IRS")
+        except ValueError:
+            k = None
+        if isinstance(k, int):
+            return k
+        if isinstance(k, str) and re.fullmatch(r"[A-Za-z]{2,3}\d+", k) and \
+                re.match(r"[A-Za-z]+", k).group(0).upper() in _TY_NAMES:
+            return k
         raise ValueError(f"must be a label number or a label such as 'UZ1',"
                          f" got {v!r}")
     if kind == "icp":
