@@ -129,13 +129,9 @@ install_subdir('python/coathanger',
   install_tag: 'python-runtime',
 )
 
-# Scene scripts: demos/ (source of truth) installed as coathanger/scenes.
-demo_pycache = run_command(py, ['-c',
-  'import pathlib, sys; r = pathlib.Path(sys.argv[1]); print("\\n".join(sorted(str(p.relative_to(r)) for p in r.rglob("__pycache__"))))',
-  meson.current_source_dir() / 'demos'], check: true).stdout().strip()
-install_subdir('demos',
+# AUTO constants files of demos/ (the auto_demos scene reads them), installed
+# beside the scenes (the package coathanger.scenes, in python/).
+install_data(files('demos/c.exp', 'demos/c.bvp', 'demos/c.lin'),
   install_dir: py.get_install_dir() / 'coathanger' / 'scenes',
-  strip_directory: true,
-  exclude_directories: demo_pycache == '' ? [] : demo_pycache.split('\n'),
   install_tag: 'python-runtime',
 )

@@ -3,7 +3,6 @@
 import importlib
 import importlib.util
 import math
-import os
 
 import numpy as np
 import pytest
@@ -11,11 +10,10 @@ import pytest
 from coathanger.rod import exact
 
 KAPPA = 2.0 * math.sqrt(2.0)
-DEMOS = os.path.join(os.path.dirname(__file__), os.pardir, "demos")
 
 
 def _scene_module(name):
-    # demos/ is installed as the package coathanger.scenes
+    # the scenes are the package coathanger.scenes
     return importlib.import_module(f"coathanger.scenes.{name}")
 
 

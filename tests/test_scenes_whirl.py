@@ -20,7 +20,7 @@ DEMOS = os.path.join(os.path.dirname(__file__), os.pardir, "demos")
 
 
 def _scene_module(name):
-    # demos/ is installed as the package coathanger.scenes
+    # the scenes are the package coathanger.scenes
     return importlib.import_module(f"coathanger.scenes.{name}")
 
 

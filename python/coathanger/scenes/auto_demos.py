@@ -1,6 +1,6 @@
 """AUTO-07p's demos exp and bvp, run by coathanger as AUTO's scripts run them.
 
-    python3 demos/auto_demos.py --out DIR
+    python3 -m coathanger.scenes.auto_demos --out DIR
 
 writes DIR/b.exp, s.exp, d.exp (exp.auto: the branch, then its restart with
 NTST=20) and DIR/b.bvp, s.bvp, d.bvp (bvp.auto: the trivial branch, then a
@@ -40,8 +40,11 @@ FOLD = 3.513830719125161
 
 
 def _constants(name):
-    """AUTO's constants file: next to this script (demos/ or the installed scenes)."""
-    return HERE / f"c.{name}"
+    """AUTO's constants file demos/c.NAME: installed beside the scenes, or in the source tree."""
+    for folder in (HERE, HERE.parents[2] / "demos"):
+        if (folder / f"c.{name}").is_file():
+            return folder / f"c.{name}"
+    raise FileNotFoundError(f"c.{name}: not installed beside {HERE} nor in the source tree's demos/")
 
 
 def rl(diagram):

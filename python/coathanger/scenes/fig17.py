@@ -33,10 +33,7 @@ import math
 
 import numpy as np
 
-try:
-    from . import _scene
-except ImportError:  # run as a script from demos/
-    import _scene
+from . import _scene
 
 from coathanger.rod import driver, exact
 

@@ -62,7 +62,7 @@ def run_scene(module, out, settings) -> dict:
 
 
 def main(module, argv=None):
-    """Command line of a scene script: ``python demos/NAME.py --out DIR --set K=V``."""
+    """Command line of a scene script: ``python -m coathanger.scenes.NAME --out DIR --set K=V``."""
     import argparse
     p = argparse.ArgumentParser(description=module.DESCRIPTION)
     p.add_argument("--out", default="out")

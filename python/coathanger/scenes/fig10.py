@@ -15,10 +15,7 @@ stability computation and is only marked.
 
 import numpy as np
 
-try:
-    from . import _scene
-except ImportError:  # run as a script from demos/
-    import _scene
+from . import _scene
 
 from coathanger import run
 from coathanger.rod import driver, exact
