@@ -22,13 +22,14 @@ model exists (:func:`symbols_for`) or from the model itself::
 
 from __future__ import annotations
 
+import ast
 import re
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 import sympy
 
-__all__ = ["Model", "SymbolSet", "symbols_for", "S_NAME"]
+__all__ = ["Model", "SymbolSet", "symbols_for", "S_NAME", "parse_expression", "ExpressionError"]
 
 #: name of the independent variable of the starting solution
 S_NAME = "s"
@@ -52,6 +53,98 @@ def _par_symbol(name):
 
 def _s_symbol():
     return sympy.Symbol(S_NAME, real=True)
+
+
+#: Functions a string expression may call (the names a user writes -> sympy).
+_STRING_FUNCTIONS = {
+    name: getattr(sympy, name) for name in (
+        "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
+        "asinh", "acosh", "atanh", "exp", "log", "sqrt", "sign", "Abs", "Min", "Max")
+}
+_STRING_FUNCTIONS["abs"] = sympy.Abs
+_STRING_CONSTANTS = {"pi": sympy.pi, "E": sympy.E}
+_BINARY_OPS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b,
+               ast.Mult: lambda a, b: a * b, ast.Div: lambda a, b: a / b,
+               ast.Pow: lambda a, b: a ** b}
+_UNARY_OPS = {ast.UAdd: lambda a: +a, ast.USub: lambda a: -a}
+
+
+class ExpressionError(ValueError):
+    """A string expression that is not plain arithmetic of declared names."""
+
+
+def parse_expression(text, names, ends=None):
+    """A sympy expression from a string, without evaluating any Python.
+
+    The string is parsed by :mod:`ast` and only numbers, the operators
+    + - * / **, the names in ``names`` ({name: symbol}), ``pi``, ``E`` and
+    calls of the functions in ``_STRING_FUNCTIONS`` are accepted; ``ends``
+    ({name: (symbol at 0, symbol at 1)}) allows ``x(0)``, ``x(1)``,
+    ``u0.x`` and ``u1.x`` in boundary conditions. Anything else (attribute
+    access, subscripts, keywords, strings, complex literals, unknown names)
+    raises :class:`ExpressionError` naming it. sympy's ``sympify`` is not
+    used on strings: it runs ``eval`` (``__import__('os')...`` would execute).
+    """
+    ends = ends or {}
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except SyntaxError as exc:
+        raise ExpressionError(f"{text!r} is not an expression: {exc.msg}") from None
+
+    def fail(node, what):
+        piece = ast.get_source_segment(text.strip(), node) or type(node).__name__
+        raise ExpressionError(f"{text!r}: {what} {piece!r} is not allowed (only numbers, "
+                              f"+ - * / **, declared names, pi, E and the functions "
+                              f"{', '.join(sorted(_STRING_FUNCTIONS))})")
+
+    def build(node):
+        if isinstance(node, ast.Expression):
+            return build(node.body)
+        if isinstance(node, ast.Constant):
+            if isinstance(node.value, bool) or not isinstance(node.value, (int, float, complex)):
+                fail(node, "the literal")
+            if isinstance(node.value, complex):
+                raise ExpressionError(f"{text!r}: complex literal {node.value!r}: a model is real")
+            return sympy.Integer(node.value) if isinstance(node.value, int) else sympy.Float(node.value)
+        if isinstance(node, ast.BinOp) and type(node.op) in _BINARY_OPS:
+            left, right = build(node.left), build(node.right)
+            if isinstance(node.op, ast.Pow) and left.is_Number and right.is_Number \
+                    and abs(right) > 1024:
+                # 9**9**9 would be computed exactly (a hang, not an error)
+                fail(node, "the numeric power")
+            return _BINARY_OPS[type(node.op)](left, right)
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY_OPS:
+            return _UNARY_OPS[type(node.op)](build(node.operand))
+        if isinstance(node, ast.Name):
+            if node.id in names:
+                return names[node.id]
+            if node.id in _STRING_CONSTANTS:
+                return _STRING_CONSTANTS[node.id]
+            if node.id in ends:
+                raise ExpressionError(f"{text!r}: state {node.id!r} in a boundary condition: "
+                                      f"write {node.id}(0) or {node.id}(1)")
+            if node.id in ("I", "j", "J"):
+                raise ExpressionError(f"{text!r}: {node.id} (the imaginary unit) is not allowed: a model is real")
+            fail(node, "the undeclared name")
+        if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
+                and node.value.id in ("u0", "u1") and node.attr in ends:
+            return ends[node.attr][node.value.id == "u1"]
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
+            fname = node.func.id
+            if fname in ends and len(node.args) == 1 and isinstance(node.args[0], ast.Constant) \
+                    and node.args[0].value in (0, 1) and not isinstance(node.args[0].value, bool):
+                return ends[fname][int(node.args[0].value)]
+            if fname in _STRING_FUNCTIONS:
+                return _STRING_FUNCTIONS[fname](*[build(a) for a in node.args])
+            fail(node.func, "the function")
+        fail(node, "the construct")
+
+    try:
+        return build(tree)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, ExpressionError):
+            raise
+        raise ExpressionError(f"{text!r}: {exc}") from None
 
 
 class SymbolSet(Sequence):
@@ -293,7 +386,13 @@ class Model:
         out = []
         for i, e in enumerate(spec):
             try:
-                e = sympy.sympify(e)
+                if isinstance(e, str):
+                    e = parse_expression(e, self._string_names(what), self._string_ends(what))
+                else:
+                    # strict: no fallback to parsing str(e), which evaluates code
+                    e = sympy.sympify(e, strict=True)
+            except ExpressionError as exc:
+                raise ValueError(f"model {self.name!r}: {what}[{i}]: {exc}") from None
             except (sympy.SympifyError, TypeError) as exc:
                 raise ValueError(f"model {self.name!r}: {what}[{i}] is not a sympy expression: {e!r}") from exc
             if not isinstance(e, sympy.Expr):
@@ -317,12 +416,30 @@ class Model:
                 }[what]
                 raise ValueError(f"model {self.name!r}: {what}[{i}] = {e} uses undeclared symbol(s) {names}; "
                                  f"allowed here: {hint}")
+            if e.has(sympy.I):
+                raise ValueError(f"model {self.name!r}: {what}[{i}] = {e} is complex (contains I); "
+                                 "the generated code is real and would drop the imaginary part")
             if e.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
                 raise ValueError(f"model {self.name!r}: {what}[{i}] = {e} is not finite")
             if e.atoms(sympy.Derivative, sympy.Integral):
                 raise ValueError(f"model {self.name!r}: {what}[{i}] contains unevaluated derivatives/integrals")
             out.append(e)
         return tuple(out)
+
+    def _string_names(self, what):
+        """{name: symbol} a string expression of ``what`` may use."""
+        names = {sym.name: sym for sym in self.p}
+        if what in ("f", "ic"):
+            names.update((sym.name, sym) for sym in self.u)
+        elif what == "start":
+            names[self.s.name] = self.s
+        return names
+
+    def _string_ends(self, what):
+        """{state name: (u(0) symbol, u(1) symbol)} for boundary conditions."""
+        if what != "bc":
+            return {}
+        return {n: (a, b) for n, a, b in zip(self.unames, self.u0, self.u1)}
 
     # ------------------------------------------------------------- dimensions
     @property
