@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import tempfile
 from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
 import numpy as np
@@ -46,7 +47,8 @@ from .results import (BifurcationDiagram, Branch, Solution, normalize_names,
 __all__ = [
     "fortran_es", "format19_10E3", "write_b", "write_s", "write_d",
     "read_b", "read_s", "read_d", "read_diagram", "save", "load",
-    "format_d_record", "b_columns", "AutoFileError",
+    "format_d_record", "b_columns", "AutoFileError", "b_text", "s_text",
+    "d_text", "check_output_directory",
 ]
 
 PathLike = Union[str, os.PathLike]
@@ -362,12 +364,83 @@ def _branches_of(obj) -> list[Branch]:
     return out
 
 
+def _temporary_beside(path: str) -> str:
+    """A new empty file in path's directory (same file system: rename is atomic)."""
+    d, base = os.path.split(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=f".{base}.", suffix=".tmp", dir=d)
+    os.close(fd)
+    return tmp
+
+
+def _write_text(path: PathLike, text: str, *, append: bool = False,
+                encoding: str = "ascii") -> None:
+    """Write text to path; a new file appears whole (temporary file + rename),
+    so a kill or a full disk leaves the old file, never a partial one."""
+    path = os.fspath(path)
+    if append:
+        with open(path, "a", encoding=encoding) as f:
+            f.write(text)
+        return
+    _replace_all([(path, text, encoding)])
+
+
+def _replace_all(items: Sequence[tuple[str, str, str]]) -> None:
+    """Write every (path, text, encoding) to a temporary file first, then
+    rename them into place one after another: a failure while writing leaves
+    every old file untouched. (The renames themselves are not one atomic
+    step; :func:`read_diagram` detects a b./s. pair from different runs.)"""
+    temps: list[str] = []
+    try:
+        for path, text, encoding in items:
+            tmp = _temporary_beside(path)
+            temps.append(tmp)
+            with open(tmp, "w", encoding=encoding) as f:
+                f.write(text)
+                f.flush()
+                os.fsync(f.fileno())
+            # mkstemp makes 0600 files; an output file gets the usual mode
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+        for (path, _, _), tmp in zip(items, temps):
+            os.replace(tmp, path)
+    finally:
+        for tmp in temps:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+
+def check_output_directory(directory: PathLike) -> str:
+    """Make ``directory`` if needed and prove it writable by creating and
+    removing a file in it, so that a run is refused before it computes.
+    Raises OSError (PermissionError, NotADirectoryError, ...) naming it."""
+    d = os.fspath(directory)
+    try:
+        os.makedirs(d, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".coathanger-write-test.", dir=d)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise type(exc)(exc.errno, f"output directory {d!r} is not writable: "
+                        f"{exc.strerror}") from None
+    return d
+
+
+def _text_of(lines: list[str]) -> str:
+    return "\n".join(lines) + ("\n" if lines else "")
+
+
 def write_b(path: PathLike, diagram_or_branch, constants: Any = None, *,
             append: bool = False) -> None:
     """Write a b-file (fort.7 layout) for one branch, a list of branches or a
     diagram.  Each branch gets AUTO's header block, built from its own
     ``constants`` with ``constants`` (if given) applied on top; names come
     from the branch's parnames/unames (else the constants')."""
+    _write_text(path, b_text(diagram_or_branch, constants), append=append)
+
+
+def b_text(diagram_or_branch, constants: Any = None) -> str:
+    """The text :func:`write_b` writes."""
     lines: list[str] = []
     for branch in _branches_of(diagram_or_branch):
         c = _as_constants(branch.constants, constants)
@@ -383,8 +456,7 @@ def write_b(path: PathLike, diagram_or_branch, constants: Any = None, *,
                                     branch.ty[r], branch.lab[r])
             row += "".join(format19_10E3(v) for v in data[r])
             lines.append(row)
-    with open(path, "a" if append else "w", encoding="ascii") as f:
-        f.write("\n".join(lines) + ("\n" if lines else ""))
+    return _text_of(lines)
 
 
 def _is_int_token(s: str) -> bool:
@@ -649,6 +721,11 @@ def write_s(path: PathLike, solutions, *, append: bool = False) -> None:
     """Write an s-file (fort.8 layout) for solutions (a list, a branch or a
     diagram).  The direction block is written when ``udot`` and ``pardot``
     are present."""
+    _write_text(path, s_text(solutions), append=append)
+
+
+def s_text(solutions) -> str:
+    """The text :func:`write_s` writes."""
     lines: list[str] = []
     for s in _solutions_of(solutions):
         if s.has_direction and len(s.icp) != len(s.pardot):
@@ -656,8 +733,7 @@ def write_s(path: PathLike, solutions, *, append: bool = False) -> None:
                              f"{len(s.pardot)} entries for the "
                              f"{len(s.icp)} free parameters {s.icp}")
         lines.extend(_solution_lines(s))
-    with open(path, "a" if append else "w", encoding="ascii") as f:
-        f.write("\n".join(lines) + ("\n" if lines else ""))
+    return _text_of(lines)
 
 
 def read_s(path: PathLike, unames: Any = None, parnames: Any = None
@@ -706,12 +782,25 @@ def read_s(path: PathLike, unames: Any = None, parnames: Any = None
         i = start + nrowpr
         if ntpl == 0:
             continue
+        if ntst > 0 and ntst * ncol + 1 != ntpl:
+            raise AutoFileError(f"{source}, line {start}: solution {lab}: "
+                                f"NTST={ntst}, NCOL={ncol} need "
+                                f"NTST*NCOL+1 = {ntst * ncol + 1} mesh nodes, "
+                                f"the header says NTPL = {ntpl}")
         try:
-            data = np.array([auto_float(t) for ln in block for t in ln.split()])
+            words_per_line = [ln.split() for ln in block]
+            data = np.array([auto_float(t) for w in words_per_line for t in w])
         except ValueError as exc:
             raise AutoFileError(f"{source}: bad number in solution {lab} "
                                 f"(lines {start + 1}-{start + nrowpr}): {exc}"
                                 ) from None
+        line_of = np.repeat(np.arange(start + 1, start + 1 + len(block)),
+                            [len(w) for w in words_per_line])
+        bad = np.flatnonzero(~np.isfinite(data))
+        if bad.size:
+            k = int(bad[0])
+            raise AutoFileError(f"{source}, line {line_of[k]}: solution {lab}:"
+                                f" value {float(data[k])!r} is not a finite number")
         n = nar
         ndim = n - 1
         small = (ndim // 7 + 1) * ntpl + (npar + 6) // 7
@@ -722,6 +811,9 @@ def read_s(path: PathLike, unames: Any = None, parnames: Any = None
                                 f"has {len(data)} numbers, its header needs "
                                 f"{total}")
         ups = data[:n * ntpl].reshape(ntpl, n)
+        if ntst > 0:
+            _check_mesh(ups[:, 0], ntst, ncol, lab, source,
+                        line_of[np.arange(ntpl) * n])
         j = n * ntpl
         icp: list[int] = []
         pardot = udot = None
@@ -739,6 +831,40 @@ def read_s(path: PathLike, unames: Any = None, parnames: Any = None
             udot=udot, pardot=pardot, unames=unames, parnames=parnames,
             isw=isw, ips=ips, npari=npari, ipriv=ipriv, header_nfpr=nfpr))
     return out
+
+
+#: How far a stored node may be from where NTST, NCOL put it: the s-file
+#: prints 11 significant digits, so t in [0, 1] is good to ~5e-11.
+_MESH_TOL = 1e-8
+
+
+def _check_mesh(t: np.ndarray, ntst: int, ncol: int, lab: int, source: str,
+                lines: np.ndarray) -> None:
+    """The time column must be the nodes NTST, NCOL describe: mesh points
+    (every NCOL-th node) increasing from 0 to 1, NCOL-1 equally spaced nodes
+    inside each interval. A header whose NTST/NCOL were changed but whose
+    node count still fits is caught here unless the mesh is uniform (then
+    every factorisation describes the same nodes)."""
+    def fail(j, what):
+        raise AutoFileError(f"{source}, line {int(lines[j])}: solution {lab}:"
+                            f" t = {t[j]!r}: {what} (NTST={ntst}, NCOL={ncol})")
+    if abs(t[0]) > _MESH_TOL:
+        fail(0, "the mesh must start at t = 0")
+    if abs(t[-1] - 1.0) > _MESH_TOL:
+        fail(len(t) - 1, "the mesh must end at t = 1")
+    steps = np.diff(t)
+    if np.any(steps <= 0.0):
+        fail(int(np.flatnonzero(steps <= 0.0)[0]) + 1,
+             "the mesh is not increasing")
+    mesh = t[::ncol]
+    h = np.diff(mesh)
+    inner = mesh[:-1, None] + h[:, None] * (np.arange(ncol) / ncol)[None, :]
+    off = np.abs(np.append(inner.ravel(), mesh[-1]) - t)
+    worst = int(np.argmax(off))
+    if off[worst] > _MESH_TOL:
+        fail(worst, f"not where NTST, NCOL put node {worst} (off by "
+                    f"{off[worst]:.3g}): NCOL-1 equally spaced nodes inside "
+                    "each mesh interval; is the header's NTST/NCOL right?")
 
 
 # --------------------------------------------------------------------------
@@ -809,14 +935,18 @@ def write_d(path: PathLike, log_lines: Iterable[Any], *,
             append: bool = False) -> None:
     """Write a d-file: each item is a line of text (written as is) or a
     mapping describing one step (formatted by :func:`format_d_record`)."""
+    _write_text(path, d_text(log_lines), append=append, encoding="utf-8")
+
+
+def d_text(log_lines: Iterable[Any]) -> str:
+    """The text :func:`write_d` writes."""
     out: list[str] = []
     for item in log_lines:
         if isinstance(item, Mapping):
             out.extend(format_d_record(item))
         else:
             out.append(str(item).rstrip("\n"))
-    with open(path, "a" if append else "w", encoding="utf-8") as f:
-        f.write("\n".join(out) + ("\n" if out else ""))
+    return _text_of(out)
 
 
 def read_d(path: PathLike) -> list[str]:
@@ -853,6 +983,12 @@ def read_diagram(b_path: PathLike, s_path: Optional[PathLike] = None
     from the solution."""
     branches = read_b(b_path)
     sols = read_s(s_path) if s_path is not None else []
+    pair = f"{os.fspath(b_path)} and {os.fspath(s_path)}" if s_path is not None else ""
+
+    def mismatch(what):
+        raise AutoFileError(f"{pair} are not from the same run: {what} "
+                            "(a save interrupted between the files, or files "
+                            "of two runs side by side?)")
     used: set[tuple[int, int]] = set()
     cur = 0
     for s in sols:
@@ -866,6 +1002,9 @@ def read_diagram(b_path: PathLike, s_path: Optional[PathLike] = None
                 found = (bi, int(rows[0]))
                 if b.number == s.branch:
                     break
+        if found is None and any(b.npoints for b in branches):
+            mismatch(f"solution {s.label} ({s.ty_name or 'TY ' + str(s.ty)}, "
+                     f"branch {s.branch}) of the s-file has no row in the b-file")
         if found is None:
             if not branches or branches[-1].npoints:
                 branches.append(Branch(number=s.branch, icp=s.icp or [1],
@@ -876,13 +1015,43 @@ def read_diagram(b_path: PathLike, s_path: Optional[PathLike] = None
         used.add(found)
         cur = bi
         b = branches[bi]
+        _check_row(b, r, s, mismatch)
         if not s.parnames and b.parnames:
             s.parnames = dict(b.parnames)
         if not s.unames and b.unames:
             s.unames = dict(b.unames)
         b.solutions.append(s)
         _fill_from_solution(b, r, s)
+    if sols:
+        for bi, b in enumerate(branches):
+            for r in np.flatnonzero(b.lab != 0):
+                if (bi, int(r)) not in used:
+                    mismatch(f"label {int(b.lab[r])} of branch {b.number} "
+                             f"(PT {int(b.pt[r])}) in the b-file has no "
+                             "solution in the s-file")
     return BifurcationDiagram(branches)
+
+
+def _check_row(b: Branch, r: int, s: Solution, mismatch) -> None:
+    """The b-file row of label s.label must describe solution s: same branch,
+    point number, type and value of the first continuation parameter."""
+    what = f"label {s.label}"
+    if b.number != s.branch:
+        mismatch(f"{what} is on branch {b.number} in the b-file, {s.branch} "
+                 "in the s-file")
+    if int(b.ty[r]) != s.ty:
+        mismatch(f"{what} is {ty_name(b.ty[r]) or b.ty[r]} in the b-file, "
+                 f"{s.ty_name or s.ty} in the s-file")
+    if _wrap_pt(b.pt[r]) != _wrap_pt(s.pt):
+        mismatch(f"{what} is point {int(b.pt[r])} in the b-file, {s.pt} in "
+                 "the s-file")
+    for i in range(min(b.npar, s.npar)):
+        v = b.par[r, i]
+        # both files print the same double with 11 significant digits
+        if np.isfinite(v) and not math.isclose(v, s.par[i], rel_tol=1e-9,
+                                               abs_tol=1e-300):
+            mismatch(f"{what} has {b.parname(i + 1)} = {v!r} in the b-file, "
+                     f"{s.par[i]!r} in the s-file")
 
 
 def save(diagram, name: str, constants: Any = None, *,
@@ -892,9 +1061,11 @@ def save(diagram, name: str, constants: Any = None, *,
     the three paths."""
     d = os.fspath(directory)
     paths = tuple(os.path.join(d, f"{p}.{name}") for p in "bsd")
-    write_b(paths[0], diagram, constants)
-    write_s(paths[1], diagram)
-    write_d(paths[2], log or [])
+    # All three texts first (an error formatting one touches no file), then
+    # all three files as one unit (see _replace_all).
+    texts = (b_text(diagram, constants), s_text(diagram), d_text(log or []))
+    _replace_all([(p, t, "ascii" if p is not paths[2] else "utf-8")
+                  for p, t in zip(paths, texts)])
     return paths  # type: ignore[return-value]
 
 
