@@ -280,6 +280,11 @@ class Solution:
     None).  ``isw``, ``ips``, ``npari``, ``ipriv`` are the remaining fields of
     AUTO's s-file header; ``header_nfpr`` keeps the header's NFPR for a
     solution read without direction (whose icp AUTO does not store).
+
+    Provenance, filled by :func:`coathanger.run` (None for a solution read
+    from a file): ``problem`` the compiled problem it solves, ``constants``
+    the validated constants of its run, ``max_label`` the largest label of
+    that run (a restart numbers its labels after it).
     """
 
     label: int
@@ -301,6 +306,9 @@ class Solution:
     npari: int = 0
     ipriv: int = 0
     header_nfpr: int = 0
+    problem: Any = None
+    constants: Optional[Mapping] = None
+    max_label: Optional[int] = None
 
     def __post_init__(self):
         self.label, self.ty, self.pt = int(self.label), int(self.ty), int(self.pt)
@@ -528,6 +536,12 @@ class Branch:
     parameters, further ones are only printed).  ``columns`` holds extra named
     columns, e.g. those read from a b-file ('INTEGRAL u') or measures the
     engine supplies; :meth:`column` finds them by name.
+
+    How the branch was computed (set by :func:`coathanger.run`): ``stats``
+    (the engine's RunStats: seconds, steps, Newton iterations,
+    factorisations; None for a branch read from a file), ``status`` (the
+    engine's status code, 0 = finished normally) and ``message`` (why it
+    stopped, '' when it simply finished).
     """
 
     number: int = 1
@@ -546,6 +560,9 @@ class Branch:
     parnames: dict = field(default_factory=dict)
     unames: dict = field(default_factory=dict)
     columns: dict = field(default_factory=dict)
+    stats: Any = None
+    status: int = 0
+    message: str = ""
 
     def __post_init__(self):
         self.number = int(self.number)
@@ -811,12 +828,20 @@ class BifurcationDiagram:
     - ``d1 + d2`` concatenation, ``d.relabel()`` labels renumbered 1..N in
       branch order (AUTO's ``rl``);
     - ``d.to_dict()``, ``d.to_json()`` machine-readable numbers.
+
+    A diagram returned by :func:`coathanger.run` also says how its run ended:
+    ``status`` (0 = normally) and ``message``, and ``start_solution``, the
+    solution it was restarted from (None for a fresh start).
     """
 
-    def __init__(self, branches: Iterable[Branch] = ()):
+    def __init__(self, branches: Iterable[Branch] = (), *, status: int = 0,
+                 message: str = "", start_solution: Optional[Solution] = None):
         self.branches: list[Branch] = []
         for b in branches:
             self.append(b)
+        self.status = int(status)
+        self.message = str(message)
+        self.start_solution = start_solution
 
     # --- list behaviour
     def append(self, branch: Branch) -> None:

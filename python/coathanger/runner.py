@@ -145,22 +145,21 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
     elif source is not None:
         prob_source = source if prob_source is None else prob_source
     if prob_source is None and start_sol is not None:
-        prob_source = getattr(start_sol, "problem", None)
+        prob_source = start_sol.problem
     if prob_source is None and isinstance(s, (BifurcationDiagram, Branch)):
-        sols = s.solutions if isinstance(s, BifurcationDiagram) else s.solutions
-        prob_source = getattr(sols[0], "problem", None) if sols else None
+        prob_source = s.solutions[0].problem if s.solutions else None
     if prob_source is None:
         raise RunError("run(): no problem given (a built-in name, a Model, or a solution of an earlier run)")
     prob = problem(prob_source)
 
-    if c is None and start_sol is not None and getattr(start_sol, "constants", None) is not None:
+    if c is None and start_sol is not None and start_sol.constants is not None:
         # Inherit the run's constants, but not its starting overrides.
         base = start_sol.constants.copy()
         base["IRS"] = 0
         base["PAR"] = {}
         base["U"] = {}
         base["ISW"] = 1
-        if prob.name != getattr(getattr(start_sol, "problem", None), "name", prob.name):
+        if start_sol.problem is not None and prob.name != start_sol.problem.name:
             # another problem (e.g. rod -> rod_int): its own dimensions apply
             for key in ("NDIM", "NBC", "NINT"):
                 del base[key]
@@ -191,8 +190,8 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
     else:
         start = engine.Start.from_solution(start_sol)
         # Labels go on after the largest of the run or file the start came from.
-        label0 = store_max_label if store_max_label is not None else \
-            int(getattr(start_sol, "max_label", start_sol.label))
+        label0 = next(x for x in (store_max_label, start_sol.max_label, start_sol.label)
+                      if x is not None)
         same_free = list(start_sol.icp[:nfree]) == icp and start_sol.udot is not None
         if consts["ISW"] == -1:
             if start_sol.ty_name != "BP":
@@ -228,8 +227,8 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         sol.problem = prob
         sol.constants = consts
         sol.max_label = max_label
-    diagram = BifurcationDiagram([branch])
-    diagram.status, diagram.message = status, message
+    diagram = BifurcationDiagram([branch], status=status, message=message,
+                                 start_solution=start_sol)
     if status == engine.STATUS_OK:
         log.info("%s: branch %d, %d points, PAR(ICP(1)) %.6g -> %.6g, %.3f s", prob.name, number,
                  len(branch), branch.par[0, icp[0] - 1], branch.par[-1, icp[0] - 1], stats.seconds)
