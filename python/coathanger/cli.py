@@ -9,59 +9,76 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import importlib.util
-import json
 import os
 import pkgutil
 import sys
 import time
+import warnings
+
+import numpy as np
+
+
+class CLIError(Exception):
+    """A failure the command line reports in one line (exit status ``code``)."""
+
+    def __init__(self, message, code=2):
+        super().__init__(message)
+        self.code = code
 
 
 def _load_problem(name: str):
     """A built-in problem name, or a Python file defining ``model()``."""
-    if name.endswith(".py") and os.path.exists(name):
+    if name.endswith(".py"):
+        if not os.path.exists(name):
+            raise FileNotFoundError(errno.ENOENT, "no such problem file", name)
         spec = importlib.util.spec_from_file_location("user_problem", name)
         mod = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(mod)
         if not hasattr(mod, "model"):
-            raise SystemExit(f"coathanger: {name} defines no model() function")
+            raise CLIError(f"{name} defines no model() function")
         return mod.model()
     return name
 
 
 def cmd_run(args) -> int:
-    from .autofiles import save
-    from .constants import ConstantsError, parse_overrides
+    from .autofiles import check_output_directory, save
+    from .constants import parse_overrides
     from .runner import RunError, run
+    # Refuse an unwritable --out before computing, not after.
+    check_output_directory(args.out)
     problem = _load_problem(args.problem)
     name = args.problem if isinstance(problem, str) else problem.name
     constants = args.constants
     if constants is None and os.path.exists(f"c.{name}"):
         constants = f"c.{name}"
+    overrides = dict(parse_overrides(args.overrides))
     try:
-        overrides = dict(parse_overrides(args.overrides))
         diagram = run(problem, c=constants, s=args.solutions, **overrides)
-    except ConstantsError as exc:
-        print(f"coathanger: {exc}", file=sys.stderr)
-        return 2
     except RunError as exc:
-        print(f"coathanger: {exc}", file=sys.stderr)
-        if exc.diagram is not None:
+        # write what was computed (if anything), then report the reason
+        if exc.diagram is not None and len(exc.diagram[0]):
             _write(exc.diagram, name, args.out, save)
-        return 1
-    _write(diagram, name, args.out, save)
+        raise
     b = diagram[0]
+    if not len(b):
+        # nothing computed: say why, and leave any earlier b./s./d. alone
+        raise CLIError(f"{name}: no point computed, no files written: "
+                       f"{diagram.message or 'the engine returned an empty branch'}", code=1)
+    _write(diagram, name, args.out, save)
     print(f"{name}: {len(b)} points, labels {b.labels()}, {b.stats.seconds:.3f} s"
           + (f" -- {diagram.message}" if diagram.message else ""))
     return 0 if diagram.status == 0 else 1
 
 
 def _write(diagram, name, out, save):
-    os.makedirs(out, exist_ok=True)
     b = diagram[0]
-    log = [dict(BR=b.number, PT=int(pt), TY=int(ty), LAB=int(lab), NIT=int(nit), DS=float(ds))
-           for pt, ty, lab, nit, ds in zip(b.pt, b.ty, b.lab, b.columns["NEWTON"], b.columns["STEP"])]
+    nit = b.columns.get("NEWTON", np.zeros(len(b), int))
+    step = b.columns.get("STEP", np.full(len(b), np.nan))
+    log = [dict(BR=b.number, PT=int(pt), TY=int(ty), LAB=int(lab), NIT=int(n), DS=float(ds))
+           for pt, ty, lab, n, ds in zip(b.pt, b.ty, b.lab, nit, step)]
     save(diagram, name, b.constants, directory=out, log=log)
 
 
@@ -77,12 +94,9 @@ def cmd_scene(args) -> int:
             print(f"{name:8s} {mod.DESCRIPTION}")
         return 0
     if not args.name:
-        print("coathanger scene: give a scene NAME (see --list)", file=sys.stderr)
-        return 2
+        raise CLIError("scene: give a scene NAME (see --list)")
     if args.name not in scene_names():
-        print(f"coathanger scene: unknown scene {args.name!r}; known: {', '.join(scene_names())}",
-              file=sys.stderr)
-        return 2
+        raise CLIError(f"scene: unknown scene {args.name!r}; known: {', '.join(scene_names())}")
     from .scenes import _scene
     if not args.quiet:
         # one line per continuation run: progress on long scenes
@@ -92,8 +106,7 @@ def cmd_scene(args) -> int:
     try:
         settings = _scene.parse_settings(args.set or [])
     except ValueError as exc:
-        print(f"coathanger scene: {exc}", file=sys.stderr)
-        return 2
+        raise CLIError(f"scene: {exc}") from None
     t0 = time.perf_counter()
     summary = _scene.run_scene(mod, args.out, settings)
     print(f"{args.name}: wrote {summary['figure']} and {summary['json']} "
@@ -129,13 +142,61 @@ def main(argv=None) -> int:
     sc.set_defaults(func=cmd_scene)
     pr = sub.add_parser("problems", help="list the built-in problems")
     pr.set_defaults(func=cmd_problems)
+    for sp in (r, sc, pr):
+        sp.add_argument("--debug", action="store_true",
+                        help="show the Python traceback of an error")
     # KEY=VALUE overrides may also follow the options (AUTO users write them last).
     args, extra = p.parse_known_args(argv)
     if extra:
         if args.command != "run" or any(x.startswith("-") for x in extra):
             p.error(f"unrecognized arguments: {' '.join(extra)}")
         args.overrides = list(args.overrides) + extra
-    return args.func(args)
+    if args.debug:
+        return args.func(args)
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        try:
+            return args.func(args)
+        except KeyboardInterrupt:
+            print("coathanger: interrupted", file=sys.stderr)
+            return 130
+        except Exception as exc:  # noqa: BLE001 -- every error becomes one line
+            text, code = error_line(exc)
+            print(f"coathanger: {text}", file=sys.stderr)
+            return code
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"coathanger: warning: {message}", file=sys.stderr)
+
+
+def error_line(exc: BaseException) -> tuple[str, int]:
+    """(one line for the user, exit status) for an exception: 2 for bad input
+    (constants, files, expressions, parameters), 1 for a computation that
+    failed, 3 for anything unexpected (a bug: rerun with --debug)."""
+    from .autofiles import AutoFileError
+    from .constants import ConstantsError
+    from .engine import EngineError
+    from .runner import NoConvergence, RunError
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    if isinstance(exc, CLIError):
+        return text, exc.code
+    if isinstance(exc, (ConstantsError, AutoFileError)):
+        return text, 2
+    if isinstance(exc, NoConvergence):
+        return f"no convergence: {text}", 1
+    if isinstance(exc, (RunError, EngineError)):
+        return text, 1
+    if isinstance(exc, OSError):
+        name = f": {exc.filename!r}" if exc.filename else ""
+        return (f"{exc.strerror}{name}" if exc.strerror else text), 2
+    if isinstance(exc, ValueError):
+        return text, 2
+    if isinstance(exc, (RuntimeError, ArithmeticError)):
+        # the scenes' own failures (a branch that does not reach its target...)
+        return text, 1
+    return (f"internal error ({type(exc).__name__}: {text}); "
+            "rerun with --debug for the traceback"), 3
 
 
 if __name__ == "__main__":

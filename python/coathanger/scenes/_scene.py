@@ -11,8 +11,10 @@ from __future__ import annotations
 import ast
 import json
 import os
+import tempfile
 import time
 
+from coathanger.autofiles import check_output_directory
 from coathanger.rod.driver import DEFAULT_CONSTANTS, DEFAULT_PARAMS, ROD_PARAMS
 
 CONSTANT_KEYS = ("NTST", "NCOL", "IAD", "EPSL", "EPSU", "EPSS", "ITNW", "NWTN", "DSMAX", "DS", "NPR",
@@ -46,7 +48,8 @@ def split(settings, scene_params=None, scene_constants=None):
 
 
 def run_scene(module, out, settings) -> dict:
-    os.makedirs(out, exist_ok=True)
+    # An unwritable --out is refused before the computation, not after it.
+    check_output_directory(out)
     # 'seconds' is the computation: library start-up (sympy, ~0.6 s) comes first.
     import coathanger.symbolic  # noqa: F401
     t0 = time.perf_counter()
@@ -55,10 +58,39 @@ def run_scene(module, out, settings) -> dict:
     result = {"scene": module.NAME, **result, "seconds": seconds}
     fig = os.path.join(out, f"{module.NAME}.png")
     js = os.path.join(out, f"{module.NAME}.json")
-    with open(js, "w") as f:
-        json.dump(result, f, indent=1, default=float)
-    module.draw(result, fig)
+    # Both files are made in full under temporary names, then renamed into
+    # place: a kill or a full disk leaves the old pair, not a 0-byte JSON or
+    # a JSON beside the PNG of another run.
+    text = json.dumps(result, indent=1, default=float)
+    tmp_fig = tmp_js = None
+    try:
+        tmp_fig = _temporary(fig)
+        module.draw(result, tmp_fig)
+        tmp_js = _temporary(js)
+        with open(tmp_js, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp_fig, fig)
+        os.replace(tmp_js, js)
+    finally:
+        for tmp in (tmp_fig, tmp_js):
+            if tmp is not None and os.path.exists(tmp):
+                os.unlink(tmp)
     return {"figure": fig, "json": js, "seconds": seconds}
+
+
+def _temporary(path):
+    """A fresh file name beside path, with path's extension (matplotlib
+    chooses the format from it)."""
+    d, base = os.path.split(os.path.abspath(path))
+    stem, ext = os.path.splitext(base)
+    fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=ext, dir=d)
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    return tmp
 
 
 def main(module, argv=None):
