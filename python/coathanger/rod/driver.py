@@ -70,9 +70,11 @@ def straight_branch(params, constants=None, *, B_max=None, nbp=6, problem=None) 
             top = (nbp * math.pi) ** 3 * math.sqrt(params.get("R", 1.0))
         B_max = 1.08 * abs(top) + 50.0
     extra = {"ENDBC": 0.0} if problem == "rod" else {}
-    d = run(problem, ICP=["B"], PAR=_par(params, **extra), ISP=2, ILP=0, STOP=[f"BP{nbp}"],
-            RL1=B_max, DS=1.0, DSMAX=constants.pop("DSMAX_STRAIGHT", 150.0), NMX=2000,
-            **{k: v for k, v in constants.items() if k not in ("DSMAX",)})
+    own = dict(ICP=["B"], PAR=_par(params, **extra), ISP=2, ILP=0, STOP=[f"BP{nbp}"],
+               RL1=B_max, DS=1.0, DSMAX=constants.pop("DSMAX_STRAIGHT", 150.0), NMX=2000)
+    d = run(problem, **_merged(own, {k: v for k, v in constants.items() if k != "DSMAX"}))
+    if not len(d[0]):
+        raise RunError(f"the straight rod: no point computed: {d.message}", d)
     return StraightBranch(d, [s for s in d[0].solutions if s.ty_name == "BP"])
 
 
@@ -83,7 +85,7 @@ def helical_branch(bp, n, *, B_stop, constants=None, problem=None, direction=1, 
     the straight rod is not a centred helix and is left out); for 'rod' its
     first point, the first centred helix, is ``d.start_solution``."""
     constants = {**DEFAULT_CONSTANTS, **(constants or {})}
-    problem = problem or getattr(bp.problem, "name", "rod")
+    problem = problem or (bp.problem.name if bp.problem is not None else "rod")
     B_n = abs(bp.par[0])
     # Arclength in natural units: B and the forces (~ B r) scaled by B_n,
     # moments (~ curvature) by n pi, so a step is a fraction of the branch.
@@ -92,7 +94,11 @@ def helical_branch(bp, n, *, B_stop, constants=None, problem=None, direction=1, 
            "M1": 1.0 / (n * math.pi) ** 2, "M2": 1.0 / (n * math.pi) ** 2,
            "M3": 1.0 / (n * math.pi) ** 2}
     dsmax = constants.pop("DSMAX", 0.2)
-    common = dict(THL=thl, THU=thu, ISP=0, ILP=0, NMX=nmx, **constants)
+    # A given DS / NMX is the step / length of the branch itself; the short
+    # runs leaving the BP and centring the helix keep their own.
+    ds = constants.pop("DS", 0.02)
+    ds = math.copysign(min(abs(ds), dsmax), ds)    # one DS for all runs of a scene: within DSMAX here
+    common = _merged(dict(THL=thl, THU=thu, ISP=0, ILP=0, NMX=constants.pop("NMX", nmx)), constants)
     if problem == "rod":
         # Far enough from the straight rod that the centring condition is
         # well conditioned (it degenerates as the amplitude goes to zero).
@@ -104,11 +110,20 @@ def helical_branch(bp, n, *, B_stop, constants=None, problem=None, direction=1, 
                       DSMAX=dsmax, **(common | {"NMX": 1}))
         _check(centred, f"centring the helix next to BP{n}")
         start = centred[0].solutions[-1]
-        d = run(start, RL1=B_stop, DS=0.02, DSMAX=dsmax, **common)
+        d = run(start, RL1=B_stop, DS=ds, DSMAX=dsmax, **common)
         d.start_solution = start
     else:
-        d = run(bp, ISW=-1, ICP=["B"], RL1=B_stop, DS=direction * 0.02, DSMAX=dsmax, **common)
+        d = run(bp, ISW=-1, ICP=["B"], RL1=B_stop, DS=direction * ds, DSMAX=dsmax, **common)
     return d
+
+
+def _merged(own, given):
+    """The driver's run keywords with the caller's constants on top (THL and
+    THU merged entry by entry): one value per key, never two."""
+    out = dict(own)
+    for k, v in given.items():
+        out[k] = {**out[k], **v} if k in ("THL", "THU") and k in out and isinstance(v, dict) else v
+    return out
 
 
 def _check(diagram, what):
