@@ -69,7 +69,7 @@ def exp_s_file(tmp_path_factory):
     # the engine-contract helper validates EPSL and ITNW first; either reason is the real one
     ("EPSL=-1", r"EPSL|did not converge"),
     ("ITNW=0", r"ITNW|did not converge"),
-])
+], ids=["DS=0", "EPSL=-1", "ITNW=0"])
 def test_run_with_no_point_reports_the_reason(capsys, tmp_path, setting, reason):
     code, out, err = run_cli(capsys, "run", "exp", "-c", C_EXP, "--out", tmp_path, setting)
     line = error_of(err)
@@ -315,6 +315,12 @@ def test_complex_values_are_an_error_naming_the_expression(what, form):
     base[what] = [bad]
     with pytest.raises(ValueError, match=rf"model 'cx': {what}\[0\].*(complex|imaginary)"):
         Model("cx", ["x"], [], **base)
+
+
+@pytest.mark.parametrize("where", ["defaults", "start_par"])
+def test_complex_parameter_values_are_an_error_naming_them(where):
+    with pytest.raises(ValueError, match=rf"model 'cx': {where}: k = 1j is not a real number"):
+        Model("cx", ["x"], ["k"], f=["k*x"], **{where: {"k": 1j}})
 
 
 # ----------------------------------------------- s-file mesh (10)

@@ -364,14 +364,19 @@ class Model:
         out = np.array(base, dtype=float)
         if values is None:
             return out
+        def real(k, v):
+            try:
+                return float(v)
+            except (TypeError, ValueError):
+                raise ValueError(f"model {self.name!r}: {what}: {k} = {v!r} is not a real number") from None
         if isinstance(values, Mapping):
             for k, v in values.items():
-                out[self.par_index(k, what) - 1] = float(v)
+                out[self.par_index(k, what) - 1] = real(k, v)
         else:
             values = list(values)
             if len(values) > self.npar:
                 raise ValueError(f"model {self.name!r}: {what} has {len(values)} values for {self.npar} slots")
-            out[: len(values)] = [float(v) for v in values]
+            out[: len(values)] = [real(f"PAR({i + 1})", v) for i, v in enumerate(values)]
         return out
 
     def _exprs(self, spec, what, args, allowed):

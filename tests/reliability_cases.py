@@ -1,0 +1,155 @@
+"""Every bad input, fault and stress case tried, with the outcome a test asserts.
+
+The single source of docs/reliability.md: ``python tools/reliability_table.py``
+runs the test each case names and writes the table with the outcome observed;
+``python tools/reliability_table.py --check`` (run by
+tests/test_reliability_table.py) fails when the document was not rendered from
+this list. To add a case: append a :class:`Case` whose ``test`` is the pytest
+node id asserting it (a function name without ``[...]`` stands for all its
+parameters), then re-render.
+"""
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Case:
+    area: str        #: what is exercised: CLI, files, expressions, scenes, results, settings, engine
+    case: str        #: what is wrong with the input or what fault happens
+    command: str     #: how to reproduce it (shell, or Python after ``import coathanger as ch``)
+    expected: str    #: the outcome the test asserts
+    test: str        #: pytest node id, from the repository root
+
+
+H = "tests/test_hardening.py::"
+
+CASES = [
+    # ---------------------------------------------------------------- CLI
+    Case("CLI", "DS = 0: no point can be computed",
+         "coathanger run exp -c demos/c.exp --out x DS=0",
+         "one line naming DS, exit 1, no b./s./d. written (was KeyError: 'NEWTON')",
+         H + "test_run_with_no_point_reports_the_reason[DS=0]"),
+    Case("CLI", "EPSL = -1: the start cannot converge",
+         "coathanger run exp -c demos/c.exp --out x EPSL=-1",
+         "one line with the reason (EPSL, or 'did not converge'), exit != 0, no files (was KeyError: 'NEWTON')",
+         H + "test_run_with_no_point_reports_the_reason[EPSL=-1]"),
+    Case("CLI", "ITNW = 0: no Newton iteration allowed",
+         "coathanger run exp -c demos/c.exp --out x ITNW=0",
+         "one line with the reason (ITNW, or 'did not converge'), exit != 0, no files (was KeyError: 'NEWTON')",
+         H + "test_run_with_no_point_reports_the_reason[ITNW=0]"),
+    Case("CLI", "NaN in the s-file a run restarts from",
+         "coathanger run exp -c demos/c.exp -s s.nan IRS=1 --out x",
+         "AutoFileError naming file and line ('s.nan, line 3: ... not a finite number'), exit 2",
+         H + "test_restart_from_an_s_file_with_nan_names_file_and_line"),
+    Case("CLI", "each error class the package raises (ConstantsError, EngineError, AutoFileError, "
+         "NoConvergence, RunError, FileNotFoundError, ValueError, RuntimeError, an unexpected TypeError)",
+         "coathanger run exp ... (the run raising each one)",
+         "one line 'coathanger: ...' on stderr, no traceback; exit 2 bad input, 1 failed computation, "
+         "3 internal error", H + "test_every_error_class_is_one_line_and_nonzero"),
+    Case("CLI", "--debug", "coathanger run exp --debug ...",
+         "the exception propagates (traceback shown)", H + "test_debug_shows_the_traceback"),
+    Case("CLI", "missing constants file, real process",
+         "coathanger run exp -c no-such-file --out x",
+         "stderr is exactly \"coathanger: No such file or directory: 'no-such-file'\", exit 2",
+         H + "test_the_real_process_prints_no_traceback"),
+    Case("CLI", "--out below a regular file (cannot be created)",
+         "coathanger run exp -c demos/c.exp --out a-file/out",
+         "'output directory ... is not writable', exit 2, before anything is computed",
+         H + "test_run_refuses_an_unwritable_out_before_computing"),
+    Case("CLI", "read-only --out (as a non-root user)",
+         "chmod 555 ro; coathanger run exp -c demos/c.exp --out ro",
+         "'is not writable', exit 2, before computing (skipped as root: root writes anyway)",
+         H + "test_run_refuses_a_read_only_out"),
+    # ------------------------------------------------------------- scenes
+    Case("scenes", "scene --out that cannot be created",
+         "coathanger scene fig04 --out a-file/out",
+         "'is not writable', exit 2, compute() never called",
+         H + "test_scene_refuses_an_unwritable_out_before_computing"),
+    Case("scenes", "R = 0 (NaN in the rod's equations)", "coathanger scene fig04 --set R=0",
+         "one line 'the straight rod: no point computed: ... NaN ...', exit 1 (was a traceback)",
+         H + "test_scene_that_cannot_start_is_one_line[R=0]"),
+    Case("scenes", "Gamma = 0", "coathanger scene fig04 --set Gamma=0",
+         "one line 'the straight rod: no point computed', exit 1 (was max() of an empty sequence)",
+         H + "test_scene_that_cannot_start_is_one_line[Gamma=0]"),
+    Case("scenes", "a parameter the scene refuses", "coathanger scene fig10 --set omega=1",
+         "one line 'do not --set omega', exit 2 (was a traceback)",
+         H + "test_scene_refusing_its_parameters_is_one_line"),
+    Case("scenes", "constants listed in the help: NMX, DS, THL, THU",
+         "coathanger scene fig04 --set NMX=40 (DS=0.5, THL={'B': 1e-3}, THU={'F1': 1e-3})",
+         "the scene runs with them (was 'got multiple values for keyword argument')",
+         H + "test_scene_accepts_every_constant_its_help_lists"),
+    Case("scenes", "NMX and DS given to the straight branch",
+         "driver.straight_branch(params, {'NMX': 60, 'DS': 2.0}, nbp=1)",
+         "the run's constants are NMX = 60, DS = 2, at most 60 points",
+         H + "test_scene_constants_reach_the_straight_branch"),
+    Case("scenes", "NMX, DS, THL, THU given to a helical branch",
+         "driver.helical_branch(bp, 1, B_stop=60, constants={'NMX': 7, 'DS': 0.01, 'THL': ..., 'THU': ...})",
+         "7 points, DS 0.01; the caller's THL/THU entries win, the driver's other weights kept",
+         H + "test_scene_constants_reach_the_helical_branch"),
+    Case("scenes", "a kill while the figure is drawn",
+         "run_scene(...) with draw() interrupted",
+         "the old JSON and PNG are left byte for byte; no temporary file remains",
+         H + "test_scene_json_and_png_are_replaced_whole"),
+    Case("scenes", "run_scene with an unwritable out", "run_scene(scene, 'a-file/out', {})",
+         "OSError 'is not writable', compute() never called",
+         H + "test_scene_refuses_unwritable_out_without_computing"),
+    # -------------------------------------------------------------- files
+    Case("files", "a kill between the renames of b., s., d.",
+         "save(r, 'exp') interrupted after the first rename",
+         "load() raises AutoFileError 'are not from the same run'; no temporary file remains",
+         H + "test_a_kill_between_the_renames_is_detected_by_load"),
+    Case("files", "disk full while writing b./s./d.",
+         "save(r, 'exp') with ENOSPC on the third file",
+         "OSError; the three old files byte for byte and still loadable",
+         H + "test_a_full_disk_leaves_the_old_files_whole"),
+    Case("files", "b. and s. of two different runs side by side",
+         "mv b.new b.mix; mv s.old s.mix; ch.load('mix')",
+         "AutoFileError naming both files (label / type / point / parameter mismatch)",
+         H + "test_load_refuses_b_and_s_of_different_runs"),
+    Case("files", "a consistent b./s. pair", "ch.save(r, 'exp'); ch.load('exp')",
+         "reads back, same labels and profiles (control)", H + "test_load_still_reads_a_consistent_pair"),
+    Case("files", "s-file with NTST/NCOL changed, node count kept (non-uniform mesh)",
+         "edit the header of an s-file: NTST 10 NCOL 4 -> 8 5 (5 8, 4 10, 2 20)",
+         "AutoFileError naming file, line and NTST/NCOL (was accepted, restart shifted)",
+         H + "test_corrupted_ntst_ncol_with_the_same_node_count_is_rejected"),
+    Case("files", "s-file with NTST/NCOL changed to a refinement (NCOL' divides NCOL, or uniform mesh)",
+         "edit the header: NTST 10 NCOL 4 -> 20 2 (40 1)",
+         "accepted: every node is where the new header puts it (same nodes; the limit of the check)",
+         H + "test_a_refinement_of_the_mesh_is_the_same_nodes"),
+    Case("files", "s-file whose NTST*NCOL+1 differs from NTPL",
+         "edit the header: NTST 10 -> 12", "AutoFileError naming file and line 1 (was a ValueError without the file)",
+         H + "test_a_node_count_that_does_not_fit_ntst_ncol_names_file_and_line"),
+    Case("files", "s-file with a non-increasing mesh", "swap two node lines of an s-file",
+         "AutoFileError naming file and line, 'not increasing'",
+         H + "test_a_non_increasing_mesh_is_rejected_naming_the_line"),
+    Case("files", "a good non-uniform mesh", "write_s / read_s", "reads back to 1e-10 (control)",
+         H + "test_a_good_nonuniform_mesh_reads_back"),
+    # -------------------------------------------------------- expressions
+    Case("expressions", "string expression running code",
+         "Model(..., f=['y', '__import__(\"os\").system(\"touch pwned\")'])",
+         "ValueError naming f[1]; the command is not run (was run by sympify)",
+         H + "test_string_expressions_run_no_code"),
+    Case("expressions", "plain string expressions", "Model(..., f=['v', '-lam*exp(u)'], bc=['u(0)', 'u1.u - 1'])",
+         "the same sympy expressions as written with symbols (control)",
+         H + "test_string_expressions_are_the_sympy_ones"),
+    Case("expressions", "complex values (sympy.I, 2j, sqrt(-2)) in f, bc, ic, start",
+         "Model(..., f=[sympy.I * x])", "ValueError naming the expression (was cmplx(0,1) with the "
+         "imaginary part dropped)", H + "test_complex_values_are_an_error_naming_the_expression"),
+    Case("expressions", "complex parameter defaults / starting values",
+         "Model(..., parnames=['k'], defaults={'k': 1j})",
+         "ValueError naming the parameter (was a bare TypeError from float())",
+         H + "test_complex_parameter_values_are_an_error_naming_them"),
+    # ------------------------------------------------------------ results
+    Case("results", "provenance of a computed solution / branch / diagram",
+         "r = ch.run('exp', ...); r.solutions[-1].problem, r[0].stats, r.start_solution",
+         "declared fields, filled by run (None/0/'' when read from files)",
+         H + "test_provenance_fields_are_declared"),
+    Case("results", "a restart's labels and start", "ch.run(r1.solutions[-1], NMX=5)",
+         "labels go on after the run's largest; start_solution is the restart point",
+         H + "test_a_run_fills_the_provenance_fields"),
+    Case("results", "getattr defaults for provenance", "grep runner.py rod/driver.py",
+         "none left", H + "test_no_late_attributes_or_getattr_defaults_on_results"),
+    # ------------------------------------------------------------------
+    # Other hardening work (settings validation, engine failure paths,
+    # Ctrl-C, twisted supports, fresh-machine CI) adds its cases here.
+]
