@@ -85,6 +85,8 @@ def run_tests() -> dict[str, str]:
         got = [v for k, v in results.items() if k == test or k.startswith(test + "[")]
         if not got:
             observed[test] = "not collected"
+        elif len(got) == 1:
+            observed[test] = got[0]
         elif all(v == "passed" for v in got):
             observed[test] = "passed" + (f" ({len(got)} cases)" if len(got) > 1 else "")
         else:
