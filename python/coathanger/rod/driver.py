@@ -1,14 +1,23 @@
 """Drivers for the rod of the paper: the straight branch, its branch points,
 and the helical branches switched onto from them.
 
-The straight rod carries the end condition y(1) = 0 (ENDBC = 0), since the
-centring condition k1 y(1) = 1 - d33(1)^2 is 0/0 there. A helical branch is
-left from the branch point with y(1) = 0 for a few steps, then restarted
-with the centring condition (ENDBC = 1), exactly as Section 6.1 of the paper
-does. With whirl (omega /= 0) the pin y(1) = 0 is felt by centrifugal forces
-and moves the branch points (28.43 instead of 29.75 at omega = 2), so whirling
-rods use ``rod_int``, whose last condition is the integral centring
-int_0^1 y ds = 0: regular on the straight rod and exact on centred helices.
+Which 18th boundary condition at s = 1 (:func:`end_conditions`):
+
+* chi = 0, omega = 0 (problem ``rod``): the straight rod carries y(1) = 0
+  (ENDBC = 0), since the centring condition k1 y(1) = 1 - d33(1)^2 is 0/0
+  there. A helical branch is left from the branch point with y(1) = 0 for a
+  few steps, then restarted with the centring condition (ENDBC = 1), exactly
+  as Section 6.1 of the paper does.
+* chi = 0, omega /= 0 (``rod_int``): the pin y(1) = 0 is felt by centrifugal
+  forces and moves the branch points (28.43 instead of 29.75 at omega = 2),
+  so the last condition is the integral centring int_0^1 y ds = 0: regular on
+  the straight rod and exact on centred helices.
+* chi /= 0 (``rod``, ENDBC = 2 throughout): the sliding condition F(1).e2 = 0
+  of the paper. The two ends' in-plane conditions act along different
+  directions and fix both translations, so the sliding condition is regular
+  on the straight rod and holds on every twisted helix, while y(1) = 0 would
+  be a real pin excluding the helices and int y ds = 0 is not satisfied by
+  them (it is sign r sin(chi)/Omega).
 """
 
 from __future__ import annotations
@@ -18,15 +27,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..problems import rod as rod_model
 from ..runner import RunError, run
 from . import exact
 
-ROD_PARAMS = ("B", "omega", "T", "chi", "P", "R", "Gamma")
-DEFAULT_PARAMS = {"B": 0.0, "omega": 0.0, "T": 0.0, "chi": 0.0, "P": 1.0e-3, "R": 1.0,
-                  "Gamma": 1.0 / 1.3}
+#: The rod's physical parameters (the model's, without the ENDBC selector) and defaults.
+ROD_PARAMS = tuple(k for k in rod_model.PARNAMES if k != "ENDBC")
+DEFAULT_PARAMS = {k: rod_model.DEFAULTS[k] for k in ROD_PARAMS}
 #: Discretisation and tolerances of the scenes (accuracy: see docs/results.md).
 DEFAULT_CONSTANTS = {"NTST": 16, "NCOL": 6, "IAD": 0, "EPSL": 1e-10, "EPSU": 1e-10,
                      "EPSS": 1e-8, "ITNW": 9, "NWTN": 1}
+#: The parameters the exact formulas take (all but B).
+EXACT_KEYS = ("T", "omega", "chi", "P", "R", "Gamma")
 
 
 def radius(branch) -> np.ndarray:
@@ -40,9 +52,18 @@ def solution_radius(sol) -> float:
     return float(np.sign(sol.u[0, 1]) * np.hypot(sol.u[0, 0], sol.u[0, 1]))
 
 
+def end_conditions(params):
+    """(problem, ENDBC on the straight rod, ENDBC on the helices); ENDBC None for rod_int."""
+    if params.get("chi", 0.0) != 0.0:
+        return "rod", float(rod_model.ENDBC_SLIDE), float(rod_model.ENDBC_SLIDE)
+    if params.get("omega", 0.0) != 0.0:
+        return "rod_int", None, None
+    return "rod", float(rod_model.ENDBC_PIN), float(rod_model.ENDBC_CENTRE)
+
+
 def problem_for(params) -> str:
-    """'rod' (the paper's pinned-then-centred end) unless whirl needs 'rod_int'."""
-    return "rod_int" if params.get("omega", 0.0) != 0.0 else "rod"
+    """'rod' unless whirl without twist needs 'rod_int' (see :func:`end_conditions`)."""
+    return end_conditions(params)[0]
 
 
 def _par(params, **extra):
@@ -61,54 +82,134 @@ class StraightBranch:
 def straight_branch(params, constants=None, *, B_max=None, nbp=6, problem=None) -> StraightBranch:
     """Continue the straight rod in B from params['B'] and locate nbp branch points."""
     constants = {**DEFAULT_CONSTANTS, **(constants or {})}
-    problem = problem or problem_for(params)
+    default_problem, endbc, _ = end_conditions(params)
+    problem = problem or default_problem
     if B_max is None:
         try:
-            keep = {k: params[k] for k in ("T", "omega", "chi", "P", "R", "Gamma") if k in params}
+            keep = {k: params[k] for k in EXACT_KEYS if k in params}
             top = max(exact.branch_point(n, **keep) for n in range(nbp - 1, nbp + 1))
         except ValueError:  # R /= 1 with T, omega or chi: no formula
             top = (nbp * math.pi) ** 3 * math.sqrt(params.get("R", 1.0))
         B_max = 1.08 * abs(top) + 50.0
-    extra = {"ENDBC": 0.0} if problem == "rod" else {}
+    extra = {"ENDBC": endbc} if problem == "rod" else {}
     d = run(problem, ICP=["B"], PAR=_par(params, **extra), ISP=2, ILP=0, STOP=[f"BP{nbp}"],
             RL1=B_max, DS=1.0, DSMAX=constants.pop("DSMAX_STRAIGHT", 150.0), NMX=2000,
             **{k: v for k, v in constants.items() if k not in ("DSMAX",)})
     return StraightBranch(d, [s for s in d[0].solutions if s.ty_name == "BP"])
 
 
-def helical_branch(bp, n, *, B_stop, constants=None, problem=None, direction=1, nmx=400):
+def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=None,
+                   direction=1, nmx=400):
     """The helical branch b_n from its branch point ``bp`` up to B = B_stop.
 
+    n is the branch's number in Appendix B (Omega = n pi + chi), used for the
+    arclength scales. B may increase or decrease along the branch: the stop
+    B_stop is the bound on its side, the other bound lies as far beyond B_n.
+    A branch on which B does not move (n = 0 with T = 0: B(theta) is constant)
+    is stopped at the radius |r| >= r_stop instead: it is continued in pieces
+    of a few steps, joined into one branch that ends (EP) at the first point
+    past r_stop.
+
     Returns the diagram of the centred part (the short pinned run that leaves
-    the straight rod is not a centred helix and is left out); for 'rod' its
-    first point, the first centred helix, is ``d.start_solution``."""
+    the straight rod is not a centred helix and is left out); for the pinned
+    start (chi = omega = 0) its first point, the first centred helix, is
+    ``d.start_solution``."""
+    if (B_stop is None) == (r_stop is None):
+        raise ValueError("helical_branch: give exactly one of B_stop and r_stop")
     constants = {**DEFAULT_CONSTANTS, **(constants or {})}
-    problem = problem or getattr(bp.problem, "name", "rod")
-    B_n = abs(bp.par[0])
-    # Arclength in natural units: B and the forces (~ B r) scaled by B_n,
-    # moments (~ curvature) by n pi, so a step is a fraction of the branch.
-    thl = {"B": 1.0 / B_n ** 2}
-    thu = {"F1": 1.0 / B_n ** 2, "F2": 1.0 / B_n ** 2, "F3": 1.0 / B_n ** 2,
-           "M1": 1.0 / (n * math.pi) ** 2, "M2": 1.0 / (n * math.pi) ** 2,
-           "M3": 1.0 / (n * math.pi) ** 2}
+    chi = float(bp.par[3])
+    problem = problem or getattr(getattr(bp, "problem", None), "name", "rod")
+    pinned = problem == "rod" and float(bp.par[7]) == rod_model.ENDBC_PIN
+    B_n = float(bp.par[0])
+    # Arclength in natural units: B and the forces (~ B r) scaled by B_n (or by
+    # the branch's extent in B when that is much larger, as for B_n near 0),
+    # moments (~ curvature) by Omega = n pi + chi, so a step is a fraction of the branch.
+    extent = 0.0 if B_stop is None else 0.2 * abs(B_stop - B_n)
+    b_scale = max(abs(B_n), extent, 1.0)
+    m_scale = max(abs(n * math.pi + chi), 0.1)
+    thl = {"B": 1.0 / b_scale ** 2}
+    thu = {"F1": 1.0 / b_scale ** 2, "F2": 1.0 / b_scale ** 2, "F3": 1.0 / b_scale ** 2,
+           "M1": 1.0 / m_scale ** 2, "M2": 1.0 / m_scale ** 2, "M3": 1.0 / m_scale ** 2}
+    if B_stop is not None:
+        far = B_stop - B_n
+        bounds = {"RL0": min(B_stop, B_n - far), "RL1": max(B_stop, B_n - far)}
+    else:
+        bounds = {"RL0": B_n - 1e3 * b_scale, "RL1": B_n + 1e3 * b_scale}
     dsmax = constants.pop("DSMAX", 0.2)
-    common = dict(THL=thl, THU=thu, ISP=0, ILP=0, NMX=nmx, **constants)
-    if problem == "rod":
+    common = dict(THL=thl, THU=thu, ISP=0, ILP=0, NMX=nmx, **bounds, **constants)
+    if pinned:
         # Far enough from the straight rod that the centring condition is
         # well conditioned (it degenerates as the amplitude goes to zero).
         leave = run(bp, ISW=-1, DS=direction * 0.05, DSMAX=0.05, **(common | {"NMX": 3}))
         # Centre it at the same B (one corrected point, kept as its EP), then
         # continue the centred branch from there along its own tangent.
         _check(leave, f"leaving BP{n} with y(1) = 0")
-        centred = run(leave[0].solutions[-1], PAR={"ENDBC": 1.0}, ICP=["B"], DS=0.02,
-                      DSMAX=dsmax, **(common | {"NMX": 1}))
+        centred = run(leave[0].solutions[-1], PAR={"ENDBC": float(rod_model.ENDBC_CENTRE)},
+                      ICP=["B"], DS=0.02, DSMAX=dsmax, **(common | {"NMX": 1}))
         _check(centred, f"centring the helix next to BP{n}")
         start = centred[0].solutions[-1]
-        d = run(start, RL1=B_stop, DS=0.02, DSMAX=dsmax, **common)
-        d.start_solution = start
+        first = dict(DS=0.02)
     else:
-        d = run(bp, ISW=-1, ICP=["B"], RL1=B_stop, DS=direction * 0.02, DSMAX=dsmax, **common)
+        start, first = bp, dict(ISW=-1, ICP=["B"], DS=direction * 0.02)
+    if B_stop is not None:
+        d = run(start, DS=first.pop("DS"), DSMAX=dsmax, **first, **common)
+    else:
+        d = _run_to_radius(start, r_stop, first, dsmax, common, nmx)
+    if pinned:
+        d.start_solution = start
     return d
+
+
+#: points per piece of a branch continued to a radius
+_PIECE = 20
+
+
+def _run_to_radius(start, r_stop, first, dsmax, common, nmx):
+    """Continue from ``start`` in pieces of _PIECE steps until |r| >= r_stop (or nmx points).
+
+    The piece that passes r_stop is run again from its start up to the first
+    point past r_stop, so that the branch ends there with a labelled EP."""
+    pieces, kw = [], dict(first)
+    while True:
+        piece_start, piece_kw = start, dict(kw)
+        d = run(start, DS=kw.pop("DS", 0.02), DSMAX=dsmax, **kw, **(common | {"NMX": _PIECE}))
+        b = d[0]
+        past = np.nonzero(np.abs(radius(b)) >= r_stop)[0]
+        if past.size:
+            d = run(piece_start, DS=piece_kw.pop("DS", 0.02), DSMAX=dsmax, **piece_kw,
+                    **(common | {"NMX": int(past[0]) + 1}))
+            pieces.append(d[0])
+            break
+        pieces.append(b)
+        npts = sum(len(p) for p in pieces) - (len(pieces) - 1)
+        if d.status != 0 or len(b) < _PIECE or npts >= nmx or not b.solutions:
+            break
+        start, kw = b.solutions[-1], {}   # later pieces restart along the stored direction
+    joined = _join(pieces)
+    d.branches[0] = joined
+    d.status, d.message = joined.status, joined.message
+    return d
+
+
+def _join(pieces):
+    """One branch from pieces that each restart at the previous one's last point."""
+    if len(pieces) == 1:
+        return pieces[0]
+    first = pieces[0]
+    rows = lambda name: np.concatenate([getattr(first, name)] +
+                                       [getattr(p, name)[1:] for p in pieces[1:]])
+    ty, lab = rows("ty"), rows("lab")
+    # the inner pieces' EPs are ordinary points of the joined branch
+    ends = np.cumsum([len(p) - (k > 0) for k, p in enumerate(pieces)])[:-1] - 1
+    ty[ends], lab[ends] = 0, 0
+    keep = set(int(x) for x in lab if x)
+    sols = [s for p in pieces for s in p.solutions if int(s.label) in keep]
+    joined = type(first)(number=first.number, icp=first.icp, ty=ty, lab=lab, par=rows("par"),
+                         l2norm=rows("l2norm"), umax=rows("umax"), umin=rows("umin"),
+                         u0=rows("u0"), u1=rows("u1"), solutions=sols, constants=first.constants,
+                         parnames=first.parnames, unames=first.unames)
+    joined.status, joined.message = pieces[-1].status, pieces[-1].message
+    return joined
 
 
 def _check(diagram, what):
@@ -117,6 +218,6 @@ def _check(diagram, what):
 
 
 def stop_for_radius(n, fraction=0.99, **params) -> float:
-    """B at which the exact helix of branch n reaches r = fraction/(n pi)."""
-    keep = {k: v for k, v in params.items() if k in ("T", "omega", "chi", "P", "R", "Gamma")}
+    """B at which the exact helix of branch n reaches r = fraction/|n pi + chi|."""
+    keep = {k: v for k, v in params.items() if k in EXACT_KEYS}
     return float(exact.helix_B(n, math.asin(fraction), **keep))

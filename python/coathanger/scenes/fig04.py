@@ -1,8 +1,15 @@
-"""Fig. 4: bifurcation diagram of the isotropic rod, r/L against B (omega = 0).
+"""Fig. 4: bifurcation diagram of the isotropic rod, r/L against B.
 
-The straight rod from B = 0 past the sixth branch point, the six branch
-points located, and branches b1..b6 continued until r/L is within 1 % of
-1/(n pi), drawn over the exact helices of Appendix B.
+The straight rod from B = 0 past its sixth branch point (with twisted
+supports, chi /= 0, its seventh, so that b0 -- n = 0, which buckles too --
+joins b1..b6), the branch points located and matched to the n of the exact
+values (buckling) of Appendix B, and branches b_n continued until r/L is
+within 1 % of 1/|n pi + chi|, every point checked against the exact
+(twisted) helices of Appendix B and drawn over them. For chi /= 0 the last
+condition at s = 1 is the sliding condition F(1).e2 = 0 (see
+coathanger.rod.driver). Deviations (a branch point off or missing, a branch
+that ended before its stop, a branch off the exact helices) are warnings,
+also listed under "warnings" in the JSON.
 """
 
 import math
@@ -11,36 +18,66 @@ import numpy as np
 
 from . import _scene
 
-from coathanger.rod import driver, exact
+from coathanger.rod import checks, driver, exact
 
 NAME = "fig04"
 DESCRIPTION = "isotropic rod: straight branch, six branch points, helical branches b1..b6 (r/L vs B)"
 
+NBP = 6
+FRACTION = 0.99       # branches stop at r = FRACTION / |n pi + chi|
+
 
 def compute(settings):
     params, consts = _scene.split(settings)
-    nbp = 6
-    straight = driver.straight_branch(params, dict(consts), nbp=nbp)
-    keep = {k: params[k] for k in ("T", "omega", "chi", "P", "R", "Gamma")}
-    branches, bps, exact_bps = [], [], []
-    for n, bp in enumerate(straight.branch_points, start=1):
-        bps.append(float(bp.par[0]))
-        exact_bps.append(_exact_bp(n, keep))
-        b_stop = driver.stop_for_radius(n, 0.99, **keep)
-        d = driver.helical_branch(bp, n, B_stop=b_stop, constants=dict(consts))
-        b = d[0]
-        branches.append({"n": n, "B": b.par[:, 0].tolist(), "r": np.abs(driver.radius(b)).tolist(),
-                         "points": len(b), "end": b.ty_names[-1] if hasattr(b, "ty_names") else ""})
-    return {"params": {**params, **{k: consts[k] for k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS")}},
-            "branch_points": bps, "branch_points_exact": exact_bps, "branches": branches,
+    checks.validate(params, NAME, isotropic=True)
+    report = checks.Report(NAME)
+    keep = checks.exact_params(params)
+    nbp = NBP + (params["chi"] != 0.0)
+    expected = checks.expected_branch_points(params, params["B"], nbp)
+    top = expected[-1][1]
+    straight = driver.straight_branch(params, dict(consts), nbp=nbp,
+                                      B_max=1.08 * top + 0.05 * (top - params["B"]) + 1.0)
+    matched = checks.match_branch_points([bp.par[0] for bp in straight.branch_points],
+                                         expected, report)
+    branches = []
+    for bp, m in zip(straight.branch_points, matched):
+        n = m["n"]
+        name = f"b{n}"
+        a, b = _coefficients(n, keep)
+        r_lim = FRACTION / abs(n * math.pi + params["chi"])
+        stop = ({"B_stop": driver.stop_for_radius(n, FRACTION, **keep)} if b != 0.0
+                else {"r_stop": r_lim})   # b = 0: B(theta) constant (n = 0, T = 0)
+        try:
+            d = driver.helical_branch(bp, n, constants=dict(consts), **stop)
+        except Exception as exc:  # noqa: BLE001 - reported, the other branches go on
+            report.warn(f"{name} could not be computed: {exc}")
+            continue
+        br = d[0]
+        r = driver.radius(br)
+        entry = {"n": n, "B": br.par[:, 0].tolist(), "r": np.abs(r).tolist(), "r_limit": r_lim,
+                 **stop}
+        entry.update(checks.check_branch_end(br, name, report, radius=r, **stop))
+        entry.update(checks.helix_errors(br, n, params, name, report))
+        branches.append(entry)
+    return {"params": {**params, **{k: consts[k] for k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS")},
+                       "problem": driver.problem_for(params)},
+            "branch_points": [m["B"] for m in matched],
+            "branch_points_exact": [m["B_exact"] for m in matched],
+            "branch_point_n": [m["n"] for m in matched],
+            "branch_point_rel_error": [m["rel_error"] for m in matched],
+            "expected_branch_points": [{"n": n, "B": B} for n, B in expected],
+            "branches": branches,
+            "max_state_error": max((b["max_state_error_s0"] for b in branches), default=None),
+            "max_profile_error": max((b["max_profile_error"] for b in branches), default=None),
+            "max_B_error_rel": max((b["max_B_error_rel"] for b in branches), default=None),
+            "warnings": report.warnings,
             "straight": {"B": straight.diagram[0].par[:, 0].tolist()}}
 
 
-def _exact_bp(n, keep):
-    try:
-        return exact.branch_point(n, **keep)
-    except ValueError:
-        return None
+def _coefficients(n, keep):
+    """B(theta) = a + b / cos(theta) on branch n (Appendix B)."""
+    B0, B1 = exact.helix_B(n, 0.0, **keep), exact.helix_B(n, math.pi / 3, **keep)
+    return 2 * B0 - B1, B1 - B0
 
 
 def draw(result, path):
@@ -49,22 +86,36 @@ def draw(result, path):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4.5))
     p = result["params"]
-    keep = {k: p[k] for k in ("T", "omega", "chi", "P", "R", "Gamma")}
-    bmax = max(max(b["B"]) for b in result["branches"])
-    ax.plot([0, bmax], [0, 0], "k-", lw=1.2)
-    for b in result["branches"]:
+    keep = checks.exact_params(p)
+    Bs = [x for b in result["branches"] for x in b["B"]] + result["straight"]["B"]
+    ax.plot([min(Bs), max(Bs)], [0, 0], "k-", lw=1.2)
+    for i, b in enumerate(result["branches"]):
         n = b["n"]
-        if p["R"] == 1.0 and p["chi"] == 0.0:
-            th = np.linspace(1e-4, math.asin(0.995), 300)
-            ax.plot(exact.helix_B(n, th, **keep), np.sin(th) / (n * math.pi), "-", color="0.75", lw=3)
-        ax.plot(b["B"], b["r"], "-", lw=1.2, label=f"b{n}")
-        ax.axhline(1 / (n * math.pi), color="0.85", lw=0.6, ls=":")
+        om = abs(n * math.pi + p["chi"])
+        th = np.linspace(0.0, math.asin(0.995), 300)
+        ax.plot(exact.helix_B(n, th, **keep) + 0 * th, np.sin(th) / om, "-", color="0.75", lw=3,
+                label="exact helices (App. B)" if i == 0 else None)
+        ax.plot(b["B"], b["r"], "-", lw=1.2, color=f"C{i % 10}", label=f"b{n}")
+        ax.axhline(1 / om, color="0.85", lw=0.6, ls=":")
     ax.plot(result["branch_points"], [0] * len(result["branch_points"]), "o", color="k", ms=4,
             label="BP")
+    # b0 (chi /= 0) grows to r = 1/|chi|: the axis shows the other branches, b0 leaves it
+    lims = [1 / abs(b["n"] * math.pi + p["chi"]) for b in result["branches"] if b["n"] != 0]
+    if lims and any(b["n"] == 0 for b in result["branches"]):
+        top = 1.15 * max(lims)
+        ax.set_ylim(-0.02 * top, top)
+        b0 = next(b for b in result["branches"] if b["n"] == 0)
+        ax.annotate(f"b0 up to r/L = {max(b0['r']):.3g}", (b0["B"][-1], top), xytext=(8, -14),
+                    textcoords="offset points", fontsize=8)
     ax.set_xscale("symlog", linthresh=100)
+    ax.set_xlim(min(Bs), 1.1 * max(Bs))
     ax.set_xlabel("B")
     ax.set_ylabel("r / L")
-    ax.set_title("coat hanger rod, $\\omega$ = %g: grey = exact helices (Appendix B)" % p["omega"])
+    title = "coat hanger rod, $\\omega$ = %g, $\\chi$ = %g, T = %g: grey = exact helices (Appendix B)" % (
+        p["omega"], p["chi"], p["T"])
+    if result.get("warnings"):
+        title += "\nWARNING: %d check(s) failed, see the JSON" % len(result["warnings"])
+    ax.set_title(title, fontsize=9, color="C3" if result.get("warnings") else "k")
     ax.legend(fontsize=8, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
