@@ -212,10 +212,10 @@ def _jac(fun, u, h=1e-7):
 def shooting_matrix(B, omega, endbc=1, n=1, T=0.0, straight_rod=False, with_kernel=False):
     """Jacobian of the 18 boundary conditions w.r.t. u(0) along an exact solution
     (the linearised BVP by shooting: Ba + Bb Phi(1), Phi' = f_u Phi), with the
-    independent numpy equations (coathanger.rod.equations); endbc 'int' uses
+    model's equations lambdified (coathanger.rod.numeric); endbc 'int' uses
     int_0^1 y ds as the 18th row. Central differences, rtol 1e-11."""
     from scipy.integrate import solve_ivp
-    from coathanger.rod import equations as eq
+    from coathanger.rod import numeric as eq
     p = {"B": B, "omega": omega, "T": T}
     if straight_rod:
         state = lambda s: exact.straight_state(np.atleast_1d(s), T=T)   # noqa: E731
@@ -226,7 +226,7 @@ def shooting_matrix(B, omega, endbc=1, n=1, T=0.0, straight_rod=False, with_kern
     def rhs(s, Y):
         u = state(s)[:, 0]
         Phi = Y[:324].reshape(18, 18)
-        dPhi = _jac(lambda v: eq.rhs(v, B, omega), u) @ Phi
+        dPhi = _jac(lambda v: eq.rhs(v, B=B, omega=omega), u) @ Phi
         return np.concatenate([dPhi.ravel(), Phi[1]])
 
     sol = solve_ivp(rhs, (0.0, 1.0), np.concatenate([np.eye(18).ravel(), np.zeros(18)]),
@@ -234,8 +234,8 @@ def shooting_matrix(B, omega, endbc=1, n=1, T=0.0, straight_rod=False, with_kern
     Phi1 = sol.y[:324, -1].reshape(18, 18)
     u0, u1 = state(0.0)[:, 0], state(1.0)[:, 0]
     e = 0 if endbc == "int" else endbc
-    Ja = _jac(lambda v: eq.boundary_residual(v, u1, p, e), u0)
-    Jb = _jac(lambda v: eq.boundary_residual(u0, v, p, e), u1)
+    Ja = _jac(lambda v: eq.boundary_residual(v, u1, ENDBC=e, **p), u0)
+    Jb = _jac(lambda v: eq.boundary_residual(u0, v, ENDBC=e, **p), u1)
     M = Ja + Jb @ Phi1
     if endbc == "int":
         M[17] = sol.y[324:, -1]
@@ -260,7 +260,7 @@ def whirl_bp(B=35.0, s35=None, second_branch=True):
     if second_branch:
         # the other branch: non-centred solutions of rod/ENDBC=1 near omega*
         from scipy.integrate import solve_bvp
-        from coathanger.rod import equations as eq
+        from coathanger.rod import numeric as eq
         M, sol = shooting_matrix(B, w_star, 1, with_kernel=True)
         v0 = np.linalg.svd(M)[2][-1]
         s = np.linspace(0.0, 1.0, 101)
@@ -272,8 +272,8 @@ def whirl_bp(B=35.0, s35=None, second_branch=True):
             w = w_star + dw
             for eps in (-0.01, -0.003, -0.001, 0.001, 0.003, 0.01):
                 y = exact.helix_at_B(1, B, omega=w).state(s) + eps * V
-                r = solve_bvp(lambda x, u, w=w: eq.rhs(u, B, w),
-                              lambda a, b, w=w: eq.boundary_residual(a, b, {"B": B, "omega": w}, endbc=1),
+                r = solve_bvp(lambda x, u, w=w: eq.rhs(u, B=B, omega=w),
+                              lambda a, b, w=w: eq.boundary_residual(a, b, B=B, omega=w, ENDBC=1),
                               s, y, tol=1e-8, max_nodes=20000)
                 int_y = float(np.trapezoid(r.y[1], r.x))
                 if r.status == 0 and abs(int_y) > 1e-5:     # not the centred helix
@@ -281,7 +281,7 @@ def whirl_bp(B=35.0, s35=None, second_branch=True):
                                   "r0": float(math.hypot(r.y[0, 0], r.y[1, 0])),
                                   "r_helix": float(exact.radius(1, B, omega=w)),
                                   "F_e2_1": float(eq.boundary_residual(r.y[:, 0], r.y[:, -1],
-                                                                       {"B": B, "omega": w}, endbc=2)[-1])})
+                                                                       B=B, omega=w, ENDBC=2)[-1])})
                     break
         out["second_branch"] = found
     # coathanger: where it is located, for several step sizes, and a switch there

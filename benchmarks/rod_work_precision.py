@@ -34,7 +34,7 @@ Side by side:
     started from the previous solution (interpolated onto a uniform mesh of
     41 nodes: "fresh"; or its own, ever-growing mesh: "carry"), the first
     from the exact helix at the first B; equations
-    coathanger.rod.equations.rhs / boundary_residual(endbc=1), finite-
+    coathanger.rod.numeric.rhs / boundary_residual(ENDBC=1) (the model lambdified), finite-
     difference Jacobians. f0 = 1.001 ("just above BP1") and 1.05. A naive
     start (straight rod plus a small perturbation) is tried as well.
 
@@ -349,7 +349,7 @@ def scipy_b1(tol, f0=1.05, npts=100, mesh="fresh", nodes=41, start="exact", max_
     rod, or a straight rod translated along e2, which also satisfies the
     centring condition k1 y = 1 - d33^2 since both sides vanish)."""
     from scipy.integrate import solve_bvp
-    from coathanger.rod import equations as eq
+    from coathanger.rod import numeric as eq
     bp1 = exact.branch_point(1)
     Bs = np.linspace(f0 * bp1, b_stop(1), npts)
     s0 = np.linspace(0.0, 1.0, nodes)
@@ -366,8 +366,8 @@ def scipy_b1(tol, f0=1.05, npts=100, mesh="fresh", nodes=41, start="exact", max_
     errs, status, nn, rs = [], [], [], []
     t0 = time.perf_counter()
     for B in Bs:
-        sol = solve_bvp(lambda x, u, B=B: eq.rhs(u, B),
-                        lambda a, b, B=B: eq.boundary_residual(a, b, {"B": B}, endbc=1),
+        sol = solve_bvp(lambda x, u, B=B: eq.rhs(u, B=B),
+                        lambda a, b, B=B: eq.boundary_residual(a, b, B=B, ENDBC=1),
                         s, y, tol=tol, max_nodes=max_nodes)
         status.append(int(sol.status))
         nn.append(len(sol.x))

@@ -3,8 +3,8 @@
 For every built-in problem the generated module is compiled with
 compile_problem and called through ctypes: values against a numpy evaluation
 of the sympy expressions, derivatives against central finite differences of
-the compiled values.  The rod is also checked against an independent numpy
-transcription of rod-model.md, its straight starting solution against the ODE
+the compiled values.  The rod is also checked against the independent numpy
+transcription of the paper's vector equations (rod_reference.py), its straight starting solution against the ODE
 and all boundary conditions, and its linearisation against the branch-point
 formulas.  The AUTO-07p emitter is checked by running Debian's AUTO-07p.
 """
@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 import sympy
 
+import rod_reference as ref
 from coathanger.compile import CompileError, CompiledProblem, builtin_problem, compile_problem
 from coathanger.problems import BUILTIN, get_model
 from coathanger.problems import lin as lin_mod
@@ -300,40 +301,14 @@ def test_ijac_levels_leave_unrequested_outputs(compiled):
 
 # ------------------------------------------------------------------- the rod
 def rod_numpy(u, par):
-    """Independent transcription of rod-model.md (right-hand side)."""
+    """The test-only transcription (rod_reference.py, from the paper's vector equations)."""
     B, w, T, chi, P, R, G, _ = par
-    x, y, z, F1, F2, F3, M1, M2, M3 = u[:9]
-    d1, d2, d3 = u[9:12], u[12:15], u[15:18]
-    d11, d12, d13 = d1
-    d21, d22, d23 = d2
-    d31, d32, d33 = d3
-    k1, k2, k3 = M1, M2 / R, 2 * M3 / (G * (1 + R))
-    w2 = w * w
-    return np.concatenate([
-        [d31, d32, d33,
-         F2 * k3 - F3 * k2 - B * (d32 * d11 - d31 * d12) - w2 * (x * d11 + y * d12),
-         F3 * k1 - F1 * k3 - B * (d32 * d21 - d31 * d22) - w2 * (x * d21 + y * d22),
-         F1 * k2 - F2 * k1 - w2 * (x * d31 + y * d32),
-         k3 * M2 - M2 * M3 / R + F2 + P * w2 * d23 * (d22 * d11 - d21 * d12),
-         -k3 * M1 + M1 * M3 - F1 + P * R * w2 * d13 * (d21 * d12 - d11 * d22),
-         M2 * M1 / R - M1 * M2 + P * R * w2 * d13 * (d12 * d31 - d11 * d32) + P * w2 * d23 * (d22 * d31 - d21 * d32)],
-        k3 * d2 - k2 * d3, k1 * d3 - k3 * d1, k2 * d1 - k1 * d2])
+    return ref.rhs(u, B, w, P, R, G)
 
 
 def rod_bc_numpy(u0, u1, par, endbc):
-    """Independent transcription of the 18 boundary conditions (order of rod.py's docstring)."""
-    T, chi = par[2], par[3]
-    v0 = np.array([np.sin(chi), np.cos(chi), 0.0])
-    e2, e3 = np.eye(3)[1], np.eye(3)[2]
-    D0 = u0[9:18].reshape(3, 3)     # rows d1, d2, d3
-    D1 = u1[9:18].reshape(3, 3)
-    F0, M0 = u0[3:6] @ D0, u0[6:9] @ D0
-    F1, M1 = u1[3:6] @ D1, u1[6:9] @ D1
-    last = [u1[1], u1[6] * u1[1] - (1 - u1[17] ** 2), F1 @ e2][endbc]
-    return np.array([
-        D0[0] @ v0, D0[2] @ v0, M0 @ v0, F0 @ v0, F0 @ e3 - T, u0[:3] @ np.cross(v0, e3),
-        D0[0] @ D0[0] - 1, D0[1] @ D0[1] - 1, D0[2] @ D0[2] - 1, D0[0] @ D0[1], D0[0] @ D0[2], D0[1] @ D0[2],
-        D1[0] @ e2, D1[2] @ e2, M1 @ e2, u1[0], u1[2] - 1, last])
+    """The 18 boundary conditions of rod_reference.py (order of rod.py's docstring)."""
+    return ref.boundary_residual(u0, u1, par[2], par[3], endbc)
 
 
 def test_rod_against_independent_transcription(compiled):
@@ -342,6 +317,10 @@ def test_rod_against_independent_transcription(compiled):
         for _ in range(5):
             m = get_model("rod")
             u, u1, par = random_point(m, rng, endbc)
+            # the vector form equals the component form for orthonormal directors only
+            q, r = np.linalg.qr(rng.standard_normal((3, 3)))
+            q = q * np.sign(np.diag(r)) * np.sign(np.linalg.det(q * np.sign(np.diag(r))))
+            u[9:18] = q.T.ravel()
             np.testing.assert_allclose(compiled["rod"].eval_func(u, par), rod_numpy(u, par), rtol=1e-12, atol=1e-12)
             np.testing.assert_allclose(compiled["rod"].eval_bcnd(u, u1, par), rod_bc_numpy(u, u1, par, endbc),
                                        rtol=1e-12, atol=1e-12)

@@ -1,7 +1,9 @@
 """Checks of the exact rod results (Appendix B, Sections 5.1-5.2) -- pure numpy/scipy.
 
-No engine: the oracle in coathanger.rod.exact is checked against the plain-numpy
-equations of coathanger.rod.equations, against independent numerical solutions
+No engine: the oracle in coathanger.rod.exact is checked against the test-only
+transcription of the rod from the paper's vector equations (rod_reference.py),
+the package's sympy model against that transcription, and the oracle against
+independent numerical solutions
 (Chebyshev collocation of the linearised 18-dim BVP and of the beam equations,
 scipy's solve_bvp on the full nonlinear BVP), and against the paper's printed
 numbers (with the disagreements documented in docs/rod-exact.md).
@@ -14,9 +16,9 @@ import pytest
 import scipy.linalg as sla
 from scipy.integrate import solve_bvp
 
-from coathanger.rod import equations as eq
+import rod_reference as ref
+from coathanger.problems import get_model
 from coathanger.rod import exact as ex
-from coathanger.rod.equations import boundary_residual, integral_centring, rhs
 from coathanger.rod.exact import (
     branch_point, helix, helix_at_B, helix_at_curvature, helix_B, radius, straight_state,
     torsion_frequencies, x_bending_frequencies, y_bending_frequencies,
@@ -43,36 +45,17 @@ def random_frames(m, rng):
     return out
 
 
-def rhs_vector_form(u, B, omega, P, R, Gamma):
-    """Independent evaluation of the whirling equations from the vector form.
+def rhs(u, B, omega=0.0, T=0.0, chi=0.0, P=1e-3, R=1.0, Gamma=GAMMA):
+    """rod_reference.rhs with the signature of the exact-results calls (T, chi do not enter)."""
+    return ref.rhs(u, B, omega, P, R, Gamma)
 
-    In the rotating frame:
-        F' + B d3 x e3 = omega^2 e3 x (e3 x x),
-        M' + d3 x F = P [R (w.d1)(d1 x w) + (w.d2)(d2 x w)],  w = omega e3,
-    converted to director components with V_i' = V'.d_i + V.(kappa x d_i)
-    (i.e. V_i' = (V').d_i - (kappa x V)_i).
-    """
-    m = u.shape[1]
-    out = np.empty_like(u)
-    e3 = np.array([0.0, 0.0, 1.0])
-    for k in range(m):
-        x = u[0:3, k]
-        D = u[9:18, k].reshape(3, 3)  # rows d1, d2, d3
-        Fd, Md = u[3:6, k], u[6:9, k]
-        kd = np.array([Md[0], Md[1] / R, 2 * Md[2] / (Gamma * (1 + R))])
-        F = D.T @ Fd
-        M = D.T @ Md
-        kap = D.T @ kd
-        w = omega * e3
-        dF = -B * np.cross(D[2], e3) + np.cross(w, np.cross(w, x))
-        dM = -np.cross(D[2], F) + P * (R * np.dot(w, D[0]) * np.cross(D[0], w)
-                                       + np.dot(w, D[1]) * np.cross(D[1], w))
-        dD = np.array([np.cross(kap, D[i]) for i in range(3)])
-        out[0:3, k] = D[2]
-        out[3:6, k] = D @ dF - np.cross(kd, Fd)
-        out[6:9, k] = D @ dM - np.cross(kd, Md)
-        out[9:18, k] = dD.ravel()
-    return out
+
+def boundary_residual(u0, u1, par=None, endbc=1):
+    par = par or {}
+    return ref.boundary_residual(u0, u1, par.get("T", 0.0), par.get("chi", 0.0), endbc)
+
+
+integral_centring = ref.integral_centring
 
 
 def cheb(N):
@@ -220,32 +203,39 @@ def beam_frequencies_cheb(kind, nmax=3, P=1e-3, R=1.0, Gamma=GAMMA, N=40):
 
 
 # ---------------------------------------------------------------------------
-# equations.py
+# the model against the reference transcription
 # ---------------------------------------------------------------------------
 
-@pytest.mark.parametrize("omega,P,R", [(0.0, 1e-3, 1.0), (2.0, 1e-2, 1.0), (1.3, 1e-2, 0.5512)])
-def test_rhs_matches_vector_form(omega, P, R):
+@pytest.mark.parametrize("omega,P,R,T,chi", [(0.0, 1e-3, 1.0, 0.0, 0.0), (2.0, 1e-2, 1.0, 3.0, 0.4),
+                                             (1.3, 1e-2, 0.5512, -2.0, -1.1)])
+def test_model_matches_reference_transcription(omega, P, R, T, chi):
+    """The sympy model (problems/rod.py, numpy through lambdify) against rod_reference.py."""
     rng = np.random.default_rng(7)
     m = 25
     u = rng.standard_normal((18, m))
     u[9:18] = random_frames(m, rng).reshape(9, m)
     B = 17.3
-    got = rhs(u, B, omega, 0.0, 0.0, P, R, GAMMA)
-    ref = rhs_vector_form(u, B, omega, P, R, GAMMA)
-    assert np.max(np.abs(got - ref)) < 1e-12 * max(1.0, np.abs(ref).max())
-    # single-state call has the same result
-    assert np.allclose(rhs(u[:, 3], B, omega, P=P, R=R), got[:, 3], rtol=0, atol=1e-13)
-
-
-def test_params_and_names():
-    assert len(eq.STATE_NAMES) == 18 and len(eq.BC_NAMES) == 18
-    p = eq.params_dict([5.0, 2.0])
-    assert p["B"] == 5.0 and p["omega"] == 2.0 and p["P"] == 1e-3 and p["Gamma"] == GAMMA
-    with pytest.raises(KeyError):
-        eq.params_dict({"b": 1.0})
-    u = straight_state([0.0, 1.0])
+    ref_f = ref.rhs(u, B, omega, P, R, GAMMA)
+    for name in ("rod", "rod_int"):
+        model = get_model(name)
+        par = model.par_vector(B=B, omega=omega, T=T, chi=chi, P=P, R=R, Gamma=GAMMA)
+        got = np.array([model.eval_f(u[:, k], par) for k in range(m)]).T
+        assert np.max(np.abs(got - ref_f)) < 1e-12 * max(1.0, np.abs(ref_f).max())
+    # boundary conditions (random states: every term of every condition is exercised)
+    model = get_model("rod")
+    for endbc in (0, 1, 2):
+        par = model.par_vector(B=B, omega=omega, T=T, chi=chi, P=P, R=R, Gamma=GAMMA, ENDBC=endbc)
+        for k in range(0, m - 1, 3):
+            got = model.eval_bc(u[:, k], u[:, k + 1], par)
+            want = ref.boundary_residual(u[:, k], u[:, k + 1], T, chi, endbc)
+            assert np.max(np.abs(got - want)) < 1e-12 * max(1.0, np.abs(want).max()), endbc
+    mi = get_model("rod_int")
+    par = mi.par_vector(T=T, chi=chi)
+    got = mi.eval_bc(u[:, 0], u[:, 1], par)
+    assert np.max(np.abs(got - ref.boundary_residual(u[:, 0], u[:, 1], T, chi, 2)[:17])) < 1e-12
+    assert mi.eval_ic(u[:, 0], par)[0] == u[1, 0]
     with pytest.raises(ValueError):
-        boundary_residual(u[:, 0], u[:, 1], None, endbc=3)
+        ref.boundary_residual(u[:, 0], u[:, 1], endbc=3)
 
 
 # ---------------------------------------------------------------------------
@@ -271,7 +261,7 @@ def test_straight_state_solves_bvp(chi, T):
     for endbc in (0, 1, 2):
         assert np.max(np.abs(boundary_residual(u[:, 0], u[:, -1], par, endbc))) < 1e-14
     # twist k3 = +chi, M3 = Gamma chi (R = 1)
-    assert np.allclose(eq.curvatures(u)[2], chi) and np.allclose(u[8], GAMMA * chi)
+    assert np.allclose(ref.curvatures(u[6:9])[2], chi) and np.allclose(u[8], GAMMA * chi)
 
 
 def test_straight_state_signs():
@@ -340,7 +330,7 @@ def test_helix_solves_ode_and_bcs(n, theta, T, omega, P, sign):
     assert abs(h.r - math.sin(theta) / (n * PI)) < 1e-15
     assert abs(h.kappa - n * PI * math.sin(theta)) < 1e-13
     assert abs(h.kappa * h.r - math.sin(theta) ** 2) < 1e-14
-    k1, k2, k3 = eq.curvatures(u)
+    k1, k2, k3 = ref.curvatures(u[6:9])
     assert np.max(np.abs(np.hypot(k1, k2) - h.kappa)) < 1e-12
     assert np.allclose(np.hypot(u[0], u[1]), h.r, rtol=0, atol=1e-15)
 

@@ -1,25 +1,23 @@
-"""Rod of the coat hanger paper: plain-numpy equations and exact results.
+"""Rod of the coat hanger paper: exact results, drivers and checks.
 
-* :mod:`coathanger.rod.equations` -- numpy RHS and boundary conditions (independent checks).
+The rod itself is defined once, by the sympy model coathanger.problems.rod.
+
 * :mod:`coathanger.rod.exact` -- Appendix B helices, buckling loads, straight-rod spectrum.
+* :mod:`coathanger.rod.numeric` -- the model lambdified (numpy, vectorised) for scipy checks.
+* :mod:`coathanger.rod.driver` -- straight branch, branch points, helical branches.
+* :mod:`coathanger.rod.checks` -- computed diagrams against the exact results.
 
-Neither imports the compiled engine.
+``exact`` and ``numeric`` do not import the compiled engine.
 """
 
-from . import equations, exact
-from .equations import (
-    STATE_NAMES, PARAM_NAMES, DEFAULTS, BC_NAMES,
-    rhs, boundary_residual, integral_centring, curvatures, params_dict,
-)
+from . import exact
 from .exact import (
     Helix, branch_point, helix_B, helix, helix_at_B, helix_at_curvature, radius,
     straight_state, x_bending_frequencies, torsion_frequencies, y_bending_frequencies,
 )
 
 __all__ = [
-    "equations", "exact",
-    "STATE_NAMES", "PARAM_NAMES", "DEFAULTS", "BC_NAMES",
-    "rhs", "boundary_residual", "integral_centring", "curvatures", "params_dict",
+    "exact",
     "Helix", "branch_point", "helix_B", "helix", "helix_at_B", "helix_at_curvature",
     "radius", "straight_state", "x_bending_frequencies", "torsion_frequencies",
     "y_bending_frequencies",

@@ -3,7 +3,7 @@
 A test oracle and a source of curves for the figures.  Derivations and every
 disagreement with the printed paper are in ``docs/rod-exact.md``.
 
-Conventions (as in :mod:`coathanger.rod.equations`): state order
+Conventions (as in the model coathanger.problems.rod): state order
 ``x, y, z, F1, F2, F3, M1, M2, M3, d11, ..., d33``; F and M in director
 components; ``v1 = e2``, ``v0 = (sin chi, cos chi, 0)``; on the straight rod
 ``F = +T e3`` (the paper's (trivial_sol) prints ``-T e3``, a sign typo).

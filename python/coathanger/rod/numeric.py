@@ -1,0 +1,43 @@
+"""The rod model (coathanger.problems.rod) evaluated with numpy, vectorised over points.
+
+Not a second definition: the sympy expressions of the model are lambdified,
+so scipy cross-checks (solve_bvp, shooting) solve exactly the equations the
+engine's generated Fortran solves. Parameters by name, defaults the model's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy
+
+from ..problems import get_model
+
+_CACHE = {}
+
+
+def _functions(name):
+    if name not in _CACHE:
+        m = get_model(name)
+        pars = [sym for _, sym in sorted(m.par_symbols)]
+        f = sympy.lambdify(list(m.u) + pars, list(m.f), modules="numpy")
+        bc = sympy.lambdify(list(m.u0) + list(m.u1) + pars, list(m.bc), modules="numpy")
+        _CACHE[name] = (m, f, bc)
+    return _CACHE[name]
+
+
+def _stack(values, shape):
+    return np.array([np.broadcast_to(np.asarray(v, dtype=float), shape) for v in values])
+
+
+def rhs(u, problem="rod", **params):
+    """u' = f(u) for u of shape (18,) or (18, m); params by name (B, omega, P, R, Gamma, ...)."""
+    m, f, _ = _functions(problem)
+    u = np.asarray(u, dtype=float)
+    return _stack(f(*u, *m.par_vector(**params)), u.shape[1:])
+
+
+def boundary_residual(u0, u1, problem="rod", **params):
+    """The model's boundary conditions at (u(0), u(1)); the 18th of 'rod' by ENDBC=0, 1, 2."""
+    m, _, bc = _functions(problem)
+    u0, u1 = np.asarray(u0, dtype=float), np.asarray(u1, dtype=float)
+    return _stack(bc(*u0, *u1, *m.par_vector(**params)), u0.shape[1:])
