@@ -107,3 +107,12 @@ def test_fig06_draw(fig06, tmp_path):
     path = tmp_path / "fig06.png"
     mod.draw({"scene": mod.NAME, **res, "seconds": 0.0}, str(path))
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_checks_silent_and_recorded(fig05, fig06):
+    for (_, res), nbp in ((fig05, 4), (fig06, 6)):
+        assert res["warnings"] == []
+        assert res["branch_point_n"] == list(range(1, nbp + 1))
+        assert max(res["branch_point_rel_error"]) < 1e-8
+    assert all(b["stop_reached"] for b in fig05[1]["branches"])
+    assert fig06[1]["end"]["stop_reached"]

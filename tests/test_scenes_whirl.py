@@ -138,3 +138,25 @@ def test_fig17_measures_vanish_on_isotropic_helix(fig17):
     X, Y, xy_an, k_an = mod.point_deviation(b, 1.0)
     assert np.max(xy_an) < 1e-8 and np.max(k_an) < 1e-8
     assert X[-1] == pytest.approx(exact.radius(1, 40.0), abs=1e-9)
+
+
+# --- the shared checks (coathanger.rod.checks) ----------------------------------
+
+def test_checks_silent_and_recorded(fig10, fig11, fig17):
+    """Every branch point matched to its n and within 1e-8 of the formula, every branch
+    at its stop, fig11's branches on the exact helices: no warnings in the JSON."""
+    for res, ns in ((fig10, [1]), (fig11, [1, 2, 3]), (fig17[1], [1, 2, 3])):
+        assert res["warnings"] == []
+        assert [m for m in res.get("branch_point_n", ns)] == ns
+        assert max(res["branch_point_rel_error"]) < 1e-8
+    assert all(b["stop_reached"] for b in fig11["branches"] + fig17[1]["branches"])
+    assert max(b["helix_max_state_error_s0"] for b in fig11["branches"]) < 1e-8
+
+
+def test_scenes_refuse_what_they_cannot_compute():
+    for name, settings, match in (("fig10", {"chi": 0.3}, "parallel supports"),
+                                  ("fig11", {"R": 0.5}, "isotropic"),
+                                  ("fig11", {"Gamma": 0.0}, "Gamma"),
+                                  ("fig17", {"R": float("inf")}, "finite")):
+        with pytest.raises(ValueError, match=match):
+            _scene_module(name).compute(settings)

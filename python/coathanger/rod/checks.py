@@ -209,3 +209,31 @@ def helix_errors(branch, n, params, name, report, *, tol=HELIX_TOL):
         report.warn(f"{name} is off the exact helices of Appendix B: state error {st_err:.2e}, "
                     f"B error {B_err:.2e}, profile error {prof_err:.2e} (> {tol:g})")
     return out
+
+
+def checked_straight_branch(params, constants, nbp, report):
+    """The straight branch up to its nbp-th branch point, each BP matched to its n.
+
+    Returns (StraightBranch, matches) with one dict per computed BP (n, B,
+    B_exact, rel_error). Without a formula the BPs are numbered 1, 2, ... in
+    order of B (reported as unchecked).
+    """
+    from . import driver
+    expected = expected_branch_points(params, params.get("B", 0.0), nbp)
+    B_max = None
+    if expected is not None and expected:
+        top, B0 = expected[-1][1], params.get("B", 0.0)
+        B_max = 1.08 * top + 0.05 * (top - B0) + 1.0
+    straight = driver.straight_branch(params, dict(constants), nbp=nbp, B_max=B_max)
+    matched = match_branch_points([bp.par[0] for bp in straight.branch_points], expected, report)
+    if expected is None:
+        for k, m in enumerate(matched, start=1):
+            m["n"] = k
+    return straight, matched
+
+
+def refuse_twist(params, scene):
+    """Scenes drawn for parallel supports: chi /= 0 is fig04's."""
+    if params.get("chi", 0.0) != 0.0:
+        raise ValueError(f"{scene} is drawn for parallel supports (chi = 0); twisted supports "
+                         f"(chi = {params['chi']}) are computed by fig04")

@@ -33,20 +33,17 @@ def compute(settings):
     report = checks.Report(NAME)
     keep = checks.exact_params(params)
     nbp = NBP + (params["chi"] != 0.0)
+    straight, matched = checks.checked_straight_branch(params, consts, nbp, report)
     expected = checks.expected_branch_points(params, params["B"], nbp)
-    top = expected[-1][1]
-    straight = driver.straight_branch(params, dict(consts), nbp=nbp,
-                                      B_max=1.08 * top + 0.05 * (top - params["B"]) + 1.0)
-    matched = checks.match_branch_points([bp.par[0] for bp in straight.branch_points],
-                                         expected, report)
     branches = []
     for bp, m in zip(straight.branch_points, matched):
         n = m["n"]
         name = f"b{n}"
         a, b = _coefficients(n, keep)
         r_lim = FRACTION / abs(n * math.pi + params["chi"])
-        stop = ({"B_stop": driver.stop_for_radius(n, FRACTION, **keep)} if b != 0.0
-                else {"r_stop": r_lim})   # b = 0: B(theta) constant (n = 0, T = 0)
+        # b = 0: B(theta) constant (n = 0, T = 0), the branch is stopped by its radius
+        stop = ({"B_stop": driver.stop_for_radius(n, FRACTION, **keep)}
+                if abs(b) > 1e-9 * max(1.0, abs(a)) else {"r_stop": r_lim})
         try:
             d = driver.helical_branch(bp, n, constants=dict(consts), **stop)
         except Exception as exc:  # noqa: BLE001 - reported, the other branches go on

@@ -19,7 +19,7 @@ import numpy as np
 from . import _scene
 
 import coathanger
-from coathanger.rod import driver, exact
+from coathanger.rod import checks, driver, exact
 
 NAME = "fig05"
 DESCRIPTION = "x-z and y-z projections of the helical modes b1..b4 at curvature kappa^2 = 8"
@@ -32,24 +32,36 @@ MAX_SECANT = 12
 
 def compute(settings):
     params, consts = _scene.split(settings)
+    checks.validate(params, NAME)
+    checks.refuse_twist(params, NAME)
+    report = checks.Report(NAME)
     nbp = 4
-    keep = {k: params[k] for k in ("T", "omega", "chi", "P", "R", "Gamma")}
-    straight = driver.straight_branch(params, dict(consts), nbp=nbp)
+    keep = checks.exact_params(params)
+    straight, matched = checks.checked_straight_branch(params, consts, nbp, report)
     bps, branches, shapes = [], [], []
-    for n, bp in enumerate(straight.branch_points, start=1):
-        B_n = abs(float(bp.par[0]))
-        bps.append(float(bp.par[0]))
+    for bp, m in zip(straight.branch_points, matched):
+        n = m["n"]
+        B_n = float(bp.par[0])
+        bps.append(B_n)
         B_exact = _exact_B(n, keep)
         # Only the stopping value comes from Appendix B (no formula: go far).
-        b_stop = 1.02 * B_exact if B_exact is not None else 3.0 * B_n
+        # 2 % beyond the exact load, on the side the branch goes (B falls on it for some T, omega)
+        b_stop = (B_exact + 0.02 * abs(B_exact) * math.copysign(1.0, B_exact - B_n)
+                  if B_exact is not None else 3.0 * B_n)
         d = driver.helical_branch(bp, n, B_stop=b_stop, constants=dict(consts))
         b = d[0]
-        branches.append({"n": n, "B": b.par[:, 0].tolist(), "r": driver.radius(b).tolist()})
+        entry = {"n": n, "B": b.par[:, 0].tolist(), "r": driver.radius(b).tolist()}
+        entry.update(checks.check_branch_end(b, f"b{n}", report, B_stop=b_stop))
+        branches.append(entry)
         sol, trials = _at_curvature(b, KAPPA, params["R"])
         shapes.append(_shape(n, sol, params["R"], keep, B_exact, trials))
     return {"params": {**params, **{k: consts[k] for k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS")}},
-            "kappa_target": KAPPA, "branch_points": bps, "branches": branches,
-            "shapes": shapes, "caption_B": CAPTION_B}
+            "kappa_target": KAPPA, "branch_points": bps,
+            "branch_point_n": [m["n"] for m in matched],
+            "branch_points_exact": [m["B_exact"] for m in matched],
+            "branch_point_rel_error": [m["rel_error"] for m in matched],
+            "branches": branches, "shapes": shapes, "caption_B": CAPTION_B,
+            "warnings": report.warnings}
 
 
 def _exact_B(n, keep):

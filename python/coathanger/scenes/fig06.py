@@ -13,7 +13,7 @@ import numpy as np
 
 from . import _scene
 
-from coathanger.rod import driver, exact
+from coathanger.rod import checks, driver, exact
 
 NAME = "fig06"
 DESCRIPTION = "3D views of two helices on branch b6 (three full turns), with the exact helices"
@@ -25,15 +25,25 @@ B_STOP_FACTOR = 3.05
 
 def compute(settings):
     params, consts = _scene.split(settings)
-    keep = {k: params[k] for k in ("T", "omega", "chi", "P", "R", "Gamma")}
-    straight = driver.straight_branch(params, dict(consts), nbp=N)
+    checks.validate(params, NAME)
+    checks.refuse_twist(params, NAME)
+    report = checks.Report(NAME)
+    keep = checks.exact_params(params)
+    straight, matched = checks.checked_straight_branch(params, consts, N, report)
     bps = [float(bp.par[0]) for bp in straight.branch_points]
-    bp = straight.branch_points[N - 1]
-    B_n = abs(bps[N - 1])
+    at = [k for k, m in enumerate(matched) if m["n"] == N]
+    if not at:
+        raise RuntimeError(f"{NAME}: no branch point of b{N} among the computed ones "
+                           f"(n = {[m['n'] for m in matched]}); warnings: {report.warnings}")
+    bp = straight.branch_points[at[0]]
+    B_n = float(bp.par[0])
+    if not B_n > 0:
+        raise ValueError(f"{NAME}: BP{N} = {B_n:.6g} is not positive; the shapes are at 1.2 and 3 BP{N}")
     targets = [f * B_n for f in FACTORS]
     d = driver.helical_branch(bp, N, B_stop=B_STOP_FACTOR * B_n,
                               constants={**consts, "UZR": {"B": targets}})
     b = d[0]
+    end = checks.check_branch_end(b, f"b{N}", report, B_stop=B_STOP_FACTOR * B_n)
     uz = [s for s in b.solutions if s.ty_name == "UZ"]
     if len(uz) != len(targets):
         raise RuntimeError(f"b{N}: expected UZ points at B = {targets}, got "
@@ -43,7 +53,11 @@ def compute(settings):
     return {"params": {**params, **{k: consts[k] for k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS")}},
             "branch_points": bps,
             "branches": [{"n": N, "B": b.par[:, 0].tolist(), "r": driver.radius(b).tolist()}],
-            "shapes": shapes, "max_deviation": max(devs) if devs else None}
+            "branch_point_n": [m["n"] for m in matched],
+            "branch_points_exact": [m["B_exact"] for m in matched],
+            "branch_point_rel_error": [m["rel_error"] for m in matched],
+            "branch_point_b6": B_n, "end": end, "shapes": shapes, "max_deviation": max(devs) if devs else None,
+            "warnings": report.warnings}
 
 
 def _shape(sol, R, keep):
@@ -97,11 +111,11 @@ def draw(result, path):
         ax.tick_params(labelsize=7, pad=0)
         dev = sh.get("max_deviation")
         dev = f"\nmax |x - x$_{{exact}}$| = {dev:.1e}" if dev is not None else ""
-        ax.set_title(f"B = {sh['B']:.1f} ({sh['B'] / result['branch_points'][N - 1]:.3g} BP6), "
+        ax.set_title(f"B = {sh['B']:.1f} ({sh['B'] / result['branch_point_b6']:.3g} BP6), "
                      f"r/L = {abs(sh['r']):.4f}\nturns: {sh['turns']:.6f}{dev}", fontsize=9)
         if i == 0:
             fig.legend(loc="outside lower center", ncol=2, fontsize=8.5, frameon=False)
-    fig.suptitle(f"two helices on branch b6 (BP6 = {result['branch_points'][N - 1]:.2f}); "
+    fig.suptitle(f"two helices on branch b6 (BP6 = {result['branch_point_b6']:.2f}); "
                  "x, y scale enlarged relative to z", fontsize=10)
     fig.savefig(path, dpi=130)
     plt.close(fig)

@@ -18,7 +18,7 @@ import numpy as np
 from . import _scene
 
 from coathanger import run
-from coathanger.rod import driver, exact
+from coathanger.rod import checks, driver, exact
 
 NAME = "fig10"
 DESCRIPTION = "isotropic rod, b1 at B = 35: helix radius r/L against omega (continuation in omega)"
@@ -35,14 +35,21 @@ def compute(settings):
     params["B"] = 0.0                       # the straight branch starts at B = 0
     if params["omega"] != 0.0:
         raise ValueError("fig10 continues in omega from omega = 0; do not --set omega")
+    checks.validate(params, NAME, isotropic=True)
+    checks.refuse_twist(params, NAME)
+    report = checks.Report(NAME)
     keep = {k: params[k] for k in ("T", "chi", "P", "R", "Gamma")}
-    straight = driver.straight_branch(params, dict(consts), nbp=1)
+    straight, matched = checks.checked_straight_branch(params, consts, 1, report)
+    if matched[0]["n"] != 1:
+        raise ValueError(f"{NAME}: the first branch point above B = 0 is B_{matched[0]['n']}, "
+                         f"not b1's (T = {params['T']}); the figure is b1 at B = {B_fix}")
     bp = straight.branch_points[0]
     b_n = float(bp.par[0])
     if not b_n < B_fix:
         raise ValueError(f"B = {B_fix} lies below the first branch point {b_n:.6g}")
     b1 = driver.helical_branch(bp, 1, B_stop=B_fix + 1.0,
                                constants={**consts, "UZR": {"B": [B_fix]}})[0]
+    end = checks.check_branch_end(b1, "b1", report, B_stop=B_fix + 1.0)
     uz = [s for s in b1.solutions if s.ty_name == "UZ"]
     if not uz:
         raise RuntimeError(f"b1 did not reach B = {B_fix} (ended: {b1.message or 'EP'})")
@@ -55,6 +62,10 @@ def compute(settings):
         d = run(start, ICP=["omega"], RL0=-OMEGA_MAX, RL1=OMEGA_MAX, DS=sign * 0.05,
                 DSMAX=min(dsmax, 0.1), NMX=400, ISP=0, ILP=0, THL={}, THU={})
         legs.append(d[0])
+        w_end = float(d[0].par[-1, 1])
+        if abs(abs(w_end) - OMEGA_MAX) > 1e-6 * OMEGA_MAX:
+            report.warn(f"the omega continuation ended at omega = {w_end:.8g} before "
+                        f"{sign * OMEGA_MAX:g}: {d[0].message or d[0].ty_names[-1]}")
     neg, pos = legs
     omega = np.concatenate([neg.par[::-1, 1], pos.par[1:, 1]])
     r = np.abs(np.concatenate([driver.radius(neg)[::-1], driver.radius(pos)[1:]]))
@@ -65,7 +76,9 @@ def compute(settings):
                    "ENDBC": 1.0, "problem": start.problem.name,
                    **{k: consts[k] for k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS")}},
         "branch_points": [b_n],
-        "branch_points_exact": [exact.branch_point(1, **keep)],
+        "branch_points_exact": [matched[0]["B_exact"]],
+        "branch_point_rel_error": [matched[0]["rel_error"]],
+        "b1_end": end, "warnings": report.warnings,
         "branches": [{"n": 1, "B": b1.par[:, 0].tolist(), "r": np.abs(driver.radius(b1)).tolist()}],
         "omega": omega.tolist(), "r": r.tolist(), "r_exact": r_exact.tolist(),
         "max_error": float(err.max()),

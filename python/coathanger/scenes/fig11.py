@@ -15,7 +15,7 @@ import numpy as np
 
 from . import _scene
 
-from coathanger.rod import driver, exact
+from coathanger.rod import checks, driver, exact
 
 NAME = "fig11"
 DESCRIPTION = "whirling isotropic rod (omega = 2): straight branch, three branch points, b1..b3 (r/L vs B)"
@@ -35,14 +35,19 @@ def _exact_radius(n, B, keep):
 
 def compute(settings):
     params, consts = _scene.split(settings, scene_params={"omega": 2.0})
+    checks.validate(params, NAME, isotropic=True)
+    checks.refuse_twist(params, NAME)
+    report = checks.Report(NAME)
     keep = {k: params[k] for k in KEEP}
-    straight = driver.straight_branch(params, dict(consts), nbp=NBP)
+    straight, matched = checks.checked_straight_branch(params, consts, NBP, report)
     bps = [float(bp.par[0]) for bp in straight.branch_points]
-    exact_bps = [exact.branch_point(n, **keep) for n in range(1, NBP + 1)]
+    exact_bps = [m["B_exact"] for m in matched]
     branches = []
-    for n, bp in enumerate(straight.branch_points, start=1):
+    for bp, m in zip(straight.branch_points, matched):
+        n = m["n"]
         b_stop = driver.stop_for_radius(n, 0.99, **keep)
         b = driver.helical_branch(bp, n, B_stop=b_stop, constants=dict(consts))[0]
+        end = checks.check_branch_end(b, f"b{n}", report, B_stop=b_stop)
         B = b.par[:, 0]
         r = np.abs(driver.radius(b))
         r_ex = np.array([_exact_radius(n, x, keep) for x in B])
@@ -50,13 +55,16 @@ def compute(settings):
         # there dr/dB is infinite, so its radius error only measures the
         # ~1e-10 error in B_n.  It is left out of the radius error and covered
         # by the (well-conditioned) error in B at the computed radius.
-        B_at_r = exact.helix_B(n, np.arcsin(np.minimum(r * n * math.pi, 1.0)), **keep)
+        B_at_r = exact.helix_B(n, np.arcsin(np.minimum(r * abs(n * math.pi), 1.0)), **keep)
         branches.append({
             "n": n, "B": B.tolist(), "r": r.tolist(), "r_exact": r_ex.tolist(),
             "max_radius_error": float(np.abs(r - r_ex)[1:].max()),
             "max_B_error_rel": float(np.max(np.abs(B_at_r - B) / B)),
             "points": len(b), "end": b.message or "EP", "B_stop": b_stop,
+            "stop_reached": end["stop_reached"],
         })
+        branches[-1].update({"helix_" + k: v for k, v in
+                             checks.helix_errors(b, n, params, f"b{n}", report).items()})
     return {
         "params": {**params, "problem": straight.diagram[0].solutions[0].problem.name,
                    **{k: consts[k] for k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS")}},
@@ -64,7 +72,9 @@ def compute(settings):
         "branch_points_paper": BP_PAPER if (params["omega"] == 2.0 and params["R"] == 1.0
                                             and params["T"] == 0.0 and params["chi"] == 0.0) else None,
         "branch_points_exact": exact_bps,
-        "branch_point_rel_error": [abs(a / b - 1) for a, b in zip(bps, exact_bps)],
+        "branch_point_n": [m["n"] for m in matched],
+        "branch_point_rel_error": [m["rel_error"] for m in matched],
+        "warnings": report.warnings,
         "branches": branches,
         "max_radius_error": max(b["max_radius_error"] for b in branches),
         "straight": {"B": straight.diagram[0].par[:, 0].tolist()},
@@ -80,14 +90,14 @@ def draw(result, path):
     fig, ax = plt.subplots(figsize=(7, 4.6))
     bmax = max(max(b["B"]) for b in result["branches"])
     ax.plot([0, bmax], [0, 0], "k-", lw=1.2)
-    for b in result["branches"]:
+    for i, b in enumerate(result["branches"]):
         n = b["n"]
         th = np.linspace(0.0, math.asin(0.995), 300)
-        ax.plot(exact.helix_B(n, th, **keep), np.sin(th) / (n * math.pi), "-", color="0.75", lw=4,
-                label="exact helices (App. B)" if n == 1 else None)
-        ax.plot(b["B"], b["r"], ".-", color=f"C{n - 1}", lw=1.1, ms=2.5,
+        ax.plot(exact.helix_B(n, th, **keep), np.sin(th) / abs(n * math.pi), "-", color="0.75", lw=4,
+                label="exact helices (App. B)" if i == 0 else None)
+        ax.plot(b["B"], b["r"], ".-", color=f"C{i}", lw=1.1, ms=2.5,
                 label=f"b{n}  (max |r - r$_{{ex}}$| = {b['max_radius_error']:.0e})")
-        ax.axhline(1 / (n * math.pi), color="0.85", lw=0.6, ls=":")
+        ax.axhline(1 / abs(n * math.pi), color="0.85", lw=0.6, ls=":")
     ax.plot(result["branch_points"], [0] * len(result["branch_points"]), "o", color="C3", ms=5,
             label="BP: " + ", ".join(f"{x:.4f}" for x in result["branch_points"]))
     if result.get("branch_points_paper"):

@@ -35,7 +35,7 @@ import numpy as np
 
 from . import _scene
 
-from coathanger.rod import driver, exact
+from coathanger.rod import checks, driver, exact
 
 NAME = "fig17"
 DESCRIPTION = "anisotropic rod R = 0.5512 (omega = 0): branch points, b1..b3 and their distance from helices"
@@ -87,23 +87,27 @@ def compute(settings):
     R = params["R"]
     if params["omega"] != 0.0 or params["T"] != 0.0 or params["chi"] != 0.0:
         raise ValueError("fig17 is the static untwisted rod: omega = T = chi = 0")
+    checks.validate(params, NAME)
+    report = checks.Report(NAME)
     npr = int(consts.pop("NPR", NPR))
-    straight = driver.straight_branch(params, dict(consts), nbp=NBP)
+    straight, matched = checks.checked_straight_branch(params, consts, NBP, report)
     bps = [float(bp.par[0]) for bp in straight.branch_points]
-    formula = [exact.branch_point(n, R=R) for n in range(1, NBP + 1)]
+    formula = [m["B_exact"] for m in matched]
     iso = {k: params[k] for k in ("T", "omega", "chi", "P", "Gamma")}
     branches, deviation = [], []
-    for n, bp in enumerate(straight.branch_points, start=1):
+    for bp, m in zip(straight.branch_points, matched):
+        n = m["n"]
         b_stop = math.sqrt(R) * driver.stop_for_radius(n, 0.99, **iso, R=1.0)
         d = driver.helical_branch(bp, n, B_stop=b_stop, constants={**consts, "NPR": npr})
         b = d[0]
+        end = checks.check_branch_end(b, f"b{n}", report, B_stop=b_stop)
         X, Y, xy_an, k_an = point_deviation(b, R)
         # the branch's first point (a restart, so not labelled) is the start solution
         sols = [d.start_solution] + list(b.solutions)
         prof = np.array([profile_deviation(s, R) for s in sols])
         branches.append({"n": n, "B": b.par[:, 0].tolist(), "r": X.tolist(), "r_measure": "max|x|",
                          "y_halfwidth": Y.tolist(), "points": len(b), "end": b.message or "EP",
-                         "B_stop": b_stop})
+                         "B_stop": b_stop, "stop_reached": end["stop_reached"]})
         deviation.append({
             "n": n, "B": [float(s.par[0]) for s in sols],
             "radius_variation": prof[:, 0].tolist(), "curvature_variation": prof[:, 1].tolist(),
@@ -119,7 +123,8 @@ def compute(settings):
         "branch_points": bps,
         "branch_points_paper": BP_PAPER if R == R_PAPER else None,
         "branch_points_formula": formula,
-        "branch_point_rel_error": [abs(a / b - 1) for a, b in zip(bps, formula)],
+        "branch_point_rel_error": [m["rel_error"] for m in matched],
+        "warnings": report.warnings,
         "branches": branches,
         "helix_deviation": deviation,
         "linear_mode_limit": {"point_data": lim_point, "profiles": lim_profile},
