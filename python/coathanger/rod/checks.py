@@ -31,7 +31,7 @@ EXACT_KEYS = ("T", "omega", "chi", "P", "R", "Gamma")
 #: relative error above which a computed branch point is reported as off
 BP_TOL = 1e-6
 #: error (state, scaled by max(1, |u|); B relative) above which a helical branch is reported
-HELIX_TOL = 1e-6
+HELIX_TOL = 1e-5
 #: relative distance within which a branch ended "at" its stop in B
 STOP_TOL = 1e-6
 

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from ..problems.rod import DEFAULTS as _ROD_DEFAULTS
+
 __all__ = [
     "GAMMA_DEFAULT",
     "branch_point",
@@ -45,7 +47,9 @@ __all__ = [
     "y_bending_characteristic",
 ]
 
-GAMMA_DEFAULT = 1.0 / 1.3
+# The defaults are the model's (coathanger.problems.rod, the one definition of the rod).
+GAMMA_DEFAULT = _ROD_DEFAULTS["Gamma"]
+P_DEFAULT = _ROD_DEFAULTS["P"]
 PI = math.pi
 
 
@@ -63,7 +67,7 @@ def _check_n(n, chi):
     return n
 
 
-def branch_point(n, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFAULT):
+def branch_point(n, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT):
     """Critical load B_n of the straight rod (pitchfork to helical branch n).
 
     * ``chi = omega = T = 0``: (char_coat) ``B_n = (n pi)^3 sqrt(R)`` (any R).
@@ -102,7 +106,7 @@ def _coefficients(n, T, omega, chi, P, Gamma):
     return a, b
 
 
-def helix_B(n, theta, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFAULT):
+def helix_B(n, theta, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT):
     """Load B(theta) on helical branch n (vectorised in theta), from (equil_eq).
 
     ``B = (1-Gamma) Omega^3 + (Gamma n pi Omega^2 + T Omega)/cos(theta)
@@ -237,7 +241,7 @@ class Helix:
                 self.kappa3 + 0 * np.asarray(s, dtype=float))
 
 
-def helix(n, theta, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFAULT, sign=+1):
+def helix(n, theta, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT, sign=+1):
     """Exact helix on branch n with helix angle theta (d3.e3 = cos theta), R = 1.
 
     theta in [0, pi/2); theta = 0 is the (twisted, for chi != 0) straight rod at
@@ -270,7 +274,7 @@ def helix(n, theta, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFAUL
                  y1=y1, force_amplitude=A)
 
 
-def helix_at_B(n, B, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFAULT, sign=+1):
+def helix_at_B(n, B, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT, sign=+1):
     """Helix on branch n at load B (closed-form inversion of B(theta)).
 
     B(theta) = a + b/cos(theta), so cos(theta) = b/(B - a), which must lie in
@@ -293,7 +297,7 @@ def helix_at_B(n, B, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFAU
     return helix(n, theta, T, omega, chi, P, R, Gamma, sign)
 
 
-def radius(n, B, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFAULT):
+def radius(n, B, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT):
     """Dimensionless helix radius r/L = sin(theta)/Omega on branch n at load B.
 
     Raises ValueError below (on the straight side of) the branch point.
@@ -301,7 +305,7 @@ def radius(n, B, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFAULT):
     return helix_at_B(n, B, T, omega, chi, P, R, Gamma).r
 
 
-def helix_at_curvature(n, kappa, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0,
+def helix_at_curvature(n, kappa, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0,
                        Gamma=GAMMA_DEFAULT, sign=+1):
     """Helix on branch n with total curvature kappa = |Omega| sin(theta) (Fig. 5).
 
@@ -320,7 +324,7 @@ def helix_at_curvature(n, kappa, T=0.0, omega=0.0, chi=0.0, P=1e-3, R=1.0,
 # straight rod
 # ---------------------------------------------------------------------------
 
-def straight_state(s, T=0.0, chi=0.0, omega=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFAULT, B=0.0):
+def straight_state(s, T=0.0, chi=0.0, omega=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT, B=0.0):
     """Straight (twisted for chi != 0) rod, shape (18, len(s)); a solution for every B, omega.
 
     x = y = 0, z = s, F = +T e3 (director components (0, 0, T)),
@@ -348,13 +352,13 @@ def straight_state(s, T=0.0, chi=0.0, omega=0.0, P=1e-3, R=1.0, Gamma=GAMMA_DEFA
 # spectrum of the unperturbed straight rod (Section 5.2), lambda = i mu
 # ---------------------------------------------------------------------------
 
-def x_bending_frequencies(nmax, P=1e-3, R=1.0):
+def x_bending_frequencies(nmax, P=P_DEFAULT, R=1.0):
     """mu_n = n^2 pi^2 / sqrt(n^2 pi^2 P + 1/R), n = 1..nmax (sin a = 0)."""
     n = np.arange(1, int(nmax) + 1)
     return (n * PI) ** 2 / np.sqrt((n * PI) ** 2 * P + 1.0 / R)
 
 
-def torsion_frequencies(nmax, P=1e-3, Gamma=GAMMA_DEFAULT):
+def torsion_frequencies(nmax, P=P_DEFAULT, Gamma=GAMMA_DEFAULT):
     """mu_n = n pi sqrt(Gamma/(2P)), n = 1..nmax (independent of R)."""
     n = np.arange(1, int(nmax) + 1)
     return n * PI * math.sqrt(Gamma / (2.0 * P))
@@ -369,7 +373,7 @@ def _alpha_beta(mu, P):
     return alpha, beta
 
 
-def y_bending_characteristic(mu, P=1e-3):
+def y_bending_characteristic(mu, P=P_DEFAULT):
     """(beta cos alpha sinh beta + alpha sin alpha cosh beta) / cosh beta.
 
     Divided by cosh(beta) > 0 (same roots, no overflow).
@@ -378,7 +382,7 @@ def y_bending_characteristic(mu, P=1e-3):
     return beta * math.cos(alpha) * math.tanh(beta) + alpha * math.sin(alpha)
 
 
-def y_bending_frequencies(nmax, P=1e-3):
+def y_bending_frequencies(nmax, P=P_DEFAULT):
     """First nmax positive roots mu of beta cos(alpha) sinh(beta) + alpha sin(alpha) cosh(beta) = 0.
 
     alpha, beta are the paper's functions of mu and P.  Brackets come from a
