@@ -160,3 +160,46 @@ def test_bad_input():
         rs.static_buckling_loads(end="slide")
     with pytest.raises(ValueError, match="count"):
         rs.unperturbed_eigenvalues(count=0)
+
+
+# --- 3. full nonlinear linearisation (rod_helix_spectrum) ---------------------------
+
+from reference import rod_helix_spectrum as rh  # noqa: E402
+
+
+@pytest.mark.parametrize("B,branch,T,omega", [(35.0, 1, 0.0, 0.0), (100.0, 1, 0.0, 0.0), (300.0, 2, 0.0, 0.0),
+                                              (50.0, 1, 3.0, 2.0), (400.0, 2, -4.0, 1.0)])
+def test_exact_helix_solves_the_nonlinear_bvp(B, branch, T, omega):
+    """Appendix B's helix with the notes' B(theta): f(u0) = u0' and the 18 coat-hanger BCs, to rounding."""
+    theta = rh.helix_theta(B, branch, T, omega)
+    s = np.linspace(0.0, 1.0, 9)
+    h = 1e-20
+    du = rh.helix_state(s + 1j * h, theta, branch, B, T, omega).imag / h  # exact d/ds by complex step
+    u = rh.helix_state(s, theta, branch, B, T, omega)
+    zero = np.zeros_like(u)
+    assert np.max(np.abs(du - rh.rhs(u, zero, zero, B, omega))) < 1e-12 * max(1.0, B)
+    ends = rh.helix_state(np.array([0.0, 1.0]), theta, branch, B, T, omega)
+    for end in ("centre", "pin", "slide"):
+        assert np.max(np.abs(rh.boundary_residual(ends[0], ends[1], T, end, ends[1][1]))) < 1e-13
+    assert np.sin(theta) / (branch * np.pi) == pytest.approx(np.hypot(u[0, 0], u[0, 1]), rel=1e-14)
+
+
+def test_no_helix_below_its_branch_point():
+    with pytest.raises(ValueError, match="no helix on branch 2"):
+        rh.helix_theta(100.0, 2)
+
+
+@pytest.mark.parametrize("B,T,omega,end", [(20.0, 5.0, 2.0, "pin"), (300.0, 0.0, 1.0, "slide")])
+def test_full_linearisation_reproduces_beam_reduction(B, T, omega, end):
+    """Two independent routes to the straight-rod spectrum: complex-step 18-component PDE vs derived beam equations."""
+    full = rh.straight_eigenvalues(B, T, omega, end=end, n=24, count=8)
+    beam = rs.straight_rod_eigenvalues(B, T, omega, end=end, count=8)
+    assert np.max(np.abs(full - beam) / np.maximum(1.0, np.abs(beam))) < 1e-10
+
+
+@pytest.mark.slow
+def test_helix_spectrum_converges():
+    """b1 at B = 35, centring end: the lowest eight agree between n = 24 and n = 36 (a discretisation property only)."""
+    a = rh.helix_eigenvalues(35.0, 1, end="centre", n=24, count=8)
+    b = rh.helix_eigenvalues(35.0, 1, end="centre", n=36, count=8)
+    assert np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b))) < 1e-9
