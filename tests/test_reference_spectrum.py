@@ -197,9 +197,78 @@ def test_full_linearisation_reproduces_beam_reduction(B, T, omega, end):
     assert np.max(np.abs(full - beam) / np.maximum(1.0, np.abs(beam))) < 1e-10
 
 
+def test_chebyshev_differentiation_and_interpolation():
+    """d/ds and barycentric interpolation on [0, 1] against exact polynomials (sign and orientation included)."""
+    n = 12
+    s = cheb.points(n)
+    assert s[0] == 0.0 and s[-1] == pytest.approx(1.0) and np.all(np.diff(s) > 0)
+    f, df = s ** 5 - 3 * s ** 2 + s, 5 * s ** 4 - 6 * s + 1
+    np.testing.assert_allclose(cheb.differentiation_matrix(n) @ f, df, atol=1e-12)
+    t = cheb.first_kind_points(7)
+    np.testing.assert_allclose(cheb.interpolation_matrix(n, t) @ f, t ** 5 - 3 * t ** 2 + t, atol=1e-13)
+
+
+def test_variable_coefficient_assembly():
+    """w' = s w, w(0) = 1 (coefficient depending on s): the exact w = exp(s^2/2) leaves a rounding residual."""
+    n = 20
+    K, _, _ = col.assemble([np.eye(1)], [lambda s: s[:, None, None]], np.ones((1, 1)), np.zeros((1, 1)), n)
+    r = K @ np.exp(cheb.points(n) ** 2 / 2)
+    assert np.max(np.abs(r[:-1])) < 1e-12 and r[-1] == pytest.approx(1.0)
+
+
+def _twisted(s, T, k=np.pi, Gamma=rs.GAMMA_DEFAULT):
+    """Straight rod twisted by kappa3 = k under end force T (an equilibrium for k = n pi)."""
+    s = np.asarray(s)
+    u = np.zeros(s.shape + (18,), dtype=np.result_type(s, float))
+    u[..., 2], u[..., 5], u[..., 8] = s, T, Gamma * k
+    u[..., 9], u[..., 10] = np.cos(k * s), np.sin(k * s)
+    u[..., 12], u[..., 13] = -np.sin(k * s), np.cos(k * s)
+    u[..., 17] = 1.0
+    return u
+
+
+def test_twisted_rod_full_linearisation_against_beam_reduction():
+    """s-dependent directors: the complex-step linearisation against a hand-derived reduction.
+
+    Twisted straight rod (R = 1, kappa3 = k = pi, M3 = Gamma k, F = T e3): with delta kappa_i = alpha'.d_i
+    and delta M = sum_i c_i (alpha'.d_i) d_i + alpha x M0 the bending pair gains the coupling
+    -Gamma k y3 in the x3' row and +Gamma k x3 in the y3' row; torsion Gamma a'' = 2 P lambda^2 a is
+    unchanged. BCs as (BCs) with the sliding end (x'' + Gamma k y' = 0 and y' = 0 give x'' = 0).
+    """
+    k, T, P = np.pi, -30.0, 0.1
+    e, l, g0, g1 = rs.bending_system(0.0, T, 0.0, P, 1.0, 0.0, "slide")
+    l[0][3, 7], l[0][7, 3] = -rs.GAMMA_DEFAULT * k, rs.GAMMA_DEFAULT * k
+    K, _, M = col.assemble(e, l, g0, g1, 32)
+    beam = sla.eig(K, -M, right=False)
+    tors = -rs.GAMMA_DEFAULT * (np.pi * np.arange(1, 8)) ** 2 / (2 * P)
+    expected = np.concatenate([beam[np.isfinite(beam)].real, tors])
+    s = np.linspace(0.0, 1.0, 7)
+    zero = np.zeros((7, 18))
+    h = 1e-20
+    assert np.max(np.abs(_twisted(s + 1j * h, T).imag / h - rh.rhs(_twisted(s, T), zero, zero, 0.0, P=P))) < 1e-13
+    ends = _twisted(np.array([0.0, 1.0]), T)
+    assert np.max(np.abs(rh.boundary_residual(ends[0], ends[1], T, "slide"))) < 1e-13
+    Kf, _, Mf = rh.linear_matrices(lambda s: _twisted(s, T), 0.0, T=T, P=P, end="slide", n=24)
+    full = sla.eig(Kf, -Mf, right=False)
+    full = full[np.isfinite(full) & (np.abs(full) < 1500)]
+    assert full.size >= 12
+    assert np.max(np.abs(full.imag)) < 1e-8 * np.max(np.abs(full))
+    for mu in full:
+        assert np.min(np.abs(expected - mu)) < 1e-8 * max(1.0, abs(mu))
+
+
+@pytest.mark.parametrize("B,branch,stable", [(35.0, 1, True), (300.0, 2, False)])
+def test_helix_stability_section_6_1(B, branch, stable):
+    """omega = 0, centring end: lambda^2 real (conservative); b1 stable (all imaginary), b2 a real pair."""
+    lam = rh.helix_eigenvalues(B, branch, end="centre", n=24, count=8)
+    assert np.all((np.abs(lam.real) < 1e-9 * np.abs(lam)) | (lam.imag == 0))
+    real_pairs = np.sum((lam.imag == 0) & (lam.real > 1e-6))
+    assert (real_pairs == 0) if stable else (real_pairs >= 1)
+
+
 @pytest.mark.slow
 def test_helix_spectrum_converges():
-    """b1 at B = 35, centring end: the lowest eight agree between n = 24 and n = 36 (a discretisation property only)."""
+    """b1 at B = 35, centring end: the lowest eight agree between n = 24 and n = 36."""
     a = rh.helix_eigenvalues(35.0, 1, end="centre", n=24, count=8)
     b = rh.helix_eigenvalues(35.0, 1, end="centre", n=36, count=8)
     assert np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b))) < 1e-9

@@ -30,8 +30,8 @@ def differentiation_matrix(n):
     dt = t[:, None] - t[None, :]
     d = np.outer(c, 1.0 / c) / (dt + np.eye(n + 1))
     d -= np.diag(d.sum(axis=1))  # negative-sum trick: exact on constants
-    # s = (1 - t)/2: d/ds = -2 d/dt, and reversing the order keeps s increasing
-    return -2.0 * d[::-1, ::-1]
+    # s_j = (1 - t_j)/2 in the same order j (s increasing): d/ds = -2 d/dt
+    return -2.0 * d
 
 
 def interpolation_matrix(n, targets):
@@ -49,21 +49,3 @@ def interpolation_matrix(n, targets):
     rows = exact.any(axis=1)
     q[rows] = exact[rows].astype(float)
     return q
-
-
-def clenshaw_curtis_weights(n):
-    """Quadrature weights on `points(n)` for integrals over [0, 1]."""
-    theta = np.pi * np.arange(n + 1) / n
-    w = np.zeros(n + 1)
-    v = np.ones(n - 1)
-    if n % 2 == 0:
-        w[0] = w[n] = 1.0 / (n * n - 1)
-        for k in range(1, n // 2):
-            v -= 2.0 * np.cos(2 * k * theta[1:-1]) / (4 * k * k - 1)
-        v -= np.cos(n * theta[1:-1]) / (n * n - 1)
-    else:
-        w[0] = w[n] = 1.0 / (n * n)
-        for k in range(1, (n - 1) // 2 + 1):
-            v -= 2.0 * np.cos(2 * k * theta[1:-1]) / (4 * k * k - 1)
-    w[1:-1] = 2.0 * v / n
-    return w / 2.0  # [-1, 1] -> [0, 1]

@@ -36,24 +36,19 @@ Base states: the straight rod (theta = 0) and the exact helices of Appendix B
 phi0 = 0 (or pi), psi0 = pi/2 - phi0, r = sin(theta)/(n pi), and B(theta) of
 the notes; the tests check that the residual and the BCs vanish on them.
 
-Status (read before using the helix numbers)
---------------------------------------------
-Verified: on the straight rod (pin or slide, any B, T, omega) this
-18-component linearisation reproduces rod_spectrum.py's beam reduction to
-~1e-13 (torsion included), which checks the derivation there, including the
-absence of gyroscopic rotary terms; the exact helices satisfy f and the 18
-BCs to rounding; the complex-step J2 equals the rotary inertia
-P diag(1, R, 1 + R) (director frame) and the mass 1 applied to alpha and x.
-NOT resolved: on helices (omega = 0, gamma = 0) the spectrum is converged in
-n but not self-adjoint: complex lambda^2 occur, also for a B = 0 helix held
-by end compression T < 0 and for a compressed twisted straight rod with
-large P, and they disappear as P -> 0. Such systems look conservative (the
-magnetic load is the gradient of -(B/2) int e3.(x x x') under these BCs), so
-either that expectation misses something about the coat-hanger end
-constraints combined with rotary inertia, or this formulation carries an
-error not seen on the straight rod. b1 comes out unstable here (a real pair
-from the bifurcation on, with every end condition), against Section 6.1.
-The helix spectra are therefore not a reference yet.
+Checks (tests/test_reference_spectrum.py)
+-----------------------------------------
+On the straight rod (pin or slide, any B, T, omega) this 18-component
+linearisation reproduces rod_spectrum.py's beam reduction (torsion
+included), which also checks the derivation there (no gyroscopic rotary
+terms). On the twisted straight rod (kappa3 = pi, s-dependent directors) it
+reproduces a separately derived beam reduction with the twisting-moment
+coupling. The exact helices satisfy f and the 18 BCs to rounding; with
+omega = gamma = 0 every lambda^2 comes out real (the problem is
+conservative), b1 is stable and b2 has a real pair, as Section 6.1 says.
+(A first version had d/ds with the wrong sign, which mirrors s -> 1 - s:
+invisible for constant coefficients, it made the helix spectra
+non-self-adjoint. The differentiation matrix now has its own test.)
 """
 
 import numpy as np
