@@ -134,10 +134,11 @@ def test_the_real_process_prints_no_traceback(tmp_path):
 
 @pytest.mark.parametrize("setting", ["R=0", "Gamma=0"])
 def test_scene_that_cannot_start_is_one_line(capsys, tmp_path, setting):
+    # refused before computing (rod/checks.py), as bad input
     code, _, err = run_cli(capsys, "scene", "fig04", "--quiet", "--out", tmp_path, "--set", setting)
     line = error_of(err)
-    assert code == 1
-    assert "the straight rod: no point computed" in line
+    assert code == 2
+    assert f"{setting.split('=')[0]} = 0 must be > 0" in line
 
 
 def test_scene_refusing_its_parameters_is_one_line(capsys, tmp_path):
@@ -422,8 +423,8 @@ def test_scene_accepts_every_constant_its_help_lists(setting, monkeypatch):
     from coathanger.scenes import _scene, fig04
     straight_branch, helical_branch = driver.straight_branch, driver.helical_branch
 
-    def two_bps(params, consts, nbp):
-        return straight_branch(params, consts, nbp=2)
+    def two_bps(params, consts, nbp, **kw):
+        return straight_branch(params, consts, nbp=2, **kw)
 
     def short(bp, n, **kw):
         return helical_branch(bp, n, **{**kw, "constants": {**kw["constants"], "NMX": 3}})
