@@ -39,6 +39,9 @@ engine_srcs = files(
   engine_dir / 'collocation.f90',
   engine_dir / 'abd_solver.f90',
   engine_dir / 'mesh.f90',
+  engine_dir / 'settings.f90',
+  engine_dir / 'branch_record.f90',
+  engine_dir / 'events.f90',
   engine_dir / 'continuation.f90',
   engine_dir / 'api.f90',
 )

@@ -4,12 +4,11 @@ module coathanger_api
   use coathanger_kinds, only: dp
   use iso_c_binding, only: c_intptr_t
   use problem_interface, only: problem_t, problem_from_addresses
-  use continuation, only: settings_t, branch_record_t, run_branch, status_input
+  use settings, only: settings_t, settings_from_names, workspace_bytes, max_workspace_bytes
+  use branch_record, only: branch_record_t, status_input
+  use continuation, only: run_branch
   implicit none
   private
-
-  ! Order of the integer and real constants (mirrors engine.py INT_KEYS/REAL_KEYS).
-  integer, parameter, public :: n_int_consts = 16, n_real_consts = 10
 
   type, public :: continuation_run
      integer :: status = 0
@@ -28,23 +27,27 @@ module coathanger_api
      real(dp), allocatable :: sol_udot(:,:,:)
      real(dp), allocatable :: sol_pardot(:,:)
      integer :: nsteps = 0, nnewton = 0, nfactor = 0
+     ! Events seen but not located (the run went on past them), the first described.
+     integer :: nunlocated = 0
+     character(len=512) :: warning = ''
   end type continuation_run
 
-  public :: run_continuation
+  public :: run_continuation, workspace_estimate
 
 contains
 
-  ! iconst: NTST NCOL IAD ISP ISW ILP NMX NPR ITNW NWTN IADS ITMX STOP_BP STOP_LP (2 spare)
-  ! rconst: DS DSMIN DSMAX EPSL EPSU EPSS RL0 RL1 A0 A1
+  ! The integer settings by name: int_names lists ivalues' names, blank
+  ! separated (NTST NCOL ...); real_names those of rvalues (settings.f90).
   subroutine run_continuation(run, func_addr, bcnd_addr, icnd_addr, ndim, nbc, nint, npar, &
-       nfpar, icp, iconst, rconst, thl, thu, nuzr, uzr_index, uzr_value, uzr_stop, &
-       start_mode, ntst0, ncol0, nnodes0, t0, u0, par0, udot0, pardot0, label0)
+       nfpar, icp, int_names, ivalues, real_names, rvalues, thl, thu, nuzr, uzr_index, uzr_value, &
+       uzr_stop, start_mode, ntst0, ncol0, nnodes0, t0, u0, par0, udot0, pardot0, label0)
     type(continuation_run), intent(inout) :: run
     integer(kind=8), intent(in) :: func_addr, bcnd_addr, icnd_addr
     integer, intent(in) :: ndim, nbc, nint, npar, nfpar
     integer, intent(in) :: icp(nfpar)
-    integer, intent(in) :: iconst(n_int_consts)
-    real(dp), intent(in) :: rconst(n_real_consts)
+    character(len=*), intent(in) :: int_names, real_names
+    integer, intent(in) :: ivalues(:)
+    real(dp), intent(in) :: rvalues(:)
     real(dp), intent(in) :: thl(npar), thu(ndim)
     integer, intent(in) :: nuzr
     integer, intent(in) :: uzr_index(nuzr), uzr_stop(nuzr)
@@ -56,6 +59,7 @@ contains
     type(problem_t) :: prob
     type(settings_t) :: st
     type(branch_record_t) :: rec
+    logical :: ok
 
     if (nnodes0 /= ntst0 * ncol0 + 1) then
        run%status = status_input
@@ -69,13 +73,11 @@ contains
     end if
     call problem_from_addresses(prob, int(func_addr, c_intptr_t), int(bcnd_addr, c_intptr_t), &
          int(icnd_addr, c_intptr_t), ndim, nbc, nint, npar)
-    st%ntst = iconst(1); st%ncol = iconst(2); st%iad = iconst(3); st%isp = iconst(4)
-    st%ilp = iconst(6); st%nmx = iconst(7); st%npr = iconst(8)
-    st%itnw = iconst(9); st%nwtn = iconst(10); st%iads = iconst(11); st%itmx = iconst(12)
-    st%stop_bp = iconst(13); st%stop_lp = iconst(14)
-    st%ds = rconst(1); st%dsmin = rconst(2); st%dsmax = rconst(3)
-    st%epsl = rconst(4); st%epsu = rconst(5); st%epss = rconst(6)
-    st%rl0 = rconst(7); st%rl1 = rconst(8); st%a0 = rconst(9); st%a1 = rconst(10)
+    call settings_from_names(st, int_names, ivalues, real_names, rvalues, ok, run%message)
+    if (.not. ok) then
+       run%status = status_input
+       return
+    end if
     st%icp = icp
     st%thl = thl
     st%thu = thu
@@ -92,6 +94,7 @@ contains
     run%npoints = rec%npoints
     run%nsol = rec%nsol
     run%nsteps = rec%nsteps; run%nnewton = rec%nnewton; run%nfactor = rec%nfactor
+    run%nunlocated = rec%nunlocated; run%warning = rec%warning
     if (rec%npoints > 0) then
        run%pt = rec%pt(1:rec%npoints); run%ty = rec%ty(1:rec%npoints)
        run%lab = rec%lab(1:rec%npoints); run%nit = rec%nit(1:rec%npoints)
@@ -110,5 +113,14 @@ contains
        run%sol_pardot = rec%sol_pardot(:, 1:rec%nsol)
     end if
   end subroutine run_continuation
+
+  ! What a run's workspace takes (bytes) and the most it may take: Python
+  ! refuses a too large NTST with the file and line before calling the engine.
+  subroutine workspace_estimate(ndim, nbc, nint, nfpar, ntst, ncol, bytes, limit)
+    integer, intent(in) :: ndim, nbc, nint, nfpar, ntst, ncol
+    real(dp), intent(out) :: bytes, limit
+    bytes = workspace_bytes(ndim, nbc, nint, nfpar, ntst, ncol)
+    limit = max_workspace_bytes
+  end subroutine workspace_estimate
 
 end module coathanger_api

@@ -1,6 +1,7 @@
 ! Pseudo-arclength continuation of BVP solutions: Newton/Newton-chord on the
-! bordered collocation system, step control, detection and location of folds
-! (LP), branch points (BP), user values (UZ) and bounds, branch switching.
+! bordered collocation system, step control, detection and location of the
+! events of the run's event table (events.f90), branch switching. The
+! settings come from settings.f90, the points go to branch_record.f90.
 module continuation
   use coathanger_kinds, only: dp
   use problem_interface, only: problem_t
@@ -8,53 +9,25 @@ module continuation
   use collocation, only: collocation_t, collocation_setup, collocation_set_mesh, &
        collocation_evaluate, node_block
   use mesh, only: adapt_and_interpolate, interpolate_solution, uniform_mesh
+  use settings, only: settings_t, check_settings
+  use branch_record, only: branch_record_t, record_point, retype_last, record_fail, l2norm, &
+       ty_regular, ty_labelled, ty_lp, ty_bp, ty_ep, ty_mx, &
+       status_ok, status_mx, status_input, status_singular
+  use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
+       events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
+       singular_at_zero
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan
   implicit none
   private
 
-  ! AUTO-07p type codes for BVPs.
-  integer, parameter, public :: ty_regular = 0, ty_labelled = 4, ty_lp = 5, ty_bp = 6, &
-       ty_uz = -4, ty_ep = 9, ty_mx = -9
-  integer, parameter, public :: status_ok = 0, status_mx = 1, status_nan = 2, &
-       status_input = 3, status_singular = 4
-  ! Start modes.
+  ! Start modes (engine.py START_*).
   integer, parameter, public :: start_fresh = 0, start_with_tangent = 1, start_switch = 2, &
        start_fresh_restart = 3
-
-  type, public :: settings_t
-     integer :: ntst = 10, ncol = 4, iad = 3, isp = 2, ilp = 1, nmx = 100, npr = 0
-     integer :: itnw = 5, nwtn = 3, iads = 1, itmx = 8, stop_bp = 0, stop_lp = 0
-     real(dp) :: ds = 0.01_dp, dsmin = 1.0e-5_dp, dsmax = 0.1_dp
-     real(dp) :: epsl = 1.0e-7_dp, epsu = 1.0e-7_dp, epss = 1.0e-5_dp
-     real(dp) :: rl0 = -huge(1.0_dp), rl1 = huge(1.0_dp), a0 = -huge(1.0_dp), a1 = huge(1.0_dp)
-     integer, allocatable :: icp(:)
-     real(dp), allocatable :: thl(:), thu(:)
-     integer, allocatable :: uzr_index(:), uzr_stop(:)
-     real(dp), allocatable :: uzr_value(:)
-  end type settings_t
-
-  type, public :: branch_record_t
-     integer :: npoints = 0
-     integer, allocatable :: pt(:), ty(:), lab(:), nit(:)
-     real(dp), allocatable :: par(:,:), l2norm(:), step(:)
-     real(dp), allocatable :: umax(:,:), umin(:,:), ustart(:,:), uend(:,:)
-     integer :: nsol = 0
-     integer, allocatable :: sol_lab(:), sol_ty(:), sol_pt(:)
-     real(dp), allocatable :: sol_t(:,:), sol_u(:,:,:), sol_par(:,:), sol_udot(:,:,:), sol_pardot(:,:)
-     integer :: status = status_ok
-     character(len=512) :: message = ''
-     integer :: nsteps = 0, nnewton = 0, nfactor = 0
-  end type branch_record_t
 
   ! A point on the branch with its unit tangent.
   type :: point_t
      real(dp), allocatable :: u(:,:), par(:), udot(:,:), pdot(:)
   end type point_t
-
-  ! A test function value kept as sign and log magnitude (determinants overflow).
-  type :: test_value
-     real(dp) :: sgn = 0.0_dp, logabs = 0.0_dp
-  end type test_value
 
   type :: workspace_t
      type(collocation_t) :: col
@@ -63,7 +36,7 @@ module continuation
      real(dp), allocatable :: cu(:,:), cp(:)
      real(dp) :: beta = 0.0_dp
      integer :: nfpar = 0, ndense = 0, nevents = 0
-     integer :: ev_lp = 0, ev_bp = 0, ev_uz0 = 0, ev_rl0 = 0, ev_rl1 = 0, ev_a0 = 0, ev_a1 = 0
+     type(event_t), allocatable :: events(:)
      integer :: nnewton = 0, nfactor = 0
   end type workspace_t
 
@@ -83,26 +56,31 @@ contains
     type(point_t) :: x, xnew, xstar
     type(test_value), allocatable :: tau(:), taunew(:), taustar(:)
     real(dp) :: ds
-    integer :: lab, pt, nit, ev, nbp, nlp, steps_since_adapt, info, istep, sty
+    integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty
+    integer, allocatable :: nfound(:)
     logical :: ok, stop_now, pinned, confirm
     type(point_t) :: xa
     type(test_value), allocatable :: told(:)
     integer :: last_event
-    integer :: kpin
-    real(dp) :: target
     character(len=256) :: why
+    character(len=512) :: why_long
 
-    call check_settings(prob, st, ntst0, ncol0, rec)
-    if (rec%status /= status_ok) return
+    call check_settings(st, prob%ndim, prob%nbc, prob%nint, prob%npar, ntst0, ncol0, t0, u0, par0, &
+         ok, why_long)
+    if (.not. ok) then
+       call record_fail(rec, status_input, why_long)
+       return
+    end if
     call workspace_setup(ws, prob, st)
     call start_point(ws, prob, st, ntst0, ncol0, t0, u0, par0, udot0, pdot0, x)
     lab = label0
     pt = 1
-    nbp = 0; nlp = 0
     ! As AUTO-07p: a hair longer than asked, so that steps of round size do not
     ! land exactly on a branch point of round parameter value.
     ds = st%ds
     allocate(tau(ws%nevents), taunew(ws%nevents), taustar(ws%nevents), told(ws%nevents))
+    allocate(nfound(ws%nevents))
+    nfound = 0
     last_event = 0
 
     select case (mode)
@@ -110,7 +88,7 @@ contains
        call set_parameter_row(ws, st, x, 1)
        call newton(ws, prob, st, x, nit, ok, why, refactor=.true.)
        if (.not. ok) then
-          call fail(rec, status_mx, 'starting solution did not converge: '//trim(why))
+          call record_fail(rec, status_mx, 'starting solution did not converge: '//trim(why))
           return
        end if
        call tangent(ws, x)
@@ -122,18 +100,18 @@ contains
        call set_arclength_row(ws, st, x, 0.0_dp)
        call newton(ws, prob, st, x, nit, ok, why, refactor=.true.)
        if (.not. ok) then
-          call fail(rec, status_mx, 'restart solution did not converge: '//trim(why))
+          call record_fail(rec, status_mx, 'restart solution did not converge: '//trim(why))
           return
        end if
        call tangent(ws, x)
     case (start_switch)
        call switch_direction(ws, prob, st, x, ok, why)
        if (.not. ok) then
-          call fail(rec, status_singular, 'branch switching failed: '//trim(why))
+          call record_fail(rec, status_singular, 'branch switching failed: '//trim(why))
           return
        end if
     case default
-       call fail(rec, status_input, 'unknown start mode')
+       call record_fail(rec, status_input, 'unknown start mode')
        return
     end select
     call normalise(ws, st, x)
@@ -144,16 +122,16 @@ contains
     ! As in AUTO-07p: a fresh start is EP with the first label; a restart's
     ! first point repeats a stored solution and is not labelled again.
     if (mode == start_fresh) then
-       call record_point(ws, prob, rec, x, pt, ty_ep, lab, 0, 0.0_dp, .true.)
+       call record(ws, rec, x, pt, ty_ep, lab, 0, 0.0_dp, .true.)
     else
-       call record_point(ws, prob, rec, x, pt, ty_regular, lab, 0, 0.0_dp, .false.)
+       call record(ws, rec, x, pt, ty_regular, lab, 0, 0.0_dp, .false.)
     end if
 
     steps_since_adapt = 0
     istep = 0
     do
        if (pt >= st%nmx) then
-          call retype_last(ws, rec, x, ty_ep, lab)
+          call retype_last(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ty_ep, lab)
           exit
        end if
        ! Predictor-corrector step, halving the step on failure.
@@ -167,7 +145,7 @@ contains
           ds = 0.5_dp * ds
           if (abs(ds) < st%dsmin) then
              pt = pt + 1
-             call record_point(ws, prob, rec, x, pt, ty_mx, lab, nit, ds, .true.)
+             call record(ws, rec, x, pt, ty_mx, lab, nit, ds, .true.)
              write (rec%message, '(a,i0,a,es12.5,a)') 'no convergence at point ', pt, &
                   ' (PAR(ICP(1)) = ', x%par(st%icp(1)), ') with the step at DSMIN: '//trim(why)
              rec%status = status_mx
@@ -179,9 +157,9 @@ contains
        call tangent(ws, xnew)
        call normalise(ws, st, xnew)
        call evaluate_tests(ws, st, xnew, taunew)
-       ev = first_event(ws, tau, taunew)
+       ev = first_event(tau, taunew)
        confirm = .false.
-       if (ev /= 0) confirm = event_type(ws, ev) == ty_lp .or. event_type(ws, ev) == ty_bp
+       if (ev /= 0) confirm = uses_factorisation(ws%events(ev))
        if (confirm) then
           ! The step's LP and BP tests came from the factorisation Newton last made (at
           ! the predictor with NWTN = 1): confirm the crossing with both ends
@@ -200,7 +178,7 @@ contains
           call tangent(ws, xnew)
           call normalise(ws, st, xnew)
           call evaluate_tests(ws, st, xnew, taunew)
-          ev = first_event(ws, tau, taunew)
+          ev = first_event(tau, taunew)
        end if
        last_event = 0
 
@@ -213,15 +191,15 @@ contains
           if (st%npr > 0) then
              if (mod(pt, st%npr) == 0) sty = ty_labelled
           end if
-          call record_point(ws, prob, rec, x, pt, sty, lab, nit, ds, sty /= ty_regular)
+          call record(ws, rec, x, pt, sty, lab, nit, ds, sty /= ty_regular)
        else
-          pinned = pinned_parameter(ws, st, ev, kpin, target)
-          if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), kpin, target, &
-               xstar, pinned)
+          pinned = ws%events(ev)%method == locate_pinned
+          if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), &
+               ws%events(ev)%kfree, ws%events(ev)%value, xstar, pinned)
           if (.not. pinned) call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info)
           ! At a BP the bordered system is singular, and a pinned parameter
           ! row says nothing about the tangent: keep the old tangent.
-          if (ev == ws%ev_bp .or. pinned) then
+          if (singular_at_zero(ws%events(ev)) .or. pinned) then
              xstar%udot = x%udot
              xstar%pdot = x%pdot
           end if
@@ -229,8 +207,7 @@ contains
           if (pinned) then
              ! That factorisation had the parameter row: BP and LP tests keep
              ! the values of x (no crossing was found before this event).
-             if (ws%ev_bp > 0) taustar(ws%ev_bp) = tau(ws%ev_bp)
-             if (ws%ev_lp > 0) taustar(ws%ev_lp) = tau(ws%ev_lp)
+             where (uses_factorisation(ws%events)) taustar = tau
           end if
           ! The located event counts as crossed.
           taustar(ev) = taunew(ev)
@@ -238,16 +215,10 @@ contains
           tau = taustar
           last_event = ev
           pt = pt + 1
-          sty = event_type(ws, ev)
-          call record_point(ws, prob, rec, x, pt, sty, lab, nit, ds, .true.)
-          if (sty == ty_bp) nbp = nbp + 1
-          if (sty == ty_lp) nlp = nlp + 1
-          if (st%stop_bp > 0 .and. nbp >= st%stop_bp) stop_now = .true.
-          if (st%stop_lp > 0 .and. nlp >= st%stop_lp) stop_now = .true.
-          if (ev >= ws%ev_uz0 .and. ev < ws%ev_uz0 + size(st%uzr_index)) then
-             if (st%uzr_stop(ev - ws%ev_uz0 + 1) /= 0) stop_now = .true.
-          end if
-          if (sty == ty_ep) stop_now = .true.
+          sty = ws%events(ev)%ty
+          call record(ws, rec, x, pt, sty, lab, nit, ds, .true.)
+          nfound(ev) = nfound(ev) + 1
+          if (ws%events(ev)%stop_after > 0) stop_now = nfound(ev) >= ws%events(ev)%stop_after
        end if
        if (stop_now) exit
 
@@ -266,46 +237,12 @@ contains
     call finish(ws, rec)
   end subroutine run_branch
 
-  subroutine fail(rec, status, message)
-    type(branch_record_t), intent(inout) :: rec
-    integer, intent(in) :: status
-    character(len=*), intent(in) :: message
-    rec%status = status
-    rec%message = message
-  end subroutine fail
-
   subroutine finish(ws, rec)
     type(workspace_t), intent(in) :: ws
     type(branch_record_t), intent(inout) :: rec
     rec%nnewton = ws%nnewton
     rec%nfactor = ws%nfactor
   end subroutine finish
-
-  subroutine check_settings(prob, st, ntst0, ncol0, rec)
-    type(problem_t), intent(in) :: prob
-    type(settings_t), intent(in) :: st
-    integer, intent(in) :: ntst0, ncol0
-    type(branch_record_t), intent(inout) :: rec
-    integer :: nfpar
-    nfpar = size(st%icp)
-    if (st%ncol < 2 .or. st%ncol > 7) then
-       call fail(rec, status_input, 'NCOL must be between 2 and 7')
-    else if (st%ntst < 1) then
-       call fail(rec, status_input, 'NTST must be at least 1')
-    else if (ncol0 < 1 .or. ntst0 < 1) then
-       call fail(rec, status_input, 'the starting solution has no mesh')
-    else if (nfpar /= prob%nbc + prob%nint + 1 - prob%ndim) then
-       write (rec%message, '(a,i0,a,i0,a)') 'ICP has ', nfpar, ' free parameters; NBC + NINT - NDIM + 1 = ', &
-            prob%nbc + prob%nint + 1 - prob%ndim, ' are needed'
-       rec%status = status_input
-    else if (any(st%icp < 1) .or. any(st%icp > prob%npar)) then
-       call fail(rec, status_input, 'an ICP index is outside 1..NPAR')
-    else if (st%ds == 0.0_dp .or. st%dsmin <= 0.0_dp .or. st%dsmax < st%dsmin) then
-       call fail(rec, status_input, 'need DS /= 0 and 0 < DSMIN <= DSMAX')
-    else if (abs(st%ds) < st%dsmin .or. abs(st%ds) > st%dsmax) then
-       call fail(rec, status_input, 'need DSMIN <= |DS| <= DSMAX')
-    end if
-  end subroutine check_settings
 
   subroutine workspace_setup(ws, prob, st)
     type(workspace_t), intent(inout) :: ws
@@ -322,23 +259,8 @@ contains
     ncoll = st%ncol * prob%ndim
     allocate(ws%r_coll(ncoll, st%ntst), ws%r_bc(prob%nbc), ws%r_dense(ws%ndense))
     allocate(ws%dx(prob%ndim, nnodes), ws%dxp(ws%nfpar), ws%cu(prob%ndim, nnodes), ws%cp(ws%nfpar))
-    ! Event slots: LP, BP, each UZR value, then the bounds.
-    ws%nevents = 0
-    if (st%ilp > 0) call add_event(ws%ev_lp)
-    ! As AUTO-07p: BVP branch points for |ISP| >= 2 except ISP = 4.
-    if (abs(st%isp) >= 2 .and. abs(st%isp) /= 4) call add_event(ws%ev_bp)
-    ws%ev_uz0 = ws%nevents + 1
-    ws%nevents = ws%nevents + size(st%uzr_index)
-    if (st%rl0 > -huge(1.0_dp)) call add_event(ws%ev_rl0)
-    if (st%rl1 < huge(1.0_dp)) call add_event(ws%ev_rl1)
-    if (st%a0 > -huge(1.0_dp)) call add_event(ws%ev_a0)
-    if (st%a1 < huge(1.0_dp)) call add_event(ws%ev_a1)
-  contains
-    subroutine add_event(slot)
-      integer, intent(out) :: slot
-      ws%nevents = ws%nevents + 1
-      slot = ws%nevents
-    end subroutine add_event
+    call event_table(st, ws%events)
+    ws%nevents = size(ws%events)
   end subroutine workspace_setup
 
   ! The starting point on the run's discretisation (interpolated if needed).
@@ -567,117 +489,21 @@ contains
 
   ! ------------------------------------------------------------ test functions
 
-  ! tau(ev) at x. The BP test (the determinant of the bordered Jacobian) and
-  ! the LP test (dPAR(ICP(1))/ds) use the factorisation and tangent at x.
+  ! The tests of the event table at x. The BP test (the determinant of the
+  ! bordered Jacobian) and the LP test (dPAR(ICP(1))/ds) use the current
+  ! factorisation and the tangent at x.
   subroutine evaluate_tests(ws, st, x, tau)
     type(workspace_t), intent(in) :: ws
     type(settings_t), intent(in) :: st
     type(point_t), intent(in) :: x
     type(test_value), intent(out) :: tau(:)
-    integer :: k
-    real(dp) :: l2
-    if (ws%ev_lp > 0) tau(ws%ev_lp) = plain(x%pdot(1))
-    if (ws%ev_bp > 0) then
-       tau(ws%ev_bp)%sgn = real(ws%sys%det_sign, dp)
-       tau(ws%ev_bp)%logabs = ws%sys%log_det
-       if (ws%sys%log_det <= -huge(1.0_dp)) tau(ws%ev_bp)%sgn = 0.0_dp
-    end if
-    do k = 1, size(st%uzr_index)
-       tau(ws%ev_uz0 + k - 1) = plain(x%par(st%uzr_index(k)) - st%uzr_value(k))
-    end do
-    if (ws%ev_rl0 > 0) tau(ws%ev_rl0) = plain(x%par(st%icp(1)) - st%rl0)
-    if (ws%ev_rl1 > 0) tau(ws%ev_rl1) = plain(st%rl1 - x%par(st%icp(1)))
-    if (ws%ev_a0 > 0 .or. ws%ev_a1 > 0) then
-       l2 = l2norm(ws, x%u)
-       if (ws%ev_a0 > 0) tau(ws%ev_a0) = plain(l2 - st%a0)
-       if (ws%ev_a1 > 0) tau(ws%ev_a1) = plain(st%a1 - l2)
-    end if
+    type(test_point_t) :: at
+    at%pdot1 = x%pdot(1)
+    at%det_sign = real(ws%sys%det_sign, dp)
+    at%log_det = ws%sys%log_det
+    at%l2norm = l2norm(x%u, ws%col%wnode)
+    call events_evaluate(ws%events, x%par, at, tau)
   end subroutine evaluate_tests
-
-  pure function plain(v) result(t)
-    real(dp), intent(in) :: v
-    type(test_value) :: t
-    t%sgn = sign(1.0_dp, v)
-    if (v == 0.0_dp) then
-       t%sgn = 0.0_dp
-       t%logabs = -huge(1.0_dp)
-    else
-       t%logabs = log(abs(v))
-    end if
-  end function plain
-
-  ! a / b for two test values.
-  pure real(dp) function ratio(a, b)
-    type(test_value), intent(in) :: a, b
-    if (b%sgn == 0.0_dp) then
-       ratio = -huge(1.0_dp)
-    else if (a%sgn == 0.0_dp) then
-       ratio = 0.0_dp
-    else
-       ratio = a%sgn * b%sgn * exp(min(700.0_dp, a%logabs - b%logabs))
-    end if
-  end function ratio
-
-  ! The event whose test changes sign first (by linear interpolation), or 0.
-  integer function first_event(ws, tau, taunew)
-    type(workspace_t), intent(in) :: ws
-    type(test_value), intent(in) :: tau(:), taunew(:)
-    integer :: e
-    real(dp) :: fraction, best
-    first_event = 0
-    best = 2.0_dp
-    do e = 1, ws%nevents
-       if (tau(e)%sgn * taunew(e)%sgn < 0.0_dp) then
-          fraction = 1.0_dp / (1.0_dp - ratio(taunew(e), tau(e)))
-          if (fraction < best) then
-             best = fraction
-             first_event = e
-          end if
-       end if
-    end do
-  end function first_event
-
-  integer function event_type(ws, ev)
-    type(workspace_t), intent(in) :: ws
-    integer, intent(in) :: ev
-    if (ev == ws%ev_lp) then
-       event_type = ty_lp
-    else if (ev == ws%ev_bp) then
-       event_type = ty_bp
-    else if (ev == ws%ev_rl0 .or. ev == ws%ev_rl1 .or. ev == ws%ev_a0 .or. ev == ws%ev_a1) then
-       event_type = ty_ep
-    else
-       event_type = ty_uz
-    end if
-  end function event_type
-
-  ! Is event ev a value of a free parameter (UZR on one, RL0, RL1)? Then it is
-  ! located directly: one Newton solve with that parameter pinned.
-  logical function pinned_parameter(ws, st, ev, k, target)
-    type(workspace_t), intent(in) :: ws
-    type(settings_t), intent(in) :: st
-    integer, intent(in) :: ev
-    integer, intent(out) :: k
-    real(dp), intent(out) :: target
-    integer :: j, m
-    pinned_parameter = .false.
-    k = 0
-    target = 0.0_dp
-    if (ev == ws%ev_rl0 .or. ev == ws%ev_rl1) then
-       k = 1
-       target = merge(st%rl0, st%rl1, ev == ws%ev_rl0)
-       pinned_parameter = .true.
-    else if (ev >= ws%ev_uz0 .and. ev < ws%ev_uz0 + size(st%uzr_index)) then
-       j = ev - ws%ev_uz0 + 1
-       do m = 1, size(st%icp)
-          if (st%icp(m) == st%uzr_index(j)) then
-             k = m
-             target = st%uzr_value(j)
-             pinned_parameter = .true.
-          end if
-       end do
-    end if
-  end function pinned_parameter
 
   subroutine locate_value(ws, prob, st, x, ds, tau_a, tau_b, k, target, xs, ok)
     type(workspace_t), intent(inout) :: ws
@@ -723,8 +549,7 @@ contains
     sa = 0.0_dp; sb = ds; ta = tau_a0; tb = tau_b0
     slast = sb
     side = 0
-    tol = st%epss * abs(ds)
-    if (event_type(ws, ev) /= ty_bp .and. event_type(ws, ev) /= ty_lp) tol = 1.0e-12_dp * abs(ds)
+    tol = ws%events(ev)%rtol * abs(ds)
     info = 1
     do it = 1, max(st%itmx, 1) + 20
        s = sa + (sb - sa) / (1.0_dp - ratio(tb, ta))
@@ -733,7 +558,7 @@ contains
        xs%par(st%icp) = x%par(st%icp) + s * x%pdot
        call set_arclength_row(ws, st, x, s)
        call newton(ws, prob, st, xs, nit, ok, why, refactor=.true., &
-            near_singular=event_type(ws, ev) == ty_bp)
+            near_singular=singular_at_zero(ws%events(ev)))
        if (.not. ok) exit
        call tangent(ws, xs)
        call normalise(ws, st, xs)
@@ -880,166 +705,28 @@ contains
     if (all(t == ws%col%t)) return
     call collocation_set_mesh(ws%col, t)
     call normalise(ws, st, x)
-    if (ws%ev_bp > 0) then
+    if (any(mesh_dependent(ws%events))) then
        allocate(fresh(size(tau)))
        call set_arclength_row(ws, st, x, 0.0_dp)
        call evaluate_system(ws, prob, st, x, .true., info)
        call evaluate_tests(ws, st, x, fresh)
-       tau(ws%ev_bp) = fresh(ws%ev_bp)
+       where (mesh_dependent(ws%events)) tau = fresh
     end if
   end subroutine adapt
 
   ! ------------------------------------------------------------ output
 
-  real(dp) function l2norm(ws, u)
+  ! One point into the record (labelled and stored with keep_solution).
+  subroutine record(ws, rec, x, pt, ty, lab, nit, ds, keep_solution)
     type(workspace_t), intent(in) :: ws
-    real(dp), intent(in) :: u(:,:)
-    integer :: i
-    l2norm = 0.0_dp
-    do i = 1, ws%col%nnodes
-       l2norm = l2norm + ws%col%wnode(i) * sum(u(:, i)**2)
-    end do
-    l2norm = sqrt(l2norm)
-  end function l2norm
-
-  subroutine record_point(ws, prob, rec, x, pt, ty, lab, nit, ds, keep_solution)
-    type(workspace_t), intent(in) :: ws
-    type(problem_t), intent(in) :: prob
     type(branch_record_t), intent(inout) :: rec
     type(point_t), intent(in) :: x
     integer, intent(in) :: pt, ty, nit
     integer, intent(inout) :: lab
     real(dp), intent(in) :: ds
     logical, intent(in) :: keep_solution
-    integer :: n, label
-    call grow_points(rec, prob%ndim, prob%npar)
-    rec%npoints = rec%npoints + 1
-    n = rec%npoints
-    label = 0
-    if (keep_solution) then
-       lab = lab + 1
-       label = lab
-    end if
-    rec%pt(n) = pt
-    rec%ty(n) = ty
-    rec%lab(n) = label
-    rec%nit(n) = nit
-    rec%step(n) = ds
-    rec%par(:, n) = x%par
-    rec%l2norm(n) = l2norm(ws, x%u)
-    rec%umax(:, n) = maxval(x%u, dim=2)
-    rec%umin(:, n) = minval(x%u, dim=2)
-    rec%ustart(:, n) = x%u(:, 1)
-    rec%uend(:, n) = x%u(:, ws%col%nnodes)
-    rec%nsteps = pt
-    if (keep_solution) call store_solution(ws, rec, x, pt, ty, label)
-  end subroutine record_point
-
-  ! The last recorded point becomes an end point (NMX reached).
-  subroutine retype_last(ws, rec, x, ty, lab)
-    type(workspace_t), intent(in) :: ws
-    type(branch_record_t), intent(inout) :: rec
-    type(point_t), intent(in) :: x
-    integer, intent(in) :: ty
-    integer, intent(inout) :: lab
-    integer :: n
-    n = rec%npoints
-    if (rec%ty(n) /= ty_regular .and. rec%ty(n) /= ty_labelled) return
-    rec%ty(n) = ty
-    if (rec%lab(n) == 0) then
-       lab = lab + 1
-       rec%lab(n) = lab
-       call store_solution(ws, rec, x, rec%pt(n), ty, lab)
-    else
-       rec%sol_ty(rec%nsol) = ty
-    end if
-  end subroutine retype_last
-
-  subroutine store_solution(ws, rec, x, pt, ty, label)
-    type(workspace_t), intent(in) :: ws
-    type(branch_record_t), intent(inout) :: rec
-    type(point_t), intent(in) :: x
-    integer, intent(in) :: pt, ty, label
-    integer :: n
-    call grow_solutions(rec, size(x%u, 1), ws%col%nnodes, size(x%par), size(x%pdot), ws%col%ntst)
-    rec%nsol = rec%nsol + 1
-    n = rec%nsol
-    rec%sol_lab(n) = label
-    rec%sol_ty(n) = ty
-    rec%sol_pt(n) = pt
-    rec%sol_t(:, n) = ws%col%t
-    rec%sol_u(:, :, n) = x%u
-    rec%sol_par(:, n) = x%par
-    rec%sol_udot(:, :, n) = x%udot
-    rec%sol_pardot(:, n) = x%pdot
-  end subroutine store_solution
-
-  subroutine grow_points(rec, ndim, npar)
-    type(branch_record_t), intent(inout) :: rec
-    integer, intent(in) :: ndim, npar
-    integer :: cap, n
-    n = rec%npoints
-    if (allocated(rec%pt)) then
-       if (size(rec%pt) > n) return
-       cap = 2 * size(rec%pt)
-    else
-       cap = 64
-    end if
-    call grow_i(rec%pt); call grow_i(rec%ty); call grow_i(rec%lab); call grow_i(rec%nit)
-    call grow_r1(rec%l2norm); call grow_r1(rec%step)
-    call grow_r2(rec%par, npar); call grow_r2(rec%umax, ndim); call grow_r2(rec%umin, ndim)
-    call grow_r2(rec%ustart, ndim); call grow_r2(rec%uend, ndim)
-  contains
-    subroutine grow_i(a)
-      integer, allocatable, intent(inout) :: a(:)
-      integer, allocatable :: b(:)
-      allocate(b(cap)); b = 0
-      if (allocated(a)) b(1:n) = a(1:n)
-      call move_alloc(b, a)
-    end subroutine grow_i
-    subroutine grow_r1(a)
-      real(dp), allocatable, intent(inout) :: a(:)
-      real(dp), allocatable :: b(:)
-      allocate(b(cap)); b = 0.0_dp
-      if (allocated(a)) b(1:n) = a(1:n)
-      call move_alloc(b, a)
-    end subroutine grow_r1
-    subroutine grow_r2(a, m)
-      real(dp), allocatable, intent(inout) :: a(:,:)
-      integer, intent(in) :: m
-      real(dp), allocatable :: b(:,:)
-      allocate(b(m, cap)); b = 0.0_dp
-      if (allocated(a)) b(:, 1:n) = a(:, 1:n)
-      call move_alloc(b, a)
-    end subroutine grow_r2
-  end subroutine grow_points
-
-  subroutine grow_solutions(rec, ndim, nnodes, npar, nfpar, ntst)
-    type(branch_record_t), intent(inout) :: rec
-    integer, intent(in) :: ndim, nnodes, npar, nfpar, ntst
-    integer :: cap, n
-    integer, allocatable :: bi(:)
-    real(dp), allocatable :: b2(:,:), b3(:,:,:)
-    n = rec%nsol
-    if (allocated(rec%sol_lab)) then
-       if (size(rec%sol_lab) > n) return
-       cap = 2 * size(rec%sol_lab)
-    else
-       cap = 8
-    end if
-    allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_lab(1:n); call move_alloc(bi, rec%sol_lab)
-    allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_ty(1:n); call move_alloc(bi, rec%sol_ty)
-    allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_pt(1:n); call move_alloc(bi, rec%sol_pt)
-    allocate(b2(ntst + 1, cap)); b2 = 0; if (n > 0) b2(:, 1:n) = rec%sol_t(:, 1:n)
-    call move_alloc(b2, rec%sol_t)
-    allocate(b2(npar, cap)); b2 = 0; if (n > 0) b2(:, 1:n) = rec%sol_par(:, 1:n)
-    call move_alloc(b2, rec%sol_par)
-    allocate(b2(nfpar, cap)); b2 = 0; if (n > 0) b2(:, 1:n) = rec%sol_pardot(:, 1:n)
-    call move_alloc(b2, rec%sol_pardot)
-    allocate(b3(ndim, nnodes, cap)); b3 = 0; if (n > 0) b3(:, :, 1:n) = rec%sol_u(:, :, 1:n)
-    call move_alloc(b3, rec%sol_u)
-    allocate(b3(ndim, nnodes, cap)); b3 = 0; if (n > 0) b3(:, :, 1:n) = rec%sol_udot(:, :, 1:n)
-    call move_alloc(b3, rec%sol_udot)
-  end subroutine grow_solutions
+    call record_point(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ws%col%wnode, pt, ty, lab, nit, &
+         ds, keep_solution)
+  end subroutine record
 
 end module continuation

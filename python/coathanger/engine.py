@@ -14,19 +14,21 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from .constants import DEFAULTS
 from .results import Branch, Solution
 
-#: Integer constants, in the order of api.f90's ``iconst``.
-INT_KEYS = ("NTST", "NCOL", "IAD", "ISP", "ISW", "ILP", "NMX", "NPR", "ITNW", "NWTN",
-            "IADS", "ITMX", "STOP_BP", "STOP_LP", "_SPARE1", "_SPARE2")
-#: Real constants, in the order of api.f90's ``rconst``.
+#: The settings the engine takes, passed by name (settings.f90 reads each by
+#: its name and refuses a missing or an unknown one; order does not matter).
+#: Their defaults are AUTO's, :data:`coathanger.constants.DEFAULTS`, except the
+#: two counts the runner derives from STOP (the n-th BP/LP ends the run).
+INT_KEYS = ("NTST", "NCOL", "IAD", "ISP", "ILP", "NMX", "NPR", "ITNW", "NWTN", "IADS",
+            "ITMX", "STOP_BP", "STOP_LP")
 REAL_KEYS = ("DS", "DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS", "RL0", "RL1", "A0", "A1")
+_DERIVED_DEFAULTS = {"STOP_BP": 0, "STOP_LP": 0}
 
 #: Start modes of api.f90; FRESH_RESTART recomputes the tangent of a restart.
 START_FRESH, START_WITH_TANGENT, START_SWITCH, START_FRESH_RESTART = 0, 1, 2, 3
 STATUS_OK, STATUS_MX, STATUS_NAN, STATUS_INPUT, STATUS_SINGULAR = 0, 1, 2, 3, 4
-
-_UNBOUNDED = float(np.finfo(float).max)
 
 
 class EngineError(RuntimeError):
@@ -94,19 +96,14 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
                *, label0: int = 0, branch: int = 1, thl: Optional[dict] = None,
                thu: Optional[dict] = None, uzr: Sequence = (), names=None) -> tuple:
     """One continuation run. ``settings`` maps INT_KEYS/REAL_KEYS names to
-    values; ``icp`` are the free parameters (1-based); ``uzr`` holds
-    (parameter index, value, stop) triples. Returns (Branch, RunStats)."""
+    values (a missing one takes its default); ``icp`` are the free
+    parameters (1-based); ``uzr`` holds (parameter index, value, stop)
+    triples. Returns (Branch, RunStats, status, message)."""
     core = _core_api()
     ndim, npar = problem.ndim, problem.npar
     nfpar = len(icp)
-    iconst = np.zeros(len(INT_KEYS), np.int32)
-    for k, key in enumerate(INT_KEYS):
-        iconst[k] = int(settings.get(key, 0))
-    rconst = np.zeros(len(REAL_KEYS))
-    for k, key in enumerate(REAL_KEYS):
-        default = {"RL0": -_UNBOUNDED, "A0": -_UNBOUNDED, "RL1": _UNBOUNDED, "A1": _UNBOUNDED}.get(key, 0.0)
-        value = settings.get(key, default)
-        rconst[k] = default if value is None else float(value)
+    ivalues = np.array([int(_setting(settings, key)) for key in INT_KEYS], np.int32)
+    rvalues = np.array([float(_setting(settings, key)) for key in REAL_KEYS])
     thl_arr = np.ones(npar)
     for k, w in (thl or {}).items():
         thl_arr[int(k) - 1] = float(w)
@@ -129,8 +126,8 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
     t_start = time.perf_counter()
     core.coathanger_api.run_continuation(
         run, int(problem.func_addr), int(problem.bcnd_addr), int(problem.icnd_addr),
-        ndim, problem.nbc, problem.nint, npar, nfpar, _int_array(icp), _int_array(iconst),
-        np.asfortranarray(rconst), thl_arr, thu_arr, len(uzr),
+        ndim, problem.nbc, problem.nint, npar, nfpar, _int_array(icp),
+        " ".join(INT_KEYS), _int_array(ivalues), " ".join(REAL_KEYS), rvalues, thl_arr, thu_arr, len(uzr),
         _int_array([int(z[0]) for z in uzr]), np.asarray([float(z[1]) for z in uzr] or [0.0]),
         _int_array([int(bool(z[2])) for z in uzr]),
         int(mode), start.ntst, int(start.ncol), u0.shape[1],
@@ -141,6 +138,13 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
                      factorisations=int(run.nfactor))
     status, message = int(run.status), str(_text(run.message)).strip()
     return result, stats, status, message
+
+
+def _setting(settings, key):
+    value = settings.get(key)
+    if value is None:
+        value = _DERIVED_DEFAULTS[key] if key in _DERIVED_DEFAULTS else DEFAULTS[key]
+    return value
 
 
 def _text(value):
