@@ -28,7 +28,9 @@ def test_shadow_module_exposes_api():
     assert os.path.dirname(shadow.__file__) == os.path.dirname(coathanger._core.__file__)
     run = api.continuation_run()
     assert run.status == 0
-    assert isinstance(api.n_int_consts, int) and isinstance(api.n_real_consts, int)
+    # the settings cross by name (no positional counts); the memory estimate is wrapped too
+    nbytes, limit = api.workspace_estimate(2, 2, 0, 1, 10, 4)
+    assert 0 < nbytes < limit
 
 
 def test_not_the_source_tree():

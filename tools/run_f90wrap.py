@@ -16,6 +16,22 @@ output named in advance, so this wrapper:
 f2py's f2cmap format, used by f90wrap ``-k`` and by f2py ``--f2cmap``) to
 NAME inside the output directory; refer to it by that bare name.
 
+Two edits make long engine calls behave (both checked, the build fails if
+f90wrap's output no longer has what they edit):
+
+``--threadsafe ROUTINE`` (f90wrap stage, repeatable): adds ``!f2py
+threadsafe`` to the generated wrapper of ROUTINE in f90wrap_*.f90, so that
+f2py's C wrapper releases the GIL around the Fortran call (other Python
+threads run meanwhile).
+
+``--python-sigint`` (f2py stage): f90wrap's f2py installs, around every
+Fortran call, a SIGINT handler that longjmps out of the Fortran code (leaking
+its allocations, and undefined from a worker thread with the GIL released).
+This removes it from _coremodule.c, so Ctrl-C stays Python's: a flag that
+the waiting main thread turns into KeyboardInterrupt (coathanger.engine then
+asks the engine to stop between steps). ``--threadsafe ROUTINE`` there checks
+that ROUTINE's C wrapper releases the GIL.
+
 Usage (from meson.build):
   run_f90wrap.py --outdir DIR --kind-map kind_map --expect core.py \
       --expect f90wrap_api.f90 -- --f90wrap -m core -k kind_map ... api.f90
@@ -25,6 +41,7 @@ Usage (from meson.build):
 
 import argparse
 import os
+import re
 import subprocess
 import sys
 import time
@@ -56,6 +73,11 @@ def main(argv=None):
     parser.add_argument("--kind-map", metavar="NAME",
                         help="write the kind map to NAME in --outdir first")
     parser.add_argument("--log", help="file (relative to --outdir) for the tool's output")
+    parser.add_argument("--threadsafe", action="append", default=[], metavar="ROUTINE",
+                        help="release the GIL around ROUTINE (f90wrap stage: add the directive; "
+                             "f2py stage: check it took effect)")
+    parser.add_argument("--python-sigint", action="store_true",
+                        help="remove f90wrap's SIGINT longjmp handler from _coremodule.c")
     parser.add_argument("args", nargs=argparse.REMAINDER,
                         help="arguments for `python -m f90wrap`, after --")
     opts = parser.parse_args(argv)
@@ -98,7 +120,79 @@ def main(argv=None):
         produced = sorted(os.listdir(outdir))
         sys.stderr.write("run_f90wrap: directory now holds: %s\n" % ", ".join(produced))
         return 1
+    try:
+        for name in opts.expect:
+            path = os.path.join(outdir, name)
+            if name.endswith(".f90") and opts.threadsafe:
+                mark_threadsafe(path, opts.threadsafe)
+            if name.endswith("module.c"):
+                if opts.python_sigint:
+                    remove_sigint_trap(path)
+                check_threadsafe(path, opts.threadsafe)
+    except PatchError as exc:
+        sys.stderr.write("run_f90wrap: %s\n" % exc)
+        return 1
     return 0
+
+
+class PatchError(RuntimeError):
+    """The generated code does not have what an edit expects."""
+
+
+def _subroutine_re(routine):
+    # f90wrap names a module routine's wrapper f90wrap_<module>__<routine>.
+    return re.compile(r"^(subroutine f90wrap_\w*__%s\b.*?\n)(.*?)^end subroutine" % re.escape(routine),
+                      re.S | re.M | re.I)
+
+
+def mark_threadsafe(path, routines):
+    """Add `!f2py threadsafe` after `implicit none` of each routine's wrapper."""
+    with open(path) as fh:
+        text = fh.read()
+    for routine in routines:
+        match = _subroutine_re(routine).search(text)
+        if match is None:
+            raise PatchError("no wrapper of %s in %s" % (routine, path))
+        body = match.group(2)
+        if "!f2py threadsafe" in body:
+            continue
+        new_body, n = re.subn(r"^(\s*implicit none\s*\n)", r"\1    !f2py threadsafe\n", body,
+                              count=1, flags=re.M | re.I)
+        if n != 1:
+            raise PatchError("no `implicit none` in the wrapper of %s in %s" % (routine, path))
+        text = text[:match.start(2)] + new_body + text[match.end(2):]
+    with open(path, "w") as fh:
+        fh.write(text)
+
+
+SIGINT_INSTALL = "_npy_sig_save = PyOS_setsig(SIGINT, f90wrap_abort_int_handler);"
+SIGINT_RESTORE = "PyOS_setsig(SIGINT, _npy_sig_save);"
+
+
+def remove_sigint_trap(path):
+    with open(path) as fh:
+        text = fh.read()
+    installs = text.count(SIGINT_INSTALL)
+    if installs == 0 or text.count(SIGINT_RESTORE) != 2 * installs:
+        raise PatchError("f90wrap's SIGINT handler is not where expected in %s" % path)
+    text = text.replace(SIGINT_INSTALL, "_npy_sig_save = NULL; (void)_npy_sig_save;"
+                        " /* Ctrl-C stays Python's (tools/run_f90wrap.py) */")
+    text = text.replace(SIGINT_RESTORE, "")
+    with open(path, "w") as fh:
+        fh.write(text)
+
+
+def check_threadsafe(path, routines):
+    with open(path) as fh:
+        text = fh.read()
+    for routine in routines:
+        match = re.search(r"static PyObject \*f2py_rout_\w*__%s\(.*?\n}\n" % re.escape(routine),
+                          text, re.S)
+        if match is None:
+            raise PatchError("no C wrapper of %s in %s" % (routine, path))
+        body = match.group(0)
+        if "Py_BEGIN_ALLOW_THREADS" not in body or "Py_END_ALLOW_THREADS" not in body:
+            raise PatchError("the C wrapper of %s does not release the GIL" % routine)
 
 
 if __name__ == "__main__":

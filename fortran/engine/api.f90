@@ -40,7 +40,7 @@ contains
   ! separated (NTST NCOL ...); real_names those of rvalues (settings.f90).
   subroutine run_continuation(run, func_addr, bcnd_addr, icnd_addr, ndim, nbc, nint, npar, &
        nfpar, icp, int_names, ivalues, real_names, rvalues, thl, thu, nuzr, uzr_index, uzr_value, &
-       uzr_stop, start_mode, ntst0, ncol0, nnodes0, t0, u0, par0, udot0, pardot0, label0)
+       uzr_stop, start_mode, ntst0, ncol0, nnodes0, t0, u0, par0, udot0, pardot0, label0, cancel)
     type(continuation_run), intent(inout) :: run
     integer(kind=8), intent(in) :: func_addr, bcnd_addr, icnd_addr
     integer, intent(in) :: ndim, nbc, nint, npar, nfpar
@@ -56,6 +56,9 @@ contains
     real(dp), intent(in) :: t0(ntst0 + 1), u0(ndim, nnodes0), par0(npar)
     real(dp), intent(in) :: udot0(ndim, nnodes0), pardot0(nfpar)
     integer, intent(in) :: label0
+    ! cancel(1) /= 0 (set by Python from another thread) ends the run
+    ! before its next step, keeping the branch so far.
+    integer, intent(in) :: cancel(1)
     type(problem_t) :: prob
     type(settings_t) :: st
     type(branch_record_t) :: rec
@@ -85,7 +88,8 @@ contains
     st%uzr_value = uzr_value
     st%uzr_stop = uzr_stop
 
-    call run_branch(prob, st, start_mode, ntst0, ncol0, t0, u0, par0, udot0, pardot0, label0, rec)
+    call run_branch(prob, st, start_mode, ntst0, ncol0, t0, u0, par0, udot0, pardot0, label0, &
+         cancel, rec)
 
     run%status = rec%status
     run%message = rec%message

@@ -10,9 +10,9 @@ module continuation
        collocation_evaluate, node_block
   use mesh, only: adapt_and_interpolate, interpolate_solution, uniform_mesh
   use settings, only: settings_t, check_settings
-  use branch_record, only: branch_record_t, record_point, retype_last, record_fail, l2norm, &
-       ty_regular, ty_labelled, ty_lp, ty_bp, ty_ep, ty_mx, &
-       status_ok, status_mx, status_input, status_singular
+  use branch_record, only: branch_record_t, record_point, retype_last, record_fail, &
+       record_unlocated, l2norm, ty_regular, ty_labelled, ty_ep, ty_mx, &
+       status_mx, status_nan, status_input, status_singular, status_cancelled
   use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
        events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
        singular_at_zero
@@ -46,11 +46,15 @@ contains
 
   ! ---------------------------------------------------------------- driver
 
-  subroutine run_branch(prob, st, mode, ntst0, ncol0, t0, u0, par0, udot0, pdot0, label0, rec)
+  ! One run. cancel(1) /= 0, set by the caller while the run goes on (Python's
+  ! Ctrl-C, from another thread), ends it before the next step with status
+  ! cancelled, keeping the branch so far.
+  subroutine run_branch(prob, st, mode, ntst0, ncol0, t0, u0, par0, udot0, pdot0, label0, cancel, rec)
     type(problem_t), intent(in) :: prob
     type(settings_t), intent(in) :: st
     integer, intent(in) :: mode, ntst0, ncol0, label0
     real(dp), intent(in) :: t0(:), u0(:,:), par0(:), udot0(:,:), pdot0(:)
+    integer, volatile :: cancel(:)   ! read, never written: volatile, as another thread sets it
     type(branch_record_t), intent(inout) :: rec
     type(workspace_t) :: ws
     type(point_t) :: x, xnew, xstar
@@ -75,8 +79,6 @@ contains
     call start_point(ws, prob, st, ntst0, ncol0, t0, u0, par0, udot0, pdot0, x)
     lab = label0
     pt = 1
-    ! As AUTO-07p: a hair longer than asked, so that steps of round size do not
-    ! land exactly on a branch point of round parameter value.
     ds = st%ds
     allocate(tau(ws%nevents), taunew(ws%nevents), taustar(ws%nevents), told(ws%nevents))
     allocate(nfound(ws%nevents))
@@ -117,7 +119,12 @@ contains
     call normalise(ws, st, x)
     ! Reference test values with the continuation row the steps will use.
     call set_arclength_row(ws, st, x, 0.0_dp)
-    call evaluate_system(ws, prob, st, x, .true., info)
+    call refactor(ws, prob, st, x, ok, why)
+    if (.not. ok) then
+       call record_fail(rec, merge(status_nan, status_singular, index(why, 'NaN') > 0), &
+            'could not factor the Jacobian at the starting point: '//trim(why))
+       return
+    end if
     call evaluate_tests(ws, st, x, tau)
     ! As in AUTO-07p: a fresh start is EP with the first label; a restart's
     ! first point repeats a stored solution and is not labelled again.
@@ -134,6 +141,13 @@ contains
           call retype_last(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ty_ep, lab)
           exit
        end if
+       if (cancel(1) /= 0) then
+          ! Ended like NMX (the last point an EP, stored), with its own status.
+          call retype_last(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ty_ep, lab)
+          write (rec%message, '(a,i0,a)') 'cancelled after point ', pt, ' (interrupted)'
+          rec%status = status_cancelled
+          exit
+       end if
        ! Predictor-corrector step, halving the step on failure.
        do
           call copy_point(x, xnew)
@@ -143,13 +157,9 @@ contains
           call newton(ws, prob, st, xnew, nit, ok, why)
           if (ok) exit
           ds = 0.5_dp * ds
-          if (abs(ds) < st%dsmin) then
-             pt = pt + 1
-             call record(ws, rec, x, pt, ty_mx, lab, nit, ds, .true.)
-             write (rec%message, '(a,i0,a,es12.5,a)') 'no convergence at point ', pt, &
-                  ' (PAR(ICP(1)) = ', x%par(st%icp(1)), ') with the step at DSMIN: '//trim(why)
-             rec%status = status_mx
-             call finish(ws, rec)
+          ! Written so that a NaN step ends the halving too.
+          if (.not. (abs(ds) >= st%dsmin)) then
+             call end_mx('no convergence at point ', ' with the step at DSMIN')
              return
           end if
        end do
@@ -166,7 +176,11 @@ contains
           ! refactored at their converged points, the function locate uses.
           told = tau
           call set_arclength_row(ws, st, x, 0.0_dp)
-          call evaluate_system(ws, prob, st, x, .true., info)
+          call refactor(ws, prob, st, x, ok, why)
+          if (.not. ok) then
+             call end_mx('could not factor the Jacobian to confirm an event, at point ', '')
+             return
+          end if
           call copy_point(x, xa)
           call tangent(ws, xa)
           call normalise(ws, st, xa)
@@ -174,7 +188,11 @@ contains
           ! A point just located keeps the side its event was passed to.
           if (last_event > 0) tau(last_event) = told(last_event)
           call set_arclength_row(ws, st, x, ds)
-          call evaluate_system(ws, prob, st, xnew, .true., info)
+          call refactor(ws, prob, st, xnew, ok, why)
+          if (.not. ok) then
+             call end_mx('could not factor the Jacobian after a step to confirm an event, at point ', '')
+             return
+          end if
           call tangent(ws, xnew)
           call normalise(ws, st, xnew)
           call evaluate_tests(ws, st, xnew, taunew)
@@ -196,7 +214,24 @@ contains
           pinned = ws%events(ev)%method == locate_pinned
           if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), &
                ws%events(ev)%kfree, ws%events(ev)%value, xstar, pinned)
-          if (.not. pinned) call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info)
+          if (.not. pinned) then
+             call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info, why)
+             if (info == 2) then
+                ! Not located: go on from the step's converged end, past the
+                ! event, labelled so that a restart can start next to it.
+                write (why_long, '(a,a,i0,a,i0,a,es12.5,a,es12.5,a)') trim(ws%events(ev)%name), &
+                     ' between points ', pt, ' and ', pt + 1, ' (PAR(ICP(1)) = ', &
+                     x%par(st%icp(1)), ' .. ', xnew%par(st%icp(1)), ') not located: '//trim(why)
+                call record_unlocated(rec, why_long)
+                call move_point(xnew, x)
+                tau = taunew
+                last_event = 0
+                pt = pt + 1
+                call record(ws, rec, x, pt, ty_labelled, lab, nit, ds, .true.)
+                call after_step()
+                cycle
+             end if
+          end if
           ! At a BP the bordered system is singular, and a pinned parameter
           ! row says nothing about the tangent: keep the old tangent.
           if (singular_at_zero(ws%events(ev)) .or. pinned) then
@@ -221,20 +256,37 @@ contains
           if (ws%events(ev)%stop_after > 0) stop_now = nfound(ev) >= ws%events(ev)%stop_after
        end if
        if (stop_now) exit
-
-       if (st%iads > 0) then
-          if (mod(istep, st%iads) == 0) ds = adapted_step(st, ds, nit)
-       end if
-       if (st%iad > 0) then
-          steps_since_adapt = steps_since_adapt + 1
-          ! Not at a located event: its test value is ~0 with either sign.
-          if (steps_since_adapt >= st%iad .and. ev == 0) then
-             steps_since_adapt = 0
-             call adapt(ws, prob, st, x, tau)
-          end if
-       end if
+       call after_step()
     end do
     call finish(ws, rec)
+  contains
+
+    ! Step control and mesh adaption after a step (ev: the event located, or 0).
+    subroutine after_step()
+      if (st%iads > 0) then
+         if (mod(istep, st%iads) == 0) ds = adapted_step(st, ds, nit)
+      end if
+      if (st%iad > 0) then
+         steps_since_adapt = steps_since_adapt + 1
+         ! Not at a located event: its test value is ~0 with either sign.
+         if (steps_since_adapt >= st%iad .and. ev == 0) then
+            steps_since_adapt = 0
+            call adapt(ws, prob, st, x, tau)
+         end if
+      end if
+    end subroutine after_step
+
+    ! The run ends with an MX point, a copy of the last converged point x;
+    ! the message: what, the MX point's number and parameter, tail, why.
+    subroutine end_mx(what, tail)
+      character(len=*), intent(in) :: what, tail
+      pt = pt + 1
+      call record(ws, rec, x, pt, ty_mx, lab, nit, ds, .true.)
+      write (rec%message, '(a,i0,a,es12.5,a)') what, pt, ' (PAR(ICP(1)) = ', x%par(st%icp(1)), ')'
+      rec%message = trim(rec%message)//tail//': '//trim(why)
+      rec%status = status_mx
+      call finish(ws, rec)
+    end subroutine end_mx
   end subroutine run_branch
 
   subroutine finish(ws, rec)
@@ -345,6 +397,29 @@ contains
     if (ieee_is_nan(ws%sys%log_det)) info = -2
     ws%nfactor = ws%nfactor + 1
   end subroutine evaluate_system
+
+  ! Factor the system at x with its current border row; not ok on a NaN or
+  ! a singular elimination panel (an exactly singular final system, a BP
+  ! hit exactly, is ok: its determinant is 0).
+  subroutine refactor(ws, prob, st, x, ok, why)
+    type(workspace_t), intent(inout) :: ws
+    type(problem_t), intent(in) :: prob
+    type(settings_t), intent(in) :: st
+    type(point_t), intent(in) :: x
+    logical, intent(out) :: ok
+    character(len=*), intent(out) :: why
+    integer :: info
+    call evaluate_system(ws, prob, st, x, .true., info)
+    ok = .false.
+    if (residual_has_nan(ws) .or. info == -2) then
+       why = 'NaN in the equations or their Jacobian'
+    else if (info /= 0 .and. info /= -1) then
+       why = 'singular Jacobian'
+    else
+       ok = .true.
+       why = ''
+    end if
+  end subroutine refactor
 
   logical function residual_has_nan(ws)
     type(workspace_t), intent(in) :: ws
@@ -529,7 +604,11 @@ contains
 
   ! Locate the zero of test ev between x (arclength 0) and arclength ds by
   ! the Illinois variant of regula falsi, each trial a corrected point.
-  subroutine locate(ws, prob, st, ev, x, ds, tau_a0, tau_b0, xs, info)
+  ! info: 0 located (bracket within tolerance, or an exact zero); 1 the
+  ! iterations ran out with every trial converged (xs the last trial, in the
+  ! bracket: taken as located, as a looser location); 2 a trial did not
+  ! converge (why says why; xs is then not a point of the branch).
+  subroutine locate(ws, prob, st, ev, x, ds, tau_a0, tau_b0, xs, info, why)
     type(workspace_t), intent(inout) :: ws
     type(problem_t), intent(in) :: prob
     type(settings_t), intent(in) :: st
@@ -539,13 +618,15 @@ contains
     type(test_value), intent(in) :: tau_a0, tau_b0
     type(point_t), intent(inout) :: xs
     integer, intent(out) :: info
+    character(len=*), intent(out) :: why
     type(test_value) :: ta, tb, tt
     type(test_value), allocatable :: all(:)
     real(dp) :: sa, sb, s, slast, tol
     integer :: it, side, nit
     logical :: ok
-    character(len=256) :: why
     allocate(all(ws%nevents))
+    why = ''
+    ok = .true.
     sa = 0.0_dp; sb = ds; ta = tau_a0; tb = tau_b0
     slast = sb
     side = 0
@@ -559,7 +640,10 @@ contains
        call set_arclength_row(ws, st, x, s)
        call newton(ws, prob, st, xs, nit, ok, why, refactor=.true., &
             near_singular=singular_at_zero(ws%events(ev)))
-       if (.not. ok) exit
+       if (.not. ok) then
+          info = 2
+          exit
+       end if
        call tangent(ws, xs)
        call normalise(ws, st, xs)
        call evaluate_tests(ws, st, xs, all)
@@ -585,16 +669,6 @@ contains
        end if
        slast = s
     end do
-    if (.not. ok) then
-       ! Keep the bracket end that converged last.
-       call copy_point(x, xs)
-       xs%u = x%u + sa * x%udot
-       xs%par(st%icp) = x%par(st%icp) + sa * x%pdot
-       call set_arclength_row(ws, st, x, sa)
-       call newton(ws, prob, st, xs, nit, ok, why, refactor=.true., near_singular=.true.)
-       call tangent(ws, xs)
-       call normalise(ws, st, xs)
-    end if
   end subroutine locate
 
   ! ------------------------------------------------------------ branch switching
@@ -696,19 +770,33 @@ contains
     type(settings_t), intent(in) :: st
     type(point_t), intent(inout) :: x
     type(test_value), intent(inout) :: tau(:)
-    real(dp), allocatable :: t(:)
+    real(dp), allocatable :: t(:), t_old(:)
     type(test_value), allocatable :: fresh(:)
-    integer :: status, info
+    type(point_t) :: x_old
+    integer :: status
+    logical :: ok
+    character(len=256) :: why
     t = ws%col%t
+    t_old = ws%col%t
+    call copy_point(x, x_old)
     call adapt_and_interpolate(prob%ndim, st%ntst, st%ncol, t, x%u, x%udot, status)
-    if (status /= 0) return
+    if (status /= 0) then
+       call copy_point(x_old, x)
+       return
+    end if
     if (all(t == ws%col%t)) return
     call collocation_set_mesh(ws%col, t)
     call normalise(ws, st, x)
     if (any(mesh_dependent(ws%events))) then
        allocate(fresh(size(tau)))
        call set_arclength_row(ws, st, x, 0.0_dp)
-       call evaluate_system(ws, prob, st, x, .true., info)
+       call refactor(ws, prob, st, x, ok, why)
+       if (.not. ok) then
+          ! No reference value on the new mesh: keep the old mesh.
+          call collocation_set_mesh(ws%col, t_old)
+          call copy_point(x_old, x)
+          return
+       end if
        call evaluate_tests(ws, st, x, fresh)
        where (mesh_dependent(ws%events)) tau = fresh
     end if

@@ -239,9 +239,8 @@ contains
     else if (ncol0 < 1 .or. ntst0 < 1) then
        message = 'the starting solution has no mesh'
        ok = .false.
-    else if (.not. all(ieee_is_finite(t0)) .or. t0(1) /= 0.0_dp .or. t0(ntst0 + 1) /= 1.0_dp &
-         .or. any(t0(2:) <= t0(:ntst0))) then
-       message = 'the starting solution''s mesh is not increasing from 0 to 1'
+    else if (.not. all(ieee_is_finite(t0)) .or. any(t0(2:) <= t0(:ntst0))) then
+       message = 'the starting solution''s mesh is not increasing'
        ok = .false.
     else if (.not. all(ieee_is_finite(u0)) .or. .not. all(ieee_is_finite(par0))) then
        message = 'the starting solution or its parameters are not finite (NaN or Inf)'

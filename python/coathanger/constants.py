@@ -27,6 +27,7 @@ from __future__ import annotations
 import ast
 import copy
 import difflib
+import math
 import os
 import re
 import sys
@@ -115,6 +116,19 @@ DEFAULTS: dict[str, Any] = {
     "IREV": [], "IFIXED": [], "IPSI": [],
 }
 assert set(DEFAULTS) == set(KEY_KINDS)
+
+#: The least value of an integer constant (validate() refuses a smaller one;
+#: the engine's check_settings refuses them again).
+INT_MINIMA: dict[str, int] = {
+    "NTST": 1, "NCOL": 2, "NMX": 0, "NPR": 0, "ITNW": 1, "NWTN": 0, "ITMX": 0,
+    "IAD": 0, "IADS": 0, "IBR": 0, "LAB": 0,
+}
+#: Real constants that must be > 0 (all reals must be finite: see _real).
+POSITIVE_REALS = ("DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS")
+#: ISW values the engine supports: 1 (continue) and -1 (switch at a BP).
+SUPPORTED_ISW = (1, -1)
+#: The engine's integers are 32-bit.
+_INT32_MAX = 2**31 - 1
 
 _TY_NAMES = ("BP", "LP", "HB", "UZ", "PD", "TR", "EP", "MX", "RG", "BT", "CP",
              "ZH", "GH", "R1", "R2", "R3", "R4", "LPD", "LTR", "PTR", "TTR")
@@ -314,11 +328,18 @@ def _real(x: Any, what: str) -> float:
     if isinstance(x, bool) or not isinstance(x, (int, float)):
         if isinstance(x, str):
             try:
-                return auto_float(x)
+                x = auto_float(x)
             except ValueError:
-                pass
-        raise ValueError(f"{what} must be a number, got {x!r}")
-    return float(x)
+                raise ValueError(f"{what} must be a number, got {x!r}") from None
+        else:
+            raise ValueError(f"{what} must be a number, got {x!r}")
+    try:
+        v = float(x)
+    except OverflowError:
+        raise ValueError(f"{what} must be a finite number, got {x!r}") from None
+    if not math.isfinite(v):
+        raise ValueError(f"{what} must be a finite number, got {x!r}")
+    return v
 
 
 def _coerce(key: str, v: Any) -> Any:
@@ -415,6 +436,8 @@ class Constants(MutableMapping):
                  source: str = "<constants>", **kw):
         self._values: dict[str, Any] = {}
         self._lines: dict[str, int] = {}
+        # Where a key was set when not in self.source (an override).
+        self._origins: dict[str, str] = {}
         self.source = source
         for k, v in dict(values or {}, **kw).items():
             self[k] = v
@@ -445,12 +468,14 @@ class Constants(MutableMapping):
             self._lines[key] = line
         else:
             self._lines.pop(key, None)
+        self._origins.pop(key, None)
 
     def __delitem__(self, key: str) -> None:
         if key not in KEY_KINDS:
             raise KeyError(key)
         self._values.pop(key, None)
         self._lines.pop(key, None)
+        self._origins.pop(key, None)
 
     def __iter__(self):
         return iter(ALL_KEYS)
@@ -480,6 +505,10 @@ class Constants(MutableMapping):
     def line_of(self, key: str) -> Optional[int]:
         return self._lines.get(key)
 
+    def source_of(self, key: str) -> str:
+        """The file (or '<overrides>') a key's value came from."""
+        return self._origins.get(key, self.source)
+
     def ignored(self) -> list[str]:
         """Explicit keys that AUTO accepts but coathanger's engine ignores."""
         return [k for k in self._values if k in IGNORED_KEYS]
@@ -488,6 +517,7 @@ class Constants(MutableMapping):
         new = Constants(source=self.source)
         new._values = copy.deepcopy(self._values)
         new._lines = dict(self._lines)
+        new._origins = dict(self._origins)
         return new
 
     def updated(self, _source: Optional[str] = None,
@@ -500,6 +530,7 @@ class Constants(MutableMapping):
         try:
             for k, v in overrides.items():
                 new[k] = v
+                new._origins[k] = new.source
         finally:
             new.source = saved
         return new
@@ -922,9 +953,11 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
 
     def err(msg, key, value=None, expected=None):
         line = c.line_of(key) if key else None
-        return ConstantsError(f"{_where(src, line)}: {msg}", key=key,
-                              value=value, expected=expected, source=src,
-                              line=line)
+        where = _where(src, line)
+        if key and c.source_of(key) != c.source:
+            where += f", overridden by {c.source_of(key)}"
+        return ConstantsError(f"{where}: {msg}", key=key, value=value,
+                              expected=expected, source=src, line=line)
 
     for key, actual in (("NDIM", ndim), ("NBC", nbc), ("NINT", nint)):
         if c.is_set(key) and c[key] != actual:
@@ -943,12 +976,7 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
                   f"parameters (expected NPAR >= {npar})", "NPAR", c["NPAR"],
                   npar)
     c["NPAR"] = max(npar, c["NPAR"]) if c.is_set("NPAR") else npar
-    if c["NTST"] < 1:
-        raise err(f"NTST = {c['NTST']} (expected NTST >= 1)", "NTST",
-                  c["NTST"], ">= 1")
-    if not 2 <= c["NCOL"] <= 7:
-        raise err(f"NCOL = {c['NCOL']} (expected 2 <= NCOL <= 7)", "NCOL",
-                  c["NCOL"], "2..7")
+    _check_ranges(c, err)
 
     def known_par():
         named = ", ".join(f"{v!r}" for v in pnames.values())
@@ -1019,6 +1047,52 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
     c["parnames"] = pnames
     c["unames"] = unm
     return c
+
+
+def _check_ranges(c: Constants, err) -> None:
+    """Ranges of the numerical constants and their relations (DSMIN <= |DS|
+    <= DSMAX, RL0 < RL1, A0 < A1); reals are finite already (_real)."""
+    for key, kind in KEY_KINDS.items():
+        if kind == _INT and abs(c[key]) > _INT32_MAX:
+            raise err(f"{key} = {c[key]} does not fit the engine's 32-bit "
+                      f"integers (expected |{key}| <= {_INT32_MAX})", key,
+                      c[key], f"<= {_INT32_MAX}")
+    for key, low in INT_MINIMA.items():
+        if c[key] < low:
+            raise err(f"{key} = {c[key]} (expected {key} >= {low})", key,
+                      c[key], f">= {low}")
+    if c["NCOL"] > 7:
+        raise err(f"NCOL = {c['NCOL']} (expected 2 <= NCOL <= 7)", "NCOL",
+                  c["NCOL"], "2..7")
+    if c["ISW"] not in SUPPORTED_ISW:
+        raise err(f"ISW = {c['ISW']} is not supported (expected ISW = 1, or "
+                  "-1 to switch branches at a BP)", "ISW", c["ISW"],
+                  SUPPORTED_ISW)
+    for key in POSITIVE_REALS:
+        if not c[key] > 0:
+            raise err(f"{key} = {c[key]!r} (expected {key} > 0)", key, c[key],
+                      "> 0")
+    if c["DS"] == 0:
+        raise err("DS = 0: the first step must not be 0 (expected DSMIN <= "
+                  "|DS| <= DSMAX)", "DS", c["DS"], "!= 0")
+    if c["DSMAX"] < c["DSMIN"]:
+        raise err(f"DSMAX = {c['DSMAX']!r} is below DSMIN = {c['DSMIN']!r} "
+                  "(expected DSMIN <= DSMAX)", "DSMAX", c["DSMAX"],
+                  f">= {c['DSMIN']!r}")
+    if not c["DSMIN"] <= abs(c["DS"]) <= c["DSMAX"]:
+        raise err(f"DS = {c['DS']!r} is outside DSMIN = {c['DSMIN']!r} <= "
+                  f"|DS| <= DSMAX = {c['DSMAX']!r}", "DS", c["DS"],
+                  f"{c['DSMIN']!r} <= |DS| <= {c['DSMAX']!r}")
+    for low, high in (("RL0", "RL1"), ("A0", "A1")):
+        if not c[low] < c[high]:
+            raise err(f"{low} = {c[low]!r} is not below {high} = "
+                      f"{c[high]!r} (expected {low} < {high})", low, c[low],
+                      f"< {c[high]!r}")
+    for key in ("THL", "THU"):
+        for i, w in c[key].items():
+            if w < 0:
+                raise err(f"{key}[{i!r}] = {w!r}: a weight must be >= 0",
+                          key, c[key], ">= 0")
 
 
 # --------------------------------------------------------------------------

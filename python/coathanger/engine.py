@@ -4,17 +4,26 @@ It packs constants and a starting solution into the flat arrays of
 ``coathanger_api.run_continuation`` and turns the ``continuation_run`` it
 fills into a :class:`~coathanger.results.Branch`. Everything numerical happens
 in Fortran; this module only moves arrays.
+
+The compiled call releases the GIL (``!f2py threadsafe``, injected by
+tools/run_f90wrap.py): other Python threads run during a run. Called from the
+main thread, the run goes on in a worker thread while the main thread waits;
+Ctrl-C sets the cancel flag the engine reads before every step, and the
+engine returns the branch so far, raised as :class:`Interrupted` (a
+``KeyboardInterrupt``).
 """
 
 from __future__ import annotations
 
+import threading
 import time
+import warnings
 from dataclasses import dataclass
 from typing import Optional, Sequence
 
 import numpy as np
 
-from .constants import DEFAULTS
+from .constants import DEFAULTS, ConstantsError
 from .results import Branch, Solution
 
 #: The settings the engine takes, passed by name (settings.f90 reads each by
@@ -28,7 +37,10 @@ _DERIVED_DEFAULTS = {"STOP_BP": 0, "STOP_LP": 0}
 
 #: Start modes of api.f90; FRESH_RESTART recomputes the tangent of a restart.
 START_FRESH, START_WITH_TANGENT, START_SWITCH, START_FRESH_RESTART = 0, 1, 2, 3
-STATUS_OK, STATUS_MX, STATUS_NAN, STATUS_INPUT, STATUS_SINGULAR = 0, 1, 2, 3, 4
+#: How a run ended (branch_record.f90 status_*).
+STATUS_OK, STATUS_MX, STATUS_NAN, STATUS_INPUT, STATUS_SINGULAR, STATUS_CANCELLED = 0, 1, 2, 3, 4, 5
+
+_INT32 = np.iinfo(np.int32)
 
 
 class EngineError(RuntimeError):
@@ -38,6 +50,24 @@ class EngineError(RuntimeError):
         super().__init__(message)
         self.status = status
         self.branch = branch
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a run. ``branch`` is what was computed until then (its
+    last point an EP with its solution stored, as at NMX), ``stats`` the
+    cost; :func:`coathanger.run` adds ``diagram``."""
+
+    def __init__(self, message, branch=None, stats=None):
+        super().__init__(message)
+        self.branch = branch
+        self.stats = stats
+        self.diagram = None
+
+
+class EventNotLocatedWarning(UserWarning):
+    """A test function changed sign between two points but the event could
+    not be located (a trial point did not converge): the run went on past
+    it, and the point after it is labelled (TY RG) for a restart."""
 
 
 @dataclass
@@ -94,16 +124,26 @@ def _int_array(a, n=None):
 
 def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: int,
                *, label0: int = 0, branch: int = 1, thl: Optional[dict] = None,
-               thu: Optional[dict] = None, uzr: Sequence = (), names=None) -> tuple:
+               thu: Optional[dict] = None, uzr: Sequence = (), names=None,
+               constants=None) -> tuple:
     """One continuation run. ``settings`` maps INT_KEYS/REAL_KEYS names to
     values (a missing one takes its default); ``icp`` are the free
     parameters (1-based); ``uzr`` holds (parameter index, value, stop)
-    triples. Returns (Branch, RunStats, status, message)."""
+    triples; ``constants`` (a :class:`~coathanger.constants.Constants`, if
+    given) names the file and line in errors. Returns (Branch, RunStats,
+    status, message); raises :class:`Interrupted` on Ctrl-C, ConstantsError
+    when the run would take more memory than the engine allows."""
     core = _core_api()
     ndim, npar = problem.ndim, problem.npar
     nfpar = len(icp)
-    ivalues = np.array([int(_setting(settings, key)) for key in INT_KEYS], np.int32)
+    ints = {key: int(_setting(settings, key)) for key in INT_KEYS}
+    for key, value in ints.items():
+        if not _INT32.min <= value <= _INT32.max:
+            raise _settings_error(f"{key} = {value} does not fit the engine's 32-bit integers",
+                                  key, value, constants)
+    ivalues = np.array([ints[key] for key in INT_KEYS], np.int32)
     rvalues = np.array([float(_setting(settings, key)) for key in REAL_KEYS])
+    check_workspace(problem, ints["NTST"], ints["NCOL"], nfpar, constants)
     thl_arr = np.ones(npar)
     for k, w in (thl or {}).items():
         thl_arr[int(k) - 1] = float(w)
@@ -123,21 +163,98 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
     par0[:len(p)] = p
 
     run = core.coathanger_api.continuation_run()
+    # Read by the engine before every step; the engine gets this very buffer
+    # (int32, contiguous: f2py passes it without a copy).
+    cancel = np.zeros(1, np.int32)
+    args = (run, int(problem.func_addr), int(problem.bcnd_addr), int(problem.icnd_addr),
+            ndim, problem.nbc, problem.nint, npar, nfpar, _int_array(icp),
+            " ".join(INT_KEYS), _int_array(ivalues), " ".join(REAL_KEYS), rvalues, thl_arr, thu_arr,
+            len(uzr), _int_array([int(z[0]) for z in uzr]),
+            np.asarray([float(z[1]) for z in uzr] or [0.0]), _int_array([int(bool(z[2])) for z in uzr]),
+            int(mode), start.ntst, int(start.ncol), u0.shape[1],
+            np.asarray(start.t, float), u0, par0, udot0, pardot0, int(label0), cancel)
     t_start = time.perf_counter()
-    core.coathanger_api.run_continuation(
-        run, int(problem.func_addr), int(problem.bcnd_addr), int(problem.icnd_addr),
-        ndim, problem.nbc, problem.nint, npar, nfpar, _int_array(icp),
-        " ".join(INT_KEYS), _int_array(ivalues), " ".join(REAL_KEYS), rvalues, thl_arr, thu_arr, len(uzr),
-        _int_array([int(z[0]) for z in uzr]), np.asarray([float(z[1]) for z in uzr] or [0.0]),
-        _int_array([int(bool(z[2])) for z in uzr]),
-        int(mode), start.ntst, int(start.ncol), u0.shape[1],
-        np.asarray(start.t, float), u0, par0, udot0, pardot0, int(label0))
+    interrupted = _call_cancellable(core.coathanger_api.run_continuation, args, cancel)
     seconds = time.perf_counter() - t_start
     result = _branch_from_run(run, problem, icp, branch, settings, names)
     stats = RunStats(seconds=seconds, steps=int(run.nsteps), newton=int(run.nnewton),
                      factorisations=int(run.nfactor))
     status, message = int(run.status), str(_text(run.message)).strip()
+    if interrupted or status == STATUS_CANCELLED:
+        raise Interrupted(message or "interrupted", result, stats)
+    if int(run.nunlocated) > 0:
+        warnings.warn(EventNotLocatedWarning(
+            f"{int(run.nunlocated)} event(s) seen but not located, the run went on past them; "
+            f"the first: {str(_text(run.warning)).strip()}"), stacklevel=3)
     return result, stats, status, message
+
+
+def _call_cancellable(function, args, cancel) -> bool:
+    """function(*args) in a worker thread, the main thread waiting; on Ctrl-C
+    cancel[0] = 1 and wait for the engine to stop. True if interrupted.
+    Off the main thread (which gets no KeyboardInterrupt) it is a plain call."""
+    if threading.current_thread() is not threading.main_thread():
+        function(*args)
+        return False
+    failure = []
+    done = threading.Event()
+
+    def work():
+        try:
+            function(*args)
+        except BaseException as exc:  # handed to the caller's thread
+            failure.append(exc)
+        finally:
+            done.set()
+
+    worker = threading.Thread(target=work, name="coathanger-engine", daemon=True)
+    worker.start()
+    interrupted = False
+    # Not Thread.join: interrupted by KeyboardInterrupt it may report a
+    # thread that still runs as finished. The engine writes into its
+    # arguments until done is set.
+    while True:
+        try:
+            if done.wait(0.25):
+                break
+        except KeyboardInterrupt:
+            cancel[0] = 1
+            interrupted = True
+    worker.join()
+    if failure:
+        raise failure[0]
+    return interrupted
+
+
+def workspace_estimate(problem, ntst: int, ncol: int, nfpar: int) -> tuple:
+    """(bytes, limit): what a run's workspace takes and the most the engine
+    allows (both from the engine, settings.f90 workspace_bytes)."""
+    core = _core_api()
+    nbytes, limit = core.coathanger_api.workspace_estimate(
+        problem.ndim, problem.nbc, problem.nint, int(nfpar), int(ntst), int(ncol))
+    return float(nbytes), float(limit)
+
+
+def check_workspace(problem, ntst: int, ncol: int, nfpar: int, constants=None) -> None:
+    """ConstantsError naming NTST (file, line) if the run would take more
+    memory than the engine allows: refused before anything is allocated."""
+    nbytes, limit = workspace_estimate(problem, ntst, ncol, nfpar)
+    if nbytes > limit:
+        raise _settings_error(
+            f"NTST = {ntst} with NCOL = {ncol} and NDIM = {problem.ndim} needs "
+            f"{nbytes / 2**30:.3g} GiB for the engine's workspace, more than the "
+            f"{limit / 2**30:.3g} GiB a run may take (expected a smaller NTST)", "NTST", ntst,
+            constants)
+
+
+def _settings_error(message, key, value, constants) -> ConstantsError:
+    source = getattr(constants, "source", None)
+    line = constants.line_of(key) if hasattr(constants, "line_of") else None
+    where = (f"{source}, line {line}" if line else f"{source}") if source else ""
+    if hasattr(constants, "source_of") and constants.source_of(key) != source:
+        where += f", overridden by {constants.source_of(key)}"
+    where = where + ": " if where else ""
+    return ConstantsError(where + message, key=key, value=value, source=source, line=line)
 
 
 def _setting(settings, key):

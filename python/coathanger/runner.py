@@ -179,6 +179,8 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
     nfree = prob.nbc + prob.nint - prob.ndim + 1
     icp = [int(i) for i in consts["ICP"]][:nfree]
     ntst, ncol = int(consts["NTST"]), int(consts["NCOL"])
+    # Before the starting solution is built on that mesh.
+    engine.check_workspace(prob, ntst, ncol, nfree, consts)
     settings = {k: consts[k] for k in engine.INT_KEYS + engine.REAL_KEYS if k in consts}
     settings["NMX"] = consts["NMX"] if consts["NMX"] > 0 else 100000
     settings.update(_stop_counts(consts))
@@ -217,19 +219,28 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
 
     uzr = [(i, v, False) for i, vals in consts["UZR"].items() for v in vals]
     uzr += [(i, v, True) for i, vals in consts["UZSTOP"].items() for v in vals]
-    branch, stats, status, message = engine.run_engine(
-        prob, settings, icp, start, mode, label0=label0, branch=number,
-        thl=consts["THL"], thu=consts["THU"], uzr=uzr)
-    branch.constants = consts
-    branch.stats = stats
-    branch.status, branch.message = status, message
-    max_label = max([label0] + [int(x) for x in branch.lab])
-    for sol in branch.solutions:
-        sol.problem = prob
-        sol.constants = consts
-        sol.max_label = max_label
-    diagram = BifurcationDiagram([branch])
-    diagram.status, diagram.message = status, message
+    def diagram_of(branch, stats, status, message):
+        branch.constants = consts
+        branch.stats = stats
+        branch.status, branch.message = status, message
+        max_label = max([label0] + [int(x) for x in branch.lab])
+        for sol in branch.solutions:
+            sol.problem = prob
+            sol.constants = consts
+            sol.max_label = max_label
+        diagram = BifurcationDiagram([branch])
+        diagram.status, diagram.message = status, message
+        return diagram
+
+    try:
+        branch, stats, status, message = engine.run_engine(
+            prob, settings, icp, start, mode, label0=label0, branch=number,
+            thl=consts["THL"], thu=consts["THU"], uzr=uzr, constants=consts)
+    except engine.Interrupted as exc:
+        # Ctrl-C: the branch so far goes with the KeyboardInterrupt.
+        exc.diagram = diagram_of(exc.branch, exc.stats, engine.STATUS_CANCELLED, str(exc))
+        raise
+    diagram = diagram_of(branch, stats, status, message)
     if status == engine.STATUS_OK:
         log.info("%s: branch %d, %d points, PAR(ICP(1)) %.6g -> %.6g, %.3f s", prob.name, number,
                  len(branch), branch.par[0, icp[0] - 1], branch.par[-1, icp[0] - 1], stats.seconds)
