@@ -121,11 +121,12 @@ def main(argv=None):
         sys.stderr.write("run_f90wrap: directory now holds: %s\n" % ", ".join(produced))
         return 1
     try:
+        wrappers = [os.path.join(outdir, n) for n in opts.expect if n.endswith(".f90")]
+        if wrappers and opts.threadsafe:
+            mark_threadsafe(wrappers, opts.threadsafe)
         for name in opts.expect:
-            path = os.path.join(outdir, name)
-            if name.endswith(".f90") and opts.threadsafe:
-                mark_threadsafe(path, opts.threadsafe)
             if name.endswith("module.c"):
+                path = os.path.join(outdir, name)
                 if opts.python_sigint:
                     remove_sigint_trap(path)
                 check_threadsafe(path, opts.threadsafe)
@@ -145,14 +146,20 @@ def _subroutine_re(routine):
                       re.S | re.M | re.I)
 
 
-def mark_threadsafe(path, routines):
-    """Add `!f2py threadsafe` after `implicit none` of each routine's wrapper."""
-    with open(path) as fh:
-        text = fh.read()
+def mark_threadsafe(paths, routines):
+    """Add `!f2py threadsafe` after `implicit none` of each routine's wrapper
+    (in whichever of the generated files holds it)."""
+    texts = {}
+    for path in paths:
+        with open(path) as fh:
+            texts[path] = fh.read()
     for routine in routines:
-        match = _subroutine_re(routine).search(text)
-        if match is None:
-            raise PatchError("no wrapper of %s in %s" % (routine, path))
+        for path, text in texts.items():
+            match = _subroutine_re(routine).search(text)
+            if match is not None:
+                break
+        else:
+            raise PatchError("no wrapper of %s in %s" % (routine, ", ".join(paths)))
         body = match.group(2)
         if "!f2py threadsafe" in body:
             continue
@@ -160,9 +167,10 @@ def mark_threadsafe(path, routines):
                               count=1, flags=re.M | re.I)
         if n != 1:
             raise PatchError("no `implicit none` in the wrapper of %s in %s" % (routine, path))
-        text = text[:match.start(2)] + new_body + text[match.end(2):]
-    with open(path, "w") as fh:
-        fh.write(text)
+        texts[path] = text[:match.start(2)] + new_body + text[match.end(2):]
+    for path, text in texts.items():
+        with open(path, "w") as fh:
+            fh.write(text)
 
 
 SIGINT_INSTALL = "_npy_sig_save = PyOS_setsig(SIGINT, f90wrap_abort_int_handler);"
