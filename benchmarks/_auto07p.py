@@ -1,6 +1,8 @@
 """Run Debian's installed AUTO-07p on a problem in a temporary directory and time it.
 
-Used by the benchmarks only (not part of the package). Nothing of AUTO-07p is
+Used by the benchmarks only (not part of the package); where AUTO-07p and its
+venv are and how a script runs is tests/auto07p.py's (one definition, shared
+with the tests). Nothing of AUTO-07p is
 built or copied here: the equations file is either coathanger's own emitted
 file (:func:`coathanger.symbolic.generate_auto07p`) or, optionally, an AUTO
 demo file the caller reads from a local AUTO-07p checkout; AUTO's Python layer
@@ -13,7 +15,8 @@ Two ways of timing are offered:
   environment (AUTO 0.9.2's Python layer needs it for restarts):
   ``VENV/bin/python /usr/lib/auto-07p/python/auto/interactiveBindings.py
   script.auto``. The script times each ``run()`` with ``time.time()`` and
-  collects AUTO's own "Total Time" lines (AUTO's stopwatch around its
+  collects AUTO's own "Total Time" lines; its numbers come back through a file
+  (``bench.json``, written by ``_emit``), never through AUTO's stdout (AUTO's stopwatch around its
   continuation, ``omp_get_wtime``; printed with 3 significant digits).
 * :func:`time_executable` runs the compiled ``NAME.exe`` directly with the
   constants in ``fort.2`` (a fresh run, IRS=0) and times the process
@@ -28,48 +31,28 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 from typing import Optional
 
-AUTO_PYTHON = os.environ.get("COATHANGER_AUTO07P_PYTHON", "/opt/coathanger-auto07p-venv/bin/python")
-AUTO_DIR = os.environ.get("COATHANGER_AUTO07P_DIR", "/usr/lib/auto-07p")
-AUTO_BINDINGS = os.path.join(AUTO_DIR, "python", "auto", "interactiveBindings.py")
+# where AUTO-07p and its venv are, availability, environment, running a script:
+# one definition, tests/auto07p.py (the tests use it too)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from auto07p import (AUTO_BINDINGS, AUTO_DIR, AUTO_PYTHON, AutoFailed,  # noqa: E402,F401
+                     AutoUnavailable, available)
+from auto07p import env as auto_env  # noqa: E402
+from auto07p import run_script as _run_auto_script  # noqa: E402
+
 #: where a local checkout of auto-07p/auto-07p may be (for its demo constants/equations)
 AUTO_REPO_CANDIDATES = [os.environ.get("COATHANGER_AUTO07P_REPO", ""),
                         "/work/.mirror/auto-07p+auto-07p/repo"]
 
-_MARK = "@@BENCH_JSON "
+#: the file a script's ``_emit`` writes its numbers to (in its workdir), never stdout
+RESULT_FILE = "bench.json"
 _TOTAL = re.compile(r"Total Time\s+([0-9.Ee+-]+)")
-
-
-class AutoUnavailable(RuntimeError):
-    """AUTO-07p (or its Python environment) is not installed here."""
-
-
-def available() -> tuple[bool, str]:
-    """(True, '') if AUTO-07p and its Python environment are usable, else (False, why)."""
-    if not os.path.exists(AUTO_BINDINGS):
-        return False, f"AUTO-07p's Python layer not found at {AUTO_BINDINGS} (apt-get install auto-07p)"
-    if not os.path.exists(os.path.join(AUTO_DIR, "lib", "bvp.o")):
-        return False, f"AUTO-07p's library not found under {AUTO_DIR}/lib"
-    if not os.access(AUTO_PYTHON, os.X_OK):
-        return False, (f"{AUTO_PYTHON} not found: create it with tools/setup_auto07p_venv.sh "
-                       "(AUTO 0.9.2's Python layer needs numpy<1.24)")
-    if shutil.which("gfortran") is None:
-        return False, "gfortran not on PATH (AUTO compiles the equations file)"
-    return True, ""
-
-
-def auto_env() -> dict:
-    env = dict(os.environ)
-    env["OMP_NUM_THREADS"] = "1"
-    env.pop("PYTHONPATH", None)   # keep AUTO's numpy<1.24 apart from the project's
-    env.pop("AUTO_DIR", None)
-    return env
 
 
 def auto_repo() -> Optional[Path]:
@@ -107,7 +90,7 @@ def prepare(name: str, equations: str, constants: str, workdir: Optional[str] = 
 
 
 _PRELUDE = '''
-import json, time, sys
+import json, time
 _bench = {"runs": []}
 def _timed(*args, **kw):
     t0 = time.time()
@@ -116,8 +99,8 @@ def _timed(*args, **kw):
     return r
 def _emit(**kw):
     _bench.update(kw)
-    sys.stdout.write("\\n''' + _MARK + '''" + json.dumps(_bench) + "\\n")
-    sys.stdout.flush()
+    with open(''' + repr(RESULT_FILE) + ''', "w") as fh:
+        json.dump(_bench, fh)
 '''
 
 
@@ -130,23 +113,16 @@ def run_script(workdir: Path, body: str, timeout: float = 600.0) -> dict:
     ``total_times`` (AUTO's "Total Time" lines, in order, seconds), ``stdout``
     and ``wall`` (the whole script).
     """
-    ok, why = available()
-    if not ok:
-        raise AutoUnavailable(why)
-    script = Path(workdir) / "bench.auto"
-    script.write_text(_PRELUDE + "\n" + body + "\n")
+    result = Path(workdir) / RESULT_FILE
+    result.unlink(missing_ok=True)
     t0 = time.perf_counter()
-    res = subprocess.run([AUTO_PYTHON, AUTO_BINDINGS, script.name], cwd=workdir, env=auto_env(),
-                         capture_output=True, text=True, timeout=timeout)
+    res = _run_auto_script(workdir, _PRELUDE + "\n" + body + "\n", timeout=timeout, name="bench.auto")
     wall = time.perf_counter() - t0
     out = res.stdout
-    data = None
-    for line in out.splitlines():
-        if line.startswith(_MARK):
-            data = json.loads(line[len(_MARK):])
-    if data is None:
-        raise RuntimeError(f"AUTO script in {workdir} failed (exit {res.returncode}):\n"
-                           f"{out[-3000:]}\n{res.stderr[-3000:]}")
+    if not result.exists():
+        raise AutoFailed(f"AUTO script in {workdir} wrote no {RESULT_FILE} (no _emit?):\n"
+                         f"{out[-3000:]}\n{res.stderr[-3000:]}")
+    data = json.loads(result.read_text())
     data["total_times"] = [float(x) for x in _TOTAL.findall(out)]
     data["stdout"] = out
     data["wall"] = wall

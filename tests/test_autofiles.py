@@ -15,8 +15,6 @@ import json
 import math
 import os
 import shutil
-import subprocess
-import textwrap
 
 import numpy as np
 import pytest
@@ -31,17 +29,12 @@ from coathanger.results import (BifurcationDiagram, Branch, Solution,
                                 newton_cotes_weights, parse_label_spec,
                                 ty_code, ty_name)
 
-AUTO_PY = "/usr/lib/auto-07p/python"
-VENV_PY = os.environ.get("COATHANGER_AUTO07P_VENV",
-                         "/opt/coathanger-auto07p-venv") + "/bin/python"
-HAVE_PARSERS = os.path.isdir(os.path.join(AUTO_PY, "auto")) and os.access(
-    VENV_PY, os.X_OK)
-HAVE_AUTO = HAVE_PARSERS and shutil.which("gfortran") is not None and \
-    os.path.isdir("/usr/lib/auto-07p/lib")
-need_parsers = pytest.mark.skipif(not HAVE_PARSERS,
-                                  reason="auto-07p or its venv not installed")
-need_auto = pytest.mark.skipif(not HAVE_AUTO,
-                               reason="auto-07p, gfortran or venv missing")
+from auto07p import run_python, run_script
+
+#: the AUTO-07p side-by-side tests skip (with the reason) without AUTO-07p or
+#: its venv: the fixtures of conftest.py
+need_parsers = pytest.mark.usefixtures("auto07p_python")
+need_auto = pytest.mark.usefixtures("auto07p")
 RTOL = 1e-10        # ES19.10: relative rounding <= 5e-11
 
 
@@ -299,9 +292,7 @@ def test_read_errors(tmp_path):
 
 
 # ------------------------------------------------ AUTO-07p's own parsers
-_AUTO_READ = textwrap.dedent("""
-    import sys, json
-    sys.path[:0] = [%r, %r]
+_AUTO_READ = """
     from auto import parseB, parseS
     from numpy import atleast_1d
     kind, path = sys.argv[1], sys.argv[2]
@@ -333,15 +324,13 @@ _AUTO_READ = textwrap.dedent("""
                 d['rldot'] = [float(x) for x in atleast_1d(s['rldot'])]
                 d['udot'] = s['udotps'].coordarray.T.tolist()
             out.append(d)
-    print(json.dumps(out))
-""") % (AUTO_PY, AUTO_PY + "/auto")
+    result(out)
+"""
 
 
 def auto_read(kind, path):
-    res = subprocess.run([VENV_PY, "-c", _AUTO_READ, kind, str(path)],
-                         capture_output=True, text=True, timeout=120)
-    assert res.returncode == 0, res.stderr
-    return json.loads(res.stdout)
+    """What AUTO-07p's own parseB ('b') or parseS ('s') reads from ``path``."""
+    return run_python(_AUTO_READ, kind, path, timeout=120)
 
 
 @need_parsers
@@ -510,32 +499,20 @@ save(bvp, 'bvp')
 """
 
 
-def run_auto(workdir, script):
-    (workdir / "script.auto").write_text(script)
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    res = subprocess.run(
-        [VENV_PY, os.path.join(AUTO_PY, "auto", "interactiveBindings.py"),
-         "script.auto"], cwd=workdir, env=env, capture_output=True, text=True,
-        timeout=600)
-    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
-    return res.stdout
-
-
 @pytest.fixture(scope="module")
-def auto_demos(tmp_path_factory):
-    if not HAVE_AUTO:
-        pytest.skip("auto-07p, gfortran or the AUTO venv not installed")
+def auto_demos(auto07p, tmp_path_factory):
+    """AUTO-07p's runs of the demos exp and bvp (their b., s., d. files)."""
     root = tmp_path_factory.mktemp("auto07p")
     exp = root / "exp"
     exp.mkdir()
     (exp / "exp.f90").write_text(EXP_F90)
     (exp / "c.exp").write_text(C_EXP)
-    run_auto(exp, EXP_AUTO)
+    run_script(exp, EXP_AUTO)
     bvp = root / "bvp"
     bvp.mkdir()
     (bvp / "bvp.f90").write_text(BVP_F90)
     (bvp / "c.bvp").write_text(C_BVP)
-    run_auto(bvp, BVP_AUTO)
+    run_script(bvp, BVP_AUTO)
     return root
 
 
@@ -633,7 +610,7 @@ def test_auto_restarts_from_our_s_file(auto_demos, tmp_path):
     start = Solution(label=1, ty=9, pt=1, branch=1, ntst=ntst, ncol=ncol, t=t,
                      u=np.zeros((len(t), 2)), par=[0.0], icp=[1])
     write_s(tmp_path / "s.ours", [start])
-    run_auto(tmp_path, "r = run(e='exp', c='exp', s='ours', IRS=1, UZR={},"
+    run_script(tmp_path, "r = run(e='exp', c='exp', s='ours', IRS=1, UZR={},"
                        " NMX=60)\nsave(r, 'fromours')\n")
     d = read_diagram(tmp_path / "b.fromours", tmp_path / "s.fromours")
     ref = read_diagram(auto_demos / "exp" / "b.exp", auto_demos / "exp" / "s.exp")

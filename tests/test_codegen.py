@@ -542,16 +542,6 @@ def test_builtin_problem_matches_generated(name, compiled):
 
 
 # ------------------------------------------------------------------ AUTO-07p
-AUTO_DIR = Path(os.environ.get("AUTO_DIR", "/usr/lib/auto-07p"))
-AUTO_VENV = Path(os.environ.get("COATHANGER_AUTO07P_VENV", "/opt/coathanger-auto07p-venv"))
-
-
-def _auto_python():
-    if (AUTO_VENV / "bin" / "python").exists():
-        return str(AUTO_VENV / "bin" / "python")
-    return sys.executable  # a first run (no restart) works with current numpy too
-
-
 def _read_b(path):
     """Rows (br, pt, ty, lab, par1) of an AUTO b-file (data lines only)."""
     rows = []
@@ -563,9 +553,7 @@ def _read_b(path):
     return rows
 
 
-@pytest.mark.skipif(not (shutil.which("auto-07p") and (AUTO_DIR / "python" / "auto" / "interactiveBindings.py").exists()),
-                    reason="AUTO-07p not installed")
-def test_auto07p_runs_emitted_problems(tmp_path):
+def test_auto07p_runs_emitted_problems(auto07p, tmp_path):
     common = dict(NTST=20, NCOL=4, IAD=3, ISW=1, ILP=1, NMX=200, NPR=200, EPSL=1e-7, EPSU=1e-7,
                   EPSS=1e-5, DSMIN=0.001, IADS=1, IRS=0, ITMX=8, ITNW=5, NWTN=3, MXBF=10, IID=2)
     setups = {
@@ -582,12 +570,7 @@ def test_auto07p_runs_emitted_problems(tmp_path):
         "r = run(e='exp', c='exp')", "save(r, 'exp')",
         "r = run(e='bvp', c='bvp')", "save(r, 'bvp')",
         "r = run(e='rod_int', c='rod_int', PAR={'omega': 2.0})", "save(r, 'rod_int')", ""])
-    (tmp_path / "check.auto").write_text(script)
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    env.pop("PYTHONPATH", None)
-    res = subprocess.run([_auto_python(), str(AUTO_DIR / "python" / "auto" / "interactiveBindings.py"), "check.auto"],
-                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    res = auto07p.run_script(tmp_path, script, timeout=300, name="check.auto")
     # exp: the fold of Bratu's problem
     lps = [r[4] for r in _read_b(tmp_path / "b.exp") if r[2] == 5]
     assert lps and lps[0] == pytest.approx(3.513830719125161, abs=1e-6), res.stdout[-2000:]

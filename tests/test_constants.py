@@ -8,10 +8,7 @@ AUTO's own parseC reads the same files and must agree.
 """
 
 import glob
-import json
 import os
-import subprocess
-import textwrap
 
 import pytest
 
@@ -20,11 +17,7 @@ from coathanger.constants import (ALL_KEYS, IGNORED_KEYS,
                                   parse_override, parse_overrides,
                                   read_constants, validate, write_constants)
 
-AUTO_PY = "/usr/lib/auto-07p/python"
-VENV_PY = os.environ.get("COATHANGER_AUTO07P_VENV",
-                         "/opt/coathanger-auto07p-venv") + "/bin/python"
-HAVE_AUTO = os.path.isdir(os.path.join(AUTO_PY, "auto")) and os.access(
-    VENV_PY, os.X_OK)
+from auto07p import run_python
 
 # ---------------------------------------------------------------- demo files
 DEMOS = {
@@ -390,16 +383,14 @@ def test_all_auto_demo_constants_parse():
         read_constants(f)
 
 
-_PARSEC = textwrap.dedent("""
-    import sys, json
-    sys.path[:0] = [%r, %r]
+_PARSEC = """
     from auto import parseC
     out = {}
     for f in sys.argv[1:]:
         c = parseC.parseC(f)
         out[f] = {k: v for k, v in c.items() if v is not None and k != 'new'}
-    print(json.dumps(out))
-""") % (AUTO_PY, AUTO_PY + "/auto")
+    result(out)
+"""
 
 
 def _norm_auto(key, v):
@@ -417,12 +408,10 @@ def _norm_auto(key, v):
     return v
 
 
-@pytest.mark.skipif(not HAVE_AUTO, reason="auto-07p or its venv not installed")
+@pytest.mark.usefixtures("auto07p_python")
 def test_agrees_with_autos_parseC(demo_dir):
     files = [str(demo_dir / n) for n in DEMOS] + _auto_demo_files()
-    res = subprocess.run([VENV_PY, "-c", _PARSEC] + files, capture_output=True,
-                         text=True, check=True)
-    ref = json.loads(res.stdout)
+    ref = run_python(_PARSEC, *files)
     assert len(ref) == len(files)
     for f in files:
         mine = read_constants(f).explicit()
