@@ -25,6 +25,10 @@ from _common import write_json  # noqa: E402
 from rod_stress_cases import (_t, anisotropy, b1_at, b6_far, errors, ntst_scan, straight,  # noqa: E402
                               tension, tolerances, whirl, whirl_bp)
 
+CASES = {"b6_far": b6_far, "whirl": whirl, "whirl_bp": whirl_bp, "anisotropy": anisotropy,
+         "tension": tension, "tolerances": tolerances, "ntst": ntst_scan, "errors": errors}
+
+
 # ---------------------------------------------------------------------------
 # printing
 # ---------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""Stress tests of the rod against Appendix B (the cases of benchmarks/rod_stress.py).
+"""Stress tests of the rod against Appendix B (the cases of rod_stress_cases.py, beside this file).
 
 Default part (well under 30 s): fig04's six helical branches each stay on the
 exact helix of their own n (no silent branch jump), b6 to 10 x BP6, the
@@ -10,15 +10,12 @@ impossible requests. Heavy runs are marked slow (``pytest -m slow``).
 from __future__ import annotations
 
 import math
-import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-import rod_stress as rs  # noqa: E402
+import rod_stress_cases as rs  # noqa: E402
 
 from coathanger.constants import ConstantsError  # noqa: E402
 from coathanger.rod import driver, exact  # noqa: E402
@@ -26,7 +23,7 @@ from coathanger.runner import RunError, run  # noqa: E402
 
 PI = math.pi
 #: where the linearised rod/ENDBC=1 BVP along the exact b1 helix at B = 35 is
-#: singular: rod_stress.whirl_bp()'s independent shooting computation
+#: singular: rod_stress_cases.whirl_bp()'s independent shooting computation
 OMEGA_STAR = 6.7040473
 
 
