@@ -1,17 +1,25 @@
 #!/usr/bin/env bash
-# Install coathanger and everything it needs on a Debian 12 machine:
-#   1. Debian packages: compilers, LAPACK/BLAS, pkg-config, Python headers/pip/venv,
-#      and AUTO-07p (some tests compare against it side by side);
-#   2. the package itself with its test extra: python3 -m pip install ".[test]"
-#      (a regular install, not editable: the compiled engine is built here);
-#   3. the virtual environment for AUTO-07p's Python layer (numpy<1.24),
-#      /opt/coathanger-auto07p-venv (tools/setup_auto07p_venv.sh).
-# Idempotent: Debian packages already present are not fetched again.
+# Install coathanger and everything it needs on a Debian 12 machine, from a clone:
+#   1. Debian packages (apt-get, with sudo unless root): compilers, LAPACK/BLAS,
+#      pkg-config, Python headers/venv, and AUTO-07p (the side-by-side tests
+#      and benchmarks run it; without it they skip);
+#   2. the virtual environment .venv in the clone (PEP 668: Debian's python3
+#      is externally managed) with the package and its extras, a regular
+#      install (the compiled engine is built here): .venv/bin/coathanger;
+#   3. AUTO-07p's own venv (its Python layer needs numpy<1.24):
+#      .venv-auto07p, or COATHANGER_AUTO07P_VENV (tools/setup_auto07p_venv.sh).
+# Idempotent: Debian packages and venvs already present are kept; the package
+# is rebuilt and reinstalled from the clone.
+#   PYTHON: the interpreter .venv is made from (default Debian's /usr/bin/python3)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 SUDO=""
 if [ "$(id -u)" != 0 ]; then
+    if ! command -v sudo >/dev/null 2>&1; then
+        echo "install.sh: not root and no sudo: cannot install the Debian packages" >&2
+        exit 1
+    fi
     SUDO="sudo"
 fi
 
@@ -35,22 +43,31 @@ else
     echo "install.sh: Debian packages already installed"
 fi
 
-# Debian's own python3 is "externally managed" (PEP 668); installing into it
-# needs this flag. It is ignored by a pip that does not know it.
-export PIP_BREAK_SYSTEM_PACKAGES=1
-echo "install.sh: python3 -m pip install \".[test]\" ($(command -v python3))"
-python3 -m pip install ".[test]"
-# pyenv only creates the `coathanger` shim on a rehash.
-if command -v pyenv >/dev/null 2>&1; then
-    pyenv rehash || true
+if [ -z "${PYTHON:-}" ]; then
+    PYTHON=python3
+    [ -x /usr/bin/python3 ] && PYTHON=/usr/bin/python3
 fi
-
-# AUTO-07p 0.9.2's Python layer needs numpy<1.24, which has wheels only up to
-# Python 3.11: prefer Debian 12's own python3 (3.11) for that venv.
-auto_py="python3"
-if [ -x /usr/bin/python3 ]; then
-    auto_py="/usr/bin/python3"
+VENV=.venv
+if [ ! -x "$VENV/bin/python" ]; then
+    echo "install.sh: creating the virtual environment $VENV ($PYTHON)"
+    "$PYTHON" -m venv "$VENV"
 fi
-$SUDO env PYTHON="$auto_py" bash tools/setup_auto07p_venv.sh
+# every extra pyproject.toml declares (test, ...): one list, no copy here
+extras="$("$VENV/bin/python" - <<'PYEOF'
+import sys
+try:
+    import tomllib
+except ModuleNotFoundError:
+    sys.exit("install.sh: Python >= 3.11 needed (tomllib); set PYTHON")
+with open("pyproject.toml", "rb") as fh:
+    print(",".join(tomllib.load(fh)["project"].get("optional-dependencies", {})))
+PYEOF
+)"
+spec="."
+[ -n "$extras" ] && spec=".[$extras]"
+echo "install.sh: $VENV/bin/python -m pip install \"$spec\""
+"$VENV/bin/python" -m pip install "$spec"
 
-echo "install.sh: done"
+bash tools/setup_auto07p_venv.sh
+
+echo "install.sh: done: $VENV/bin/coathanger (or: source $VENV/bin/activate)"
