@@ -68,6 +68,8 @@ spec="."
 echo "install.sh: $VENV/bin/python -m pip install \"$spec\""
 "$VENV/bin/python" -m pip install "$spec"
 
+echo "install.sh: package installed (${SECONDS} s so far)"
+
 bash tools/setup_auto07p_venv.sh
 
-echo "install.sh: done: $VENV/bin/coathanger (or: source $VENV/bin/activate)"
+echo "install.sh: done in ${SECONDS} s: $VENV/bin/coathanger (or: source $VENV/bin/activate)"
