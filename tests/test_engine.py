@@ -40,11 +40,10 @@ FOLD = 3.513830719125161
 SWITCH = dict(ISW=-1, DSMAX=10, UZR={2: [-6.0, -3.0, 3.0, 6.0]},
               UZSTOP={1: [0.0, 5.5], 2: [-9.0, 9.0]})
 
-# AUTO-07p side by side: the helpers of tests/test_autofiles.py.
-from test_autofiles import BVP_F90, EXP_F90, HAVE_AUTO, HAVE_PARSERS, auto_read, run_auto  # noqa: E402
-
-need_parsers = pytest.mark.skipif(not HAVE_PARSERS, reason="auto-07p or its venv not installed")
-need_auto = pytest.mark.skipif(not HAVE_AUTO, reason="auto-07p, gfortran or the AUTO venv missing")
+# AUTO-07p side by side: tests/auto07p.py, the fixtures of conftest.py (need_*
+# skip without AUTO-07p) and the demo equations of tests/test_autofiles.py.
+from auto07p import run_script as run_auto  # noqa: E402
+from test_autofiles import BVP_F90, EXP_F90, auto_read, need_auto, need_parsers  # noqa: E402
 
 
 def labelled(branch):
@@ -351,14 +350,11 @@ def test_user_model_compiled_at_run_time(how, tmp_path):
     assert uz.parnames.get(3) == "kappa" and list(uz.unames.values())[:1] == ["w"]
 
 
-# ------------------------------------------------------------------ demos/auto_demos.py
+# ------------------------------------------------------------------ coathanger.scenes.auto_demos
 def test_auto_demos_script_numbers_like_autos_scripts(tmp_path, capsys):
-    """demos/auto_demos.py (exp.auto and bvp.auto): the labels, branches and
+    """coathanger.scenes.auto_demos (exp.auto and bvp.auto): the labels, branches and
     types AUTO-07p 0.9.2 gives for these scripts (cf. test_autofiles.py)."""
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("auto_demos", DEMOS / "auto_demos.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    from coathanger.scenes import auto_demos as mod
     assert mod.main(["--out", str(tmp_path)]) == 0
     assert "exp: LP at lambda = 3.5138307" in capsys.readouterr().out
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
@@ -445,10 +441,8 @@ def test_auto_restarts_from_our_exp_s_file(exp_run, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def auto_bvp(tmp_path_factory):
+def auto_bvp(auto07p, tmp_path_factory):
     """AUTO-07p on demos/c.bvp, then one step off each BP with ISW=-1, both directions."""
-    if not HAVE_AUTO:
-        pytest.skip("auto-07p, gfortran or the AUTO venv not installed")
     root = tmp_path_factory.mktemp("auto_bvp")
     (root / "bvp.f90").write_text(BVP_F90)
     shutil.copy(C_BVP, root / "c.bvp")
