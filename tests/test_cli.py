@@ -30,9 +30,12 @@ def cli(*args, cmd=None, cwd=None):
 
 def invocations():
     out = [pytest.param(MODULE, id="python-m")]
-    script = shutil.which("coathanger")
+    # the console script installed beside this interpreter (a venv's bin/, used
+    # without activating it), else the one on PATH
+    beside = Path(sys.executable).parent / "coathanger"
+    script = str(beside) if beside.exists() else shutil.which("coathanger")
     out.append(pytest.param([script] if script else None, id="console-script",
-                            marks=pytest.mark.skipif(script is None, reason="coathanger not on PATH")))
+                            marks=pytest.mark.skipif(script is None, reason="no coathanger console script beside python or on PATH")))
     return out
 
 
