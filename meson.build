@@ -31,7 +31,7 @@ inc_np = include_directories(numpy_inc, f2py_inc)
 fortranobject_c = files(f2py_inc / 'fortranobject.c')
 
 # ---------------------------------------------------------------------------
-# Fortran engine (hand-written). Only api.f90 is wrapped by f90wrap.
+# Fortran engine (hand-written). Only api.f90 and spectrum_api.f90 are wrapped by f90wrap.
 engine_dir = 'fortran/engine'
 engine_srcs = files(
   engine_dir / 'kinds.f90',
@@ -41,8 +41,11 @@ engine_srcs = files(
   engine_dir / 'mesh.f90',
   engine_dir / 'continuation.f90',
   engine_dir / 'api.f90',
+  engine_dir / 'spectrum.f90',
+  engine_dir / 'spectrum_api.f90',
 )
-api_f90 = files(engine_dir / 'api.f90')
+# The modules wrapped by f90wrap (each gives f90wrap_FILE.f90).
+api_f90 = files(engine_dir / 'api.f90', engine_dir / 'spectrum_api.f90')
 
 # ---------------------------------------------------------------------------
 # Generated problem modules (bind(c) routines the engine calls by address).
@@ -54,7 +57,7 @@ generator_deps = run_command(py, ['-c',
   'import pathlib, sys; print("\\n".join(sorted(str(p) for p in pathlib.Path(sys.argv[1]).rglob("*.py"))))',
   python_src / 'coathanger'], check: true).stdout().strip()
 generator_deps = generator_deps == '' ? [] : generator_deps.split('\n')
-problem_names = ['exp', 'bvp', 'lin', 'rod', 'rod_int']
+problem_names = ['exp', 'bvp', 'lin', 'rod', 'rod_int', 'gyrostring']
 problem_outputs = []
 foreach n : problem_names
   problem_outputs += 'problem_' + n + '.f90'
@@ -77,21 +80,21 @@ problem_srcs = custom_target('problem-modules',
 run_f90wrap = files('tools/run_f90wrap.py')
 f90wrap_outputs = custom_target('f90wrap',
   input: api_f90,
-  output: ['f90wrap_api.f90', 'core.py'],
+  output: ['f90wrap_api.f90', 'f90wrap_spectrum_api.f90', 'core.py'],
   command: [py, run_f90wrap, '--outdir', '@OUTDIR@', '--log', 'f90wrap.log',
     '--kind-map', 'kind_map_f90wrap',
-    '--expect', 'f90wrap_api.f90', '--expect', 'core.py', '--',
+    '--expect', 'f90wrap_api.f90', '--expect', 'f90wrap_spectrum_api.f90', '--expect', 'core.py', '--',
     '--f90wrap', '-m', 'core', '--f90-mod-name', 'coathanger._core',
     '-k', 'kind_map_f90wrap', '@INPUT@'],
   depend_files: run_f90wrap,
   install: true,
-  install_dir: [false, py.get_install_dir() / 'coathanger'],
+  install_dir: [false, false, py.get_install_dir() / 'coathanger'],
   install_tag: 'python-runtime',
 )
 
 # f90wrap's patched f2py, as a source generator only (no -c).
 f2py_outputs = custom_target('f2py-core',
-  input: f90wrap_outputs[0],
+  input: [f90wrap_outputs[0], f90wrap_outputs[1]],
   output: ['_coremodule.c', '_core-f2pywrappers.f'],
   command: [py, run_f90wrap, '--outdir', '@OUTDIR@', '--log', 'f2py.log',
     '--kind-map', 'kind_map_f2py',
@@ -104,7 +107,7 @@ f2py_outputs = custom_target('f2py-core',
 # The extension. Symbols keep default visibility so that the problem modules'
 # bind(c) routines are exported (Python looks them up with ctypes).
 core_ext = py.extension_module('_core',
-  engine_srcs, problem_srcs, f90wrap_outputs[0], f2py_outputs, fortranobject_c,
+  engine_srcs, problem_srcs, f90wrap_outputs[0], f90wrap_outputs[1], f2py_outputs, fortranobject_c,
   include_directories: inc_np,
   dependencies: [py_dep, lapack_dep, blas_dep],
   c_args: ['-DNPY_NO_DEPRECATED_API=NPY_1_9_API_VERSION', '-Wno-unused-function',

@@ -5,7 +5,9 @@
     generate_problems.py --list                print the file names it writes
 
 Without names, every problem of ``coathanger.problems.BUILTIN`` is written
-(exp, bvp, lin, rod, rod_int); each file is written atomically.  The package is
+(exp, bvp, lin, rod, rod_int, ...); a problem with a linearisation
+(``coathanger.problems.LINEARISATIONS``) gets its module ``linear_NAME`` in
+the same file.  Each file is written atomically.  The package is
 imported from ../python next to this script unless it is already importable
 from PYTHONPATH (the build sets PYTHONPATH to the source tree).
 """
@@ -19,13 +21,19 @@ def _import_package():
     src = os.path.join(os.path.dirname(here), "python")
     if os.path.isdir(os.path.join(src, "coathanger")) and src not in sys.path:
         sys.path.insert(0, src)
-    from coathanger.problems import BUILTIN, get_model
+    from coathanger.problems import BUILTIN, get_linearisation, get_model
     from coathanger.symbolic import generate_fortran
-    return BUILTIN, get_model, generate_fortran
+    from coathanger.symbolic.fortran_linear import generate_fortran_linear
+
+    def generate(name):
+        text = generate_fortran(get_model(name))
+        lin = get_linearisation(name)
+        return text if lin is None else text + "\n" + generate_fortran_linear(lin)
+    return BUILTIN, generate
 
 
 def main(argv):
-    BUILTIN, get_model, generate_fortran = _import_package()
+    BUILTIN, generate = _import_package()
     args = argv[1:]
     if args == ["--list"]:
         print("\n".join(f"problem_{n}.f90" for n in BUILTIN))
@@ -41,7 +49,7 @@ def main(argv):
         return 2
     os.makedirs(outdir, exist_ok=True)
     for n in names:
-        text = generate_fortran(get_model(n))
+        text = generate(n)
         path = os.path.join(outdir, f"problem_{n}.f90")
         tmp = path + ".tmp"
         with open(tmp, "w") as fh:

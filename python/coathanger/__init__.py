@@ -8,7 +8,7 @@ to generate the problem modules before the extension exists).
 
 __version__ = "0.1.0"
 
-__all__ = ["run", "save", "load", "problem", "Model", "compile_problem",
+__all__ = ["run", "save", "load", "problem", "Model", "compile_problem", "spectrum",
            "read_constants", "BifurcationDiagram", "Branch", "Solution"]
 
 
@@ -19,6 +19,9 @@ def __getattr__(name):
     if name in ("save", "load"):
         from . import autofiles
         return getattr(autofiles, name)
+    if name in ("spectrum", "Spectrum", "SpectrumError", "SingularShiftError"):
+        from . import spectral
+        return getattr(spectral, name)
     if name == "Model":
         from .symbolic import Model
         return Model

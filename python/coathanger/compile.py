@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["CompiledProblem", "CompileError", "compile_problem", "builtin_problem", "cache_dir",
-           "FFLAGS"]
+           "FFLAGS", "CompiledLinearisation", "compile_linearisation", "builtin_linearisation"]
 
 #: compiler flags for run-time compiled problems
 FFLAGS = ["-O2", "-fPIC", "-shared"]
@@ -162,6 +162,38 @@ def _compiler():
     return path
 
 
+def _compile_and_load(stem_name, what, source, workdir, fflags):
+    """Compile one generated module (cached by a hash) into a shared object and load it."""
+    fc = _compiler()
+    flags = list(FFLAGS if fflags is None else fflags)
+    key = hashlib.sha256("\0".join([source, os.path.basename(fc)] + flags).encode()).hexdigest()[:20]
+    wd = Path(workdir) if workdir is not None else cache_dir()
+    wd.mkdir(parents=True, exist_ok=True)
+    stem = f"{stem_name}-{key}"
+    so = wd / f"{stem}.so"
+    if not so.exists():
+        tmp = Path(tempfile.mkdtemp(prefix=f".{stem}-", dir=wd))
+        try:
+            src = tmp / f"{stem_name}.f90"
+            src.write_text(source)
+            cmd = [fc, *flags, "-J", str(tmp), "-o", str(tmp / "lib.so"), str(src)]
+            try:
+                res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp)
+            except OSError as exc:
+                raise CompileError(f"could not run {fc}: {exc}") from exc
+            if res.returncode != 0:
+                raise CompileError(f"compiling {what} failed ({' '.join(cmd)}), "
+                                   f"exit {res.returncode}:\n{res.stderr.strip()}")
+            shutil.copyfile(src, wd / f"{stem}.f90")
+            os.replace(tmp / "lib.so", so)  # atomic: concurrent compilers agree
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    try:
+        return ctypes.CDLL(str(so)), so
+    except OSError as exc:
+        raise CompileError(f"could not load {so}: {exc}") from exc
+
+
 def compile_problem(model, workdir=None, fflags=None) -> CompiledProblem:
     """Generate, compile (cached) and load a model's problem module.
 
@@ -172,34 +204,7 @@ def compile_problem(model, workdir=None, fflags=None) -> CompiledProblem:
     from .symbolic.fortran import generate_fortran  # sympy is imported only here
 
     source = generate_fortran(model)
-    fc = _compiler()
-    flags = list(FFLAGS if fflags is None else fflags)
-    key = hashlib.sha256("\0".join([source, os.path.basename(fc)] + flags).encode()).hexdigest()[:20]
-    wd = Path(workdir) if workdir is not None else cache_dir()
-    wd.mkdir(parents=True, exist_ok=True)
-    stem = f"problem_{model.name}-{key}"
-    so = wd / f"{stem}.so"
-    if not so.exists():
-        tmp = Path(tempfile.mkdtemp(prefix=f".{stem}-", dir=wd))
-        try:
-            src = tmp / f"problem_{model.name}.f90"
-            src.write_text(source)
-            cmd = [fc, *flags, "-J", str(tmp), "-o", str(tmp / "lib.so"), str(src)]
-            try:
-                res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp)
-            except OSError as exc:
-                raise CompileError(f"could not run {fc}: {exc}") from exc
-            if res.returncode != 0:
-                raise CompileError(f"compiling problem {model.name!r} failed ({' '.join(cmd)}), "
-                                   f"exit {res.returncode}:\n{res.stderr.strip()}")
-            shutil.copyfile(src, wd / f"{stem}.f90")
-            os.replace(tmp / "lib.so", so)  # atomic: concurrent compilers agree
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
-    try:
-        lib = ctypes.CDLL(str(so))
-    except OSError as exc:
-        raise CompileError(f"could not load {so}: {exc}") from exc
+    lib, so = _compile_and_load(f"problem_{model.name}", f"problem {model.name!r}", source, workdir, fflags)
     return CompiledProblem(model.name, model, model.ndim, model.nbc, model.nint, model.npar,
                            model.unames, model.parnames, lib, so, source)
 
@@ -222,3 +227,65 @@ def builtin_problem(name) -> CompiledProblem:
     except CompileError as exc:
         raise CompileError(f"built-in problem {name!r}: {exc} (is problem_{name}.f90 compiled into "
                            "the extension, with default symbol visibility?)") from None
+
+
+class CompiledLinearisation:
+    """A linearisation whose coefficient routines are loaded (for :func:`coathanger.spectrum`).
+
+    Attributes: ``name``, ``linearisation`` (the symbolic
+    :class:`~coathanger.symbolic.Linearisation`), ``problem_name`` (its base
+    model), ``ndim``, ``npar``, ``nlin``, ``nbc``, ``nq``, ``degree``, ``vnames``,
+    ``ode_addr``, ``bc_addr``, ``ic_addr``, ``library``, ``source``.
+    """
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __init__(self, lin, lib, library, source=None):
+        from .symbolic.fortran_linear import routine_names
+        m = lin.model
+        self.name, self.linearisation, self.problem_name = lin.name, lin, m.name
+        self.ndim, self.npar = m.ndim, m.npar
+        self.nlin, self.nbc, self.nq, self.degree = lin.nlin, lin.nbc, lin.nq, lin.degree
+        self.vnames = lin.vnames
+        self.library, self.source, self._lib = str(library), source, lib
+        try:
+            o, b, i = (getattr(lib, r) for r in routine_names(lin.name))
+        except AttributeError as exc:
+            raise CompileError(f"linearisation {lin.name!r}: routine missing from {library}: {exc}") from None
+        self.ode_addr = ctypes.cast(o, ctypes.c_void_p).value
+        self.bc_addr = ctypes.cast(b, ctypes.c_void_p).value
+        self.ic_addr = ctypes.cast(i, ctypes.c_void_p).value
+
+    def __repr__(self):
+        return (f"CompiledLinearisation({self.name!r} of {self.problem_name!r}, nlin={self.nlin}, "
+                f"nbc={self.nbc}, nq={self.nq}, degree={self.degree})")
+
+
+def compile_linearisation(lin, workdir=None, fflags=None) -> CompiledLinearisation:
+    """Generate, compile (cached, as :func:`compile_problem`) and load a Linearisation's module."""
+    from .symbolic.fortran_linear import generate_fortran_linear
+    from .symbolic.linear import Linearisation
+    if not isinstance(lin, Linearisation):
+        raise TypeError(f"compile_linearisation needs a Linearisation, got {type(lin).__name__}")
+    source = generate_fortran_linear(lin)
+    lib, so = _compile_and_load(f"linear_{lin.name}", f"linearisation {lin.name!r}", source, workdir, fflags)
+    return CompiledLinearisation(lin, lib, so, source)
+
+
+def builtin_linearisation(name) -> CompiledLinearisation:
+    """The linearisation of a built-in problem, compiled into ``coathanger._core``.
+
+    Raises ValueError when the problem declares none (coathanger.problems.LINEARISATIONS).
+    """
+    from .problems import LINEARISATIONS, get_linearisation
+    lin = get_linearisation(name)
+    if lin is None:
+        raise ValueError(f"built-in problem {name!r} declares no linearisation "
+                         f"(those that do: {', '.join(LINEARISATIONS) or 'none'})")
+    try:
+        from . import _core
+    except ImportError as exc:
+        raise CompileError(f"linearisation of {name!r}: the extension coathanger._core is not "
+                           f"available ({exc})") from exc
+    return CompiledLinearisation(lin, ctypes.CDLL(_core.__file__), _core.__file__)

@@ -2,10 +2,13 @@
 
 ``BUILTIN`` maps a problem name to its model factory; the Fortran module of
 each (``problem_NAME``) is generated at build time (tools/generate_problems.py)
-and compiled into the extension.
+and compiled into the extension.  ``LINEARISATIONS`` maps a problem name to
+a factory ``f(model) -> Linearisation``; its module ``linear_NAME`` is
+generated into the same file and gives the problem a spectrum
+(:func:`coathanger.spectrum`).
 """
 
-from . import bvp, exp, lin, rod
+from . import bvp, exp, gyrostring, lin, rod
 
 BUILTIN = {
     "exp": exp.model,
@@ -13,6 +16,11 @@ BUILTIN = {
     "lin": lin.model,
     "rod": rod.model,
     "rod_int": rod.model_int,
+    "gyrostring": gyrostring.model,
+}
+
+LINEARISATIONS = {
+    "gyrostring": gyrostring.linearisation,
 }
 
 _CACHE = {}
@@ -34,4 +42,15 @@ def get_model(name):
     return _CACHE[name]
 
 
-__all__ = ["BUILTIN", "get_model", "names"]
+def get_linearisation(name):
+    """The Linearisation of a built-in problem (one shared instance), or None if it declares none."""
+    model = get_model(name)
+    if name not in LINEARISATIONS:
+        return None
+    key = ("linearisation", name)
+    if key not in _CACHE:
+        _CACHE[key] = LINEARISATIONS[name](model)
+    return _CACHE[key]
+
+
+__all__ = ["BUILTIN", "LINEARISATIONS", "get_model", "get_linearisation", "names"]

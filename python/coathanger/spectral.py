@@ -1,0 +1,185 @@
+"""The direct spectrum of a solution: :func:`spectrum` (``coathanger.spectrum``).
+
+For a solution of a problem that declares a linearisation
+(:class:`~coathanger.symbolic.Linearisation`: built-in through
+``coathanger.problems.LINEARISATIONS``, or given at run time), the compiled
+core (fortran/engine/spectrum.f90) collocates the linearisation on the
+solution's mesh and NCOL and returns the eigenvalues nearest a shift.
+docs/spectrum.md describes the algorithm, its cost and its accuracy.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+__all__ = ["spectrum", "Spectrum", "SpectrumError", "SingularShiftError", "METHODS"]
+
+#: method name -> api code (spectrum_api.f90)
+METHODS = {"arnoldi": 0, "dense": 1}
+_STATUS_INPUT, _STATUS_SINGULAR = 3, 4
+
+
+class SpectrumError(RuntimeError):
+    """The spectrum could not be computed (bad input, no convergence, LAPACK failure)."""
+
+    def __init__(self, message, status=_STATUS_INPUT):
+        super().__init__(message)
+        self.status = status
+
+
+class SingularShiftError(SpectrumError):
+    """The shift is (numerically) an eigenvalue: P(shift) is singular."""
+
+
+@dataclass
+class Spectrum:
+    """Eigenvalues nearest ``shift``, sorted by distance to it.
+
+    ``eigenvalues`` (count,) complex; ``estimate`` (count,) the distance of
+    each to the nearest eigenvalue on the mesh with every interval halved
+    (None without ``estimate``); ``backward`` (count,) backward errors
+    |P(lam) v| / ((|A0| + |lam||A1| + |lam|^2 |A2|) |v|) of the collocated
+    problem; ``eigenfunctions`` (count, nnodes, nlin) complex at the nodes
+    ``t`` (largest entry 1), or None.
+    """
+
+    eigenvalues: np.ndarray
+    estimate: Optional[np.ndarray]
+    backward: np.ndarray
+    eigenfunctions: Optional[np.ndarray]
+    t: np.ndarray
+    vnames: tuple
+    shift: complex
+    method: str
+    ntst: int
+    ncol: int
+    order: int
+    seconds: float
+    stats: dict = field(default_factory=dict)
+
+    def __len__(self):
+        return len(self.eigenvalues)
+
+    def __repr__(self):
+        return (f"Spectrum({len(self)} eigenvalues nearest {self.shift}, method={self.method!r}, "
+                f"NTST={self.ntst}, NCOL={self.ncol}, order {self.order}, {self.seconds * 1e3:.1f} ms)")
+
+
+_COMPILED = {}
+
+
+def _linearisation_for(solution, problem, linearisation):
+    """The CompiledLinearisation to use (given, compiled at run time, or built in)."""
+    from .compile import CompiledLinearisation, CompiledProblem, builtin_linearisation, compile_linearisation
+    from .symbolic import Linearisation
+    if isinstance(linearisation, CompiledLinearisation):
+        return linearisation
+    if isinstance(linearisation, Linearisation):
+        key = id(linearisation)
+        if key not in _COMPILED:
+            _COMPILED[key] = (linearisation, compile_linearisation(linearisation))
+        return _COMPILED[key][1]
+    if linearisation is not None:
+        raise TypeError(f"linearisation must be a Linearisation or CompiledLinearisation, "
+                        f"not {type(linearisation).__name__}")
+    prob = problem if problem is not None else getattr(solution, "problem", None)
+    if prob is None:
+        raise SpectrumError("the solution carries no problem: pass problem= (a built-in name) "
+                            "or linearisation=")
+    if isinstance(prob, str):
+        name = prob
+    elif isinstance(prob, CompiledProblem):
+        name = prob.name
+        if prob.source is not None:  # compiled at run time: its linearisation must be given
+            raise SpectrumError(f"problem {name!r} declares no linearisation: pass "
+                                "linearisation=Linearisation(model, ...)")
+    else:
+        raise TypeError(f"problem must be a built-in name or a CompiledProblem, not {type(prob).__name__}")
+    try:
+        return builtin_linearisation(name)
+    except ValueError as exc:
+        raise SpectrumError(f"no linearisation declared: {exc}") from None
+
+
+def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arnoldi",
+             estimate=True, tol=1e-12, problem=None, linearisation=None) -> Spectrum:
+    """The ``count`` eigenvalues of the solution's linearisation nearest ``shift``.
+
+    ``solution``: a :class:`~coathanger.results.Solution` (its mesh, NCOL,
+    node values and parameters are used as they are).  ``method``:
+    ``'arnoldi'`` (shift-invert Arnoldi on the banded pencil, then Newton:
+    milliseconds) or ``'dense'`` (QZ of the companion pencil: the reference,
+    seconds).  ``estimate``: also solve on the mesh with every interval
+    halved and report the distances (``Spectrum.estimate``).  ``tol``:
+    relative Ritz residual at which Arnoldi stops.  ``linearisation``: a
+    Linearisation (compiled at run time) or CompiledLinearisation; by default
+    the built-in one of the solution's problem.
+
+    Raises :class:`SpectrumError` (no linearisation, bad input, no convergence)
+    or :class:`SingularShiftError` (the shift is an eigenvalue).
+    """
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise ValueError(f"count must be a positive integer, got {count!r}")
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; known: {', '.join(METHODS)}")
+    try:
+        sigma = complex(shift)
+    except (TypeError, ValueError):
+        raise ValueError(f"shift must be a number, got {shift!r}") from None
+    if not np.isfinite(sigma.real) or not np.isfinite(sigma.imag):
+        raise ValueError(f"shift must be finite, got {shift!r}")
+    for attr in ("t", "u", "par", "ntst", "ncol"):
+        if not hasattr(solution, attr):
+            raise TypeError(f"spectrum needs a Solution (with t, u, par, ntst, ncol), got {type(solution).__name__}")
+    lin = _linearisation_for(solution, problem, linearisation)
+    u = np.asarray(solution.u, float)
+    if u.ndim != 2 or u.shape[1] != lin.ndim:
+        raise SpectrumError(f"the solution has {u.shape[1] if u.ndim == 2 else '?'} components; the "
+                            f"linearisation {lin.name!r} is about {lin.problem_name!r} with {lin.ndim}")
+    ntst, ncol = int(solution.ntst), int(solution.ncol)
+    if ntst < 1 or ncol < 1 or u.shape[0] != ntst * ncol + 1:
+        raise SpectrumError(f"the solution has {u.shape[0]} nodes, but NTST={ntst}, NCOL={ncol}")
+    mesh = np.ascontiguousarray(np.asarray(solution.t, float)[::ncol])
+    par = np.zeros(max(lin.npar, 1))
+    p = np.asarray(solution.par, float)[:lin.npar]
+    par[:len(p)] = p
+
+    from . import core
+    run = core.spectrum_api.spectrum_run()
+    t0 = time.perf_counter()
+    core.spectrum_api.compute_spectrum(
+        run, int(lin.ode_addr), int(lin.bc_addr), int(lin.ic_addr), lin.ndim, lin.npar, lin.nlin,
+        lin.nbc, lin.nq, ntst, ncol, u.shape[0], mesh, np.asfortranarray(u.T), par[:max(lin.npar, 1)],
+        int(count), sigma.real, sigma.imag, METHODS[method], int(bool(eigenfunctions)),
+        int(bool(estimate)), float(tol))
+    seconds = time.perf_counter() - t0
+    status = int(run.status)
+    if status != 0:
+        msg = _text(run.message).strip()
+        where = f"spectrum of {lin.name!r} (NTST={ntst}, NCOL={ncol})"
+        if status == _STATUS_SINGULAR:
+            raise SingularShiftError(f"{where}: {msg}", status)
+        raise SpectrumError(f"{where}: {msg}", status)
+    n = int(run.nfound)
+    lam = np.array(run.lambda_re[:n]) + 1j * np.array(run.lambda_im[:n])
+    vec = None
+    if eigenfunctions:
+        vec = (np.array(run.vec_re[:, :, :n]) + 1j * np.array(run.vec_im[:, :, :n])).transpose(2, 1, 0)
+    est = np.array(run.estimate[:n]) if estimate else None
+    return Spectrum(eigenvalues=lam, estimate=est, backward=np.array(run.backward[:n]), eigenfunctions=vec,
+                    t=np.asarray(solution.t, float).copy(), vnames=tuple(lin.vnames), shift=sigma,
+                    method=method, ntst=ntst, ncol=ncol, order=int(run.order), seconds=seconds,
+                    stats={"factorisations": int(run.nfactor), "operator_applications": int(run.nop),
+                           "restarts": int(run.nrestart), "degree": int(run.degree)})
+
+
+def _text(value):
+    if isinstance(value, bytes):
+        return value.decode(errors="replace")
+    if isinstance(value, np.ndarray):
+        return b"".join(value.ravel().tolist()).decode(errors="replace")
+    return str(value)
