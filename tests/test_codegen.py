@@ -100,11 +100,12 @@ def test_auto_demo_numbering():
     np.testing.assert_allclose(b.eval_f(u, par), [-0.2, -(1.7 * np.pi) ** 2 * 0.3 + 0.09], rtol=1e-14)
     np.testing.assert_allclose(b.eval_ic(u, par), [0.3 - 0.4], rtol=1e-14)
     r = get_model("rod")
-    assert r.parnames == {1: "B", 2: "omega", 3: "T", 4: "chi", 5: "P", 6: "R", 7: "Gamma", 8: "ENDBC"}
-    np.testing.assert_allclose(r.defaults, [0, 0, 0, 0, 0.001, 1, 1 / 1.3, 0], rtol=0, atol=0)
+    assert r.parnames == {1: "B", 2: "omega", 3: "T", 4: "chi", 5: "P", 6: "R", 7: "Gamma", 8: "ENDBC",
+                          9: "damping", 10: "LINBC"}
+    np.testing.assert_allclose(r.defaults, [0, 0, 0, 0, 0.001, 1, 1 / 1.3, 0, 0, -1], rtol=0, atol=0)
     assert (r.ndim, r.nbc, r.nint) == (18, 18, 0)
     ri = get_model("rod_int")
-    assert (ri.ndim, ri.nbc, ri.nint, ri.npar) == (18, 17, 1, 8)
+    assert (ri.ndim, ri.nbc, ri.nint, ri.npar) == (18, 17, 1, 10)
 
 
 def test_symbol_access_and_user_symbols():
@@ -301,7 +302,7 @@ def test_ijac_levels_leave_unrequested_outputs(compiled):
 # ------------------------------------------------------------------- the rod
 def rod_numpy(u, par):
     """Independent transcription of rod-model.md (right-hand side)."""
-    B, w, T, chi, P, R, G, _ = par
+    B, w, T, chi, P, R, G = par[:7]
     x, y, z, F1, F2, F3, M1, M2, M3 = u[:9]
     d1, d2, d3 = u[9:12], u[12:15], u[15:18]
     d11, d12, d13 = d1

@@ -8,7 +8,12 @@
 director components in {e1, e2, e3}).  Parameters (slot: name = default)::
 
     1: B = 0, 2: omega = 0, 3: T = 0, 4: chi = 0, 5: P = 0.001, 6: R = 1,
-    7: Gamma = 1/1.3, 8: ENDBC = 0
+    7: Gamma = 1/1.3, 8: ENDBC = 0, 9: damping = 0, 10: LINBC = -1
+
+damping (the paper's viscoelastic gamma; Fortran names are case-blind, so
+not "gamma" beside "Gamma") and LINBC (the linearisation's last end
+condition: negative = as ENDBC, else 0, 1, 2 as ENDBC's) do not enter the
+statics; they are read by the linearisation (coathanger.rod.linearisation).
 
 Curvatures: k1 = M1, k2 = M2/R, k3 = 2 M3/(Gamma (1+R)).  Lab-frame force and
 moment: F = F1 d1 + F2 d2 + F3 d3, M = M1 d1 + M2 d2 + M3 d3.
@@ -50,9 +55,9 @@ from ..symbolic import Model
 
 UNAMES = ["x", "y", "z", "F1", "F2", "F3", "M1", "M2", "M3",
           "d11", "d12", "d13", "d21", "d22", "d23", "d31", "d32", "d33"]
-PARNAMES = ["B", "omega", "T", "chi", "P", "R", "Gamma", "ENDBC"]
+PARNAMES = ["B", "omega", "T", "chi", "P", "R", "Gamma", "ENDBC", "damping", "LINBC"]
 DEFAULTS = {"B": 0.0, "omega": 0.0, "T": 0.0, "chi": 0.0, "P": 0.001, "R": 1.0,
-            "Gamma": 1.0 / 1.3, "ENDBC": 0.0}
+            "Gamma": 1.0 / 1.3, "ENDBC": 0.0, "damping": 0.0, "LINBC": -1.0}
 
 #: ENDBC values selecting the 18th boundary condition of ``rod``
 ENDBC_PIN, ENDBC_CENTRE, ENDBC_SLIDE = 0, 1, 2
@@ -66,13 +71,24 @@ def _frame(u):
     return d1, d2, d3
 
 
+def stiffnesses(p):
+    """Bending and torsional stiffnesses K: M_i = K_i kappa_i (statics)."""
+    return sympy.Integer(1), p.R, p.Gamma * (1 + p.R) / 2
+
+
 def _curvatures(u, p):
-    return u.M1, u.M2 / p.R, 2 * u.M3 / (p.Gamma * (1 + p.R))
+    K1, K2, K3 = stiffnesses(p)
+    return u.M1 / K1, u.M2 / K2, u.M3 / K3
 
 
-def rhs(u, p):
-    """Right-hand side of the quasi-stationary rod equations (rod-model.md)."""
-    k1, k2, k3 = _curvatures(u, p)
+def rhs(u, p, k=None):
+    """Right-hand side of the quasi-stationary rod equations (rod-model.md).
+
+    ``k`` = (k1, k2, k3), the curvatures of the director frame, default the
+    statics constitutive law; the linearisation passes the dynamic curvatures
+    (with damping, kappa and M/K differ).
+    """
+    k1, k2, k3 = _curvatures(u, p) if k is None else k
     B, w2, P, R = p.B, p.omega ** 2, p.P, p.R
     x, y = u.x, u.y
     F1, F2, F3, M1, M2, M3 = u.F1, u.F2, u.F3, u.M1, u.M2, u.M3
@@ -87,9 +103,9 @@ def rhs(u, p):
         F2 * k3 - F3 * k2 - B * (d32 * d11 - d31 * d12) - w2 * (x * d11 + y * d12),
         F3 * k1 - F1 * k3 - B * (d32 * d21 - d31 * d22) - w2 * (x * d21 + y * d22),
         F1 * k2 - F2 * k1 - w2 * (x * d31 + y * d32),
-        k3 * M2 - M2 * M3 / R + F2 + P * w2 * d23 * (d22 * d11 - d21 * d12),
-        -k3 * M1 + M1 * M3 - F1 + P * R * w2 * d13 * (d21 * d12 - d11 * d22),
-        M2 * M1 / R - M1 * M2 + P * R * w2 * d13 * (d12 * d31 - d11 * d32)
+        k3 * M2 - k2 * M3 + F2 + P * w2 * d23 * (d22 * d11 - d21 * d12),
+        -k3 * M1 + k1 * M3 - F1 + P * R * w2 * d13 * (d21 * d12 - d11 * d22),
+        k2 * M1 - k1 * M2 + P * R * w2 * d13 * (d12 * d31 - d11 * d32)
         + P * w2 * d23 * (d22 * d31 - d21 * d32),
         *dd1, *dd2, *dd3,
     ]
@@ -116,9 +132,14 @@ def _common_bcs(u0, u1, p):
     ]
 
 
-def end_condition(u1, p, endbc):
-    """The three forms of the 18th condition at s = 1 (endbc = 0, 1, 2)."""
-    k1 = u1.M1
+def end_condition(u1, p, endbc, k1=None):
+    """The three forms of the 18th condition at s = 1 (endbc = 0, 1, 2).
+
+    ``k1``: the curvature about d1 in the centring form (eq:radius), default
+    the statics law k1 = M1; the linearisation passes the dynamic curvature.
+    """
+    if k1 is None:
+        k1 = _curvatures(u1, p)[0]
     b1, b2, b3 = _frame(u1)
     F1 = u1.F1 * b1 + u1.F2 * b2 + u1.F3 * b3
     return [u1.y, k1 * u1.y - (1 - u1.d33 ** 2), F1[1]][endbc]
@@ -132,6 +153,11 @@ def bcs(u0, u1, p):
         (end_condition(u1, p, 2), True),
     )
     return _common_bcs(u0, u1, p) + [sel]
+
+
+def centring_integrand(u, p):
+    """Integrand of ``rod_int``'s centring condition int_0^1 y ds = 0."""
+    return [u.y]
 
 
 def straight_rod(s, p):
@@ -172,7 +198,7 @@ def model():
 def model_int():
     return Model(
         "rod_int", unames=UNAMES, parnames=PARNAMES, f=rhs, bc=_common_bcs,
-        ic=lambda u, p: [u.y],
+        ic=centring_integrand,
         start=straight_rod, defaults=DEFAULTS, measures=MEASURES,
         doc="quasi-stationary whirling rod, centring by the integral condition int y ds = 0",
     )
