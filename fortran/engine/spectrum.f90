@@ -65,6 +65,11 @@ module spectrum
      integer :: n = 0, nz = 0, nlin = 0, nnodes = 0, kl = 0, ku = 0, ldab = 0, degree = 0
      real(dp), allocatable :: a(:,:,:)     ! (ldab, n, 0:2)
      real(dp) :: anorm(0:2) = 0.0_dp      ! 1-norms of A0, A1, A2
+     ! The nonzeros of each A_d as triplets, for products (A1, A2 are sparse
+     ! inside the band: a banded product would mostly multiply zeros).
+     integer :: nnz(0:2) = 0
+     integer, allocatable :: nz_row(:,:), nz_col(:,:)   ! (max nnz, 0:2)
+     real(dp), allocatable :: nz_val(:,:)
   end type pencil_t
 
   ! Eigenvalues (sorted by distance to the shift), backward errors
@@ -90,8 +95,10 @@ module spectrum
   ! Ritz values whose |theta| is below this fraction of the largest are the
   ! infinite eigenvalues of the pencil (singular A2, or A1 for degree 1).
   real(dp), parameter :: theta_infinite = 1.0e-10_dp
-  ! Backward error that needs no Newton refinement.
-  real(dp), parameter :: backward_ok = 1.0e-14_dp
+  ! Backward error that needs no Newton refinement (each Newton step costs
+  ! one more factorisation: Ritz pairs of a converged Arnoldi are already
+  ! at 1e-16..1e-14).
+  real(dp), parameter :: backward_ok = 1.0e-15_dp
   integer, parameter :: newton_max = 6, restart_max = 12
 
   public :: linear_problem_from_addresses, assemble_pencil, eigs_shift_invert, eigs_dense
@@ -246,6 +253,20 @@ contains
     do d = 0, 2
        pen%anorm(d) = band_norm1(pen, d)
        if (pen%anorm(d) > 0.0_dp) pen%degree = d
+       pen%nnz(d) = count(pen%a(pen%kl + 1:, :, d) /= 0.0_dp)
+    end do
+    allocate (pen%nz_row(maxval(pen%nnz), 0:2), pen%nz_col(maxval(pen%nnz), 0:2), &
+         pen%nz_val(maxval(pen%nnz), 0:2))
+    do d = 0, 2
+       k = 0
+       do j = 1, n
+          do i = max(1, j - pen%ku), min(n, j + pen%kl)
+             val = pen%a(pen%kl + pen%ku + 1 + i - j, j, d)
+             if (val == 0.0_dp) cycle
+             k = k + 1
+             pen%nz_row(k, d) = i; pen%nz_col(k, d) = j; pen%nz_val(k, d) = val
+          end do
+       end do
     end do
     if (pen%degree == 0) then
        status = spec_input
@@ -277,24 +298,21 @@ contains
     end do
   end function band_norm1
 
-  ! y = A_d x (band, real coefficients, complex vectors): dgbmv on the real
-  ! and imaginary parts.
-  subroutine band_matvec(pen, d, x, y)
+  ! y = A_d x (real coefficients, complex vectors), from the triplets.
+  pure subroutine band_matvec(pen, d, x, y)
     type(pencil_t), intent(in) :: pen
     integer, intent(in) :: d
     complex(dp), intent(in) :: x(pen%n)
     complex(dp), intent(out) :: y(pen%n)
-    real(dp) :: xr(pen%n), xi(pen%n), yr(pen%n), yi(pen%n)
-    xr = real(x); xi = aimag(x)
-    call dgbmv('N', pen%n, pen%n, pen%kl, pen%ku, 1.0_dp, pen%a(pen%kl + 1, 1, d), pen%ldab, &
-         xr, 1, 0.0_dp, yr, 1)
-    call dgbmv('N', pen%n, pen%n, pen%kl, pen%ku, 1.0_dp, pen%a(pen%kl + 1, 1, d), pen%ldab, &
-         xi, 1, 0.0_dp, yi, 1)
-    y = cmplx(yr, yi, dp)
+    integer :: k
+    y = (0.0_dp, 0.0_dp)
+    do k = 1, pen%nnz(d)
+       y(pen%nz_row(k, d)) = y(pen%nz_row(k, d)) + pen%nz_val(k, d) * x(pen%nz_col(k, d))
+    end do
   end subroutine band_matvec
 
   ! r = P(lam) x
-  subroutine apply_pencil(pen, lam, x, r)
+  pure subroutine apply_pencil(pen, lam, x, r)
     type(pencil_t), intent(in) :: pen
     complex(dp), intent(in) :: lam, x(pen%n)
     complex(dp), intent(out) :: r(pen%n)
@@ -342,7 +360,7 @@ contains
     rcond = 0.0_dp
     call zgbtrf(pen%n, pen%n, pen%kl, pen%ku, lu%ab, pen%ldab, lu%ipiv, info)
     if (info > 0) then
-       status = spec_singular
+       status = spec_singular   ! exact zero pivot; rcond stays 0
        return
     end if
     allocate (work(2 * pen%n), rwork(pen%n))
@@ -384,11 +402,14 @@ contains
 
   ! ------------------------------------------------ shift-invert Arnoldi
 
-  subroutine eigs_shift_invert(pen, nwant, sigma, want_vectors, tol, res)
+  ! refine: Newton on every Ritz pair whose backward error exceeds backward_ok
+  ! (one factorisation per step; without it a converged Ritz value is good to
+  ! about tol * |lam - sigma| * its condition number).
+  subroutine eigs_shift_invert(pen, nwant, sigma, want_vectors, tol, refine, res)
     type(pencil_t), intent(in) :: pen
     integer, intent(in) :: nwant
     complex(dp), intent(in) :: sigma
-    logical, intent(in) :: want_vectors
+    logical, intent(in) :: want_vectors, refine
     real(dp), intent(in) :: tol
     type(eigen_result_t), intent(inout) :: res
     type(band_lu_t) :: lu
@@ -416,8 +437,10 @@ contains
        return
     end if
 
-    mmax = min(nop, max(3 * nwant + 30, 60))
-    m = min(nop, max(2 * nwant + 20, 40))
+    ! Krylov dimension: room for close and double eigenvalues without
+    ! restarting (a restart starts the space afresh).
+    mmax = min(nop, max(4 * nwant + 40, 80))
+    m = min(nop, max(3 * nwant + 20, 50))
     allocate (v(nop, mmax + 1), hm(mmax + 1, mmax), w(nop), z(nop), c(mmax))
     ! Deterministic start vector (reproducible; no random-number state).
     do i = 1, nop
@@ -487,7 +510,7 @@ contains
           z = z + matmul(v(:, 1:jm), y(:, k))
        end do
        v(:, 1) = z / norm2c(z)
-       m = min(mmax, nop, m + max(10, nwant))
+       m = min(mmax, nop, m + max(15, nwant))
     end do
 
     ! Ritz vectors, then Newton on P(lam) v = 0 where still needed.
@@ -500,7 +523,7 @@ contains
        if (norm2c(x(:, i)) <= 1.0e-8_dp * norm2c(z)) x(:, i) = z(pen%n + 1:2 * pen%n)
        x(:, i) = x(:, i) / norm2c(x(:, i))
        eta(i) = backward_error(pen, lam(i), x(:, i))
-       if (eta(i) > backward_ok) call newton_refine(pen, lam(i), x(:, i), eta(i), res%nfactor)
+       if (refine .and. eta(i) > backward_ok) call newton_refine(pen, lam(i), x(:, i), eta(i), res%nfactor)
     end do
     call store_result(pen, ngood, lam, eta, x, sigma, want_vectors, res)
   end subroutine eigs_shift_invert
@@ -520,7 +543,8 @@ contains
     do it = 1, newton_max
        call factor_at(pen, lam, lu, st, rcond)
        nfactor = nfactor + 1
-       if (st /= spec_ok) return   ! lam is an eigenvalue to rounding level
+       ! Near-singular P(lam) is what Newton wants; only an exact zero pivot stops it.
+       if (st /= spec_ok .and. rcond == 0.0_dp) return
        call band_matvec(pen, 1, x, uu)
        if (pen%degree == 2) then
           call band_matvec(pen, 2, x, t1)

@@ -30,13 +30,15 @@ contains
   ! estimate are 0/1. With estimate, the same spectrum on the mesh with
   ! every interval halved (the solution interpolated) gives
   ! estimate(i) = distance of lambda(i) to the nearest refined eigenvalue.
+  ! refine (0/1): Newton on the Arnoldi eigenpairs to rounding level.
   subroutine compute_spectrum(run, ode_addr, bc_addr, ic_addr, ndim, npar, nlin, nbc, nq, &
-       ntst, ncol, nnodes, t, u, par, count, shift_re, shift_im, method, want_vectors, estimate, tol)
+       ntst, ncol, nnodes, t, u, par, count, shift_re, shift_im, method, want_vectors, estimate, &
+       tol, refine)
     type(spectrum_run), intent(inout) :: run
     integer(kind=8), intent(in) :: ode_addr, bc_addr, ic_addr
     integer, intent(in) :: ndim, npar, nlin, nbc, nq, ntst, ncol, nnodes
     real(dp), intent(in) :: t(ntst + 1), u(ndim, nnodes), par(npar)
-    integer, intent(in) :: count, method, want_vectors, estimate
+    integer, intent(in) :: count, method, want_vectors, estimate, refine
     real(dp), intent(in) :: shift_re, shift_im, tol
     type(linear_problem_t) :: lp
     type(pencil_t) :: pen
@@ -112,7 +114,7 @@ contains
     end do
     t2(2 * ntst + 1) = t(ntst + 1)
     call interpolate_solution(ndim, ntst, ncol, t, u, 2 * ntst, ncol, t2, u2)
-    count2 = count + max(2, count / 2)
+    count2 = count + 2   ! a margin for eigenvalues that trade places under refinement
     call solve(2 * ntst, t2, u2, count2, .true., fine)
     if (fine%status /= spec_ok) then
        run%status = fine%status
@@ -143,7 +145,7 @@ contains
       if (method == method_dense) then
          call eigs_dense(pen, nw, sigma, want_vectors /= 0, out)
       else
-         call eigs_shift_invert(pen, nw, sigma, want_vectors /= 0, tol, out)
+         call eigs_shift_invert(pen, nw, sigma, want_vectors /= 0, tol, refine /= 0, out)
       end if
     end subroutine solve
 

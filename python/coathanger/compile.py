@@ -232,34 +232,44 @@ def builtin_problem(name) -> CompiledProblem:
 class CompiledLinearisation:
     """A linearisation whose coefficient routines are loaded (for :func:`coathanger.spectrum`).
 
-    Attributes: ``name``, ``linearisation`` (the symbolic
-    :class:`~coathanger.symbolic.Linearisation`), ``problem_name`` (its base
-    model), ``ndim``, ``npar``, ``nlin``, ``nbc``, ``nq``, ``degree``, ``vnames``,
-    ``ode_addr``, ``bc_addr``, ``ic_addr``, ``library``, ``source``.
+    Attributes: ``name``, ``problem_name`` (its base model), ``ndim``,
+    ``npar``, ``nlin``, ``nbc``, ``nq``, ``vnames`` (read from the compiled
+    module), ``ode_addr``, ``bc_addr``, ``ic_addr``, ``library``, ``source``;
+    ``linearisation``: the symbolic Linearisation when it was compiled from
+    one (None for a built-in, which need not be derived again).
     """
 
     def __deepcopy__(self, memo):
         return self
 
-    def __init__(self, lin, lib, library, source=None):
-        from .symbolic.fortran_linear import routine_names
-        m = lin.model
-        self.name, self.linearisation, self.problem_name = lin.name, lin, m.name
-        self.ndim, self.npar = m.ndim, m.npar
-        self.nlin, self.nbc, self.nq, self.degree = lin.nlin, lin.nbc, lin.nq, lin.degree
-        self.vnames = lin.vnames
+    def __init__(self, name, problem_name, lib, library, source=None, linearisation=None):
+        from .symbolic.fortran_linear import info_routine_names, routine_names
+        self.name, self.problem_name, self.linearisation = name, problem_name, linearisation
         self.library, self.source, self._lib = str(library), source, lib
         try:
-            o, b, i = (getattr(lib, r) for r in routine_names(lin.name))
+            o, b, i = (getattr(lib, r) for r in routine_names(name))
+            dims_fn, vname_fn = (getattr(lib, r) for r in info_routine_names(name))
         except AttributeError as exc:
-            raise CompileError(f"linearisation {lin.name!r}: routine missing from {library}: {exc}") from None
+            raise CompileError(f"linearisation {name!r}: routine missing from {library}: {exc}") from None
         self.ode_addr = ctypes.cast(o, ctypes.c_void_p).value
         self.bc_addr = ctypes.cast(b, ctypes.c_void_p).value
         self.ic_addr = ctypes.cast(i, ctypes.c_void_p).value
+        dims = (ctypes.c_int * 5)()
+        dims_fn.restype = None
+        dims_fn(dims)
+        self.ndim, self.npar, self.nlin, self.nbc, self.nq = (int(d) for d in dims)
+        vname_fn.restype = None
+        vname_fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int]
+        names = []
+        for k in range(1, self.nlin + 1):
+            buf = ctypes.create_string_buffer(64)
+            vname_fn(k, buf, 64)
+            names.append(buf.raw.decode().strip("\0 "))
+        self.vnames = tuple(names)
 
     def __repr__(self):
         return (f"CompiledLinearisation({self.name!r} of {self.problem_name!r}, nlin={self.nlin}, "
-                f"nbc={self.nbc}, nq={self.nq}, degree={self.degree})")
+                f"nbc={self.nbc}, nq={self.nq})")
 
 
 def compile_linearisation(lin, workdir=None, fflags=None) -> CompiledLinearisation:
@@ -270,17 +280,17 @@ def compile_linearisation(lin, workdir=None, fflags=None) -> CompiledLinearisati
         raise TypeError(f"compile_linearisation needs a Linearisation, got {type(lin).__name__}")
     source = generate_fortran_linear(lin)
     lib, so = _compile_and_load(f"linear_{lin.name}", f"linearisation {lin.name!r}", source, workdir, fflags)
-    return CompiledLinearisation(lin, lib, so, source)
+    return CompiledLinearisation(lin.name, lin.model.name, lib, so, source, linearisation=lin)
 
 
 def builtin_linearisation(name) -> CompiledLinearisation:
-    """The linearisation of a built-in problem, compiled into ``coathanger._core``.
+    """The linearisation of a built-in problem, compiled into ``coathanger._core``
+    (no sympy at run time: dimensions and names come from the compiled module).
 
     Raises ValueError when the problem declares none (coathanger.problems.LINEARISATIONS).
     """
-    from .problems import LINEARISATIONS, get_linearisation
-    lin = get_linearisation(name)
-    if lin is None:
+    from .problems import LINEARISATIONS
+    if name not in LINEARISATIONS:
         raise ValueError(f"built-in problem {name!r} declares no linearisation "
                          f"(those that do: {', '.join(LINEARISATIONS) or 'none'})")
     try:
@@ -288,4 +298,4 @@ def builtin_linearisation(name) -> CompiledLinearisation:
     except ImportError as exc:
         raise CompileError(f"linearisation of {name!r}: the extension coathanger._core is not "
                            f"available ({exc})") from exc
-    return CompiledLinearisation(lin, ctypes.CDLL(_core.__file__), _core.__file__)
+    return CompiledLinearisation(name, name, ctypes.CDLL(_core.__file__), _core.__file__)

@@ -106,7 +106,7 @@ def _linearisation_for(solution, problem, linearisation):
 
 
 def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arnoldi",
-             estimate=True, tol=1e-12, problem=None, linearisation=None) -> Spectrum:
+             estimate=True, refine=True, tol=1e-12, problem=None, linearisation=None) -> Spectrum:
     """The ``count`` eigenvalues of the solution's linearisation nearest ``shift``.
 
     ``solution``: a :class:`~coathanger.results.Solution` (its mesh, NCOL,
@@ -114,8 +114,10 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
     ``'arnoldi'`` (shift-invert Arnoldi on the banded pencil, then Newton:
     milliseconds) or ``'dense'`` (QZ of the companion pencil: the reference,
     seconds).  ``estimate``: also solve on the mesh with every interval
-    halved and report the distances (``Spectrum.estimate``).  ``tol``:
-    relative Ritz residual at which Arnoldi stops.  ``linearisation``: a
+    halved and report the distances (``Spectrum.estimate``).  ``refine``:
+    Newton on each Arnoldi eigenpair to rounding level (one factorisation
+    per step; ``False`` is about twice as fast and good to ~1e-12 relative).
+    ``tol``: relative Ritz residual at which Arnoldi stops.  ``linearisation``: a
     Linearisation (compiled at run time) or CompiledLinearisation; by default
     the built-in one of the solution's problem.
 
@@ -155,7 +157,7 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
         run, int(lin.ode_addr), int(lin.bc_addr), int(lin.ic_addr), lin.ndim, lin.npar, lin.nlin,
         lin.nbc, lin.nq, ntst, ncol, u.shape[0], mesh, np.asfortranarray(u.T), par[:max(lin.npar, 1)],
         int(count), sigma.real, sigma.imag, METHODS[method], int(bool(eigenfunctions)),
-        int(bool(estimate)), float(tol))
+        int(bool(estimate)), float(tol), int(bool(refine)))
     seconds = time.perf_counter() - t0
     status = int(run.status)
     if status != 0:

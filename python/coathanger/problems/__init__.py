@@ -19,7 +19,17 @@ BUILTIN = {
     "gyrostring": gyrostring.model,
 }
 
+
+
+def _rod_linearisation(model):
+    # imported on use: coathanger.rod.linearisation imports this package
+    from ..rod.linearisation import linearisation
+    return linearisation(model)
+
+
 LINEARISATIONS = {
+    "rod": _rod_linearisation,
+    "rod_int": _rod_linearisation,
     "gyrostring": gyrostring.linearisation,
 }
 
