@@ -335,8 +335,7 @@ def test_unperturbed_rod_section_52():
     # every computed eigenvalue is imaginary and one of Section 5.2's
     assert np.abs(sp.eigenvalues.real).max() < 1e-9
     err = nearest_error(sp.eigenvalues, np.concatenate([1j * mus, -1j * mus]))
-    assert np.all(err < 1e-10 * np.abs(sp.eigenvalues)), err / np.abs(sp.eigenvalues)
-    assert np.all(err[np.abs(sp.eigenvalues) < 40] < 1e-10), err
+    assert np.all(err < 1e-10), err
     # and the seven nearest pairs are all there (no spurious or missing ones)
     np.testing.assert_allclose(np.sort(np.abs(sp.eigenvalues)), np.repeat(mus[:7], 2), rtol=1e-10)
     # the NTST=32 estimate bounds the error within a factor of 10

@@ -16,11 +16,13 @@ output named in advance, so this wrapper:
 f2py's f2cmap format, used by f90wrap ``-k`` and by f2py ``--f2cmap``) to
 NAME inside the output directory; refer to it by that bare name.
 
-Usage (from meson.build):
+Usage (from meson.build; one f90wrap_FILE.f90 per wrapped source, all
+expected):
   run_f90wrap.py --outdir DIR --kind-map kind_map --expect core.py \
-      --expect f90wrap_api.f90 -- --f90wrap -m core -k kind_map ... api.f90
+      --expect f90wrap_api.f90 --expect f90wrap_spectrum_api.f90 \
+      -- --f90wrap -m core -k kind_map ... api.f90 spectrum_api.f90
   run_f90wrap.py --outdir DIR --kind-map kind_map --expect _coremodule.c ... \
-      -- --f2py-f90wrap f90wrap_api.f90 -m _core --lower --f2cmap kind_map
+      -- --f2py-f90wrap f90wrap_api.f90 f90wrap_spectrum_api.f90 -m _core --lower --f2cmap kind_map
 """
 
 import argparse
