@@ -209,6 +209,28 @@ def test_builtin_and_runtime_compiled_agree(tmp_path):
     np.testing.assert_allclose(a.eigenvalues, b.eigenvalues, rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize("name", ["gyrostring", "rod_int", "rod"])
+def test_generated_coefficients_match_sympy(name):
+    """The compiled (built-in) routines against sympy's own evaluation of the Linearisation."""
+    from coathanger.compile import builtin_linearisation
+    from coathanger.problems import get_linearisation
+    lin, comp = get_linearisation(name), builtin_linearisation(name)
+    m = lin.model
+    assert (comp.nlin, comp.nbc, comp.nq, comp.vnames) == (lin.nlin, lin.nbc, lin.nq, lin.vnames)
+    rng = np.random.default_rng(7)
+    u, u0, u1 = (rng.uniform(-1, 1, m.ndim) for _ in range(3))
+    par = rng.uniform(0.5, 1.5, m.npar)
+    got = comp.eval_coefficients(u, u0, u1, par)
+    pv = dict(zip([s for _, s in m.par_symbols], [par[k - 1] for k, _ in m.par_symbols]))
+    subs = {"E": dict(zip(m.u, u)), "L": dict(zip(m.u, u)), "Q": dict(zip(m.u, u)),
+            "Ba": dict(zip(m.u0, u0)), "Bb": dict(zip(m.u1, u1))}
+    for key, vals in subs.items():
+        vals = {**vals, **pv}
+        want = np.array([np.array(M.xreplace(vals).evalf(), dtype=float) for M in getattr(lin, key)])
+        np.testing.assert_allclose(got[key], want.reshape(got[key].shape), rtol=1e-12, atol=1e-12,
+                                   err_msg=f"{name}: {key}")
+
+
 # ----------------------------------------------------------- convergence
 def _error_at(lin, ntst, ncol, n=4):
     sp = coathanger.spectrum(solution(ntst, ncol), count=2 * n, linearisation=lin, estimate=False)

@@ -267,6 +267,29 @@ class CompiledLinearisation:
             names.append(buf.raw.decode().strip("\0 "))
         self.vnames = tuple(names)
 
+    def eval_coefficients(self, u, u0, u1, par):
+        """The compiled coefficients (for checks): dict of arrays E, L (3, nlin, nlin)
+        at u; Ba, Bb (3, nbc, nlin) at (u0, u1); Q (3, nq, nlin) at u; index 0..2 = power of lambda."""
+        n, nb, nq = self.nlin, self.nbc, self.nq
+        vec = [np.ascontiguousarray(x, dtype=float) for x in (u, u0, u1)]
+        if any(x.shape != (self.ndim,) for x in vec):
+            raise ValueError(f"linearisation {self.name!r}: states must have shape ({self.ndim},)")
+        p = np.zeros(max(self.npar, 1))
+        p[:self.npar] = np.asarray(par, float)[:self.npar]
+        ptr = CompiledProblem._ptr
+        e, l = np.zeros((n, n, 3), order="F"), np.zeros((n, n, 3), order="F")
+        ba, bb = np.zeros((max(nb, 1), n, 3), order="F"), np.zeros((max(nb, 1), n, 3), order="F")
+        q = np.zeros((max(nq, 1), n, 3), order="F")
+        ci = ctypes.c_int
+        ctypes.CFUNCTYPE(None, ci, _dp, ci, _dp, ci, _dp, _dp)(self.ode_addr)(
+            self.ndim, ptr(vec[0]), self.npar, ptr(p), n, ptr(e), ptr(l))
+        ctypes.CFUNCTYPE(None, ci, _dp, _dp, ci, _dp, ci, ci, _dp, _dp)(self.bc_addr)(
+            self.ndim, ptr(vec[1]), ptr(vec[2]), self.npar, ptr(p), n, nb, ptr(ba), ptr(bb))
+        ctypes.CFUNCTYPE(None, ci, _dp, ci, _dp, ci, ci, _dp)(self.ic_addr)(
+            self.ndim, ptr(vec[0]), self.npar, ptr(p), n, nq, ptr(q))
+        tr = lambda a, rows: np.moveaxis(a[:rows], 2, 0)  # noqa: E731
+        return {"E": tr(e, n), "L": tr(l, n), "Ba": tr(ba, nb), "Bb": tr(bb, nb), "Q": tr(q, nq)}
+
     def __repr__(self):
         return (f"CompiledLinearisation({self.name!r} of {self.problem_name!r}, nlin={self.nlin}, "
                 f"nbc={self.nbc}, nq={self.nq})")
