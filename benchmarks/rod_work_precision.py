@@ -21,8 +21,8 @@ Side by side:
 
 (a) Debian's AUTO-07p 0.9.2 on the *same equations* (emitted from
     coathanger.problems.get_model('rod') by coathanger.symbolic.auto07p;
-    the only addition is a PVLS that stores x(0), y(0) in PAR(9), PAR(10),
-    printed in the b-file as monitored parameters ICP = [1, 9, 10]) with the
+    the only addition is a PVLS that stores x(0), y(0) in PAR(11), PAR(12),
+    printed in the b-file as monitored parameters ICP = [1, 11, 12]) with the
     same constants and the same straight-branch / switch / restart strategy.
     Timed: AUTO's run() calls only (compile excluded). AUTO's b-file prints
     11 significant digits, which floors its measurable errors near 1e-11
@@ -199,9 +199,9 @@ PVLS = """SUBROUTINE PVLS(NDIM, U, PAR)
   DOUBLE PRECISION, INTENT(IN) :: U(NDIM)
   DOUBLE PRECISION, INTENT(INOUT) :: PAR(*)
   DOUBLE PRECISION, EXTERNAL :: GETP
-  ! monitored only (ICP = [1, 9, 10]): x(0), y(0) for the helix radius
-  PAR(9) = GETP('BV0', 1, U)
-  PAR(10) = GETP('BV0', 2, U)
+  ! monitored only (ICP = [1, 11, 12]): x(0), y(0) for the helix radius
+  PAR(11) = GETP('BV0', 1, U)
+  PAR(12) = GETP('BV0', 2, U)
 END SUBROUTINE PVLS"""
 
 
@@ -220,12 +220,12 @@ def auto_constants(ntst, ncol):
     from coathanger.symbolic.auto07p import auto07p_constants
     c = driver.DEFAULT_CONSTANTS
     text = auto07p_constants(get_model("rod"), {
-        "NPAR": 10, "ICP": [1, 9, 10], "NTST": ntst, "NCOL": ncol, "IAD": c["IAD"],
+        "NPAR": 12, "ICP": [1, 11, 12], "NTST": ntst, "NCOL": ncol, "IAD": c["IAD"],
         "EPSL": c["EPSL"], "EPSU": c["EPSU"], "EPSS": c["EPSS"], "ITNW": c["ITNW"],
         "NWTN": c["NWTN"], "ITMX": 9, "ISP": 2, "ILP": 0, "DS": 1.0, "DSMIN": 0.005,
         "DSMAX": 150.0, "NMX": 2000, "NPR": 0, "RL1": b_max(), "STOP": [f"BP{NBP}"],
         "PAR": {8: 0.0}})
-    return text.replace("parnames = {", "parnames = {9: 'x0', 10: 'y0', ", 1)
+    return text.replace("parnames = {", "parnames = {11: 'x0', 12: 'y0', ", 1)
 
 
 AUTO_BODY = r'''

@@ -490,3 +490,33 @@ def test_integral_centring_is_not_a_dynamic_condition(nums):
     minus = _real_roots(lambda t: D(-t), 0.05, 12.0)
     assert plus and minus
     assert not any(abs(m - q) <= 1e-3 * q for m in minus for q in plus)
+
+
+def _helix_evans(num, h, par, lam):
+    """Evans function on an exact helix: Phi' = A(s) Phi by DOP853 (rtol 1e-11)."""
+    u0, u1 = h.state(np.array([0.0])).ravel(), h.state(np.array([1.0])).ravel()
+
+    def rhs(s, y):
+        return (num.A(h.state(np.array([s])).ravel(), par, lam) @ y.reshape(12, 12)).ravel()
+
+    sol = scipy.integrate.solve_ivp(rhs, (0.0, 1.0), np.eye(12, dtype=complex).ravel(),
+                                    method="DOP853", rtol=1e-11, atol=1e-13)
+    return np.linalg.det(num.Ba(u0, par, lam) + num.Bb(u1, par, lam) @ sol.y[:, -1].reshape(12, 12))
+
+
+@pytest.mark.slow
+def test_whirling_helix_sliding_end_is_symmetric_centring_is_not(nums):
+    """b1 helix at B = 35, omega = 2, gamma = 0 (exact, rod.exact): with the sliding end
+    the eigenvalues found lie on the imaginary axis; with the linearised centring
+    condition (per:bc12) an eigenvalue has Re > 0 and no partner -conj(lambda)."""
+    model, num = get_model("rod"), nums["rod"]
+    h = exact.helix_at_B(1, 35.0, omega=2.0)
+    par = lambda linbc: par_vector(model, B=h.B, omega=2.0, ENDBC=1, LINBC=linbc)
+    D = lambda z: _helix_evans(num, h, par(2), z)
+    root = _secant(D, 4.3j, 4.31j + 0.01, tol=1e-10)
+    assert abs(root.real) < 1e-8 and abs(root.imag - 4.3455) < 1e-3
+    D = lambda z: _helix_evans(num, h, par(1), z)
+    root = _secant(D, 0.69 + 3.58j, 0.7 + 3.59j, tol=1e-10)
+    assert root.real > 0.5
+    partner = _secant(D, -root.conjugate(), -root.conjugate() * 1.001, tol=1e-10)
+    assert abs(partner - (-root.conjugate())) > 0.1

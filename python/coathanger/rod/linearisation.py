@@ -259,6 +259,7 @@ def _select(p, forms):
 
 
 _CACHE = {}
+_EQUATIONS = {}
 
 
 def linearisation(problem="rod"):
@@ -276,9 +277,12 @@ def linearisation(problem="rod"):
         return _CACHE[model.name][1]
     lam = sympy.Symbol("lambda")
     v, dv = _v_symbols(), _v_symbols("_s")
-    eqs, _ = _derive_equations(model, lam, v, dv)
-    E = _coeff_matrices(eqs, dv, lam)
-    L = _coeff_matrices(eqs, v, lam, negate=True)
+    # rod and rod_int share the equations (same symbols): derive them once
+    key = (tuple(model.u), tuple(model.p))
+    if key not in _EQUATIONS:
+        eqs, _ = _derive_equations(model, lam, v, dv)
+        _EQUATIONS[key] = (_coeff_matrices(eqs, dv, lam), _coeff_matrices(eqs, v, lam, negate=True))
+    E, L = _EQUATIONS[key]
     va, vb = _v_symbols("_0"), _v_symbols("_1")
     with_end = model.name == "rod"
     rows, end = _linear_bcs(model, lam, va, vb, with_end)
