@@ -262,7 +262,7 @@ try:
             lv = timed("leave%d" % n, bp, ISW=-1, DS=0.05, DSMAX=0.05, NMX=3, ISP=0, ILP=0,
                        THL=thl, THU=thu, STOP=[])
             s0 = lv(lv.getLabels()[-1])
-            hb = timed("b%d" % n, s0, ISW=1, PAR={{8: 1.0}}, ICP=[1, 9, 10], RL1=BSTOP[n - 1],
+            hb = timed("b%d" % n, s0, ISW=1, PAR={{8: 1.0}}, ICP=[1, 11, 12], RL1=BSTOP[n - 1],
                        DS=0.02, DSMAX=0.2, NMX=400, ISP=0, ILP=0, THL=thl, THU=thu, STOP=[])
             save(hb, "b%d" % n)
         except Exception as exc:
