@@ -99,18 +99,13 @@ def _v_symbols(suffix=""):
 def state_perturbation(u, p, v, lam):
     """delta u (18 expressions, rod.py's state order) for the perturbation v (12).
 
-    u, p: the rod model's symbols (or a namespace of values with the same
-    attributes); v: 12 values in the order of VNAMES; lam: lambda.  M's
-    perturbation is (1 + damping lambda) m.
+    u, p: the rod model's symbols (or any namespace with their attribute names);
+    v: 12 values in the order of VNAMES; lam: lambda.  M's perturbation is
+    (1 + damping lambda) m; the directors' is (sum_j alpha_j d_j) x d_i.
     """
-    K = rod.stiffnesses(p)
-    xt, alpha, Ft, m = v[0:3], v[3:6], v[6:9], v[9:12]
-    kt = [m[i] / K[i] for i in range(3)]
-    Mt = [(1 + p.damping * lam) * m[i] for i in range(3)]
     delta = sympy.Symbol("delta")
-    pert, _, _ = _perturbed(u, p, xt, alpha, Ft, kt, Mt, delta)
-    return [sympy.expand(sympy.diff(sympy.sympify(getattr(pert, n)), delta).xreplace({delta: 0}))
-            for n in rod.UNAMES]
+    pert, _, _ = _perturbed_end(u, p, v, lam, delta)
+    return _first_order([getattr(pert, n) for n in rod.UNAMES], delta)
 
 
 def _inertia(p, X_t, X_tt, d, d_t, d_tt):
@@ -199,6 +194,7 @@ def _derive_equations(model, lam, v, dv):
 
 
 def _perturbed_end(u_end, p, v_end, lam, delta):
+    """The state perturbed by v e^{lam t} (the time factor dropped): M^t = (1 + damping lam) m."""
     K = rod.stiffnesses(p)
     xt, alpha, Ft, m = v_end[0:3], v_end[3:6], v_end[6:9], v_end[9:12]
     kt = [m[i] / K[i] for i in range(3)]
