@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["CompiledProblem", "CompileError", "compile_problem", "builtin_problem", "cache_dir",
-           "FFLAGS"]
+           "FFLAGS", "CompiledLinearisation", "compile_linearisation", "builtin_linearisation"]
 
 #: compiler flags for run-time compiled problems
 FFLAGS = ["-O2", "-fPIC", "-shared"]
@@ -162,6 +162,38 @@ def _compiler():
     return path
 
 
+def _compile_and_load(stem_name, what, source, workdir, fflags):
+    """Compile one generated module (cached by a hash) into a shared object and load it."""
+    fc = _compiler()
+    flags = list(FFLAGS if fflags is None else fflags)
+    key = hashlib.sha256("\0".join([source, os.path.basename(fc)] + flags).encode()).hexdigest()[:20]
+    wd = Path(workdir) if workdir is not None else cache_dir()
+    wd.mkdir(parents=True, exist_ok=True)
+    stem = f"{stem_name}-{key}"
+    so = wd / f"{stem}.so"
+    if not so.exists():
+        tmp = Path(tempfile.mkdtemp(prefix=f".{stem}-", dir=wd))
+        try:
+            src = tmp / f"{stem_name}.f90"
+            src.write_text(source)
+            cmd = [fc, *flags, "-J", str(tmp), "-o", str(tmp / "lib.so"), str(src)]
+            try:
+                res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp)
+            except OSError as exc:
+                raise CompileError(f"could not run {fc}: {exc}") from exc
+            if res.returncode != 0:
+                raise CompileError(f"compiling {what} failed ({' '.join(cmd)}), "
+                                   f"exit {res.returncode}:\n{res.stderr.strip()}")
+            shutil.copyfile(src, wd / f"{stem}.f90")
+            os.replace(tmp / "lib.so", so)  # atomic: concurrent compilers agree
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    try:
+        return ctypes.CDLL(str(so)), so
+    except OSError as exc:
+        raise CompileError(f"could not load {so}: {exc}") from exc
+
+
 def compile_problem(model, workdir=None, fflags=None) -> CompiledProblem:
     """Generate, compile (cached) and load a model's problem module.
 
@@ -172,34 +204,7 @@ def compile_problem(model, workdir=None, fflags=None) -> CompiledProblem:
     from .symbolic.fortran import generate_fortran  # sympy is imported only here
 
     source = generate_fortran(model)
-    fc = _compiler()
-    flags = list(FFLAGS if fflags is None else fflags)
-    key = hashlib.sha256("\0".join([source, os.path.basename(fc)] + flags).encode()).hexdigest()[:20]
-    wd = Path(workdir) if workdir is not None else cache_dir()
-    wd.mkdir(parents=True, exist_ok=True)
-    stem = f"problem_{model.name}-{key}"
-    so = wd / f"{stem}.so"
-    if not so.exists():
-        tmp = Path(tempfile.mkdtemp(prefix=f".{stem}-", dir=wd))
-        try:
-            src = tmp / f"problem_{model.name}.f90"
-            src.write_text(source)
-            cmd = [fc, *flags, "-J", str(tmp), "-o", str(tmp / "lib.so"), str(src)]
-            try:
-                res = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp)
-            except OSError as exc:
-                raise CompileError(f"could not run {fc}: {exc}") from exc
-            if res.returncode != 0:
-                raise CompileError(f"compiling problem {model.name!r} failed ({' '.join(cmd)}), "
-                                   f"exit {res.returncode}:\n{res.stderr.strip()}")
-            shutil.copyfile(src, wd / f"{stem}.f90")
-            os.replace(tmp / "lib.so", so)  # atomic: concurrent compilers agree
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
-    try:
-        lib = ctypes.CDLL(str(so))
-    except OSError as exc:
-        raise CompileError(f"could not load {so}: {exc}") from exc
+    lib, so = _compile_and_load(f"problem_{model.name}", f"problem {model.name!r}", source, workdir, fflags)
     return CompiledProblem(model.name, model, model.ndim, model.nbc, model.nint, model.npar,
                            model.unames, model.parnames, lib, so, source)
 
@@ -222,3 +227,98 @@ def builtin_problem(name) -> CompiledProblem:
     except CompileError as exc:
         raise CompileError(f"built-in problem {name!r}: {exc} (is problem_{name}.f90 compiled into "
                            "the extension, with default symbol visibility?)") from None
+
+
+class CompiledLinearisation:
+    """A linearisation whose coefficient routines are loaded (for :func:`coathanger.spectrum`).
+
+    Attributes: ``name``, ``problem_name`` (its base model), ``ndim``,
+    ``npar``, ``nlin``, ``nbc``, ``nq``, ``vnames`` (read from the compiled
+    module), ``ode_addr``, ``bc_addr``, ``ic_addr``, ``library``, ``source``;
+    ``linearisation``: the symbolic Linearisation when it was compiled from
+    one (None for a built-in, which need not be derived again).
+    """
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __init__(self, name, problem_name, lib, library, source=None, linearisation=None):
+        from .symbolic.fortran_linear import info_routine_names, routine_names
+        self.name, self.problem_name, self.linearisation = name, problem_name, linearisation
+        self.library, self.source, self._lib = str(library), source, lib
+        try:
+            o, b, i = (getattr(lib, r) for r in routine_names(name))
+            dims_fn, vname_fn = (getattr(lib, r) for r in info_routine_names(name))
+        except AttributeError as exc:
+            raise CompileError(f"linearisation {name!r}: routine missing from {library}: {exc}") from None
+        self.ode_addr = ctypes.cast(o, ctypes.c_void_p).value
+        self.bc_addr = ctypes.cast(b, ctypes.c_void_p).value
+        self.ic_addr = ctypes.cast(i, ctypes.c_void_p).value
+        dims = (ctypes.c_int * 5)()
+        dims_fn.restype = None
+        dims_fn(dims)
+        self.ndim, self.npar, self.nlin, self.nbc, self.nq = (int(d) for d in dims)
+        vname_fn.restype = None
+        vname_fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int]
+        names = []
+        for k in range(1, self.nlin + 1):
+            buf = ctypes.create_string_buffer(64)
+            vname_fn(k, buf, 64)
+            names.append(buf.raw.decode().strip("\0 "))
+        self.vnames = tuple(names)
+
+    def eval_coefficients(self, u, u0, u1, par):
+        """The compiled coefficients (for checks): dict of arrays E, L (3, nlin, nlin)
+        at u; Ba, Bb (3, nbc, nlin) at (u0, u1); Q (3, nq, nlin) at u; index 0..2 = power of lambda."""
+        n, nb, nq = self.nlin, self.nbc, self.nq
+        vec = [np.ascontiguousarray(x, dtype=float) for x in (u, u0, u1)]
+        if any(x.shape != (self.ndim,) for x in vec):
+            raise ValueError(f"linearisation {self.name!r}: states must have shape ({self.ndim},)")
+        p = np.zeros(max(self.npar, 1))
+        p[:self.npar] = np.asarray(par, float)[:self.npar]
+        ptr = CompiledProblem._ptr
+        e, l = np.zeros((n, n, 3), order="F"), np.zeros((n, n, 3), order="F")
+        ba, bb = np.zeros((max(nb, 1), n, 3), order="F"), np.zeros((max(nb, 1), n, 3), order="F")
+        q = np.zeros((max(nq, 1), n, 3), order="F")
+        ci = ctypes.c_int
+        ctypes.CFUNCTYPE(None, ci, _dp, ci, _dp, ci, _dp, _dp)(self.ode_addr)(
+            self.ndim, ptr(vec[0]), self.npar, ptr(p), n, ptr(e), ptr(l))
+        ctypes.CFUNCTYPE(None, ci, _dp, _dp, ci, _dp, ci, ci, _dp, _dp)(self.bc_addr)(
+            self.ndim, ptr(vec[1]), ptr(vec[2]), self.npar, ptr(p), n, nb, ptr(ba), ptr(bb))
+        ctypes.CFUNCTYPE(None, ci, _dp, ci, _dp, ci, ci, _dp)(self.ic_addr)(
+            self.ndim, ptr(vec[0]), self.npar, ptr(p), n, nq, ptr(q))
+        tr = lambda a, rows: np.moveaxis(a[:rows], 2, 0)  # noqa: E731
+        return {"E": tr(e, n), "L": tr(l, n), "Ba": tr(ba, nb), "Bb": tr(bb, nb), "Q": tr(q, nq)}
+
+    def __repr__(self):
+        return (f"CompiledLinearisation({self.name!r} of {self.problem_name!r}, nlin={self.nlin}, "
+                f"nbc={self.nbc}, nq={self.nq})")
+
+
+def compile_linearisation(lin, workdir=None, fflags=None) -> CompiledLinearisation:
+    """Generate, compile (cached, as :func:`compile_problem`) and load a Linearisation's module."""
+    from .symbolic.fortran_linear import generate_fortran_linear
+    from .symbolic.linear import Linearisation
+    if not isinstance(lin, Linearisation):
+        raise TypeError(f"compile_linearisation needs a Linearisation, got {type(lin).__name__}")
+    source = generate_fortran_linear(lin)
+    lib, so = _compile_and_load(f"linear_{lin.name}", f"linearisation {lin.name!r}", source, workdir, fflags)
+    return CompiledLinearisation(lin.name, lin.model.name, lib, so, source, linearisation=lin)
+
+
+def builtin_linearisation(name) -> CompiledLinearisation:
+    """The linearisation of a built-in problem, compiled into ``coathanger._core``
+    (no sympy at run time: dimensions and names come from the compiled module).
+
+    Raises ValueError when the problem declares none (coathanger.problems.LINEARISATIONS).
+    """
+    from .problems import LINEARISATIONS
+    if name not in LINEARISATIONS:
+        raise ValueError(f"built-in problem {name!r} declares no linearisation "
+                         f"(those that do: {', '.join(LINEARISATIONS) or 'none'})")
+    try:
+        from . import _core
+    except ImportError as exc:
+        raise CompileError(f"linearisation of {name!r}: the extension coathanger._core is not "
+                           f"available ({exc})") from exc
+    return CompiledLinearisation(name, name, ctypes.CDLL(_core.__file__), _core.__file__)
