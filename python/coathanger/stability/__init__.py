@@ -1,0 +1,1 @@
+"""Stability: eigenvalues of linearisations (the paper's homotopy, toy problems)."""
