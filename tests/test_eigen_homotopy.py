@@ -5,6 +5,9 @@ polynomials, solved by numpy.roots, independent of the BVP code), then the rod
 against Section 5.2's closed forms (coathanger.rod.exact).
 """
 
+import os
+import shutil
+
 import numpy as np
 import pytest
 
@@ -33,6 +36,9 @@ def beam_mu(n, P=0.01):
 def test_extended_systems_have_the_papers_shape():
     lin = toys.beam()
     m_i, m_c = imaginary_system(lin), complex_system(lin)
+    # the complex system extends the imaginary one by v_r at the end (AUTO pads with zeros)
+    assert m_c.unames[:m_i.ndim] == m_i.unames
+    assert m_c.unames[m_i.ndim:] == ("w_r", "w1_r", "w2_r", "w3_r")
     # 1 base + 4 imaginary; 1 base + 4 real + 4 imaginary
     assert (m_i.ndim, m_i.nbc, m_i.nint) == (5, 5, 1)
     assert (m_c.ndim, m_c.nbc, m_c.nint) == (9, 9, 2)
@@ -82,7 +88,7 @@ def test_steps_2_and_3_grow_the_eigenfunction_at_fixed_eigenvalue():
     assert abs(s3.parameter("nu_i") - s2.parameter("nu_i")) == 0.0
     assert abs(eigenvalue(s3) - eigenvalue(s2)) < 1e-11
     # undamped beam: the eigenfunction is real up to a complex factor, v_r = (nu_r/nu_i) v_i
-    vr, vi = s3.u[:, 1:5], s3.u[:, 5:9]
+    vi, vr = s3.u[:, 1:5], s3.u[:, 5:9]
     ratio = s3.parameter("nu_r") / s3.parameter("nu_i")
     assert np.max(np.abs(vr - ratio * vi)) < 1e-10 * np.max(np.abs(vi))
     # and it is the exact mode sin(2 pi s) (w component), to discretisation accuracy
@@ -127,7 +133,7 @@ def test_gyroscopic_trace_and_the_pair_reaching_zero():
     assert last is not None
     # with Coriolis coupling the eigenfunction is genuinely complex (u and v out of
     # phase): v_r is no multiple of v_i, unlike at Omega = 0
-    vr, vi = last.u[:, 1:5].ravel(), last.u[:, 5:9].ravel()
+    vi, vr = last.u[:, 1:5].ravel(), last.u[:, 5:9].ravel()
     sv = np.linalg.svd(np.column_stack([vr, vi]), compute_uv=False)
     assert sv[1] > 1e-2 * sv[0]
     omega_zero, pins = zero_crossing(h, last, "Omega")
@@ -146,3 +152,72 @@ def test_trace_with_coriolis_and_damping():
             for g, lr, li in br.par[:, [3, 5, 6]]]
     assert max(errs) < 1e-9
     assert br.par[-1, 3] == pytest.approx(0.3, abs=1e-14)
+
+
+# ------------------------------------------------ AUTO-07p on the same equations
+AUTO_VENV_PY = os.environ.get("COATHANGER_AUTO07P_VENV", "/opt/coathanger-auto07p-venv") + "/bin/python"
+AUTO_BINDINGS = "/usr/lib/auto-07p/python/auto/interactiveBindings.py"
+need_auto = pytest.mark.skipif(
+    not (os.access(AUTO_VENV_PY, os.X_OK) and os.path.exists(AUTO_BINDINGS)
+         and shutil.which("gfortran")),
+    reason="auto-07p, gfortran or its numpy<1.24 venv (tools/setup_auto07p_venv.sh) missing")
+
+_AUTO_SCRIPT = """
+r1 = run(e='toybeam_eig5', c='toybeam_eig5')
+bps = [s for s in r1() if s['TY name'] == 'BP']
+r2 = run(bps[1], ISW=-1, ICP=['lam_i', 'nu_i'], UZSTOP={'nu_i': [1.0, -1.0]}, DS=0.1,
+         DSMAX=0.25, ISP=0)
+s2 = r2()[-1]
+r3 = run(s2, e='toybeam_eig9', c='toybeam_eig9')      # NDIM 5 -> 9: AUTO pads v_r = 0
+s3 = r3()[-1]
+r4 = run(s3, ICP=['eta', 'lam_r', 'lam_i'], UZSTOP={'eta': [0.01]}, DS=2e-3, DSMAX=0.1)
+s4 = r4()[-1]
+import json
+print("@@" + json.dumps({"bps": [s['lam_i'] for s in bps], "s2": [s2['TY name'], s2['lam_i']],
+      "s3": [s3['TY name'], s3['lam_r'], s3['lam_i'], s3['nu_r']],
+      "s4": [s4['TY name'], s4['eta'], s4['lam_r'], s4['lam_i']]}))
+"""
+
+
+@need_auto
+def test_auto07p_runs_the_same_homotopy_on_the_emitted_equations(tmp_path):
+    """AUTO-07p (an independent collocation code) on the emitted toy systems:
+    its BPs, the step-2 eigenvalue and the traced damped eigenvalue are ours."""
+    import json
+    import subprocess
+    from coathanger.symbolic import auto07p_constants, generate_auto07p
+    lin, m_i, m_c = (homotopy("beam").lin, homotopy("beam").imaginary, homotopy("beam").complex)
+    common = {"NTST": 20, "NCOL": 4, "IAD": 0, "EPSL": 1e-10, "EPSU": 1e-10, "EPSS": 1e-8,
+              "ITNW": 9, "NWTN": 3, "ILP": 0, "NMX": 500}
+    (tmp_path / f"{m_i.name}.f90").write_text(generate_auto07p(m_i))
+    (tmp_path / f"c.{m_i.name}").write_text(auto07p_constants(m_i, {
+        **common, "ICP": ["lam_i", "nu_i"], "ISP": 2, "DS": 0.2, "DSMAX": 1.0,
+        "UZSTOP": {"lam_i": [40.0]}}))
+    (tmp_path / f"{m_c.name}.f90").write_text(generate_auto07p(m_c))
+    (tmp_path / f"c.{m_c.name}").write_text(auto07p_constants(m_c, {
+        **common, "ICP": ["nu_r", "lam_r", "lam_i"], "ISP": 0, "DS": 0.1, "DSMAX": 0.25,
+        "UZSTOP": {"nu_r": [1.0]}}))
+    (tmp_path / "h.auto").write_text(_AUTO_SCRIPT)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "AUTO_DIR")}
+    env["OMP_NUM_THREADS"] = "1"
+    res = subprocess.run([AUTO_VENV_PY, AUTO_BINDINGS, "h.auto"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=600)
+    lines = [ln for ln in res.stdout.splitlines() if ln.startswith("@@")]
+    assert lines, res.stdout[-2000:] + res.stderr[-2000:]
+    auto = json.loads(lines[-1][2:])
+    # ours, same discretisation
+    h = homotopy("beam", NTST=20, NCOL=4)
+    _, bps = h.branch_points(h.base_start(), 40.0)
+    ours = [eigenvalue(b).imag for b in bps]
+    assert len(auto["bps"]) == len(ours) == 2
+    # AUTO locates BPs to its own (looser) tolerance
+    assert np.max(np.abs(np.array(auto["bps"]) - ours)) < 1e-6
+    s2 = h.grow_imaginary(bps[1]).solution
+    assert [auto[k][0] for k in ("s2", "s3", "s4")] == ["UZ"] * 3, auto
+    # Newton-converged eigenvalues: the same discrete eigenvalue (s-file: 11 digits)
+    assert abs(auto["s2"][1] - eigenvalue(s2).imag) < 1e-9 * eigenvalue(s2).imag
+    assert abs(auto["s3"][2] - eigenvalue(s2).imag) < 1e-9 * eigenvalue(s2).imag
+    assert abs(auto["s3"][1]) < 1e-12
+    eta, lr, li = auto["s4"][1:]
+    exact = toys.beam_eigenvalues(2, P=0.01, eta=eta)
+    assert min(abs(exact - complex(lr, li))) < 1e-7

@@ -25,7 +25,7 @@ import numpy as np
 from ..results import Solution
 from ..runner import RunError, run
 from ..symbolic.eigensystem import (complex_system, eigen_slots, imaginary_system,
-                                    odd_terms_size, pad_solution_columns)
+                                    odd_terms_size, append_zero_columns)
 
 __all__ = ["EigenHomotopy", "HomotopyError", "eigenvalue"]
 
@@ -103,7 +103,7 @@ class EigenHomotopy:
         if odd > odd_tol:
             raise HomotopyError(f"step 1 needs the lam-odd terms to vanish on the base solution "
                                 f"(damping, Coriolis); their size there is {odd:.3g}")
-        u = pad_solution_columns(base_sol.u, self.nbase, self.nlin, have="base", want="i")
+        u = append_zero_columns(base_sol.u[:, :self.nbase], self.nlin)
         icp = [self.slots["lam_i"], self.slots["nu_i"]]
         start = self._solution(base_sol, u, self._par(base_sol.par, lam_i=lam_i_min), icp,
                                self.imaginary)
@@ -129,7 +129,7 @@ class EigenHomotopy:
 
     def grow_real(self, sol_i, *, nu=1.0, ds=None, constants=None):
         """Step 3: the complex system from a step-2 solution; nu_i fixed, nu_r grown to nu."""
-        u = pad_solution_columns(sol_i.u, self.nbase, self.nlin, have="i", want="ri")
+        u = append_zero_columns(sol_i.u, self.nlin)
         icp = [self.slots["nu_r"], self.slots["lam_r"], self.slots["lam_i"]]
         start = self._solution(sol_i, u, np.asarray(sol_i.par, float), icp, self.complex)
         c = self._c(constants)

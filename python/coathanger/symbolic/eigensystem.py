@@ -12,7 +12,9 @@ components), two ordinary BVP Models are built, as AUTO users build them:
   nu_i (NBC + NINT - NDIM + 1 = 2): v_i = 0 is a solution for every lam_i, and
   the eigenvalues are its branch points in lam_i (step 1); switching grows the
   eigenfunction while nu_i = int w.v_i ds moves and lam_i stays (step 2).
-* **complex system** (n + 2 nlin states): base, v_r, v_i, the complex
+* **complex system** (n + 2 nlin states): base, v_i, v_r (v_i first: the
+  imaginary system's solution with zeros appended solves it at lam_r = 0, so
+  an AUTO restart that pads with zeros works as in the paper), the complex
   equations split into real and imaginary parts with lam = lam_r + i lam_i,
   v' solved for (a Model is explicit, u' = f).  Integral conditions
   int w.v_r ds = nu_r and int w.v_i ds = nu_i; three free parameters.  Step 3:
@@ -35,7 +37,7 @@ import sympy
 from .model import Model, symbols_for
 
 __all__ = ["EIGEN_PARNAMES", "eigen_slots", "imaginary_system", "complex_system",
-           "odd_terms_size", "pad_solution_columns"]
+           "odd_terms_size", "append_zero_columns"]
 
 #: names of the eigenvalue and measure parameters, in slot order after the base's
 EIGEN_PARNAMES = ("lam_r", "lam_i", "nu_r", "nu_i")
@@ -154,7 +156,7 @@ def imaginary_system(lin, *, weight=None, name=None):
 def complex_system(lin, *, weight=None, name=None):
     """The (n + 2 nlin)-dimensional system for lam = lam_r + i lam_i (module docstring).
 
-    States: base, ``V_r`` for every V, then ``V_i``.  BCs: base, the real
+    States: base, ``V_i`` for every V, then ``V_r``.  BCs: base, the real
     parts of the linear ones, their imaginary parts.  Integral conditions:
     base, real parts and imaginary parts of the linear ones, then
     int w.v_r ds - nu_r and int w.v_i ds - nu_i.
@@ -162,7 +164,7 @@ def complex_system(lin, *, weight=None, name=None):
     base = lin.model
     slots = eigen_slots(base)
     rnames, inames = _names(lin, "r"), _names(lin, "i")
-    unames = list(base.unames) + rnames + inames
+    unames = list(base.unames) + inames + rnames
     parnames = dict(base.parslots)
     parnames.update({slots[n]: n for n in EIGEN_PARNAMES})
     name = name or f"{lin.name}_eig{len(unames)}"
@@ -175,8 +177,8 @@ def complex_system(lin, *, weight=None, name=None):
     (Er, Ei), (Lr, Li) = _complex_poly(lin.E, lr, li), _complex_poly(lin.L, lr, li)
     rhs_r, rhs_i = Lr * vr - Li * vi, Li * vr + Lr * vi
     if Ei.is_zero_matrix:
-        f_v = (_solve_for_derivative(Er, rhs_r, f"system {name!r}")
-               + _solve_for_derivative(Er, rhs_i, f"system {name!r}"))
+        f_r = _solve_for_derivative(Er, rhs_r, f"system {name!r}")
+        f_i = _solve_for_derivative(Er, rhs_i, f"system {name!r}")
     elif Er.is_diagonal() and Ei.is_diagonal():
         # (er + i ei)(vr' + i vi') = rr + i ri, component by component
         f_r, f_i = [], []
@@ -189,10 +191,10 @@ def complex_system(lin, *, weight=None, name=None):
                 den = er ** 2 + ei ** 2
                 f_r.append((er * rr + ei * ri) / den)
                 f_i.append((er * ri - ei * rr) / den)
-        f_v = f_r + f_i
     else:
         big = sympy.BlockMatrix([[Er, -Ei], [Ei, Er]]).as_explicit()
         f_v = _solve_for_derivative(big, list(rhs_r) + list(rhs_i), f"system {name!r}")
+        f_r, f_i = f_v[:lin.nlin], f_v[lin.nlin:]
     (Bar, Bai), (Bbr, Bbi) = _complex_poly(lin.Ba, lr, li), _complex_poly(lin.Bb, lr, li)
     bc_r = Bar * vr0 - Bai * vi0 + Bbr * vr1 - Bbi * vi1
     bc_i = Bai * vr0 + Bar * vi0 + Bbi * vr1 + Bbr * vi1
@@ -200,7 +202,7 @@ def complex_system(lin, *, weight=None, name=None):
     q_r, q_i = Qr * vr - Qi * vi, Qi * vr + Qr * vi
     meas = lambda vv, nu: sum((wk * vk for wk, vk in zip(w, vv)), sympy.S.Zero) - nu  # noqa: E731
     return Model(name, unames=unames, parnames=parnames,
-                 f=list(base.f) + f_v,
+                 f=list(base.f) + list(f_i) + list(f_r),
                  bc=list(base.bc) + list(bc_r) + list(bc_i),
                  ic=list(base.ic) + list(q_r) + list(q_i) + [meas(vr, p.nu_r), meas(vi, p.nu_i)],
                  start=_start(base, 2 * lin.nlin), defaults=_defaults(base),
@@ -235,17 +237,8 @@ def odd_terms_size(lin, t, u, par):
     return out
 
 
-def pad_solution_columns(u, ndim_base, nlin, *, have, want):
-    """Rearrange node values between the layouts [base | v_i] (have='i') and
-    [base | v_r | v_i] (want='ri'), inserting zeros for v_r; or drop v_r
-    (have='ri', want='i')."""
+def append_zero_columns(u, k):
+    """Node values with k zero components appended: base -> imaginary system
+    (k = nlin), imaginary -> complex system (k = nlin, v_r = 0)."""
     u = np.asarray(u, dtype=float)
-    b = u[:, :ndim_base]
-    if have == "i" and want == "ri":
-        return np.hstack([b, np.zeros((u.shape[0], nlin)), u[:, ndim_base:ndim_base + nlin]])
-    if have == "ri" and want == "i":
-        return np.hstack([b, u[:, ndim_base + nlin:ndim_base + 2 * nlin]])
-    if have == "base" and want in ("i", "ri"):
-        k = nlin if want == "i" else 2 * nlin
-        return np.hstack([b, np.zeros((u.shape[0], k))])
-    raise ValueError(f"cannot rearrange layout {have!r} into {want!r}")
+    return np.hstack([u, np.zeros((u.shape[0], k))])
