@@ -62,11 +62,28 @@ endforeach
 problem_srcs = custom_target('problem-modules',
   input: 'tools/generate_problems.py',
   output: problem_outputs,
-  command: [py, '@INPUT@', '@OUTDIR@'],
+  command: [py, '@INPUT@', '@OUTDIR@'] + problem_names,
   # No PYTHONPATH here: pip's isolated build environment reaches its packages
   # (sympy) through PYTHONPATH; the script finds ../python by itself.
   env: {'PYTHONDONTWRITEBYTECODE': '1'},
   depend_files: generator_deps,
+)
+# The rod's eigenvalue systems (issue 7, paper Section 5.3) take minutes to
+# generate: their own target, rebuilt only when the sources they come from change.
+eigen_problem_names = ['rod_eig30', 'rod_eig42']
+eigen_problem_outputs = []
+foreach n : eigen_problem_names
+  eigen_problem_outputs += 'problem_' + n + '.f90'
+endforeach
+eigen_problem_srcs = custom_target('eigen-problem-modules',
+  input: 'tools/generate_problems.py',
+  output: eigen_problem_outputs,
+  command: [py, '@INPUT@', '@OUTDIR@'] + eigen_problem_names,
+  env: {'PYTHONDONTWRITEBYTECODE': '1'},
+  depend_files: files('python/coathanger/symbolic/model.py', 'python/coathanger/symbolic/linear.py',
+    'python/coathanger/symbolic/fortran.py', 'python/coathanger/symbolic/eigensystem.py',
+    'python/coathanger/problems/rod.py', 'python/coathanger/problems/rod_eigen.py',
+    'python/coathanger/rod/linearisation.py'),
 )
 
 # ---------------------------------------------------------------------------
@@ -104,7 +121,7 @@ f2py_outputs = custom_target('f2py-core',
 # The extension. Symbols keep default visibility so that the problem modules'
 # bind(c) routines are exported (Python looks them up with ctypes).
 core_ext = py.extension_module('_core',
-  engine_srcs, problem_srcs, f90wrap_outputs[0], f2py_outputs, fortranobject_c,
+  engine_srcs, problem_srcs, eigen_problem_srcs, f90wrap_outputs[0], f2py_outputs, fortranobject_c,
   include_directories: inc_np,
   dependencies: [py_dep, lapack_dep, blas_dep],
   c_args: ['-DNPY_NO_DEPRECATED_API=NPY_1_9_API_VERSION', '-Wno-unused-function',

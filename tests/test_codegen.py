@@ -29,7 +29,10 @@ pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("FC", "gfortran")) i
                                 reason="gfortran not installed")
 
 ROOT = Path(__file__).resolve().parents[1]
-NAMES = list(BUILTIN)
+#: the rod's eigenvalue systems take minutes to generate and compile: checked in
+#: tests/test_eigen_homotopy.py (Jacobians, the compiled extension), not here
+EIGEN = {"rod_eig30", "rod_eig42"}
+NAMES = [n for n in BUILTIN if n not in EIGEN]
 
 
 @pytest.fixture(scope="session")
@@ -80,7 +83,7 @@ def assert_close_rel(a, b, rel, what):
 
 # --------------------------------------------------------------------- models
 def test_registry():
-    assert set(BUILTIN) == {"exp", "bvp", "lin", "rod", "rod_int"}
+    assert set(BUILTIN) == {"exp", "bvp", "lin", "rod", "rod_int"} | EIGEN
     for n in NAMES:
         m = get_model(n)
         assert isinstance(m, Model) and m.name == n
@@ -475,11 +478,12 @@ def test_compile_cache_and_errors(cache, monkeypatch, tmp_path):
 def test_generate_problems_tool(tmp_path):
     out = tmp_path / "gen"
     env = dict(os.environ)
-    subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), str(out)], check=True, env=env)
+    subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), str(out), *NAMES],
+                   check=True, env=env)
     listed = subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), "--list"],
                             check=True, capture_output=True, text=True, env=env).stdout.split()
-    assert sorted(listed) == sorted(p.name for p in out.iterdir())
-    assert set(listed) == {f"problem_{n}.f90" for n in NAMES}
+    assert sorted(p.name for p in out.iterdir()) == sorted(f"problem_{n}.f90" for n in NAMES)
+    assert set(listed) == {f"problem_{n}.f90" for n in BUILTIN}
     for p in out.iterdir():
         res = subprocess.run([os.environ.get("FC", "gfortran"), "-c", "-Wall", "-Werror",
                               "-Wno-unused-dummy-argument", "-std=f2008", "-J", str(tmp_path), "-o",
@@ -494,7 +498,8 @@ def test_builtin_problem_lookup_in_one_library(tmp_path, monkeypatch, compiled):
     """
     import types
     gen = tmp_path / "gen"
-    subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), str(gen)], check=True)
+    subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), str(gen), *NAMES],
+                   check=True)
     lib = tmp_path / "fake_core.so"
     res = subprocess.run([os.environ.get("FC", "gfortran"), "-O1", "-fPIC", "-shared", "-J", str(tmp_path),
                           "-o", str(lib), *sorted(str(p) for p in gen.iterdir())], capture_output=True, text=True)

@@ -5,7 +5,7 @@
     generate_problems.py --list                print the file names it writes
 
 Without names, every problem of ``coathanger.problems.BUILTIN`` is written
-(exp, bvp, lin, rod, rod_int); each file is written atomically.  The package is
+(exp, bvp, lin, rod, rod_int, rod_eig30, rod_eig42); each file is written atomically.  The package is
 imported from ../python next to this script unless it is already importable
 from PYTHONPATH (the build sets PYTHONPATH to the source tree).
 """

@@ -5,7 +5,7 @@ each (``problem_NAME``) is generated at build time (tools/generate_problems.py)
 and compiled into the extension.
 """
 
-from . import bvp, exp, lin, rod
+from . import bvp, exp, lin, rod, rod_eigen
 
 BUILTIN = {
     "exp": exp.model,
@@ -13,6 +13,8 @@ BUILTIN = {
     "lin": lin.model,
     "rod": rod.model,
     "rod_int": rod.model_int,
+    "rod_eig30": rod_eigen.model30,
+    "rod_eig42": rod_eigen.model42,
 }
 
 _CACHE = {}

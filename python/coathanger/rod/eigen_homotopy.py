@@ -3,11 +3,8 @@
 The extended systems are the built-in problems ``rod_eig30`` (18 + 12: the
 imaginary part of the eigenfunction, lam = i lam_i) and ``rod_eig42``
 (18 + 12 + 12), generated from :func:`coathanger.rod.linearisation.linearisation`
-by :mod:`coathanger.symbolic.eigensystem`.  The eigenfunction measures are
-int exp(z) (x^t + y^t + alpha_3) ds: every family of the unperturbed rod
-(sin a = 0: x^t = sin(n pi s); the y family; torsion: alpha_3 = sin(n pi s))
-has a non-zero one, since int exp(s) sin(n pi s) ds != 0 for every n (a
-constant weight would miss every even mode).
+by :mod:`coathanger.symbolic.eigensystem` (:mod:`coathanger.problems.rod_eigen`:
+the measures' weight).
 
 * :func:`unperturbed_branch_points`: step 1 at T = gamma = omega = B = 0.
 * :func:`eigenpairs`: steps 1-3 at any solution of ``rod`` whose spectrum is
@@ -19,46 +16,30 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-import sympy
-
+from ..problems import rod_eigen
 from ..stability.homotopy import EigenHomotopy, eigenvalue, zero_crossing
 
-__all__ = ["WEIGHTED", "weight", "rod_homotopy", "straight_solution",
+__all__ = ["rod_homotopy", "straight_solution",
            "unperturbed_branch_points", "eigenpairs", "trace_straight", "eigenvalue",
            "zero_crossing"]
 
-#: the perturbation components the measures weight (by exp(z))
-WEIGHTED = ("xt", "yt", "alpha3")
-
-#: discretisation of the homotopy runs on the rod (1e-10 on the unperturbed spectrum:
-#: docs in tests/test_eigen_homotopy.py)
+#: discretisation of the homotopy runs on the rod (the unperturbed spectrum to
+#: 1e-10: tests/test_eigen_homotopy.py)
 ROD_CONSTANTS = {"NTST": 24, "NCOL": 6}
 
 
-def weight(u, p, vnames):
-    """exp(z) on x^t, y^t, alpha_3, zero on the other components."""
-    e = sympy.exp(u.z)
-    return [e if v in WEIGHTED else 0 for v in vnames]
-
-
 def _lin():
-    from .linearisation import linearisation
-    return linearisation("rod")
+    return rod_eigen.linearisation()
 
 
 def imaginary_model():
     """The 30-dimensional system (built-in ``rod_eig30``)."""
-    from ..symbolic.eigensystem import imaginary_system
-    lin = _lin()
-    return imaginary_system(lin, weight=lambda u, p: weight(u, p, lin.vnames), name="rod_eig30")
+    return rod_eigen.model30()
 
 
 def complex_model():
     """The 42-dimensional system (built-in ``rod_eig42``)."""
-    from ..symbolic.eigensystem import complex_system
-    lin = _lin()
-    return complex_system(lin, weight=lambda u, p: weight(u, p, lin.vnames), name="rod_eig42")
+    return rod_eigen.model42()
 
 
 def rod_homotopy(constants=None) -> EigenHomotopy:

@@ -118,7 +118,10 @@ class EigenHomotopy:
     def grow_imaginary(self, bp, *, nu=1.0, ds=None, constants=None):
         """Step 2: switch at a BP of step 1 and grow v_i until nu_i = +-nu."""
         c = self._c(constants)
-        d = run(bp, ISW=-1, UZSTOP={"nu_i": [nu, -nu]}, DS=ds or nu / 10.0, DSMAX=nu / 4.0,
+        # The branch is a straight line (the problem is linear in v): steps may grow
+        # without bound; the arclength also counts every component of v, however
+        # little of it the measure sees.
+        d = run(bp, ISW=-1, UZSTOP={"nu_i": [nu, -nu]}, DS=ds or nu / 10.0, DSMAX=1e6 * nu,
                 NMX=200, **c)
         last = d[0].solutions[-1] if d[0].solutions else None
         if d.status != 0 or last is None or last.ty_name != "UZ":
@@ -134,7 +137,7 @@ class EigenHomotopy:
         start = self._solution(sol_i, u, np.asarray(sol_i.par, float), icp, self.complex)
         c = self._c(constants)
         d = run(start, problem=self.complex, ICP=icp, ISW=1, ISP=0, UZSTOP={"nu_r": [nu]},
-                DS=ds or nu / 10.0, DSMAX=nu / 4.0, NMX=200, **c)
+                DS=ds or nu / 10.0, DSMAX=1e6 * nu, NMX=200, **c)
         last = d[0].solutions[-1] if d[0].solutions else None
         if d.status != 0 or last is None or last.ty_name != "UZ":
             raise HomotopyError(f"step 3: nu_r did not reach {nu} ({d.message or 'no UZ point'})", d)

@@ -1,0 +1,41 @@
+"""The rod's eigenvalue systems of the paper's homotopy (Section 5.3).
+
+``rod_eig30``: the 18 rod states and the imaginary part of the eigenfunction
+(12: x^t, alpha, F^t, m, each ``_i``) for lam = i lam_i; ``rod_eig42``: the
+same and the real part (``_r``) for lam = lam_r + i lam_i.  Parameters: the
+rod's 10, then lam_r, lam_i, nu_r, nu_i (slots 11-14; rod_eig30 names only
+lam_i and nu_i).  Built from :func:`coathanger.rod.linearisation.linearisation`
+by :mod:`coathanger.symbolic.eigensystem`; the measures are
+nu = int exp(z) (x^t + y^t + alpha_3) ds: every family of the unperturbed rod
+(x^t = sin(n pi s); the y family; torsion alpha_3 = sin(n pi s)) has a
+non-zero one, since int exp(s) sin(n pi s) ds != 0 for every n (a constant
+weight misses every even mode).
+"""
+
+import sympy
+
+#: the perturbation components the measures weight (by exp(z))
+WEIGHTED = ("xt", "yt", "alpha3")
+
+
+def weight(u, p, vnames):
+    """exp(z) on x^t, y^t, alpha_3, zero on the other components."""
+    e = sympy.exp(u.z)
+    return [e if v in WEIGHTED else 0 for v in vnames]
+
+
+def linearisation():
+    from ..rod.linearisation import linearisation as lin
+    return lin("rod")
+
+
+def model30():
+    from ..symbolic.eigensystem import imaginary_system
+    lin = linearisation()
+    return imaginary_system(lin, weight=lambda u, p: weight(u, p, lin.vnames), name="rod_eig30")
+
+
+def model42():
+    from ..symbolic.eigensystem import complex_system
+    lin = linearisation()
+    return complex_system(lin, weight=lambda u, p: weight(u, p, lin.vnames), name="rod_eig42")
