@@ -221,3 +221,56 @@ def test_auto07p_runs_the_same_homotopy_on_the_emitted_equations(tmp_path):
     eta, lr, li = auto["s4"][1:]
     exact = toys.beam_eigenvalues(2, P=0.01, eta=eta)
     assert min(abs(exact - complex(lr, li))) < 1e-7
+
+
+# ------------------------------------------------------------------ the rod
+@pytest.fixture(scope="module")
+def rod_unperturbed():
+    """Step 1 on rod_eig30 at T = gamma = omega = B = 0 (P = 0.001, Gamma = 1/1.3, R = 1)."""
+    from coathanger.rod import eigen_homotopy as eh
+    h = eh.rod_homotopy({"EPSS": 1e-12})
+    _, bps = h.branch_points(eh.straight_solution(h), 150.0)
+    return h, bps
+
+
+def _rod_closed_forms(lam_max):
+    from coathanger.rod import exact
+    fam = {"x": exact.x_bending_frequencies(6), "y": exact.y_bending_frequencies(6),
+           "torsion": exact.torsion_frequencies(3)}
+    return sorted((float(mu), name) for name, mus in fam.items() for mu in mus if mu < lam_max)
+
+
+def test_rod_unperturbed_eigenvalues_are_the_branch_points_of_step1(rod_unperturbed):
+    """Section 5.2: sin a = 0, the transcendental y family and torsion, all below 150,
+    each once, as BPs of the 30-dimensional system (NTST = 24, NCOL = 6)."""
+    h, bps = rod_unperturbed
+    want = _rod_closed_forms(150.0)
+    got = [eigenvalue(bp).imag for bp in bps]
+    assert [n for _, n in want].count("torsion") == 2 and len(want) == 10
+    assert len(got) == len(want)
+    assert np.max(np.abs(np.array(got) - [mu for mu, _ in want])) < 1e-10
+
+
+def test_rod_step2_eigenvalues_converge_to_the_closed_forms(rod_unperturbed):
+    h, bps = rod_unperturbed
+    want = _rod_closed_forms(150.0)
+    for bp, (mu, fam) in list(zip(bps, want))[:4]:
+        s2 = h.grow_imaginary(bp).solution
+        assert abs(eigenvalue(s2).imag - mu) < 1e-11 * mu, fam
+
+
+def test_rod_lowest_pair_reaches_zero_at_pi_cubed(rod_unperturbed):
+    """Steps 2, 3, then B released along the straight rod (Section 5.1): lam^2 stays
+    real (lam_r = 0: the problem is symmetric there) and the lowest pair reaches
+    lam = 0 at the first buckling load B = pi^3 (R = 1)."""
+    h, bps = rod_unperturbed
+    s3 = h.grow_real(h.grow_imaginary(bps[0]).solution).solution
+    assert abs(eigenvalue(s3).imag - eigenvalue(bps[0]).imag) < 1e-9
+    from coathanger.rod import eigen_homotopy as eh
+    br = eh.trace_straight(h, s3, 30.0)[0]
+    assert br.par[-1, 0] == pytest.approx(30.0, abs=1e-12)
+    lam_r, lam_i = br.par[:, h.slots["lam_r"] - 1], br.par[:, h.slots["lam_i"] - 1]
+    assert np.max(np.abs(lam_r)) < 1e-10
+    assert np.all(np.diff(lam_i) < 0) and 0.0 < lam_i[-1] < 1.5
+    B_zero, pins = zero_crossing(h, br.solutions[-1], "B")
+    assert abs(B_zero - np.pi ** 3) < 1e-8

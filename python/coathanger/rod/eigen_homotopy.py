@@ -19,7 +19,7 @@ import math
 from ..problems import rod_eigen
 from ..stability.homotopy import EigenHomotopy, eigenvalue, zero_crossing
 
-__all__ = ["rod_homotopy", "straight_solution",
+__all__ = ["rod_homotopy", "straight_solution", "write_auto07p", "AUTO_SCRIPT",
            "unperturbed_branch_points", "eigenpairs", "trace_straight", "eigenvalue",
            "zero_crossing"]
 
@@ -79,3 +79,43 @@ def trace_straight(h, sol_c, B_stop, *, ds=None, dsmax=None, **kw):
 def first_critical_B(n=1, R=1.0):
     """B = (n pi)^3 sqrt(R), where the n-th pair of the straight rod reaches 0 (Section 5.1)."""
     return (n * math.pi) ** 3 * math.sqrt(R)
+
+
+#: an AUTO-07p script running the same homotopy on the emitted files (lowest pair)
+AUTO_SCRIPT = """\
+# steps 1-3 and the trace in B of the rod's lowest pair, as coathanger runs them
+r1 = run(e='rod_eig30', c='rod_eig30')                       # step 1: BPs in lam_i
+bps = [s for s in r1() if s['TY name'] == 'BP']
+print('BP lam_i', [s['lam_i'] for s in bps])
+r2 = run(bps[0], ISW=-1, ISP=0, UZSTOP={'nu_i': [1.0, -1.0]}, DS=0.1, DSMAX=1e6)   # step 2
+r3 = run(r2()[-1], e='rod_eig42', c='rod_eig42')               # step 3 (AUTO pads v_r = 0)
+r4 = run(r3()[-1], ICP=['B', 'lam_r', 'lam_i'], UZSTOP={'B': [30.0]}, DS=0.6, DSMAX=3.0,
+         ISP=0, NMX=400)                                        # trace along the straight rod
+s = r4()[-1]
+print('B', s['B'], 'lam', s['lam_r'], s['lam_i'])
+"""
+
+
+def write_auto07p(directory, *, ntst=ROD_CONSTANTS["NTST"], ncol=ROD_CONSTANTS["NCOL"]):
+    """Write rod_eig30.f90, c.rod_eig30 (step 1), rod_eig42.f90, c.rod_eig42 (step 3)
+    and homotopy.auto (:data:`AUTO_SCRIPT`) into ``directory``: the equations of
+    the built-in problems, for AUTO-07p (``auto-07p homotopy.auto``, OMP_NUM_THREADS=1)."""
+    from pathlib import Path
+
+    from ..problems import get_model
+    from ..symbolic import auto07p_constants, generate_auto07p
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    common = {"NTST": ntst, "NCOL": ncol, "IAD": 0, "EPSL": 1e-12, "EPSU": 1e-12, "EPSS": 1e-10,
+              "ITNW": 9, "NWTN": 3, "ILP": 0, "NMX": 2000}
+    m30, m42 = get_model("rod_eig30"), get_model("rod_eig42")
+    (d / "rod_eig30.f90").write_text(generate_auto07p(m30))
+    (d / "c.rod_eig30").write_text(auto07p_constants(m30, {
+        **common, "ICP": ["lam_i", "nu_i"], "ISP": 2, "DS": 0.5, "DSMAX": 3.0,
+        "UZSTOP": {"lam_i": [150.0]}}))
+    (d / "rod_eig42.f90").write_text(generate_auto07p(m42))
+    (d / "c.rod_eig42").write_text(auto07p_constants(m42, {
+        **common, "ICP": ["nu_r", "lam_r", "lam_i"], "ISP": 0, "DS": 0.1, "DSMAX": 1e6,
+        "UZSTOP": {"nu_r": [1.0]}}))
+    (d / "homotopy.auto").write_text(AUTO_SCRIPT)
+    return d

@@ -190,7 +190,7 @@ def zero_crossing(h, sol_c, parameter, lam_i_values=(0.02, 0.01, 0.005), *, cons
     vals = sorted(lam_i_values, reverse=True)
     li0 = float(sol_c.par[h.slots["lam_i"] - 1])
     d = run(sol_c, problem=h.complex, ICP=["lam_i", parameter, "lam_r"], ISW=1, ISP=0,
-            DS=-min(0.02 * li0, vals[-1]), DSMAX=max(0.05 * li0, vals[0]), DSMIN=1e-9 * li0,
+            DS=-0.1 * (li0 - vals[0]), DSMAX=li0, DSMIN=1e-9 * li0,
             UZR={"lam_i": vals[:-1]}, UZSTOP={"lam_i": [vals[-1]]}, NMX=2000, **c)
     pins = [s for s in d[0].solutions if s.ty_name == "UZ"]
     if len(pins) != len(vals):
