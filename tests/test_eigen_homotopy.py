@@ -274,3 +274,39 @@ def test_rod_lowest_pair_reaches_zero_at_pi_cubed(rod_unperturbed):
     assert np.all(np.diff(lam_i) < 0) and 0.0 < lam_i[-1] < 1.5
     B_zero, pins = zero_crossing(h, br.solutions[-1], "B")
     assert abs(B_zero - np.pi ** 3) < 1e-8
+
+
+@pytest.mark.slow
+def test_rod_b1_trace_agrees_with_a_fresh_step1_at_its_end():
+    """Along b1 (omega = gamma = 0, centred helix, linearised centring condition):
+    the lowest pair traced in B from B = 35 is, at the end of the trace, the
+    lowest BP of step 1 computed afresh on the base solution there; the traced
+    pair stays imaginary (lam_r = 0: b1 is stable, Section 6.1)."""
+    import warnings
+    from coathanger.rod import driver
+    from coathanger.rod import eigen_homotopy as eh
+    from coathanger.results import Solution
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        bp1 = driver.straight_branch({}, nbp=1).branch_points[0]
+        base = driver.helical_branch(bp1, 1, B_stop=35.0)[0].solutions[-1]
+    h = eh.rod_homotopy({"NTST": base.ntst, "NCOL": base.ncol})
+    _, bps = h.branch_points(base, 8.0)
+    assert len(bps) == 2
+    s3 = h.grow_real(h.grow_imaginary(bps[0]).solution).solution
+    br = h.trace(s3, "B", 40.0, ds=0.5, dsmax=2.0, nmx=300)[0]
+    assert br.par[-1, 0] == pytest.approx(40.0, abs=1e-12)
+    assert np.max(np.abs(br.par[:, h.slots["lam_r"] - 1])) < 1e-10
+    end = br.solutions[-1]
+    again = Solution(label=0, ty=0, pt=0, branch=1, ntst=end.ntst, ncol=end.ncol, t=end.t,
+                     u=end.u[:, :h.nbase], par=end.par[:h.base.npar])
+    _, bps40 = h.branch_points(again, 8.0)
+    assert abs(eigenvalue(bps40[0]).imag - eigenvalue(end).imag) < 1e-9
+
+
+def test_bad_input_to_the_builder_is_a_clear_error():
+    lin = toys.beam()
+    with pytest.raises(ValueError, match="weight has 2 entries, expected nlin = 4"):
+        imaginary_system(lin, weight=[1, 1])
+    with pytest.raises(ValueError, match="undeclared symbol"):
+        complex_system(lin, weight=lambda u, p: [u.sigma * __import__("sympy").Symbol("q")] * 4)

@@ -150,8 +150,9 @@ class EigenHomotopy:
         c = self._c(constants)
         stop_key = "RL1" if ds > 0 else "RL0"
         dsmax = dsmax or abs(ds)
-        return run(sol_c, problem=self.complex, ICP=icp, ISW=1, DS=ds, DSMAX=dsmax,
-                   DSMIN=1e-6 * dsmax, NMX=nmx, **{stop_key: stop}, **{**c, **kw})
+        settings = {**c, "ISW": 1, "DS": ds, "DSMAX": dsmax, "DSMIN": 1e-6 * dsmax, "NMX": nmx,
+                    stop_key: stop, **kw}
+        return run(sol_c, problem=self.complex, ICP=icp, **settings)
 
     def eigenpairs(self, base_sol, lam_i_max, *, count=None, nu=1.0, constants=None, **kw):
         """Steps 1-3 for the first ``count`` BPs: list of (BP, step-2, step-3) solutions."""

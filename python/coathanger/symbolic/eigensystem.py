@@ -62,11 +62,6 @@ def _complex_poly(mats, lr, li):
     return re, im
 
 
-def _is_identity(mats):
-    e0, e1, e2 = mats
-    return e0 == sympy.eye(e0.shape[0]) and e1.is_zero_matrix and e2.is_zero_matrix
-
-
 def _solve_for_derivative(E, rhs, what):
     """v' = E^{-1} rhs symbolically (E constant in v, possibly dependent on base state)."""
     if E == sympy.eye(E.shape[0]):
@@ -107,12 +102,6 @@ def _defaults(base):
     return list(base.defaults) + [0.0] * len(EIGEN_PARNAMES)
 
 
-def _vsyms(model, names):
-    return (sympy.Matrix([model.u[n] for n in names]),
-            sympy.Matrix([model.u0[n] for n in names]),
-            sympy.Matrix([model.u1[n] for n in names]))
-
-
 def _names(lin, suffix):
     return [f"{v}_{suffix}" for v in lin.vnames]
 
@@ -148,7 +137,7 @@ def imaginary_system(lin, *, weight=None, name=None):
     return Model(name, unames=unames, parnames=parnames, f=f, bc=bc, ic=ic,
                  start=_start(base, lin.nlin), defaults=_defaults(base),
                  npar=base.npar + len(EIGEN_PARNAMES),
-                 numeric_start=base.numeric_start,
+                 start_par=base.start_par, numeric_start=base.numeric_start,
                  doc=f"{base.name} + imaginary part of its eigenfunction, lam = i lam_i "
                      f"(lam-odd terms omitted); eigenvalues are BPs in lam_i")
 
@@ -207,7 +196,7 @@ def complex_system(lin, *, weight=None, name=None):
                  ic=list(base.ic) + list(q_r) + list(q_i) + [meas(vr, p.nu_r), meas(vi, p.nu_i)],
                  start=_start(base, 2 * lin.nlin), defaults=_defaults(base),
                  npar=base.npar + len(EIGEN_PARNAMES),
-                 numeric_start=base.numeric_start,
+                 start_par=base.start_par, numeric_start=base.numeric_start,
                  doc=f"{base.name} + real and imaginary parts of its eigenfunction, "
                      f"lam = lam_r + i lam_i")
 
