@@ -8,7 +8,7 @@ generated into the same file and gives the problem a spectrum
 (:func:`coathanger.spectrum`).
 """
 
-from . import bvp, exp, gyrostring, lin, rod
+from . import bvp, exp, gyrostring, lin, rod, rod_eigen
 
 BUILTIN = {
     "exp": exp.model,
@@ -17,8 +17,9 @@ BUILTIN = {
     "rod": rod.model,
     "rod_int": rod.model_int,
     "gyrostring": gyrostring.model,
+    "rod_eig30": rod_eigen.model30,
+    "rod_eig42": rod_eigen.model42,
 }
-
 
 
 def _rod_linearisation(model):
