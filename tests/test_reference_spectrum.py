@@ -1,4 +1,9 @@
-"""Tests of the independent reference spectra in tests/reference/ (closed forms, symmetries, refinement)."""
+"""Tests of the independent reference spectra in tests/reference/ (closed forms, symmetries, refinement).
+
+Each check of the reference itself runs in the default suite once; its
+repetitions over more parameter values are marked slow (dense eigenproblems
+of the Chebyshev discretisation take tens of seconds each).
+"""
 
 import numpy as np
 import pytest
@@ -13,7 +18,7 @@ PI3 = np.pi ** 3
 
 # --- 1. unperturbed closed forms ------------------------------------------------
 
-@pytest.mark.parametrize("R", [1.0, 0.55])
+@pytest.mark.parametrize("R", [1.0, pytest.param(0.55, marks=pytest.mark.slow)])
 def test_unperturbed_closed_forms_match_collocation(R):
     """Section 5.2's three families, merged, against the collocated B = 0 spectrum at two n."""
     exact, fam = rs.unperturbed_eigenvalues(R=R, count=12)
@@ -80,7 +85,7 @@ def test_pin_with_whirl_is_not_formula_B():
     assert np.all(rs.formula_B(np.arange(1, 4), 0.0, 2.0) - bs > 0.4)
 
 
-@pytest.mark.parametrize("R", [1.0, 0.55])
+@pytest.mark.parametrize("R", [1.0, pytest.param(0.55, marks=pytest.mark.slow)])
 def test_lowest_pair_reaches_zero_at_buckling(R):
     """lambda^2 of the lowest mode passes through 0 at B_1 = pi^3 sqrt(R): simple zero, sign change."""
     b1 = PI3 * np.sqrt(R)
@@ -143,7 +148,14 @@ CASES = [dict(B=0.0), dict(B=20.0), dict(B=35.0), dict(B=100.0), dict(B=300.0),
          dict(B=35.0, omega=2.0, end="slide")]
 
 
-@pytest.mark.parametrize("case", CASES, ids=lambda c: ",".join(f"{k}={v}" for k, v in c.items()))
+def _case_id(c):
+    return ",".join(f"{k}={v}" for k, v in c.items())
+
+
+# one damped and whirling case by default, the rest slow
+@pytest.mark.parametrize("case", [c if c == dict(B=35.0, omega=2.0, gamma=0.05) else
+                                  pytest.param(c, marks=pytest.mark.slow, id=_case_id(c)) for c in CASES],
+                         ids=_case_id)
 def test_refinement_converges(case):
     """The lowest six agree to 1e-10 (relative to max(1, |lambda|)) between n = 36 and n = 56."""
     a = rs.straight_rod_eigenvalues(count=6, n=36, **case)
@@ -189,7 +201,8 @@ def test_no_helix_below_its_branch_point():
         rh.helix_theta(100.0, 2)
 
 
-@pytest.mark.parametrize("B,T,omega,end", [(20.0, 5.0, 2.0, "pin"), (300.0, 0.0, 1.0, "slide")])
+@pytest.mark.parametrize("B,T,omega,end", [(20.0, 5.0, 2.0, "pin"),
+                                            pytest.param(300.0, 0.0, 1.0, "slide", marks=pytest.mark.slow)])
 def test_full_linearisation_reproduces_beam_reduction(B, T, omega, end):
     """Two independent routes to the straight-rod spectrum: complex-step 18-component PDE vs derived beam equations."""
     full = rh.straight_eigenvalues(B, T, omega, end=end, n=24, count=8)
