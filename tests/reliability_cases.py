@@ -22,6 +22,8 @@ class Case:
 
 
 H = "tests/test_hardening.py::"
+C = "tests/test_engine_contract.py::"
+T = "tests/test_rod_twist.py::"
 
 CASES = [
     # ---------------------------------------------------------------- CLI
@@ -149,7 +151,61 @@ CASES = [
          H + "test_a_run_fills_the_provenance_fields"),
     Case("results", "getattr defaults for provenance", "grep runner.py rod/driver.py",
          "none left", H + "test_no_late_attributes_or_getattr_defaults_on_results"),
-    # ------------------------------------------------------------------
-    # Other hardening work (settings validation, engine failure paths,
-    # Ctrl-C, twisted supports, fresh-machine CI) adds its cases here.
+    # ----------------------------------------------------------- settings
+    Case("settings", "DS = nan, DSMAX = nan, DS = 0, NTST = 1e8 on the command line",
+         "coathanger run exp -c demos/c.exp --out x DS=nan",
+         "one line naming the key, exit != 0, no traceback, no hang (DS=nan hung forever; "
+         "NTST=1e8 killed the interpreter)", C + "test_cli_gives_one_clear_line_and_never_hangs"),
+    Case("settings", "non-finite or out-of-range values in a constants file (EPSL=-1, EPSS=nan, "
+         "ISW=2, NTST=3e9, ...)", "a c. file with the bad line appended",
+         "ConstantsError naming key, file and line", C + "test_bad_values_name_key_file_and_line"),
+    Case("settings", "non-finite PAR / UZR values, negative THL", "ch.run('exp', c=..., PAR={1: inf})",
+         "ConstantsError naming the key", C + "test_uzr_and_par_values_must_be_finite"),
+    Case("settings", "bad settings given to the engine directly (bypassing Python)",
+         "coathanger_api.run_continuation with ITNW=0, NCOL=8, RL0 > RL1, ...",
+         "refused before running, with the setting named", C + "test_the_engine_refuses_bad_settings_before_running"),
+    Case("settings", "a workspace larger than 2 GiB", "ch.run('exp', NTST=100000000)",
+         "refused before allocating (was a Fortran allocation failure killing Python)",
+         C + "test_too_much_memory_is_refused_before_allocating"),
+    Case("settings", "two definitions of the defaults", "constants.DEFAULTS vs settings_t",
+         "AUTO-07p's defaults in constants.py only; settings cross by name",
+         C + "test_defaults_are_autos_and_only_in_constants"),
+    # ------------------------------------------------------------- engine
+    Case("engine", "a fold whose location fails (NaN next to it)", "a model whose f is NaN in a window",
+         "reported as not located (RG point, EventNotLocatedWarning), never typed LP",
+         C + "test_a_fold_that_cannot_be_located_is_reported_not_typed_lp"),
+    Case("engine", "a user value whose location fails", "UZR inside the NaN window",
+         "reported as not located", C + "test_a_user_value_that_cannot_be_located_is_reported"),
+    Case("engine", "a branch point whose location fails", "a BP inside the NaN window",
+         "reported as not located (the old fallback typed a BP 0.05 off)",
+         C + "test_a_branch_point_that_cannot_be_located_is_reported"),
+    Case("engine", "a Jacobian that cannot be factored at the start", "NaN in one Jacobian entry",
+         "the run is refused with the reason", C + "test_a_jacobian_that_cannot_be_factored_at_the_start_is_reported"),
+    Case("engine", "a Jacobian that cannot be factored while confirming an event", "NaN at the event",
+         "the run ends in MX, keeping the branch",
+         C + "test_a_jacobian_that_cannot_be_factored_to_confirm_an_event_ends_in_mx"),
+    Case("engine", "a Jacobian that cannot be factored after mesh adaption", "NaN on the new mesh",
+         "the old mesh is kept", C + "test_a_jacobian_that_cannot_be_factored_after_mesh_adaption_keeps_the_mesh"),
+    Case("engine", "another Python thread during a long run", "threading.Thread(...) beside ch.run(...)",
+         "it keeps running (the engine releases the GIL)", C + "test_another_thread_runs_during_a_run"),
+    Case("engine", "Ctrl-C during a run", "SIGINT to a process running a long continuation",
+         "KeyboardInterrupt carrying the partial branch, which restarts (was RuntimeError: Interrupt occured, "
+         "branch lost)", C + "test_ctrl_c_keeps_the_branch_and_raises_keyboard_interrupt"),
+    # --------------------------------------------------------- rod scenes
+    Case("scenes", "twisted supports", "coathanger scene fig04 --set chi=0.3",
+         "b0..b6 computed, every point within the tolerance of Appendix B's twisted helices (was "
+         "'centring the helix next to BP1: starting solution did not converge')",
+         T + "test_fig04_twisted"),
+    Case("scenes", "compression past the first buckling load", "coathanger scene fig04 --set T=-40",
+         "branch points matched to n = -2, -1, 3, 4, 5, 6 by their exact values, every stop reached, "
+         "no warning (were matched to the wrong n, branches stopped at NMX)",
+         T + "test_fig04_compression_matches_n_by_value"),
+    Case("scenes", "a mesh too coarse for the scene", "coathanger scene fig04 --set NTST=1",
+         "SceneWarning and JSON warnings: missing branch points, points off the exact helices "
+         "(were dropped silently)", T + "test_fig04_coarse_mesh_warns"),
+    Case("scenes", "parameters a scene cannot compute (R <= 0, Gamma <= 0, P < 0, chi with fig05...)",
+         "coathanger scene fig05 --set chi=0.3", "refused with one line before computing",
+         T + "test_validate_refuses"),
+    Case("scenes", "a branch stopped by NMX before its stop", "helical_branch(..., nmx=5)",
+         "reported (warning, 'stop_reached': false in the JSON)", T + "test_branch_stopped_by_nmx_is_reported"),
 ]
