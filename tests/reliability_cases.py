@@ -191,6 +191,9 @@ CASES = [
     Case("engine", "Ctrl-C during a run", "SIGINT to a process running a long continuation",
          "KeyboardInterrupt carrying the partial branch, which restarts (was RuntimeError: Interrupt occured, "
          "branch lost)", C + "test_ctrl_c_keeps_the_branch_and_raises_keyboard_interrupt"),
+    Case("CLI", "Ctrl-C during coathanger run", "SIGINT to coathanger run ... NMX=100000",
+         "the points computed so far are written as b./s./d., one line 'interrupted', exit 130",
+         C + "test_ctrl_c_in_the_cli_writes_the_points_computed"),
     # --------------------------------------------------------- rod scenes
     Case("scenes", "twisted supports", "coathanger scene fig04 --set chi=0.3",
          "b0..b6 computed, every point within the tolerance of Appendix B's twisted helices (was "

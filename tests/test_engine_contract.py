@@ -458,3 +458,21 @@ def test_ctrl_c_keeps_the_branch_and_raises_keyboard_interrupt(tmp_path):
     assert npts > 10 and ty == 9 and status == engine.STATUS_CANCELLED and label > 0 and pt == npts
     assert "restarted 5" in out
     assert "Traceback" not in err and "Fatal" not in err and "corrupted" not in err
+
+
+def test_ctrl_c_in_the_cli_writes_the_points_computed(tmp_path):
+    out = tmp_path / "out"
+    args = [sys.executable, "-m", "coathanger.cli", "run", "exp", "-c", str(C_EXP), "--out", str(out)]
+    args += [f"{k}={v}" for k, v in LONG.items() if k != "c"]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(20.0)        # start-up (slow on a loaded machine), then well into the long run
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    b = (out / "b.exp").read_text()
+    assert (out / "s.exp").stat().st_size > 0 and len(b.splitlines()) > 10

@@ -55,12 +55,16 @@ def cmd_run(args) -> int:
     if constants is None and os.path.exists(f"c.{name}"):
         constants = f"c.{name}"
     overrides = dict(parse_overrides(args.overrides))
+    from .engine import Interrupted
     try:
         diagram = run(problem, c=constants, s=args.solutions, **overrides)
-    except RunError as exc:
+    except (RunError, Interrupted) as exc:
         # write what was computed (if anything), then report the reason
         if exc.diagram is not None and len(exc.diagram[0]):
             _write(exc.diagram, name, args.out, save)
+            if isinstance(exc, Interrupted):
+                print(f"coathanger: interrupted: the {len(exc.diagram[0])} points computed are in "
+                      f"{args.out}", file=sys.stderr)
         raise
     b = diagram[0]
     if not len(b):
