@@ -3,6 +3,7 @@
     coathanger run PROBLEM [-c CONSTANTS] [-s SOLUTIONS] [--out DIR] [KEY=VALUE ...]
     coathanger scene NAME --out DIR [--set KEY=VALUE ...]
     coathanger scene --list
+    coathanger spectrum --branch straight|bN --out DIR [--count K] [--set KEY=VALUE ...]
     coathanger problems
 """
 
@@ -114,6 +115,73 @@ def cmd_scene(args) -> int:
     return 0
 
 
+#: --set aliases of the spectrum command (Fortran names are case-blind: the rod calls it damping)
+SPECTRUM_ALIASES = {"gamma": "damping"}
+
+
+def parse_spectrum_settings(items):
+    """(rod parameters, constants) from --set KEY=VALUE: the scenes' keys, damping (or
+    gamma) and LINBC."""
+    import ast
+    from .rod.stability import BRANCH_PARAMS
+    from .scenes import _scene
+    own, rest = {}, []
+    for item in items:
+        key, _, text = item.partition("=")
+        key = SPECTRUM_ALIASES.get(key.strip(), key.strip())
+        if key in BRANCH_PARAMS and key not in _scene.ROD_PARAMS:
+            if not _:
+                raise CLIError(f"spectrum: --set {item!r}: expected KEY=VALUE")
+            try:
+                own[key] = ast.literal_eval(text.strip())
+            except (ValueError, SyntaxError):
+                raise CLIError(f"spectrum: --set {key}={text.strip()}: not a number") from None
+        else:
+            rest.append(item)
+    try:
+        settings = _scene.parse_settings(rest)
+    except ValueError as exc:
+        raise CLIError(f"spectrum: {exc}") from None
+    params = {k: v for k, v in settings.items() if k in _scene.ROD_PARAMS}
+    params.update(own)
+    constants = {k: v for k, v in settings.items() if k not in _scene.ROD_PARAMS}
+    return params, constants
+
+
+def cmd_spectrum(args) -> int:
+    import json
+    from .autofiles import check_output_directory
+    from .rod import stability
+    from .scenes import _scene
+    if args.count < 1:
+        raise CLIError(f"spectrum: --count must be a positive integer, got {args.count}")
+    try:
+        stability.parse_branch(args.branch)
+    except ValueError as exc:
+        raise CLIError(f"spectrum: {exc}") from None
+    params, constants = parse_spectrum_settings(args.set or [])
+    check_output_directory(args.out)
+    t0 = time.perf_counter()
+    result = stability.spectrum_on_branch(args.branch, params, args.count, constants)
+    result["seconds"] = time.perf_counter() - t0
+    png, js = (os.path.join(args.out, f"spectrum.{e}") for e in ("png", "json"))
+    tmp_png, tmp_js = _scene._temporary(png), _scene._temporary(js)
+    try:
+        stability.draw_spectrum(result, tmp_png)
+        with open(tmp_js, "w") as f:
+            json.dump(result, f, indent=1)
+        os.replace(tmp_png, png)
+        os.replace(tmp_js, js)
+    finally:
+        for tmp in (tmp_png, tmp_js):
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+    lam = result["eigenvalues"]
+    print(f"spectrum {result['branch']}: {len(lam)} eigenvalues, max Re = {result['max_re']:.3g}, "
+          f"wrote {png} and {js} ({result['seconds']:.2f} s)")
+    return 0
+
+
 def cmd_problems(args) -> int:
     from .problems import BUILTIN, get_model
     for name in BUILTIN:
@@ -142,7 +210,14 @@ def main(argv=None) -> int:
     sc.set_defaults(func=cmd_scene)
     pr = sub.add_parser("problems", help="list the built-in problems")
     pr.set_defaults(func=cmd_problems)
-    for sp in (r, sc, pr):
+    spc = sub.add_parser("spectrum", help="eigenvalues of the rod on a branch (spectrum.json, .png)")
+    spc.add_argument("--branch", required=True, help="straight, or bN (the N-th helical branch)")
+    spc.add_argument("--out", default=".")
+    spc.add_argument("--count", type=int, default=10, help="eigenvalues with Im >= 0 (default 10)")
+    spc.add_argument("--set", nargs="*", metavar="KEY=VALUE",
+                     help="B, omega, T, chi, P, R, Gamma, damping (or gamma), LINBC, or constants (NTST, NCOL, ...)")
+    spc.set_defaults(func=cmd_spectrum)
+    for sp in (r, sc, pr, spc):
         sp.add_argument("--debug", action="store_true",
                         help="show the Python traceback of an error")
     # KEY=VALUE overrides may also follow the options (AUTO users write them last).

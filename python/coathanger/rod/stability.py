@@ -1,0 +1,308 @@
+"""Stability of the rod's equilibria from the direct spectrum (issue 7, items 5-6).
+
+* :func:`solution_on_branch` -- the rod solution on ``'straight'`` or ``'bN'`` at given parameters.
+* :func:`spectrum_on_branch` -- its eigenvalues (what ``coathanger spectrum`` writes).
+* :func:`point_spectrum` -- the spectrum of one solution, with a shift that is never an eigenvalue.
+* :func:`representatives` -- one eigenvalue of each pair +-lambda (Re > 0, or Re = 0 and Im >= 0).
+* :func:`connect_paths` -- eigenvalues connected point to point by an assignment on |lambda_a - lambda_b|.
+* :func:`locate_special_points` -- where a representative leaves (or returns to) the imaginary
+  axis, located by bisection in the parameter on the spectrum.
+
+Last boundary conditions: the paper's own (LINBC = -1, i.e. as ENDBC): y(1) = 0 on the
+straight rod (problem ``rod``, ENDBC = 0), the linearised centring condition (per:bc12)
+on the helical branches (ENDBC = 1).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+from ..runner import RunError, run
+from . import driver
+
+__all__ = ["BRANCH_PARAMS", "parse_branch", "solution_on_branch", "spectrum_on_branch",
+           "point_spectrum", "representatives", "connect_paths", "locate_special_points",
+           "continue_to", "AXIS_TOL"]
+
+#: parameters of a spectrum beyond the statics' (they do not change the equilibrium)
+BRANCH_PARAMS = driver.ROD_PARAMS + ("damping", "LINBC")
+#: |Re lambda| <= AXIS_TOL (1 + |lambda|): on the imaginary axis.  The direct spectrum's
+#: real parts of imaginary eigenvalues are below 1e-9 (docs/spectrum.md).
+AXIS_TOL = 1e-7
+#: shifts tried in turn: small, off both axes, so that none is an eigenvalue of the rod
+_SHIFTS = (1.3e-3 + 0.7e-3j, -2.1e-3 + 1.7e-3j, 4.3e-2 + 3.1e-2j)
+_PARNAMES = ("B", "omega", "T", "chi", "P", "R", "Gamma", "ENDBC", "damping", "LINBC")
+
+
+def parse_branch(branch) -> int:
+    """0 for 'straight', N for 'bN' (N >= 1); ValueError otherwise."""
+    if branch == "straight":
+        return 0
+    m = re.fullmatch(r"b([1-9][0-9]*)", str(branch))
+    if not m:
+        raise ValueError(f"unknown branch {branch!r}: give 'straight' or 'bN' (N = 1, 2, ...)")
+    return int(m.group(1))
+
+
+def _with_par(sol, **values):
+    """A copy of ``sol`` with parameters changed that do not change the equilibrium
+    (B on the straight rod; damping, LINBC everywhere)."""
+    out = sol.copy()
+    for k, v in values.items():
+        out.par[_PARNAMES.index(k)] = float(v)
+    return out
+
+
+def continue_to(sol, name, target, *, ds=0.05, dsmax=0.2, nmx=400):
+    """Continue ``sol`` in parameter ``name`` to exactly ``target`` (a UZ stop).
+
+    The step's sign is chosen so that the parameter moves toward the target;
+    the same ``problem`` and its constants (NTST, NCOL, ...) are kept."""
+    i = _PARNAMES.index(name)
+    p0 = float(sol.par[i])
+    if p0 == float(target):
+        return sol
+    toward = math.copysign(1.0, target - p0)
+    if sol.pardot is not None and len(sol.icp) and sol.icp[0] == i + 1 and sol.pardot[0] != 0:
+        toward *= math.copysign(1.0, sol.pardot[0])       # DS is along the stored direction
+    lo, hi = sorted((p0, float(target)))
+    span = hi - lo
+    d = run(sol, ICP=[name], UZSTOP={name: [float(target)]}, DS=toward * min(ds, dsmax), DSMAX=dsmax,
+            NMX=nmx, RL0=lo - span - 1.0, RL1=hi + span + 1.0, ISP=0, ILP=0, NPR=0)
+    uz = [s for s in d[0].solutions if s.ty_name == "UZ"]
+    if not uz:
+        raise RunError(f"continuation in {name} from {p0:.10g} did not reach {target:.10g} "
+                       f"(ended at {d[0].par[-1, i]:.10g}: {d.message or 'EP'})", d)
+    return uz[0]
+
+
+def helical_start(n, params, constants=None):
+    """(branch point BP_n of the static straight rod, its B) for the parameters'
+    T, chi, P, R, Gamma (omega = 0: the branches are left in statics)."""
+    static = {k: params[k] for k in ("T", "chi", "P", "R", "Gamma") if k in params}
+    straight = driver.straight_branch({**static, "B": 0.0, "omega": 0.0}, dict(constants or {}),
+                                      nbp=n, problem="rod")
+    if len(straight.branch_points) < n:
+        raise RunError(f"the straight rod: only {len(straight.branch_points)} branch points found, "
+                       f"b{n} needs BP{n}", straight.diagram)
+    bp = straight.branch_points[n - 1]
+    return bp, float(bp.par[0])
+
+
+def solution_on_branch(branch, params, constants=None):
+    """The rod solution on ``branch`` ('straight' or 'bN') at ``params``.
+
+    straight: the straight rod (problem ``rod``, y(1) = 0) at the given parameters.
+    bN: from BP_N of the static straight rod along b_N to exactly the given B
+    (UZ stop), then by continuation in omega to the given omega if non-zero.
+    ``damping`` and ``LINBC`` are set on the result (they do not change it).
+    """
+    n = parse_branch(branch)
+    p = {**driver.DEFAULT_PARAMS, "damping": 0.0, "LINBC": -1.0, **params}
+    unknown = sorted(set(p) - set(BRANCH_PARAMS))
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(BRANCH_PARAMS)}")
+    for k, v in p.items():
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+            raise ValueError(f"parameter {k} must be a finite number, got {v!r}")
+    if p["R"] <= 0 or p["Gamma"] <= 0 or p["P"] < 0:
+        raise ValueError(f"need R > 0, Gamma > 0, P >= 0 (got R={p['R']}, Gamma={p['Gamma']}, P={p['P']})")
+    consts = {**driver.DEFAULT_CONSTANTS, **(constants or {})}
+    extra = {"damping": p["damping"], "LINBC": p["LINBC"]}
+    statics = {k: p[k] for k in driver.ROD_PARAMS}
+    if n == 0:
+        d = run("rod", PAR=driver._par(statics, ENDBC=0.0), ICP=["B"], NMX=1, ISP=0, ILP=0,
+                **{k: v for k, v in consts.items() if k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS",
+                                                            "ITNW", "NWTN", "IAD")})
+        if not d[0].solutions:
+            raise RunError(f"the straight rod: no solution ({d.message})", d)
+        return _with_par(d[0].solutions[0], **extra)
+    bp, B_n = helical_start(n, p, consts)
+    B = float(p["B"])
+    if not B > B_n:
+        raise ValueError(f"B = {B:g} lies at or below BP{n} = {B_n:.10g}: b{n} starts there "
+                         f"(give B > {B_n:.6g})")
+    d = driver.helical_branch(bp, n, B_stop=B + 0.05 * (B - B_n) + 1e-3,
+                              constants={**consts, "UZR": {"B": [B]}})
+    uz = [s for s in d[0].solutions if s.ty_name == "UZ"]
+    if not uz:
+        raise RunError(f"b{n} did not reach B = {B:g} (ended at B = {d[0].par[-1, 0]:.10g}: "
+                       f"{d.message or 'EP'})", d)
+    sol = uz[0]
+    if p["omega"] != 0.0:
+        sol = continue_to(sol, "omega", p["omega"], ds=0.05, dsmax=0.1)
+    return _with_par(sol, **extra)
+
+
+def point_spectrum(sol, count, *, estimate=False, refine=True):
+    """The ``count`` eigenvalues of ``sol`` nearest the origin (a Spectrum).
+
+    The shift is a small complex number, not 0: at a branch point 0 is an eigenvalue
+    and P(0) is singular; the next shift is tried if P(shift) is singular."""
+    import coathanger
+    from ..spectral import SingularShiftError
+    last = None
+    for shift in _SHIFTS:
+        try:
+            return coathanger.spectrum(sol, count=count, shift=shift, estimate=estimate, refine=refine)
+        except SingularShiftError as exc:
+            last = exc
+    raise last
+
+
+def on_axis(lam):
+    lam = np.asarray(lam)
+    return np.abs(lam.real) <= AXIS_TOL * (1.0 + np.abs(lam))
+
+
+def representatives(lam):
+    """One eigenvalue of each pair +-lambda: Re > 0, or on the imaginary axis with Im >= 0,
+    sorted by |lambda|.  For undamped (Hamiltonian) problems the spectrum is symmetric
+    under lambda -> -lambda and lambda -> conj(lambda), so this is one eigenvalue per pair;
+    an unstable pair shows as its Re > 0 member."""
+    lam = np.asarray(lam, complex)
+    ax = on_axis(lam)
+    keep = (ax & (lam.imag >= -AXIS_TOL * (1.0 + np.abs(lam)))) | (~ax & (lam.real > 0))
+    out = lam[keep]
+    return out[np.argsort(np.abs(out), kind="stable")]
+
+
+def lowest_pairs(sol, k, **kw):
+    """The k representatives nearest 0 (computed from 2k + 6 eigenvalues)."""
+    sp = point_spectrum(sol, 2 * k + 6, **kw)
+    reps = representatives(sp.eigenvalues)
+    if len(reps) < k:
+        raise RuntimeError(f"only {len(reps)} eigenvalue pairs found among {len(sp)} (wanted {k})")
+    return reps[:k], sp
+
+
+def connect_paths(rows):
+    """Eigenvalues per point (list of (k,) complex arrays) -> (npts, k) array whose
+    columns are paths: each point's eigenvalues assigned to the previous point's
+    by scipy.optimize.linear_sum_assignment on |lambda_a - lambda_b|."""
+    from scipy.optimize import linear_sum_assignment
+    rows = [np.asarray(r, complex) for r in rows]
+    k = min(len(r) for r in rows)
+    out = np.empty((len(rows), k), complex)
+    out[0] = rows[0][:k]
+    for i in range(1, len(rows)):
+        cand = rows[i]
+        cost = np.abs(out[i - 1][:, None] - cand[None, :])
+        ri, ci = linear_sum_assignment(cost)
+        out[i, ri] = cand[ci]
+    return out
+
+
+def _n_off_axis(reps):
+    return int(np.count_nonzero(~on_axis(reps)))
+
+
+def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1e-10,
+                          fixed=None, max_steps=60):
+    """Special points between consecutive points whose number of off-axis pairs
+    (among the k lowest) differs, located by bisection in the parameter ``name``.
+
+    ``solution_at(value)`` -> a Solution at that parameter value.  Returns a list of
+    dicts: type BP (the pair passes through 0: lambda^2 crosses 0) or, when it leaves
+    the axis at Im != 0, HH (undamped: two imaginary pairs collide) / HB (damped);
+    B, omega, gamma, R and lambda of the pair at the located point, 'located':
+    'spectrum bisection', 'tolerance' (the bracket's final width)."""
+    found = []
+    fixed = dict(fixed or {})
+    for i in range(len(values) - 1):
+        a, b = float(values[i]), float(values[i + 1])
+        na, nb = _n_off_axis(reps_rows[i]), _n_off_axis(reps_rows[i + 1])
+        if na == nb:
+            continue
+        lo_val, hi_val, lo_n = a, b, na
+        reps_hi = reps_rows[i + 1]
+        steps = 0
+        while abs(hi_val - lo_val) > rtol * max(1.0, abs(lo_val)) and steps < max_steps:
+            mid = 0.5 * (lo_val + hi_val)
+            reps_mid, _ = lowest_pairs(solution_at(mid), k, refine=False)
+            if _n_off_axis(reps_mid) == lo_n:
+                lo_val = mid
+            else:
+                hi_val, reps_hi = mid, reps_mid
+            steps += 1
+        at = 0.5 * (lo_val + hi_val)
+        # the pair that changed: the off-axis one nearest the axis on the side with more of them
+        reps_lo, _ = lowest_pairs(solution_at(lo_val), k)
+        reps_h, _ = lowest_pairs(solution_at(hi_val), k)
+        more, fewer = (reps_h, reps_lo) if _n_off_axis(reps_h) > _n_off_axis(reps_lo) else (reps_lo, reps_h)
+        off = more[~on_axis(more)]
+        new = off[np.argmin([np.min(np.abs(z - fewer)) for z in off])]
+        lam = fewer[np.argmin(np.abs(fewer - new))]           # on the axis, at the point
+        if abs(new.imag) <= 1e-3 * max(1.0, abs(new)) and abs(lam) < 1e-2 * max(1.0, np.abs(more).max()):
+            kind = "BP"
+            lam = 0.5 * (lam + new)
+        else:
+            kind = "HH" if fixed.get("damping", 0.0) == 0.0 else "HB"
+        sp = {**fixed, name: at}
+        found.append({"type": kind, "B": sp.get("B"), "omega": sp.get("omega"),
+                      "gamma": sp.get("damping"), "R": sp.get("R"),
+                      "lambda": [float(lam.real), float(abs(lam.imag))],
+                      "direction": "leaves the axis" if nb > na else "returns to the axis",
+                      "located": "spectrum bisection", "tolerance": abs(hi_val - lo_val),
+                      "bisection_steps": steps})
+    return found
+
+
+def spectrum_on_branch(branch, params, count=10, constants=None):
+    """What ``coathanger spectrum`` writes: a dict with 'params', 'branch',
+    'eigenvalues' ([[re, im], ...]: the ``count`` eigenvalues with Im >= 0 nearest
+    the origin, sorted by |lambda|), 'estimate' (for each, the distance to the
+    nearest eigenvalue on the mesh with every interval halved) and 'backward'."""
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise ValueError(f"count must be a positive integer, got {count!r}")
+    n = parse_branch(branch)
+    sol = solution_on_branch(branch, params, constants)
+    # Im >= 0 halves the spectrum (real problems: conjugate pairs); real eigenvalues count once.
+    sp = point_spectrum(sol, 2 * count + 4, estimate=True)
+    lam = sp.eigenvalues
+    keep = np.nonzero(lam.imag >= -AXIS_TOL * (1.0 + np.abs(lam)))[0]
+    keep = keep[np.argsort(np.abs(lam[keep]), kind="stable")][:count]
+    if len(keep) < count:
+        raise RuntimeError(f"only {len(keep)} eigenvalues with Im >= 0 among {len(lam)} computed")
+    par = {nm: float(sol.par[i]) for i, nm in enumerate(_PARNAMES)}
+    return {"params": {**par, "problem": sol.problem.name if sol.problem is not None else "rod",
+                       "NTST": int(sol.ntst), "NCOL": int(sol.ncol)},
+            "branch": branch if n else "straight",
+            "eigenvalues": [[float(z.real), float(z.imag)] for z in lam[keep]],
+            "estimate": [float(e) for e in sp.estimate[keep]],
+            "backward": [float(e) for e in sp.backward[keep]],
+            "max_re": float(max(z.real for z in lam[keep])),
+            "shift": [sp.shift.real, sp.shift.imag]}
+
+
+def draw_spectrum(result, path):
+    """spectrum.png: the eigenvalues of ``spectrum_on_branch`` in the complex plane."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    lam = np.array(result["eigenvalues"], float).reshape(-1, 2)
+    p = result["params"]
+    fig, ax = plt.subplots(figsize=(5.6, 4.6))
+    ax.axvline(0.0, color="0.7", lw=0.8, zorder=0)
+    ax.axhline(0.0, color="0.7", lw=0.8, zorder=0)
+    ax.plot(lam[:, 0], lam[:, 1], "o", color="C0", ms=5)
+    for re_, im_ in lam:
+        tiny = 1e-9 * (1.0 + math.hypot(re_, im_))
+        text = (f"{im_:.4g}i" if abs(re_) < tiny else f"{re_:.4g}" if abs(im_) < tiny
+                else f"{re_:.3g}{im_:+.3g}i")
+        ax.annotate(text, (re_, im_),
+                    textcoords="offset points", xytext=(6, -3), fontsize=7)
+    span = max(1e-3, np.abs(lam[:, 0]).max())
+    ax.set_xlim(-1.5 * span, 2.5 * span)
+    ax.set_xlabel("Re $\\lambda$")
+    ax.set_ylabel("Im $\\lambda$")
+    ax.set_title(f"{result['branch']}: B = {p['B']:g}, $\\omega$ = {p['omega']:g}, T = {p['T']:g}, "
+                 f"$\\gamma$ = {p['damping']:g}, R = {p['R']:g}  (max Re = {result['max_re']:.2g})",
+                 fontsize=8.5)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

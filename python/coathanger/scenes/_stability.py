@@ -1,0 +1,91 @@
+"""What the stability scenes (fig07, fig08, fig09, fig12) share.
+
+Along a branch: the spectrum at every computed point (the k lowest pairs, one
+eigenvalue of each pair +-lambda: coathanger.rod.stability.representatives),
+connected point to point into paths by an assignment on |lambda_a - lambda_b|,
+and the special points (a pair leaving or returning to the imaginary axis)
+located by bisection in the parameter on the spectrum.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from coathanger.rod import stability
+
+PAIRS = 5          #: the paper's "first five pairs"
+
+
+def spectra(solutions, k=PAIRS):
+    """The k lowest pairs at each solution: list of (k,) complex arrays, and the largest
+    estimate-free backward error seen (the spectra are computed without the NTST/2 check)."""
+    rows, backward = [], 0.0
+    for sol in solutions:
+        reps, sp = stability.lowest_pairs(sol, k, refine=False)
+        rows.append(reps)
+        backward = max(backward, float(np.max(sp.backward)))
+    return rows, backward
+
+
+def nearest_solution_continuer(values, solutions, name):
+    """solution_at(p): the computed solution nearest p continued in ``name`` to exactly p."""
+    values = np.asarray(values, float)
+
+    def solution_at(p):
+        i = int(np.argmin(np.abs(values - p)))
+        return stability.continue_to(solutions[i], name, p, ds=0.02, dsmax=0.1)
+    return solution_at
+
+
+def paths_json(values, rows, name):
+    """The plotted numbers: the parameter and, per path, Re and Im of its eigenvalue."""
+    paths = stability.connect_paths(rows)
+    return {name: [float(v) for v in values],
+            "paths": [{"name": f"pair {j + 1}", "re": paths[:, j].real.tolist(),
+                       "im": paths[:, j].imag.tolist()} for j in range(paths.shape[1])],
+            "max_re": float(np.max(paths.real)),
+            "paths_note": "one eigenvalue of each pair +-lambda (Re > 0, or Re = 0 and Im >= 0), "
+                          "the k lowest by |lambda| at each point, connected point to point by "
+                          "scipy.optimize.linear_sum_assignment on |lambda_a - lambda_b|"}
+
+
+def fixed_params(params):
+    return {"B": params["B"], "omega": params["omega"], "damping": params.get("damping", 0.0),
+            "R": params["R"]}
+
+
+def draw_paths(result, path, name, label, *, panels=("im", "re"), title="", segments=None,
+               positive_re=False):
+    """Im (and Re) of every path against the parameter, special points marked.
+    ``segments``: [(start, stop, label)] index ranges drawn in different styles (fig08)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    x = np.asarray(result[name], float)
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.4), squeeze=False)
+    segments = segments or [(0, len(x), None)]
+    for ax, part in zip(axes[0], panels):
+        for j, p in enumerate(result["paths"]):
+            y = np.asarray(p[part], float)
+            if part == "re" and positive_re:
+                y = np.where(y > 0, y, np.nan)
+            for s, (a, b, seg_label) in enumerate(segments):
+                ax.plot(x[a:b], y[a:b], "-" if s == 0 else "--", color=f"C{j}", lw=1.3,
+                        label=(p["name"] if s == 0 else None))
+        for sp in result.get("special_points", []):
+            xv = sp[{"B": "B", "omega": "omega"}[name]]
+            yv = sp["lambda"][1 if part == "im" else 0]
+            ax.plot([xv], [yv], "o", mfc="none", mec="k", ms=7)
+            ax.annotate(f"{sp['type']} {xv:.6g}", (xv, yv), textcoords="offset points",
+                        xytext=(4, 6), fontsize=7.5)
+        for bp in result.get("branch_points_exact", []):
+            ax.axvline(bp, color="0.6", ls=":", lw=1)
+        ax.set_xlabel(label)
+        ax.set_ylabel("Im $\\lambda$" if part == "im" else
+                      ("Re $\\lambda$ > 0" if positive_re else "Re $\\lambda$"))
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7.5, loc="best")
+    fig.suptitle(title, fontsize=9.5)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,0 +1,71 @@
+"""Fig. 8: the first five pairs along the straight rod from B = 0 to BP1, then along b1.
+
+Straight part: as fig07 (one straight solution, problem ``rod`` with y(1) = 0,
+B set on a grid).  b1: left from the computed BP1 and centred as the statics do
+(coathanger.rod.driver.helical_branch, the linearised centring condition
+(per:bc12) in the spectrum), every continuation point kept (NPR = 1).  The paper
+finds b1 stable: every real part zero.
+"""
+
+import math
+
+import numpy as np
+
+from . import _scene, _stability
+
+from coathanger.rod import driver, stability
+
+NAME = "fig08"
+DESCRIPTION = "straight rod to BP1, then b1: imaginary parts of the first five eigenvalue pairs"
+
+NSTRAIGHT = 21
+B_END = 100.0           #: b1 is followed to this B (about 3 BP1)
+
+
+def helical_rows(n, params, consts, B_end):
+    """(B values, solutions, spectra rows, BP_n's B) along b_n from BP_n to B_end."""
+    bp, B_n = stability.helical_start(n, params, consts)
+    d = driver.helical_branch(bp, n, B_stop=B_end, constants={**consts, "NPR": 1})
+    sols = [d.start_solution] + [s for s in d[0].solutions if s.pt != d.start_solution.pt
+                                 or s.label != d.start_solution.label]
+    sols = sorted({float(s.par[0]): s for s in sols}.items())
+    Bs = np.array([b for b, _ in sols])
+    sols = [s for _, s in sols]
+    rows, backward = _stability.spectra(sols)
+    return Bs, sols, rows, B_n, backward
+
+
+def compute(settings):
+    params, consts = _scene.split(settings)
+    if params["omega"] != 0.0 or params["T"] != 0.0 or params["chi"] != 0.0:
+        raise ValueError(f"{NAME} is the static rod of the paper: do not --set omega, T or chi")
+    B_end = float(params["B"]) if params["B"] else B_END
+    Bh, sols_h, rows_h, B_1, back_h = helical_rows(1, params, consts, B_end)
+    sol0 = stability.solution_on_branch("straight", {**params, "B": 0.0}, consts)
+    Bs = np.linspace(0.0, B_1, NSTRAIGHT)
+    rows_s, back_s = _stability.spectra([stability._with_par(sol0, B=b) for b in Bs])
+    B = np.concatenate([Bs, Bh])
+    out = _stability.paths_json(B, rows_s + rows_h, "B")
+    fixed = _stability.fixed_params({**params, "B": None})
+    special = stability.locate_special_points(Bh, rows_h, _stability.nearest_solution_continuer(Bh, sols_h, "B"),
+                                              _stability.PAIRS, name="B", fixed=fixed)
+    return {"params": {**params, "problem": "rod", "ENDBC": "0 (straight), 1 (b1)",
+                       "LINBC": "as ENDBC", **{k: consts[k] for k in ("NTST", "NCOL")}},
+            **out, "segments": {"straight": [0, len(Bs)], "b1": [len(Bs), len(B)]},
+            "branch_point": B_1, "branch_points_exact": [math.pi ** 3 * math.sqrt(params["R"])],
+            "max_re_b1": float(max(np.max(np.abs(r.real)) for r in rows_h)),
+            "stable_b1": bool(all(np.all(stability.on_axis(r)) for r in rows_h)),
+            "max_backward_error": max(back_s, back_h), "special_points": special}
+
+
+def draw(result, path):
+    seg = result["segments"]
+    p = result["params"]
+    _stability.draw_paths(result, path, "B", "B", panels=("im",), segments=[
+        (seg["straight"][0], seg["straight"][1], "straight"), (seg["b1"][0], seg["b1"][1], "b1")],
+        title=(f"straight rod to BP1 = {result['branch_point']:.6g} (solid), then b1 (dashed); "
+               f"R = {p['R']:g}; max |Re $\\lambda$| on b1 = {result['max_re_b1']:.1e}"))
+
+
+if __name__ == "__main__":
+    _scene.main(__import__(__name__))
