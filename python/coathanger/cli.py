@@ -127,15 +127,15 @@ def parse_spectrum_settings(items):
     from .scenes import _scene
     own, rest = {}, []
     for item in items:
-        key, _, text = item.partition("=")
-        key = SPECTRUM_ALIASES.get(key.strip(), key.strip())
+        given, eq, text = item.partition("=")
+        key = SPECTRUM_ALIASES.get(given.strip(), given.strip())
         if key in BRANCH_PARAMS and key not in _scene.ROD_PARAMS:
-            if not _:
+            if not eq:
                 raise CLIError(f"spectrum: --set {item!r}: expected KEY=VALUE")
             try:
                 own[key] = ast.literal_eval(text.strip())
             except (ValueError, SyntaxError):
-                raise CLIError(f"spectrum: --set {key}={text.strip()}: not a number") from None
+                raise CLIError(f"spectrum: --set {given.strip()}={text.strip()}: not a number") from None
         else:
             rest.append(item)
     try:

@@ -218,24 +218,23 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
         if na == nb:
             continue
         lo_val, hi_val, lo_n = a, b, na
-        reps_hi = reps_rows[i + 1]
+        reps_lo, reps_h = reps_rows[i], reps_rows[i + 1]
         steps = 0
         while abs(hi_val - lo_val) > rtol * max(1.0, abs(lo_val)) and steps < max_steps:
             mid = 0.5 * (lo_val + hi_val)
             reps_mid, _ = lowest_pairs(solution_at(mid), k, refine=False)
             if _n_off_axis(reps_mid) == lo_n:
-                lo_val = mid
+                lo_val, reps_lo = mid, reps_mid
             else:
-                hi_val, reps_hi = mid, reps_mid
+                hi_val, reps_h = mid, reps_mid
             steps += 1
         at = 0.5 * (lo_val + hi_val)
-        # the pair that changed: the off-axis one nearest the axis on the side with more of them
-        reps_lo, _ = lowest_pairs(solution_at(lo_val), k)
-        reps_h, _ = lowest_pairs(solution_at(hi_val), k)
+        # the pair that changed: the off-axis one, on the side with more of them, nearest
+        # the other side's eigenvalues; lambda at the point: its partner on the axis
         more, fewer = (reps_h, reps_lo) if _n_off_axis(reps_h) > _n_off_axis(reps_lo) else (reps_lo, reps_h)
         off = more[~on_axis(more)]
         new = off[np.argmin([np.min(np.abs(z - fewer)) for z in off])]
-        lam = fewer[np.argmin(np.abs(fewer - new))]           # on the axis, at the point
+        lam = fewer[np.argmin(np.abs(fewer - new))]
         if abs(new.imag) <= 1e-3 * max(1.0, abs(new)) and abs(lam) < 1e-2 * max(1.0, np.abs(more).max()):
             kind = "BP"
             lam = 0.5 * (lam + new)
