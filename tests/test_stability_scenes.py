@@ -139,7 +139,7 @@ def test_scene_fig07(tmp_path):
     assert [s["n"] for s in bps] == [1, 2]
     for s in bps:
         assert abs(s["relative_error"]) < 1e-6
-    assert res["lambda_squared_max_imag"] < 1e-6
+    assert res["lambda_squared_max_relative_imag"] < 1e-8
 
 
 @pytest.mark.slow

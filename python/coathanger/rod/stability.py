@@ -70,7 +70,9 @@ def continue_to(sol, name, target, *, ds=0.05, dsmax=0.2, nmx=400):
         toward *= math.copysign(1.0, sol.pardot[0])       # DS is along the stored direction
     lo, hi = sorted((p0, float(target)))
     span = hi - lo
-    d = run(sol, ICP=[name], UZSTOP={name: [float(target)]}, DS=toward * min(ds, dsmax), DSMAX=dsmax,
+    # a first step landing exactly on the target would give no sign change to detect
+    step = min(ds, dsmax, span / 3.7)
+    d = run(sol, ICP=[name], UZSTOP={name: [float(target)]}, DS=toward * step, DSMAX=dsmax,
             NMX=nmx, RL0=lo - span - 1.0, RL1=hi + span + 1.0, ISP=0, ILP=0, NPR=0)
     uz = [s for s in d[0].solutions if s.ty_name == "UZ"]
     if not uz:
@@ -235,9 +237,15 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
         off = more[~on_axis(more)]
         new = off[np.argmin([np.min(np.abs(z - fewer)) for z in off])]
         lam = fewer[np.argmin(np.abs(fewer - new))]
-        if abs(new.imag) <= 1e-3 * max(1.0, abs(new)) and abs(lam) < 1e-2 * max(1.0, np.abs(more).max()):
+        lam = 0.5 * (lam + new)
+        if abs(new.imag) <= 1e-6 * (1.0 + abs(new)):
+            # a real pair born at 0: the on-axis test is blurred there (the double zero
+            # eigenvalue is defective, computed to ~sqrt(eps)), lambda^2 of the pair
+            # nearest 0 is smooth and changes sign: bisect its sign on the whole interval
             kind = "BP"
-            lam = 0.5 * (lam + new)
+            at, lam, width, more_steps = _bisect_lambda_squared(a, b, solution_at, k, rtol, max_steps)
+            steps += more_steps
+            hi_val, lo_val = at + 0.5 * width, at - 0.5 * width
         else:
             kind = "HH" if fixed.get("damping", 0.0) == 0.0 else "HB"
         sp = {**fixed, name: at}
@@ -248,6 +256,28 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
                       "located": "spectrum bisection", "tolerance": abs(hi_val - lo_val),
                       "bisection_steps": steps})
     return found
+
+
+def _lowest_lambda_squared(sol, k):
+    reps, _ = lowest_pairs(sol, k, refine=False)
+    z = reps[np.argmin(np.abs(reps))]
+    return z, float((z * z).real)
+
+
+def _bisect_lambda_squared(a, b, solution_at, k, rtol, max_steps):
+    """(p, lambda, bracket width, steps): where lambda^2 of the pair nearest 0 changes sign in [a, b]."""
+    fa = _lowest_lambda_squared(solution_at(a), k)[1]
+    lo, hi, steps = a, b, 0
+    z = 0j
+    while abs(hi - lo) > rtol * max(1.0, abs(lo)) and steps < max_steps:
+        mid = 0.5 * (lo + hi)
+        z, fm = _lowest_lambda_squared(solution_at(mid), k)
+        if (fm < 0) == (fa < 0):
+            lo = mid
+        else:
+            hi = mid
+        steps += 1
+    return 0.5 * (lo + hi), z, abs(hi - lo), steps
 
 
 def spectrum_on_branch(branch, params, count=10, constants=None):

@@ -49,7 +49,8 @@ def compute(settings):
     lam2 = [[float((z * z).real) for z in r] for r in rows]
     return {"params": {**params, "ENDBC": 0.0, "LINBC": "as ENDBC (y(1) = 0)", "problem": "rod",
                        **{k: consts[k] for k in ("NTST", "NCOL")}},
-            **out, "lambda_squared_max_imag": float(max(abs((z * z).imag) for r in rows for z in r)),
+            **out, "lambda_squared_max_relative_imag": float(max(abs((z * z).imag) / (1.0 + abs(z * z))
+                                                          for r in rows for z in r)),
             "lambda_squared": lam2, "max_backward_error": backward,
             "branch_points_exact": exact_bp, "special_points": special}
 
