@@ -160,22 +160,33 @@ def on_axis(lam):
     return np.abs(lam.real) <= AXIS_TOL * (1.0 + np.abs(lam))
 
 
-def representatives(lam):
+def representatives(lam, symmetric=True):
     """One eigenvalue of each pair +-lambda: Re > 0, or on the imaginary axis with Im >= 0,
     sorted by |lambda|.  For undamped (Hamiltonian) problems the spectrum is symmetric
     under lambda -> -lambda and lambda -> conj(lambda), so this is one eigenvalue per pair;
-    an unstable pair shows as its Re > 0 member."""
+    an unstable pair shows as its Re > 0 member.  ``symmetric=False`` (omega or damping
+    non-zero: lambda enters linearly and -lambda need not be an eigenvalue): the
+    half Im >= 0 instead (conjugate pairs: the problem is real), real eigenvalues once each."""
     lam = np.asarray(lam, complex)
+    if not symmetric:
+        out = lam[lam.imag >= -AXIS_TOL * (1.0 + np.abs(lam))]
+        return out[np.argsort(np.abs(out), kind="stable")]
     ax = on_axis(lam)
     keep = (ax & (lam.imag >= -AXIS_TOL * (1.0 + np.abs(lam)))) | (~ax & (lam.real > 0))
     out = lam[keep]
     return out[np.argsort(np.abs(out), kind="stable")]
 
 
-def lowest_pairs(sol, k, **kw):
-    """The k representatives nearest 0 (computed from 2k + 6 eigenvalues)."""
+def is_symmetric(sol):
+    """lambda enters only as lambda^2 (no Coriolis, no damping): omega = damping = 0."""
+    return float(sol.par[1]) == 0.0 and float(sol.par[8]) == 0.0
+
+
+def lowest_pairs(sol, k, symmetric=None, **kw):
+    """The k representatives nearest 0 (computed from 2k + 6 eigenvalues); ``symmetric``
+    (default: is_symmetric(sol)) as for :func:`representatives`."""
     sp = point_spectrum(sol, 2 * k + 6, **kw)
-    reps = representatives(sp.eigenvalues)
+    reps = representatives(sp.eigenvalues, is_symmetric(sol) if symmetric is None else symmetric)
     if len(reps) < k:
         raise RuntimeError(f"only {len(reps)} eigenvalue pairs found among {len(sp)} (wanted {k})")
     return reps[:k], sp
@@ -199,11 +210,14 @@ def connect_paths(rows):
 
 
 def _n_off_axis(reps):
-    return int(np.count_nonzero(~on_axis(reps)))
+    """Eigenvalues right of the imaginary axis (representatives have none on the left
+    in the symmetric case)."""
+    reps = np.asarray(reps)
+    return int(np.count_nonzero(~on_axis(reps) & (reps.real > 0)))
 
 
 def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1e-10,
-                          fixed=None, max_steps=60):
+                          fixed=None, max_steps=60, symmetric=True):
     """Special points between consecutive points whose number of off-axis pairs
     (among the k lowest) differs, located by bisection in the parameter ``name``.
 
@@ -224,7 +238,7 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
         steps = 0
         while abs(hi_val - lo_val) > rtol * max(1.0, abs(lo_val)) and steps < max_steps:
             mid = 0.5 * (lo_val + hi_val)
-            reps_mid, _ = lowest_pairs(solution_at(mid), k, refine=False)
+            reps_mid, _ = lowest_pairs(solution_at(mid), k, symmetric=symmetric, refine=False)
             if _n_off_axis(reps_mid) == lo_n:
                 lo_val, reps_lo = mid, reps_mid
             else:
@@ -234,11 +248,11 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
         # the pair that changed: the off-axis one, on the side with more of them, nearest
         # the other side's eigenvalues; lambda at the point: its partner on the axis
         more, fewer = (reps_h, reps_lo) if _n_off_axis(reps_h) > _n_off_axis(reps_lo) else (reps_lo, reps_h)
-        off = more[~on_axis(more)]
+        off = more[~on_axis(more) & (more.real > 0)]
         new = off[np.argmin([np.min(np.abs(z - fewer)) for z in off])]
         lam = fewer[np.argmin(np.abs(fewer - new))]
         lam = 0.5 * (lam + new)
-        if abs(new.imag) <= 1e-6 * (1.0 + abs(new)):
+        if abs(new.imag) <= 1e-6 * (1.0 + abs(new)) and symmetric:
             # a real pair born at 0: the on-axis test is blurred there (the double zero
             # eigenvalue is defective, computed to ~sqrt(eps)), lambda^2 of the pair
             # nearest 0 is smooth and changes sign: bisect its sign on the whole interval
@@ -247,7 +261,9 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
             steps += more_steps
             hi_val, lo_val = at + 0.5 * width, at - 0.5 * width
         else:
-            kind = "HH" if fixed.get("damping", 0.0) == 0.0 else "HB"
+            # symmetric: two imaginary pairs collide and leave the axis; otherwise a
+            # pair crosses Re = 0 (Hopf)
+            kind = "HH" if symmetric else ("BP" if abs(new.imag) <= 1e-6 * (1.0 + abs(new)) else "HB")
         sp = {**fixed, name: at}
         found.append({"type": kind, "B": sp.get("B"), "omega": sp.get("omega"),
                       "gamma": sp.get("damping"), "R": sp.get("R"),

@@ -16,12 +16,12 @@ from coathanger.rod import stability
 PAIRS = 5          #: the paper's "first five pairs"
 
 
-def spectra(solutions, k=PAIRS):
+def spectra(solutions, k=PAIRS, symmetric=True):
     """The k lowest pairs at each solution: list of (k,) complex arrays, and the largest
     estimate-free backward error seen (the spectra are computed without the NTST/2 check)."""
     rows, backward = [], 0.0
     for sol in solutions:
-        reps, sp = stability.lowest_pairs(sol, k, refine=False)
+        reps, sp = stability.lowest_pairs(sol, k, symmetric=symmetric, refine=False)
         rows.append(reps)
         backward = max(backward, float(np.max(sp.backward)))
     return rows, backward
@@ -44,7 +44,8 @@ def paths_json(values, rows, name):
             "paths": [{"name": f"pair {j + 1}", "re": paths[:, j].real.tolist(),
                        "im": paths[:, j].imag.tolist()} for j in range(paths.shape[1])],
             "max_re": float(np.max(paths.real)),
-            "paths_note": "one eigenvalue of each pair +-lambda (Re > 0, or Re = 0 and Im >= 0), "
+            "paths_note": "one eigenvalue of each pair +-lambda (Re > 0, or Re = 0 and Im >= 0; "
+                          "where omega or damping is non-zero: the eigenvalues with Im >= 0), "
                           "the k lowest by |lambda| at each point, connected point to point by "
                           "scipy.optimize.linear_sum_assignment on |lambda_a - lambda_b|"}
 

@@ -36,12 +36,17 @@ def compute(settings):
     sols[0.0] = start
     omegas = np.array(sorted(sols))
     sols = [sols[w] for w in omegas]
-    rows, backward = _stability.spectra(sols)
+    # omega != 0: the Coriolis term makes the pencil linear in lambda; the spectrum is
+    # symmetric under conjugation only (and under lambda -> -conj(lambda) only for a
+    # Hamiltonian problem, which the linearised centring condition need not give)
+    rows, backward = _stability.spectra(sols, symmetric=False)
     out = _stability.paths_json(omegas, rows, "omega")
     special = stability.locate_special_points(
         omegas, rows, _stability.nearest_solution_continuer(omegas, sols, "omega"), _stability.PAIRS,
-        name="omega", fixed=_stability.fixed_params({**params, "B": B_fix, "omega": None}))
-    return {"params": {**params, "B": B_fix, "problem": "rod", "ENDBC": 1.0, "LINBC": "as ENDBC",
+        name="omega", fixed=_stability.fixed_params({**params, "B": B_fix, "omega": None}), symmetric=False)
+    # the test of a Hamiltonian (undamped gyroscopic) spectrum: lambda -> -conj(lambda)
+    asym = [float(np.max(np.abs(r.real))) for r in rows]
+    return {"max_abs_re_per_point": asym, "params": {**params, "B": B_fix, "problem": "rod", "ENDBC": 1.0, "LINBC": "as ENDBC",
                        "omega_range": [-OMEGA_MAX, OMEGA_MAX], **{k: consts[k] for k in ("NTST", "NCOL")}},
             **out, "max_backward_error": backward, "special_points": special}
 
