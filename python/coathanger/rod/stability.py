@@ -73,6 +73,7 @@ def continue_to(sol, name, target, *, ds=0.05, dsmax=0.2, nmx=400):
     # a first step landing exactly on the target would give no sign change to detect
     step = min(ds, dsmax, span / 3.7)
     d = run(sol, ICP=[name], UZSTOP={name: [float(target)]}, DS=toward * step, DSMAX=dsmax,
+            DSMIN=min(1e-6, 0.01 * step),
             NMX=nmx, RL0=lo - span - 1.0, RL1=hi + span + 1.0, ISP=0, ILP=0, NPR=0)
     uz = [s for s in d[0].solutions if s.ty_name == "UZ"]
     if not uz:

@@ -42,7 +42,8 @@ def compute(settings):
     B_end = float(params["B"]) if params["B"] else B_END
     Bh, sols_h, rows_h, B_1, back_h = helical_rows(1, params, consts, B_end)
     sol0 = stability.solution_on_branch("straight", {**params, "B": 0.0}, consts)
-    Bs = np.linspace(0.0, B_1, NSTRAIGHT)
+    # up to just below BP1: at BP1 itself 0 is a defective double eigenvalue
+    Bs = np.linspace(0.0, B_1 * (1.0 - 1e-3), NSTRAIGHT)
     rows_s, back_s = _stability.spectra([stability._with_par(sol0, B=b) for b in Bs])
     B = np.concatenate([Bs, Bh])
     out = _stability.paths_json(B, rows_s + rows_h, "B")
