@@ -236,6 +236,21 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
             continue
         lo_val, hi_val, lo_n = a, b, na
         reps_lo, reps_h = reps_rows[i], reps_rows[i + 1]
+        if symmetric:
+            za, zb = (r[np.argmin(np.abs(r))] for r in (reps_lo, reps_h))
+            if ((za * za).real < 0) != ((zb * zb).real < 0):
+                # lambda^2 of the pair nearest 0 changes sign: a pair through 0 (BP).  Its
+                # sign is bisected (smooth in the parameter), not the on-axis test, which
+                # the defective double zero eigenvalue blurs (computed to ~sqrt(eps))
+                at, lam, width, steps = _bisect_lambda_squared(a, b, solution_at, k, rtol, max_steps)
+                sp = {**fixed, name: at}
+                found.append({"type": "BP", "B": sp.get("B"), "omega": sp.get("omega"),
+                              "gamma": sp.get("damping"), "R": sp.get("R"),
+                              "lambda": [float(abs(lam.real)), float(abs(lam.imag))],
+                              "direction": "leaves the axis" if nb > na else "returns to the axis",
+                              "located": "spectrum bisection", "bisected": "sign of lambda^2",
+                              "tolerance": width, "bisection_steps": steps})
+                continue
         steps = 0
         while abs(hi_val - lo_val) > rtol * max(1.0, abs(lo_val)) and steps < max_steps:
             mid = 0.5 * (lo_val + hi_val)
@@ -253,18 +268,9 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
         new = off[np.argmin([np.min(np.abs(z - fewer)) for z in off])]
         lam = fewer[np.argmin(np.abs(fewer - new))]
         lam = 0.5 * (lam + new)
-        if abs(new.imag) <= 1e-6 * (1.0 + abs(new)) and symmetric:
-            # a real pair born at 0: the on-axis test is blurred there (the double zero
-            # eigenvalue is defective, computed to ~sqrt(eps)), lambda^2 of the pair
-            # nearest 0 is smooth and changes sign: bisect its sign on the whole interval
-            kind = "BP"
-            at, lam, width, more_steps = _bisect_lambda_squared(a, b, solution_at, k, rtol, max_steps)
-            steps += more_steps
-            hi_val, lo_val = at + 0.5 * width, at - 0.5 * width
-        else:
-            # symmetric: two imaginary pairs collide and leave the axis; otherwise a
-            # pair crosses Re = 0 (Hopf)
-            kind = "HH" if symmetric else ("BP" if abs(new.imag) <= 1e-6 * (1.0 + abs(new)) else "HB")
+        # symmetric: two imaginary pairs collide and leave the axis; otherwise a
+        # pair crosses Re = 0 (Hopf), or a real one crosses 0
+        kind = "HH" if symmetric else ("BP" if abs(new.imag) <= 1e-6 * (1.0 + abs(new)) else "HB")
         sp = {**fixed, name: at}
         found.append({"type": kind, "B": sp.get("B"), "omega": sp.get("omega"),
                       "gamma": sp.get("damping"), "R": sp.get("R"),
