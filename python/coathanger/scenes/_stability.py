@@ -69,7 +69,8 @@ def draw_paths(result, path, name, label, *, panels=("im", "re"), title="", segm
         for j, p in enumerate(result["paths"]):
             y = np.asarray(p[part], float)
             if part == "re" and positive_re:
-                y = np.where(y > 0, y, np.nan)
+                lam = np.hypot(y, np.asarray(p["im"], float))
+                y = np.where(y > stability.AXIS_TOL * (1.0 + lam), y, np.nan)   # on the axis: not drawn
             for s, (a, b, seg_label) in enumerate(segments):
                 ax.plot(x[a:b], y[a:b], "-" if s == 0 else "--", color=f"C{j}", lw=1.3,
                         label=(p["name"] if s == 0 else None))
