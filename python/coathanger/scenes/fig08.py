@@ -64,7 +64,7 @@ def draw(result, path):
     p = result["params"]
     _stability.draw_paths(result, path, "B", "B", panels=("im",), segments=[
         (seg["straight"][0], seg["straight"][1], "straight"), (seg["b1"][0], seg["b1"][1], "b1")],
-        title=(f"straight rod to BP1 = {result['branch_point']:.6g} (solid), then b1 (dashed); "
+        title=(f"straight rod to BP1 = {result['branch_point']:.6g} (solid, y(1) = 0), then b1 (dashed, (per:bc12))\n"
                f"R = {p['R']:g}; max |Re $\\lambda$| on b1 = {result['max_re_b1']:.1e}"))
 
 
