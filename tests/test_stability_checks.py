@@ -1,0 +1,171 @@
+"""Stability checks (issue 7, items 7-8): the direct spectrum against the paper's 3-step
+homotopy at the same points, both against the independent reference spectra
+(tests/reference, Chebyshev collocation written without the project's code), the
+convergence order of the direct spectrum on a helix, and the paper's stability
+statements (Sections 6.1-6.3) with each end condition.
+
+End conditions (the rod's LINBC, tests/stability_points.ENDS): "paper" (LINBC = -1:
+y(1) = 0 on the straight rod, the linearised centring (per:bc12) on helices), "pin"
+(y^t(1) = 0), "centre" ((per:bc12)), "slide" (F(1).e2 = 0, the physical end), "int"
+(rod_int: int y^t = 0).
+"""
+
+import numpy as np
+import pytest
+
+from reference import rod_helix_spectrum as ref_helix
+from reference import rod_spectrum as ref_straight
+import stability_points as sp
+
+PI3 = np.pi ** 3
+
+
+def nearest_error(computed, wanted):
+    """max over ``wanted`` of the distance to the nearest computed value, relative to max(1, |w|)."""
+    computed = np.asarray(computed)
+    return max(np.min(np.abs(computed - w)) / max(1.0, abs(w)) for w in wanted)
+
+
+# ------------------------------------------------- direct spectrum vs the reference
+STRAIGHT_CASES = [  # (B, T, omega, gamma, end)
+    (0.0, 0.0, 0.0, 0.0, "pin"), (10.0, 0.0, 0.0, 0.0, "pin"), (25.0, 0.0, 0.0, 0.0, "pin"),
+    (40.0, 0.0, 0.0, 0.0, "pin"), (20.0, 3.0, 0.0, 0.0, "pin"), (20.0, 0.0, 1.5, 0.0, "pin"),
+    (20.0, 0.0, 1.5, 0.0, "slide"), (20.0, 1.0, 1.0, 0.05, "pin"), (60.0, 0.5, 2.0, 0.0, "slide"),
+]
+
+
+@pytest.mark.parametrize("B,T,omega,gamma,end", STRAIGHT_CASES)
+def test_straight_rod_direct_spectrum_matches_the_reference(B, T, omega, gamma, end):
+    """The ten eigenvalues (Im >= 0) nearest 0 of the straight rod, NTST = 16, NCOL = 6,
+    against rod_spectrum.py's beam reduction (Chebyshev, n = 48), to 1e-8 relative."""
+    sol = sp.straight_solution(B=B, T=T, omega=omega, damping=gamma)
+    want = ref_straight.straight_rod_eigenvalues(B, T=T, omega=omega, gamma=gamma, count=8, end=end)
+    got = sp.upper(sp.spectrum(sol, end, count=24, shift=0.05j).eigenvalues)
+    assert nearest_error(got, want) < 1e-8
+    assert nearest_error(want, got[np.abs(got) < 0.9 * np.abs(want[-1])]) < 1e-8  # none extra
+
+
+@pytest.mark.parametrize("B,end", [(35.0, "centre"), (60.0, "centre"), (35.0, "slide"), (35.0, "pin")])
+def test_b1_helix_direct_spectrum_matches_the_reference(B, end):
+    """Exact b1 helix (R = 1, omega = 0) against rod_helix_spectrum.py (the full 18-component
+    PDE linearised by complex step, n = 40): the eight lowest, 1e-8 relative."""
+    sol = sp.helix_solution(1, B)
+    want = ref_helix.helix_eigenvalues(B, branch=1, end=end, count=8)
+    want = want[np.abs(want) > 1e-6]  # the sliding end's rigid translation (double 0)
+    got = sp.upper(sp.spectrum(sol, end, count=24, shift=0.05j).eigenvalues)
+    assert nearest_error(got, want) < 1e-8
+
+
+# --------------------------------------------------------- convergence orders
+def _b1_errors(ncol, ntsts, B=35.0, count=8):
+    ref = sp.upper(sp.spectrum(sp.helix_solution(1, B, 32, 6), "centre", count=2 * count).eigenvalues)[:4]
+    errs = []
+    for ntst in ntsts:
+        got = sp.spectrum(sp.helix_solution(1, B, ntst, ncol), "centre", count=2 * count).eigenvalues
+        errs.append([np.min(np.abs(got - r)) / abs(r) for r in ref])
+    return np.array(errs)
+
+
+@pytest.mark.parametrize("ncol", [2, 3])
+def test_direct_spectrum_order_in_ntst_on_b1(ncol):
+    """Gauss collocation: eigenvalue errors O(h^(2 NCOL)) (superconvergence), on the b1
+    helix at B = 35 (exact base state at the nodes), the four lowest, against NTST = 32,
+    NCOL = 6. Observed orders within 2 NCOL +- 0.6."""
+    errs = _b1_errors(ncol, [8, 16, 32] if ncol == 2 else [6, 12, 24])
+    orders = np.log2(errs[:-1] / errs[1:])
+    assert np.all(np.abs(orders - 2 * ncol) < 0.6), orders
+
+
+def test_direct_spectrum_converges_fast_in_ncol_on_b1():
+    """At NTST = 4 the error falls by more than 10 per added collocation point."""
+    ref = sp.upper(sp.spectrum(sp.helix_solution(1, 35.0, 32, 6), "centre", count=16).eigenvalues)[:4]
+    errs = []
+    for ncol in (2, 3, 4, 5):
+        got = sp.spectrum(sp.helix_solution(1, 35.0, 4, ncol), "centre", count=16).eigenvalues
+        errs.append(max(np.min(np.abs(got - r)) / abs(r) for r in ref))
+    assert all(b < a / 10 for a, b in zip(errs, errs[1:])), errs
+
+
+# ------------------------------------------------- direct spectrum vs the homotopy
+@pytest.fixture(scope="module")
+def homotopy():
+    from coathanger.rod import eigen_homotopy as eh
+    return eh.rod_homotopy({"NTST": 16, "NCOL": 6, "EPSS": 1e-12})
+
+
+def _base_of(h, sol):
+    """The base (rod) part of an extended-system solution, as a rod Solution."""
+    s = sp._solution(sol.t, np.asarray(sol.u)[:, :h.nbase].copy(), np.asarray(sol.par)[:h.base.npar].copy(),
+                     sol.ntst, sol.ncol)
+    return s
+
+
+def _homotopy_vs_direct(h, base, lam_i_max, end):
+    """Steps 1 and 2 on ``base``; each step-2 eigenvalue against the direct spectrum
+    of the base part of the same step-2 solution (the same mesh, NCOL and state)."""
+    from coathanger.stability.homotopy import eigenvalue
+    _, bps = h.branch_points(base, lam_i_max)
+    assert bps, "no BP"
+    worst = 0.0
+    for bp in bps:
+        s2 = h.grow_imaginary(bp).solution
+        lam_h = eigenvalue(s2)
+        got = sp.spectrum(_base_of(h, s2), end, count=2 * len(bps) + 6, shift=0.05j).eigenvalues
+        worst = max(worst, np.min(np.abs(got - lam_h)) / abs(lam_h))
+    return bps, worst
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("B,T", [(0.0, 0.0), (20.0, 0.0), (30.0, 0.0), (20.0, 3.0)])
+def test_straight_rod_homotopy_and_direct_spectrum_agree(homotopy, B, T):
+    """Straight rod (pin, the paper's y(1) = 0): every BP of step 1 below 40 and its step-2
+    eigenvalue is an eigenvalue of the direct spectrum to 1e-10 relative, and the BPs
+    are the reference's eigenvalues below 40 (to 1e-8)."""
+    from coathanger.rod import eigen_homotopy as eh
+    from coathanger.stability.homotopy import eigenvalue
+    h = homotopy
+    base = eh.straight_solution(h, B=B, T=T)
+    bps, worst = _homotopy_vs_direct(h, base, 40.0, "pin")
+    assert worst < 1e-10
+    want = ref_straight.straight_rod_eigenvalues(B, T=T, count=12, end="pin")
+    want = want[(np.abs(want) < 40.0) & (np.abs(want.real) < 1e-9)]
+    assert len(bps) == len(want)
+    assert nearest_error([eigenvalue(b) for b in bps], want) < 1e-8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("B", [35.0, 50.0])
+def test_b1_homotopy_and_direct_spectrum_agree(homotopy, B):
+    """b1 (exact helix as the start, centring statics, (per:bc12)): step-2 eigenvalues below
+    25 = direct spectrum (1e-10) = rod_helix_spectrum.py's reference (1e-8)."""
+    from coathanger.stability.homotopy import eigenvalue
+    h = homotopy
+    bps, worst = _homotopy_vs_direct(h, sp.helix_solution(1, B), 25.0, "centre")
+    assert worst < 1e-10
+    want = ref_helix.helix_eigenvalues(B, branch=1, end="centre", count=8)
+    want = want[np.abs(want) < 25.0]
+    assert len(bps) == len(want)
+    assert nearest_error([eigenvalue(b) for b in bps], want) < 1e-8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("parameter,stop", [("omega", 1.0), ("damping", 0.05)])
+def test_traced_eigenvalue_is_in_the_direct_spectrum(homotopy, parameter, stop):
+    """Steps 1-3 on b1 at B = 35, then the lowest eigenvalue traced in omega (Coriolis:
+    the homotopy's step 1 no longer applies) or in gamma: at every fifth point of the
+    trace the traced lam_r + i lam_i is an eigenvalue of the direct spectrum of the same
+    base state, to 1e-9 relative (the traced lam_r leaves 0)."""
+    from coathanger.stability.homotopy import eigenvalue
+    h = homotopy
+    _, bps = h.branch_points(sp.helix_solution(1, 35.0), 5.0)
+    s3 = h.grow_real(h.grow_imaginary(bps[0]).solution).solution
+    br = h.trace(s3, parameter, stop, ds=stop / 20, dsmax=stop / 8, nmx=200)[0]
+    assert br.par[-1, sp.rod_model.PARNAMES.index(parameter)] == pytest.approx(stop, abs=1e-10)
+    sols = br.solutions
+    worst = 0.0
+    for s in sols[::5] + [sols[-1]]:
+        lam = eigenvalue(s)
+        got = sp.spectrum(_base_of(h, s), "centre", count=10, shift=0.05j).eigenvalues
+        worst = max(worst, np.min(np.abs(got - lam)) / abs(lam))
+    assert worst < 1e-9
+    assert abs(eigenvalue(sols[-1]).real) > 1e-4
