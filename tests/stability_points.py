@@ -122,7 +122,7 @@ def b1_branch(R, B_stop, dsmax=None, **params):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         bp1 = driver.straight_branch({"R": R, **params}, nbp=1).branch_points[0]
-        consts = {"DSMAX": dsmax} if dsmax else None
+        consts = {"NPR": 1, **({"DSMAX": dsmax} if dsmax else {})}   # every point labelled
         d = driver.helical_branch(bp1, 1, B_stop=B_stop, constants=consts)
     return bp1, d[0].solutions
 

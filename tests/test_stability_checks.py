@@ -39,12 +39,18 @@ def test_straight_rod_direct_spectrum_matches_the_reference(B, T, omega, gamma, 
     """The ten eigenvalues (Im >= 0) nearest 0 of the straight rod, NTST = 16, NCOL = 6,
     against rod_spectrum.py's beam reduction (Chebyshev, n = 48), to 1e-8 relative."""
     sol = sp.straight_solution(B=B, T=T, omega=omega, damping=gamma)
-    want = ref_straight.straight_rod_eigenvalues(B, T=T, omega=omega, gamma=gamma, count=8, end=end)
-    got = sp.upper(sp.spectrum(sol, end, count=24, shift=0.05j).eigenvalues)
+    # With damping only the two pairs nearest the axis: -1/gamma is an accumulation point
+    # of the spectrum (Kelvin-Voigt), and Arnoldi does not converge for more than the
+    # four eigenvalues nearest the shift there (docs/results.md, stability section).
+    count = 2 if gamma else 8
+    want = ref_straight.straight_rod_eigenvalues(B, T=T, omega=omega, gamma=gamma, count=count, end=end)
+    got = sp.upper(sp.spectrum(sol, end, count=2 * count if gamma else 3 * count,
+                               shift=3j if gamma else 0.05j).eigenvalues)
     assert nearest_error(got, want) < 1e-8
     assert nearest_error(want, got[np.abs(got) < 0.9 * np.abs(want[-1])]) < 1e-8  # none extra
 
 
+@pytest.mark.slow   # the reference costs 30-60 s per point (complex-step Jacobians in Python)
 @pytest.mark.parametrize("B,end", [(35.0, "centre"), (60.0, "centre"), (35.0, "slide"), (35.0, "pin")])
 def test_b1_helix_direct_spectrum_matches_the_reference(B, end):
     """Exact b1 helix (R = 1, omega = 0) against rod_helix_spectrum.py (the full 18-component
