@@ -152,3 +152,23 @@ def off_axis(lam, tol=1e-7):
     """The eigenvalues (Im >= 0) with |Re lam| > tol."""
     lam = upper(lam)
     return lam[np.abs(lam.real) > tol]
+
+
+def centring_in_M1_linearisation():
+    """The rod's linearisation with (per:bc12) written in the moment M1^t = (1 + gamma lam) m1
+    instead of the curvature kappa1^t = m1 (row 12 with LINBC = 1; equal for gamma = 0).
+    The statics' centring condition is written with k1 = M1 (rod.py, and AUTO users'
+    equations); linearising that form puts (1 + gamma lam) on m1. Compiled at run time
+    (the derivation ~15 s CPU, the compile ~a minute)."""
+    import sympy
+    from coathanger.rod.linearisation import VNAMES, linearisation
+    from coathanger.symbolic import Linearisation
+    lin = linearisation("rod")
+    gamma = lin.model.p.damping
+    j = VNAMES.index("m1")
+    Bb = [sympy.Matrix(b).copy() for b in lin.Bb]
+    c0, c1 = Bb[0][11, j], Bb[1][11, j]
+    Bb[1][11, j] = c1 + gamma * c0
+    Bb[2][11, j] = Bb[2][11, j] + gamma * c1
+    return Linearisation(lin.model, VNAMES, lin.E, lin.L, lin.Ba, Bb, name="rod_centre_M1",
+                         doc="rod, (per:bc12) linearised in M1^t")

@@ -175,3 +175,94 @@ def test_traced_eigenvalue_is_in_the_direct_spectrum(homotopy, parameter, stop):
         worst = max(worst, np.min(np.abs(got - lam)) / abs(lam))
     assert worst < 1e-9
     assert abs(eigenvalue(sols[-1]).real) > 1e-4
+
+
+# ------------------------------------------------------- the paper's statements
+def _nonzero(lam, tol=1e-4):
+    """Without the sliding end's rigid translation (a double 0, defective: ~1e-8 off)."""
+    lam = np.asarray(lam)
+    return lam[np.abs(lam) > tol]
+
+
+@pytest.mark.parametrize("end", ["centre", "slide"])
+def test_b1_stable_and_b2_unstable_section_6_1(end):
+    """omega = gamma = 0, R = 1, exact helices: on b1 (B = 35, 100) the twelve eigenvalues
+    nearest 0 are imaginary; on b2 (B = 300) one is real and positive. The same with the
+    paper's (per:bc12) and with the physical sliding end."""
+    for B in (35.0, 100.0):
+        lam = _nonzero(sp.spectrum(sp.helix_solution(1, B), end, count=12, shift=0.05j).eigenvalues)
+        assert np.max(np.abs(lam.real)) < 1e-8, (B, lam)
+    lam = _nonzero(sp.spectrum(sp.helix_solution(2, 300.0), end, count=12, shift=0.05j).eigenvalues)
+    real = lam[np.abs(lam.imag) < 1e-8]
+    assert real.size and np.max(real.real) > 1.0, lam
+
+
+def _max_re_complex(w, end, gamma=0.05, B=35.0):
+    """max Re of the complex eigenvalues (|Im| > 1e-6) among the six nearest 3i on b1."""
+    lam = sp.spectrum(sp.helix_solution(1, B, omega=w, damping=gamma), end, count=6, shift=3j).eigenvalues
+    return float(np.max(lam[np.abs(lam.imag) > 1e-6].real))
+
+
+def test_hopf_on_b1_with_the_papers_centring_condition():
+    """Section 6.2, B = 35, gamma = 0.05, (per:bc12): stable at omega = 0 and at the paper's
+    1.75, unstable at 2.5; the crossing, located by a secant on max Re lam, is a complex pair
+    (Hopf) with Re lam = 0 there (docs/results.md: omega_H = 2.428, not 1.75)."""
+    f = lambda w: _max_re_complex(w, "centre")
+    assert f(0.0) < -0.1 and f(1.75) < -0.1 and f(2.5) > 0.0
+    w = sp.secant(f, 2.25, 2.5, tol=1e-10)
+    assert 1.75 < w < 2.5
+    lam = sp.spectrum(sp.helix_solution(1, 35.0, omega=w, damping=0.05), "centre", count=6, shift=3j).eigenvalues
+    crossing = lam[np.argmin(np.abs(lam.real))]
+    assert abs(crossing.real) < 1e-8 and abs(crossing.imag) > 1.0
+    assert f(w + 1e-3) > 0 > f(w - 1e-3)   # transversal
+
+
+@pytest.mark.parametrize("end", ["pin", "slide", "int"])
+def test_no_hopf_on_b1_with_the_other_end_conditions(end):
+    """The same b1 point with the pin y^t(1) = 0, the sliding end or int y^t = 0: the complex
+    eigenvalues stay in the left half plane up to omega = 3."""
+    for w in (1.0, 1.75, 2.5, 3.0):
+        assert _max_re_complex(w, end) < -0.3, w
+
+
+@pytest.mark.parametrize("w", [1.0, 2.0])
+def test_sliding_ends_drift_under_whirl(w):
+    """With both ends sliding along e2 (the physical conditions) the whirling rod has a real
+    eigenvalue just below omega (damped or not): the rigid drift along the slot, flung out by
+    the centrifugal force (lam = omega for a rigid body). Every whirling helix is unstable
+    with these conditions; the paper's conditions suppress the drift."""
+    for gamma in (0.0, 0.05):
+        lam = sp.spectrum(sp.helix_solution(1, 35.0, omega=w, damping=gamma), "slide", count=6,
+                          shift=0.5 * w).eigenvalues
+        real = lam[(np.abs(lam.imag) < 1e-8) & (lam.real > 0)]
+        assert real.size == 1 and 0.9 * w < real[0].real < w, lam
+
+
+def test_undamped_whirl_centring_condition_is_not_hamiltonian():
+    """gamma = 0, omega = 0.25 on b1: (per:bc12) gives an eigenvalue with Re > 0.1 and no
+    partner -conj(lam) (not Hamiltonian); the sliding end's complex eigenvalues stay on the
+    imaginary axis."""
+    sol = sp.helix_solution(1, 35.0, omega=0.25)
+    lam = sp.spectrum(sol, "centre", count=8, shift=3j).eigenvalues
+    bad = lam[lam.real > 0.1]
+    assert bad.size and np.min(np.abs(lam + np.conj(bad[0]))) > 1e-3
+    lam = sp.spectrum(sol, "slide", count=8, shift=3j).eigenvalues
+    cplx = lam[np.abs(lam.imag) > 1e-6]
+    assert np.max(np.abs(cplx.real)) < 1e-8
+
+
+@pytest.mark.slow   # derives and compiles a linearisation at run time (minutes on a loaded machine)
+def test_hopf_at_the_papers_omega_with_the_centring_row_in_M1():
+    """Why the paper's Hopf is at omega ~ 1.75 and ours (kappa1^t) at 2.43: with the
+    centring row linearised in M1^t = (1 + gamma lam) kappa1^t (the statics' k1 = M1) the
+    crossing on b1 at B = 35, gamma = 0.05 moves to 1.75 < omega_H < 1.85."""
+    import coathanger
+    lin = sp.centring_in_M1_linearisation()
+
+    def f(w):
+        s = sp.with_params(sp.helix_solution(1, 35.0, omega=w, damping=0.05), LINBC=1.0)
+        lam = coathanger.spectrum(s, count=6, shift=3j, linearisation=lin, estimate=False).eigenvalues
+        return float(np.max(lam[np.abs(lam.imag) > 1e-6].real))
+    assert f(0.0) < -0.1 and f(1.5) < 0 < f(2.0)
+    w = sp.secant(f, 1.75, 2.0, tol=1e-10)
+    assert 1.75 < w < 1.85
