@@ -266,3 +266,30 @@ def test_hopf_at_the_papers_omega_with_the_centring_row_in_M1():
     assert f(0.0) < -0.1 and f(1.5) < 0 < f(2.0)
     w = sp.secant(f, 1.75, 2.0, tol=1e-10)
     assert 1.75 < w < 1.85
+
+
+@pytest.fixture(scope="module")
+def b1_R055():
+    return sp.b1_branch(0.55, 58.0)
+
+
+@pytest.mark.slow
+def test_hamiltonian_hopf_on_anisotropic_b1_needs_the_centring_condition(b1_R055):
+    """Section 6.3 (R = 0.55, omega = gamma = 0): along b1 the lowest pairs collide and leave
+    the imaginary axis (a quartet +-a + ib) just past BP1 and return before B = 58 with
+    (per:bc12); with the sliding end they stay on the axis. D = (lam_a^2 - lam_b^2)^2 changes
+    sign at the collisions (located in docs/results.md)."""
+    bp1, sols = b1_R055
+    by_B = {round(float(s.par[0])): s for s in sols}
+    first = min(sols, key=lambda s: abs(s.par[0] - 23.05))
+    last = sols[-1]
+    mid = [min(sols, key=lambda s: abs(s.par[0] - B)) for B in (30.0, 45.0)]
+    assert abs(last.par[0] - 58.0) < 1e-9 and by_B
+    for s in mid:
+        off = sp.off_axis(sp.spectrum(s, "centre", count=16, shift=0.05j).eigenvalues)
+        assert off.size >= 1 and 1.0 < off[0].imag < 8.0
+        assert np.min(np.abs(sp.upper(sp.spectrum(s, "centre", count=16, shift=0.05j).eigenvalues)
+                             - (-off[0].real + 1j * off[0].imag))) < 1e-8   # the quartet
+        assert sp.off_axis(sp.spectrum(s, "slide", count=16, shift=0.05j).eigenvalues).size == 0
+    for s in (first, last):
+        assert sp.off_axis(sp.spectrum(s, "centre", count=16, shift=0.05j).eigenvalues).size == 0
