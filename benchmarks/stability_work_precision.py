@@ -55,13 +55,21 @@ import stability_points as sp  # noqa: E402
 from coathanger.rod import exact  # noqa: E402
 
 
-def best_of(repeat, fn):
-    """(min wall seconds over ``repeat`` calls, the last result)."""
-    best, out = np.inf, None
+#: CPU seconds of this process (the minimum of the repeats), beside the wall times: on an
+#: overloaded machine the wall time is mostly waiting (15x the CPU time was seen)
+CPU = {}
+
+
+def best_of(repeat, fn, key=None):
+    """(min wall seconds over ``repeat`` calls, the last result); CPU[key] the min CPU seconds."""
+    best, cpu, out = np.inf, np.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
         best = min(best, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
+    if key is not None:
+        CPU[key] = cpu
     return best, out
 
 
@@ -91,9 +99,9 @@ def part_a(ladder, repeat):
     for name, (make, end, want, _) in problems().items():
         for ntst, ncol in ladder:
             sol = make(ntst, ncol)
-            t, s = best_of(repeat, lambda: sp.spectrum(sol, end, count=2 * len(want) + 4, shift=0.05j))
+            t, s = best_of(repeat, lambda: sp.spectrum(sol, end, count=2 * len(want) + 4, shift=0.05j), "a")
             rows.append({"problem": name, "method": "direct", "NTST": ntst, "NCOL": ncol,
-                         "seconds": t, "error": rel_error(s.eigenvalues, want), "count": len(want)})
+                         "seconds": t, "cpu": CPU["a"], "error": rel_error(s.eigenvalues, want), "count": len(want)})
             print(f"  direct   {name:28s} NTST {ntst:3d} NCOL {ncol}  {t:8.3f} s  err {rows[-1]['error']:.2e}",
                   flush=True)
     return rows
@@ -113,9 +121,10 @@ def part_b(ladder, repeat):
                 return [eigenvalue(h.grow_imaginary(bp).solution) for bp in bps]
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                t, lam = best_of(repeat, steps)
+                t, lam = best_of(repeat, steps, "b")
+            below = [w for w in want if abs(w) < lam_max]   # step 1 looks below lam_max only
             rows.append({"problem": name, "method": "homotopy (steps 1+2)", "NTST": ntst, "NCOL": ncol,
-                         "seconds": t, "error": rel_error(lam, want) if lam else None,
+                         "seconds": t, "cpu": CPU["b"], "error": rel_error(lam, below) if lam else None,
                          "count": len(lam)})
             print(f"  homotopy {name:28s} NTST {ntst:3d} NCOL {ncol}  {t:8.3f} s  err {rows[-1]['error']:.2e}"
                   f"  ({len(lam)} eigenvalues below {lam_max})", flush=True)
@@ -188,11 +197,12 @@ _emit(bps=len(bps), bp_lam=[b['lam_i'] for b in bps], trace_points=len(r4[0]), B
 
 
 def table(rows):
-    print(f"\n| problem | method | NTST | NCOL | seconds (min) | max rel. error |")
-    print("|---|---|---|---|---|---|")
+    print(f"\n| problem | method | NTST | NCOL | wall s (min) | CPU s (min) | max rel. error |")
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
         err = "–" if r["error"] is None else f"{r['error']:.1e}"
-        print(f"| {r['problem']} | {r['method']} | {r['NTST']} | {r['NCOL']} | {r['seconds']:.3f} | {err} |")
+        print(f"| {r['problem']} | {r['method']} | {r['NTST']} | {r['NCOL']} | {r['seconds']:.3f} | "
+              f"{r['cpu']:.3f} | {err} |")
 
 
 def main(argv=None):
