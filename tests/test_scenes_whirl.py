@@ -26,7 +26,9 @@ def _scene_module(name):
 
 @pytest.fixture(scope="module")
 def fig10():
-    return _scene_module("fig10").compute({})
+    # the radius part: the Hopf points (the spectrum along omega) are tested in
+    # tests/test_stability_scenes2.py
+    return _scene_module("fig10").compute_radius({})
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +56,7 @@ def test_fig10_radius_against_omega_is_exact(fig10):
     i0 = int(np.argmin(np.abs(w)))
     assert r[i0] == pytest.approx(r.min(), abs=1e-12)
     assert np.interp(2.0, w, r) == pytest.approx(np.interp(2.0, -w[::-1], r[::-1]), abs=1e-6)
-    assert fig10["hopf_paper"] == {"omega": 1.75, "gamma": 0.05, "computed": False}
+    assert fig10["hopf_paper"] == {"omega": 1.75, "gamma": 0.05}
 
 
 # --- fig11 -----------------------------------------------------------------

@@ -8,14 +8,16 @@ omega = +3 and, separately, down to omega = -3.  The centring condition is
 exact for centred helices with whirl too, so 'rod' with ENDBC = 1 stays
 valid off the straight rod; the computed radius is checked against
 Appendix B (exact.helix_at_B(1, 35, omega=w)), which depends on omega^2
-only.  The Hopf point of the paper (omega ~ 1.75 at gamma = 0.05) needs the
-stability computation and is only marked.
+only.  The Hopf points (gamma = 0.05, the paper's omega ~ 1.75) are computed
+from the spectrum along the same omega continuation (scenes/_whirl.py, as
+fig13/fig14), with the paper's last condition (per:bc12) and with the
+physical sliding end (LINBC = 2).
 """
 
 
 import numpy as np
 
-from . import _scene
+from . import _scene, _whirl
 
 from coathanger import run
 from coathanger.rod import checks, driver, exact
@@ -25,13 +27,26 @@ DESCRIPTION = "isotropic rod, b1 at B = 35: helix radius r/L against omega (cont
 
 B_FIX = 35.0          #: the load of the figure
 OMEGA_MAX = 3.0       #: omega is continued over [-OMEGA_MAX, OMEGA_MAX]
-HOPF_PAPER = 1.75     #: Section 6.2: Hopf point on b1 at B = 35 for gamma = 0.05 (not computed here)
-GAMMA_HOPF = 0.05
+HOPF_PAPER = 1.75     #: Section 6.2: Hopf point on b1 at B = 35 for gamma = 0.05
 
 
 def compute(settings):
+    """The radius against omega (compute_radius) and the Hopf points of the spectrum."""
+    out = compute_radius(settings)
+    params, consts = _scene.split(settings)
+    gamma = float(settings.get("damping", _whirl.GAMMA))   # damping: the Hopf points only
+    stab = _whirl.sweep({**params, "B": out["params"]["B"], "damping": gamma}, consts,
+                        out["params"]["B"], OMEGA_MAX, paths=False)
+    return {**out, "gamma": gamma, "special_points": stab["special_points"],
+            "stability": [{k: c[k] for k in ("LINBC", "name", "stable_at_omega0", "unstable_omega")}
+                          for c in stab["conditions"]]}
+
+
+def compute_radius(settings):
+    """The continuation in omega and its radius against Appendix B (no spectrum)."""
     params, consts = _scene.split(settings)
     B_fix = float(params["B"]) if params["B"] else B_FIX
+    params["damping"] = 0.0
     params["B"] = 0.0                       # the straight branch starts at B = 0
     if params["omega"] != 0.0:
         raise ValueError("fig10 continues in omega from omega = 0; do not --set omega")
@@ -83,7 +98,7 @@ def compute(settings):
         "omega": omega.tolist(), "r": r.tolist(), "r_exact": r_exact.tolist(),
         "max_error": float(err.max()),
         "r_at_B_omega0": abs(driver.solution_radius(start)),
-        "hopf_paper": {"omega": HOPF_PAPER, "gamma": GAMMA_HOPF, "computed": False},
+        "hopf_paper": {"omega": HOPF_PAPER, "gamma": 0.05},
         "ends": [leg.message or "EP" for leg in legs],
     }
 
@@ -101,12 +116,15 @@ def draw(result, path):
     ax.plot(result["omega"], result["r"], ".-", color="C0", lw=1.0, ms=3.5,
             label="continuation in $\\omega$")
     h = result["hopf_paper"]
-    ax.axvline(h["omega"], color="C3", ls=":", lw=1.3)
-    r_h = exact.helix_at_B(1, p["B"], omega=h["omega"], **keep).r
-    ax.plot([h["omega"]], [r_h], "o", mfc="none", mec="C3", ms=7)
-    ax.text(h["omega"] - 0.08, 0.97,
-            f"Hopf (paper, $\\gamma$ = {h['gamma']:g}, $\\omega$ ≈ {h['omega']:g}):\nnot computed here",
-            transform=ax.get_xaxis_transform(), ha="right", va="top", fontsize=8, color="C3")
+    ax.axvline(h["omega"], color="0.5", ls=":", lw=1.0)
+    ax.text(h["omega"] + 0.04, 0.03, f"paper's Hopf\n$\\omega$ ≈ {h['omega']:g}",
+            transform=ax.get_xaxis_transform(), ha="left", va="bottom", fontsize=7.5, color="0.4")
+    styles = {-1.0: ("o", "C3", "(per:bc12)"), 2.0: ("s", "C2", "sliding end")}
+    for sp in result["special_points"]:
+        mk, col, what = styles.get(sp["LINBC"], ("^", "C4", f"LINBC = {sp['LINBC']:g}"))
+        r_h = exact.helix_at_B(1, p["B"], omega=sp["omega"], **keep).r
+        ax.plot([sp["omega"]], [r_h], mk, mfc=col, mec="k", ms=7,
+                label=f"{sp['type']} ({what}, $\\gamma$ = {result['gamma']:g}): $\\omega$ = {sp['omega']:.5g}")
     ax.set_xlabel("$\\omega$")
     ax.set_ylabel("r / L")
     ax.set_xlim(-OMEGA_MAX, OMEGA_MAX)

@@ -1,0 +1,116 @@
+"""What fig10, fig13 and fig14 share: b1 at fixed B continued in omega, its spectrum
+with damping under the paper's last condition and under the physical sliding end.
+
+With omega != 0 the paper's linearised centring condition (per:bc12) breaks the
+lambda -> -conj(lambda) symmetry of the undamped gyroscopic problem
+(docs/linearisation.md); the sliding end F(1).e2 = 0 (LINBC = 2) keeps it.  Every
+stability statement with whirl depends on the choice, so each sweep is computed
+with both and the JSON records both.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from coathanger import run
+from coathanger.rod import linearisation as lin
+from coathanger.rod import stability
+
+from . import _stability
+
+B_FIX = 35.0          #: the load of Figs 10, 12-14
+OMEGA_MAX = 3.0       #: omega in [-OMEGA_MAX, OMEGA_MAX]
+GAMMA = 0.05          #: Section 6.2's damping for Figs 13-14 and the Hopf point
+#: the end conditions computed: the paper's default (as ENDBC: (per:bc12) on b1) and the physical one
+CONDITIONS = ((lin.LINBC_AS_ENDBC, "paper: (per:bc12), LINBC = -1"),
+              (lin.LINBC_SLIDE, "sliding end F(1).e2 = 0, LINBC = 2"))
+
+
+def omega_solutions(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX):
+    """(omegas, solutions): b1 at B = B_fix (omega = 0) continued in omega both ways,
+    every continuation point kept (NPR = 1), sorted by omega."""
+    start = stability.solution_on_branch("b1", {**params, "B": B_fix, "omega": 0.0}, consts)
+    sols = {0.0: start}
+    for sign in (-1, +1):
+        d = run(start, ICP=["omega"], RL0=-omega_max, RL1=omega_max, DS=sign * 0.05, DSMAX=0.1,
+                NMX=400, ISP=0, ILP=0, THL={}, THU={}, NPR=1)
+        sols.update({float(s.par[1]): s for s in d[0].solutions})
+    omegas = np.array(sorted(sols))
+    return omegas, [sols[w] for w in omegas]
+
+
+def conditions_for(params):
+    """The LINBC values to compute: the one asked for (default: the paper's), then the sliding end."""
+    first = float(params["LINBC"])
+    out = [(first, dict(CONDITIONS).get(first, f"LINBC = {first:g}"))]
+    if first != lin.LINBC_SLIDE:
+        out.append((float(lin.LINBC_SLIDE), dict(CONDITIONS)[lin.LINBC_SLIDE]))
+    return out
+
+
+def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, paths=True):
+    """The spectrum along omega for each end condition: {'omega', 'conditions': [...],
+    'special_points': [...]} (special points of every condition, each tagged with its LINBC)."""
+    gamma = float(params["damping"])
+    omegas, sols = omega_solutions(params, consts, B_fix, omega_max)
+    conds, special_all, backward = [], [], 0.0
+    for linbc, label in conditions_for(params):
+        at = [stability._with_par(s, damping=gamma, LINBC=linbc) for s in sols]
+        # omega != 0: lambda enters linearly, the eigenvalues with Im >= 0 are the paths
+        rows, back = _stability.spectra(at, k=k, symmetric=False)
+        backward = max(backward, back)
+        continuer = _stability.nearest_solution_continuer(omegas, sols, "omega")
+        special = stability.locate_special_points(
+            omegas, rows, lambda w: stability._with_par(continuer(w), damping=gamma, LINBC=linbc), k,
+            name="omega", fixed=_stability.fixed_params({**params, "B": B_fix, "omega": None}),
+            symmetric=False)
+        for sp in special:
+            sp["LINBC"] = linbc
+        special_all += special
+        entry = {"LINBC": linbc, "name": label, "special_points": special,
+                 "stable_at_omega0": bool(np.all(rows[int(np.argmin(np.abs(omegas)))].real
+                                                 <= stability.AXIS_TOL)),
+                 "unstable_omega": [float(w) for w, r in zip(omegas, rows)
+                                    if np.any(r.real > stability.AXIS_TOL * (1 + np.abs(r)))]}
+        if paths:
+            entry.update(_stability.paths_json(omegas, rows, "omega"))
+            del entry["omega"]
+        conds.append(entry)
+    return {"omega": [float(w) for w in omegas], "conditions": conds,
+            "special_points": special_all, "max_backward_error": backward}
+
+
+def hopf_points(result):
+    """The HB points of each condition, by LINBC."""
+    return {c["LINBC"]: [sp for sp in c["special_points"] if sp["type"] == "HB"]
+            for c in result["conditions"]}
+
+
+def draw_conditions(result, path, part, title):
+    """One panel per end condition: Im (part='im') or Re (part='re') of every path
+    against omega, special points marked."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    w = np.asarray(result["omega"], float)
+    conds = result["conditions"]
+    fig, axes = plt.subplots(1, len(conds), figsize=(5.4 * len(conds), 4.5), squeeze=False)
+    for ax, c in zip(axes[0], conds):
+        for j, p in enumerate(c["paths"]):
+            ax.plot(w, p[part], "-", color=f"C{j}", lw=1.3, label=p["name"])
+        for sp in c["special_points"]:
+            y = sp["lambda"][1 if part == "im" else 0]
+            ax.plot([sp["omega"]], [y], "o", mfc="none", mec="k", ms=7)
+            ax.annotate(f"{sp['type']} $\\omega$ = {sp['omega']:.5g}", (sp["omega"], y),
+                        textcoords="offset points", xytext=(4, 6), fontsize=7.5)
+        if part == "re":
+            ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.set_title(c["name"], fontsize=9)
+        ax.set_xlabel("$\\omega$")
+        ax.set_ylabel("Im $\\lambda$ (Im $\\geq$ 0)" if part == "im" else "Re $\\lambda$")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=7.5, loc="best")
+    fig.suptitle(title, fontsize=9.5)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
