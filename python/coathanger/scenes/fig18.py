@@ -71,6 +71,7 @@ def draw_selected(result, path, collides, title):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     B = np.asarray(result["B"], float)
+    x = B - result["branch_point"]          # log scale: the collisions crowd near BP1
     paths = [(j, p) for j, p in enumerate(result["paths"]) if p["collides"] == collides]
     panels = ("im", "re") if collides else ("im",)
     groups = [paths[i:i + 2] for i in range(0, len(paths), 2)] if collides else [paths]
@@ -80,16 +81,19 @@ def draw_selected(result, path, collides, title):
         for ax, part in zip(row, panels):
             for j, p in group:
                 y = np.abs(p["im"]) if part == "im" else np.asarray(p["re"])
-                ax.plot(B, y, ".-", color=f"C{j}", lw=1.2, ms=2.5, label=p["name"])
-            lo, hi = ax.get_ylim()
-            for sp in result["special_points"]:
-                v = sp["lambda"][1 if part == "im" else 0]
-                if collides and lo <= v <= hi:
-                    ax.plot([sp["B"]], [v], "o", mfc="none", mec="k", ms=7)
-                    ax.annotate(f"{sp['type']} {sp['B']:.5g}", (sp["B"], v), textcoords="offset points",
-                                xytext=(4, 6), fontsize=7.5)
+                ax.plot(x, y, ".-", color=f"C{j}", lw=1.2, ms=2.5, label=p["name"])
+            for sp in result["special_points"] if collides else ():
+                mu = sp["lambda"][1]
+                # marked in the panels of the pair it belongs to
+                if min(abs(np.interp(sp["B"], B, np.abs(p["im"])) - mu) for _, p in group) > 0.05 * mu + 0.1:
+                    continue
+                v = mu if part == "im" else sp["lambda"][0]
+                xs = sp["B"] - result["branch_point"]
+                ax.plot([xs], [v], "o", mfc="none", mec="k", ms=7)
+                ax.annotate(f"{sp['type']} {sp['B']:.5g}", (xs, v), textcoords="offset points",
+                            xytext=(4, 6), fontsize=7.5)
             ax.set_xscale("log")
-            ax.set_xlabel("B (log scale)")
+            ax.set_xlabel(f"B - BP1 (log scale; BP1 = {result['branch_point']:.6g})")
             ax.set_ylabel("|Im $\\lambda$|" if part == "im" else "Re $\\lambda$ (Re $\\geq$ 0 member)")
             ax.legend(fontsize=7.5, loc="best")
             ax.grid(alpha=0.3, which="both")
