@@ -75,7 +75,10 @@ def continue_to(sol, name, target, *, ds=0.05, dsmax=0.2, nmx=400):
     d = run(sol, ICP=[name], UZSTOP={name: [float(target)]}, DS=toward * step, DSMAX=dsmax,
             DSMIN=min(1e-6, 0.01 * step),
             NMX=nmx, RL0=lo - span - 1.0, RL1=hi + span + 1.0, ISP=0, ILP=0, NPR=0)
-    uz = [s for s in d[0].solutions if s.ty_name == "UZ"]
+    # the target's UZ only: a solution carries its run's user points (UZR), which label
+    # the start itself when it was one of them
+    uz = [s for s in d[0].solutions if s.ty_name == "UZ"
+          and abs(float(s.par[i]) - float(target)) <= 1e-9 * max(1.0, abs(float(target)))]
     if not uz:
         raise RunError(f"continuation in {name} from {p0:.10g} did not reach {target:.10g} "
                        f"(ended at {d[0].par[-1, i]:.10g}: {d.message or 'EP'})", d)

@@ -48,6 +48,9 @@ def compute(settings):
     Bs = np.array(sorted(sols))
     sols = [stability._with_par(sols[b], LINBC=params["LINBC"]) for b in Bs]
     rows, backward = _stability.spectra(sols, k=K_PAIRS)
+    # a quartet +-a +-ib has two representatives a +- ib: folded to a + i|b| so that the
+    # point-to-point assignment does not pair a conjugate with another path
+    rows = [r.real + 1j * np.abs(r.imag) for r in rows]
     out = _stability.paths_json(Bs, rows, "B")
     continuer = _stability.nearest_solution_continuer(Bs, sols, "B")
     special = stability.locate_special_points(
