@@ -13,6 +13,8 @@ also listed under "warnings" in the JSON.
 """
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -35,20 +37,28 @@ def compute(settings):
     nbp = NBP + (params["chi"] != 0.0)
     straight, matched = checks.checked_straight_branch(params, consts, nbp, report)
     expected = checks.expected_branch_points(params, params["B"], nbp)
-    branches = []
+    jobs = []
     for bp, m in zip(straight.branch_points, matched):
         n = m["n"]
-        name = f"b{n}"
         a, b = _coefficients(n, keep)
         r_lim = FRACTION / abs(n * math.pi + params["chi"])
         # b = 0: B(theta) constant (n = 0, T = 0), the branch is stopped by its radius
         stop = ({"B_stop": driver.stop_for_radius(n, FRACTION, **keep)}
                 if abs(b) > 1e-9 * max(1.0, abs(a)) else {"r_stop": r_lim})
-        try:
-            d = driver.helical_branch(bp, n, constants=dict(consts), **stop)
-        except Exception as exc:  # noqa: BLE001 - reported, the other branches go on
+        jobs.append((bp, n, r_lim, stop))
+    # The helical branches are independent: computed concurrently (threads:
+    # the engine releases the GIL), reported in order as if sequential.
+    with ThreadPoolExecutor(max_workers=max(1, min(len(jobs), os.cpu_count() or 1))) as pool:
+        futures = [pool.submit(driver.helical_branch, bp, n, constants=dict(consts), **stop)
+                   for bp, n, _, stop in jobs]
+    branches = []
+    for (bp, n, r_lim, stop), future in zip(jobs, futures):
+        name = f"b{n}"
+        exc = future.exception()
+        if exc is not None:   # reported, the other branches go on
             report.warn(f"{name} could not be computed: {exc}")
             continue
+        d = future.result()
         br = d[0]
         r = driver.radius(br)
         entry = {"n": n, "B": br.par[:, 0].tolist(), "r": np.abs(r).tolist(), "r_limit": r_lim,
