@@ -27,7 +27,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..problems.rod import DEFAULTS as _ROD_DEFAULTS
 
@@ -389,6 +388,7 @@ def y_bending_frequencies(nmax, P=P_DEFAULT):
     scan uniform in alpha (step pi/16; mu(alpha) = alpha^2/sqrt(1 + P alpha^2) is
     increasing, and alpha beta = mu), each root then by brentq in mu.
     """
+    from scipy.optimize import brentq   # here: scipy.optimize costs ~1 s of start-up
     nmax = int(nmax)
     roots = []
     step = PI / 16

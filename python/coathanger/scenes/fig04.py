@@ -27,10 +27,17 @@ DESCRIPTION = "isotropic rod: straight branch, six branch points, helical branch
 
 NBP = 6
 FRACTION = 0.99       # branches stop at r = FRACTION / |n pi + chi|
+# Steps on the helical branches (arclength in the driver's natural units, a
+# branch is about 8 long): every point is a converged collocation solution
+# checked against the exact helix, so the step only has to keep Newton
+# converging on the right branch; 0.3 growing to 0.8 takes about 20 steps
+# per branch instead of 38 at the driver's 0.02..0.2, errors unchanged
+# (docs/performance.md, section 7).
+STEPS = {"DS": 0.3, "DSMAX": 0.8}
 
 
 def compute(settings):
-    params, consts = _scene.split(settings)
+    params, consts = _scene.split(settings, scene_constants=STEPS)
     checks.validate(params, NAME, isotropic=True)
     report = checks.Report(NAME)
     keep = checks.exact_params(params)
