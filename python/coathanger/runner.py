@@ -269,8 +269,12 @@ def run_many(starts, executor=None, **overrides) -> list:
     starts = list(starts)
     if executor is None:
         from concurrent.futures import ThreadPoolExecutor
-        with ThreadPoolExecutor(max_workers=max(1, min(len(starts), os.cpu_count() or 1))) as pool:
+        pool = ThreadPoolExecutor(max_workers=max(1, min(len(starts), os.cpu_count() or 1)))
+        try:
             return run_many(starts, pool, **overrides)
+        finally:
+            # On Ctrl-C the runs not yet started are dropped (the running ones end first).
+            pool.shutdown(wait=True, cancel_futures=True)
     futures = [executor.submit(run, start, **overrides) for start in starts]
     errors = [f.exception() for f in futures]
     for e in errors:

@@ -55,9 +55,15 @@ def compute(settings):
         jobs.append((bp, n, r_lim, stop))
     # The helical branches are independent: computed concurrently (threads:
     # the engine releases the GIL), reported in order as if sequential.
-    with ThreadPoolExecutor(max_workers=max(1, min(len(jobs), os.cpu_count() or 1))) as pool:
+    pool = ThreadPoolExecutor(max_workers=max(1, min(len(jobs), os.cpu_count() or 1)))
+    try:
         futures = [pool.submit(driver.helical_branch, bp, n, constants=dict(consts), **stop)
                    for bp, n, _, stop in jobs]
+        for future in futures:
+            future.exception()
+    finally:
+        # On Ctrl-C the branches not yet started are dropped (the running ones end first).
+        pool.shutdown(wait=True, cancel_futures=True)
     branches = []
     for (bp, n, r_lim, stop), future in zip(jobs, futures):
         name = f"b{n}"
