@@ -87,6 +87,11 @@ contains
     st%uzr_index = uzr_index
     st%uzr_value = uzr_value
     st%uzr_stop = uzr_stop
+    if (st%ips == 1) then
+       ! Equilibria: the exact embedding as a BVP (problem.f90), NBC = NDIM.
+       prob%algebraic = .true.
+       prob%nbc = ndim
+    end if
 
     call run_branch(prob, st, start_mode, ntst0, ncol0, t0, u0, par0, udot0, pardot0, label0, &
          cancel, rec)

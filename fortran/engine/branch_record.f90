@@ -9,6 +9,8 @@ module branch_record
   ! AUTO-07p type codes for BVPs.
   integer, parameter, public :: ty_regular = 0, ty_labelled = 4, ty_lp = 5, ty_bp = 6, &
        ty_uz = -4, ty_ep = 9, ty_mx = -9
+  ! Equilibria (IPS=1) in AUTO's codes: BP 1, LP 2, HB 3.
+  integer, parameter, public :: ty_bp_ae = 1, ty_lp_ae = 2, ty_hb = 3
   ! How a run ended (engine.py STATUS_*).
   integer, parameter, public :: status_ok = 0, status_mx = 1, status_nan = 2, &
        status_input = 3, status_singular = 4, status_cancelled = 5
@@ -98,7 +100,7 @@ contains
     if (rec%lab(n) == 0) then
        lab = lab + 1
        rec%lab(n) = lab
-       call store_solution(rec, u, par, udot, pdot, t, rec%pt(n), ty, lab)
+       call store_solution(rec, u, par, udot, pdot, t, abs(rec%pt(n)), ty, lab)
     else
        rec%sol_ty(rec%nsol) = ty
     end if

@@ -6,7 +6,7 @@
 ! Integral conditions use the node quadrature (exact for degree ncol).
 module collocation
   use coathanger_kinds, only: dp
-  use problem_interface, only: problem_t
+  use problem_interface, only: problem_t, eval_func, eval_bcnd
   use abd_solver, only: abd_system
   use mesh, only: gauss_legendre, lagrange_basis, node_quadrature_weights
   implicit none
@@ -108,7 +108,7 @@ contains
        do i = 1, ncol
           uc = matmul(u(:, base + 1:base + ncol + 1), col%phi(:, i))
           du = matmul(u(:, base + 1:base + ncol + 1), col%dphi(:, i))
-          call prob%func(ndim, uc, npar, par, ijac, f, dfdu, dfdp)
+          call eval_func(prob, uc, par, ijac, f, dfdu, dfdp)
           r_coll((i - 1) * ndim + 1:i * ndim, j) = du - h * f
           if (.not. jacobian) cycle
           do k = 0, ncol
@@ -132,7 +132,7 @@ contains
        end do
     end do
     db0 = 0.0_dp; db1 = 0.0_dp; dbp = 0.0_dp
-    call prob%bcnd(ndim, u(:, 1), u(:, col%nnodes), npar, par, prob%nbc, ijac, fb, db0, db1, dbp)
+    call eval_bcnd(prob, u(:, 1), u(:, col%nnodes), par, ijac, fb, db0, db1, dbp)
     r_bc = fb
     if (jacobian) then
        sys%bc(:, 1:ndim) = db0

@@ -16,7 +16,7 @@ module continuation
   use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
        events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
        singular_at_zero
-  use, intrinsic :: ieee_arithmetic, only: ieee_is_nan
+  use, intrinsic :: ieee_arithmetic, only: ieee_is_nan, ieee_is_finite
   implicit none
   private
 
@@ -125,13 +125,13 @@ contains
             'could not factor the Jacobian at the starting point: '//trim(why))
        return
     end if
-    call evaluate_tests(ws, st, x, tau)
+    call evaluate_tests(ws, prob, st, x, tau)
     ! As in AUTO-07p: a fresh start is EP with the first label; a restart's
     ! first point repeats a stored solution and is not labelled again.
     if (mode == start_fresh) then
-       call record(ws, rec, x, pt, ty_ep, lab, 0, 0.0_dp, .true.)
+       call record(ws, prob, rec, x, pt, ty_ep, lab, 0, 0.0_dp, .true.)
     else
-       call record(ws, rec, x, pt, ty_regular, lab, 0, 0.0_dp, .false.)
+       call record(ws, prob, rec, x, pt, ty_regular, lab, 0, 0.0_dp, .false.)
     end if
 
     steps_since_adapt = 0
@@ -166,7 +166,7 @@ contains
        istep = istep + 1
        call tangent(ws, xnew)
        call normalise(ws, st, xnew)
-       call evaluate_tests(ws, st, xnew, taunew)
+       call evaluate_tests(ws, prob, st, xnew, taunew)
        ev = first_event(tau, taunew)
        confirm = .false.
        if (ev /= 0) confirm = uses_factorisation(ws%events(ev))
@@ -184,7 +184,7 @@ contains
           call copy_point(x, xa)
           call tangent(ws, xa)
           call normalise(ws, st, xa)
-          call evaluate_tests(ws, st, xa, tau)
+          call evaluate_tests(ws, prob, st, xa, tau)
           ! A point just located keeps the side its event was passed to.
           if (last_event > 0) tau(last_event) = told(last_event)
           call set_arclength_row(ws, st, x, ds)
@@ -195,7 +195,7 @@ contains
           end if
           call tangent(ws, xnew)
           call normalise(ws, st, xnew)
-          call evaluate_tests(ws, st, xnew, taunew)
+          call evaluate_tests(ws, prob, st, xnew, taunew)
           ev = first_event(tau, taunew)
        end if
        last_event = 0
@@ -209,7 +209,7 @@ contains
           if (st%npr > 0) then
              if (mod(pt, st%npr) == 0) sty = ty_labelled
           end if
-          call record(ws, rec, x, pt, sty, lab, nit, ds, sty /= ty_regular)
+          call record(ws, prob, rec, x, pt, sty, lab, nit, ds, sty /= ty_regular)
        else
           pinned = ws%events(ev)%method == locate_pinned
           if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), &
@@ -227,7 +227,7 @@ contains
                 tau = taunew
                 last_event = 0
                 pt = pt + 1
-                call record(ws, rec, x, pt, ty_labelled, lab, nit, ds, .true.)
+                call record(ws, prob, rec, x, pt, ty_labelled, lab, nit, ds, .true.)
                 call after_step()
                 cycle
              end if
@@ -238,7 +238,7 @@ contains
              xstar%udot = x%udot
              xstar%pdot = x%pdot
           end if
-          call evaluate_tests(ws, st, xstar, taustar)
+          call evaluate_tests(ws, prob, st, xstar, taustar)
           if (pinned) then
              ! That factorisation had the parameter row: BP and LP tests keep
              ! the values of x (no crossing was found before this event).
@@ -251,7 +251,7 @@ contains
           last_event = ev
           pt = pt + 1
           sty = ws%events(ev)%ty
-          call record(ws, rec, x, pt, sty, lab, nit, ds, .true.)
+          call record(ws, prob, rec, x, pt, sty, lab, nit, ds, .true.)
           nfound(ev) = nfound(ev) + 1
           if (ws%events(ev)%stop_after > 0) stop_now = nfound(ev) >= ws%events(ev)%stop_after
        end if
@@ -281,7 +281,7 @@ contains
     subroutine end_mx(what, tail)
       character(len=*), intent(in) :: what, tail
       pt = pt + 1
-      call record(ws, rec, x, pt, ty_mx, lab, nit, ds, .true.)
+      call record(ws, prob, rec, x, pt, ty_mx, lab, nit, ds, .true.)
       write (rec%message, '(a,i0,a,es12.5,a)') what, pt, ' (PAR(ICP(1)) = ', x%par(st%icp(1)), ')'
       rec%message = trim(rec%message)//tail//': '//trim(why)
       rec%status = status_mx
@@ -567,8 +567,9 @@ contains
   ! The tests of the event table at x. The BP test (the determinant of the
   ! bordered Jacobian) and the LP test (dPAR(ICP(1))/ds) use the current
   ! factorisation and the tangent at x.
-  subroutine evaluate_tests(ws, st, x, tau)
+  subroutine evaluate_tests(ws, prob, st, x, tau)
     type(workspace_t), intent(in) :: ws
+    type(problem_t), intent(in) :: prob
     type(settings_t), intent(in) :: st
     type(point_t), intent(in) :: x
     type(test_value), intent(out) :: tau(:)
@@ -577,8 +578,60 @@ contains
     at%det_sign = real(ws%sys%det_sign, dp)
     at%log_det = ws%sys%log_det
     at%l2norm = l2norm(x%u, ws%col%wnode)
+    if (prob%algebraic) call hopf_test(prob, x, at%hopf, at%has_pair)
     call events_evaluate(ws%events, x%par, at, tau)
   end subroutine evaluate_tests
+
+  ! The eigenvalues of F_u at an equilibrium x (LAPACK dgeev); ok false if
+  ! F_u is not finite or dgeev fails.
+  subroutine jacobian_eigenvalues(prob, x, wr, wi, ok)
+    type(problem_t), intent(in) :: prob
+    type(point_t), intent(in) :: x
+    real(dp), intent(out) :: wr(:), wi(:)
+    logical, intent(out) :: ok
+    real(dp) :: f(prob%ndim), a(prob%ndim, prob%ndim), dfdp(prob%ndim, prob%npar)
+    real(dp) :: vdum(1, 1), work(4 * prob%ndim)
+    integer :: info
+    f = 0.0_dp; a = 0.0_dp; dfdp = 0.0_dp
+    wr = 0.0_dp; wi = 0.0_dp
+    call prob%func(prob%ndim, x%u(:, 1), prob%npar, x%par, 1, f, a, dfdp)
+    ok = all(ieee_is_finite(a))
+    if (.not. ok) return
+    call dgeev('N', 'N', prob%ndim, a, prob%ndim, wr, wi, vdum, 1, vdum, 1, work, size(work), info)
+    ok = info == 0
+  end subroutine jacobian_eigenvalues
+
+  ! AUTO's Hopf test for equilibria: the real part of the eigenvalue with
+  ! nonzero imaginary part closest to the imaginary axis.
+  subroutine hopf_test(prob, x, value, has_pair)
+    type(problem_t), intent(in) :: prob
+    type(point_t), intent(in) :: x
+    real(dp), intent(out) :: value
+    logical, intent(out) :: has_pair
+    real(dp) :: wr(prob%ndim), wi(prob%ndim)
+    logical :: ok
+    integer :: i
+    value = 0.0_dp
+    has_pair = .false.
+    call jacobian_eigenvalues(prob, x, wr, wi, ok)
+    if (.not. ok) return
+    do i = 1, prob%ndim
+       if (wi(i) /= 0.0_dp) then
+          if (.not. has_pair .or. abs(wr(i)) < abs(value)) value = wr(i)
+          has_pair = .true.
+       end if
+    end do
+  end subroutine hopf_test
+
+  ! An equilibrium is stable when every eigenvalue of F_u has Re < 0.
+  logical function stable_equilibrium(prob, x)
+    type(problem_t), intent(in) :: prob
+    type(point_t), intent(in) :: x
+    real(dp) :: wr(prob%ndim), wi(prob%ndim)
+    logical :: ok
+    call jacobian_eigenvalues(prob, x, wr, wi, ok)
+    stable_equilibrium = ok .and. all(wr < 0.0_dp)
+  end function stable_equilibrium
 
   subroutine locate_value(ws, prob, st, x, ds, tau_a, tau_b, k, target, xs, ok)
     type(workspace_t), intent(inout) :: ws
@@ -646,7 +699,7 @@ contains
        end if
        call tangent(ws, xs)
        call normalise(ws, st, xs)
-       call evaluate_tests(ws, st, xs, all)
+       call evaluate_tests(ws, prob, st, xs, all)
        tt = all(ev)
        if (tt%sgn == 0.0_dp) then
           info = 0
@@ -797,7 +850,7 @@ contains
           call copy_point(x_old, x)
           return
        end if
-       call evaluate_tests(ws, st, x, fresh)
+       call evaluate_tests(ws, prob, st, x, fresh)
        where (mesh_dependent(ws%events)) tau = fresh
     end if
   end subroutine adapt
@@ -805,8 +858,9 @@ contains
   ! ------------------------------------------------------------ output
 
   ! One point into the record (labelled and stored with keep_solution).
-  subroutine record(ws, rec, x, pt, ty, lab, nit, ds, keep_solution)
+  subroutine record(ws, prob, rec, x, pt, ty, lab, nit, ds, keep_solution)
     type(workspace_t), intent(in) :: ws
+    type(problem_t), intent(in) :: prob
     type(branch_record_t), intent(inout) :: rec
     type(point_t), intent(in) :: x
     integer, intent(in) :: pt, ty, nit
@@ -815,6 +869,10 @@ contains
     logical, intent(in) :: keep_solution
     call record_point(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ws%col%wnode, pt, ty, lab, nit, &
          ds, keep_solution)
+    ! AUTO's sign of PT for equilibria: negative when stable.
+    if (prob%algebraic) then
+       if (stable_equilibrium(prob, x)) rec%pt(rec%npoints) = -pt
+    end if
   end subroutine record
 
 end module continuation

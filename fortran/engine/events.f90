@@ -6,7 +6,7 @@
 module events
   use coathanger_kinds, only: dp
   use settings, only: settings_t
-  use branch_record, only: ty_lp, ty_bp, ty_uz, ty_ep
+  use branch_record, only: ty_lp, ty_bp, ty_uz, ty_ep, ty_lp_ae, ty_bp_ae, ty_hb
   implicit none
   private
 
@@ -14,7 +14,8 @@ module events
   integer, parameter, public :: test_fold = 1, & ! dPAR(ICP(1))/ds
        test_det = 2, &                           ! sign of det of the bordered Jacobian
        test_par = 3, &                           ! sense * (PAR(ipar) - value)
-       test_norm = 4                             ! sense * (L2 norm - value)
+       test_norm = 4, &                          ! sense * (L2 norm - value)
+       test_hopf = 5                             ! Re of the complex eigenvalue of F_u nearest the imaginary axis
   ! Location methods.
   integer, parameter, public :: locate_falsi = 1, & ! Illinois regula falsi in arclength
        locate_pinned = 2                            ! one Newton solve, ICP(kfree) = value
@@ -43,6 +44,10 @@ module events
   ! and the L2 norm of u.
   type, public :: test_point_t
      real(dp) :: pdot1 = 0.0_dp, det_sign = 0.0_dp, log_det = 0.0_dp, l2norm = 0.0_dp
+     ! Equilibria (IPS=1): Re of the complex eigenvalue of F_u closest to the
+     ! imaginary axis; has_pair false when F_u has no complex pair.
+     real(dp) :: hopf = 0.0_dp
+     logical :: has_pair = .false.
   end type test_point_t
 
   public :: event_table, evaluate_tests, first_event, ratio
@@ -58,11 +63,19 @@ contains
     type(event_t) :: rows(6 + size(st%uzr_index))
     integer :: n, j, m
     n = 0
-    if (st%ilp > 0) call add(event_t('LP', ty_lp, test_fold, locate_falsi, 0, 0, 0.0_dp, 1.0_dp, &
-         st%epss, st%stop_lp))
-    ! As AUTO-07p: BVP branch points for |ISP| >= 2 except ISP = 4.
-    if (abs(st%isp) >= 2 .and. abs(st%isp) /= 4) call add(event_t('BP', ty_bp, test_det, &
+    logical :: ae
+    ae = st%ips == 1
+    ! Algebraic problems have AUTO's own type codes for LP and BP (2, 1).
+    if (st%ilp > 0) call add(event_t('LP', merge(ty_lp_ae, ty_lp, ae), test_fold, locate_falsi, &
+         0, 0, 0.0_dp, 1.0_dp, st%epss, st%stop_lp))
+    ! As AUTO-07p: BVP branch points for |ISP| >= 2 except ISP = 4; for
+    ! equilibria whenever ISP /= 0.
+    if ((ae .and. st%isp /= 0) .or. (.not. ae .and. abs(st%isp) >= 2 .and. abs(st%isp) /= 4)) &
+         call add(event_t('BP', merge(ty_bp_ae, ty_bp, ae), test_det, &
          locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, st%stop_bp))
+    ! Hopf points of equilibria (AUTO: ISP /= 0 and /= 3).
+    if (ae .and. st%isp /= 0 .and. st%isp /= 3) call add(event_t('HB', ty_hb, test_hopf, &
+         locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, 0))
     do j = 1, size(st%uzr_index)
        ! A value of a free parameter is located directly (pinned).
        m = findloc(st%icp, st%uzr_index(j), dim=1, back=.true.)
@@ -90,7 +103,7 @@ contains
   ! crossing seen on a chord step is confirmed with refactored ends.
   elemental logical function uses_factorisation(e)
     type(event_t), intent(in) :: e
-    uses_factorisation = e%test == test_fold .or. e%test == test_det
+    uses_factorisation = e%test == test_fold .or. e%test == test_det .or. e%test == test_hopf
   end function uses_factorisation
 
   ! Tests whose values on different meshes do not compare (determinants).
@@ -124,6 +137,10 @@ contains
           tau(e) = plain(table(e)%sense * (par(table(e)%ipar) - table(e)%value))
        case (test_norm)
           tau(e) = plain(table(e)%sense * (at%l2norm - table(e)%value))
+       case (test_hopf)
+          tau(e) = plain(at%hopf)
+          ! No complex pair: no sign (a real pair meeting is not a Hopf point).
+          if (.not. at%has_pair) tau(e)%sgn = 0.0_dp
        end select
     end do
   end subroutine evaluate_tests

@@ -29,12 +29,15 @@ module problem_interface
 
   type, public :: problem_t
      integer :: ndim = 0, nbc = 0, nint = 0, npar = 0
+     ! AUTO's IPS=1: equilibria F(u,p) = 0 of func, solved exactly as the BVP
+     ! u' = 0 on [0,1] with the NBC = NDIM conditions F(u(0),p) = 0.
+     logical :: algebraic = .false.
      procedure(func_routine), pointer, nopass :: func => null()
      procedure(bcnd_routine), pointer, nopass :: bcnd => null()
      procedure(icnd_routine), pointer, nopass :: icnd => null()
   end type problem_t
 
-  public :: problem_from_addresses
+  public :: problem_from_addresses, eval_func, eval_bcnd
 
 contains
 
@@ -54,5 +57,34 @@ contains
     fp = transfer(icnd_addr, fp)
     call c_f_procpointer(fp, prob%icnd)
   end subroutine problem_from_addresses
+
+  ! The right-hand side the collocation sees (zero for an algebraic problem).
+  subroutine eval_func(prob, u, par, ijac, f, dfdu, dfdp)
+    type(problem_t), intent(in) :: prob
+    real(dp), intent(in) :: u(:), par(:)
+    integer, intent(in) :: ijac
+    real(dp), intent(inout) :: f(:), dfdu(:,:), dfdp(:,:)
+    if (prob%algebraic) then
+       f = 0.0_dp
+       dfdu = 0.0_dp
+       dfdp = 0.0_dp
+    else
+       call prob%func(prob%ndim, u, prob%npar, par, ijac, f, dfdu, dfdp)
+    end if
+  end subroutine eval_func
+
+  ! The boundary conditions (F(u(0),p) for an algebraic problem).
+  subroutine eval_bcnd(prob, u0, u1, par, ijac, fb, dbdu0, dbdu1, dbdp)
+    type(problem_t), intent(in) :: prob
+    real(dp), intent(in) :: u0(:), u1(:), par(:)
+    integer, intent(in) :: ijac
+    real(dp), intent(inout) :: fb(:), dbdu0(:,:), dbdu1(:,:), dbdp(:,:)
+    if (prob%algebraic) then
+       call prob%func(prob%ndim, u0, prob%npar, par, ijac, fb, dbdu0, dbdp)
+       dbdu1 = 0.0_dp
+    else
+       call prob%bcnd(prob%ndim, u0, u1, prob%npar, par, prob%nbc, ijac, fb, dbdu0, dbdu1, dbdp)
+    end if
+  end subroutine eval_bcnd
 
 end module problem_interface

@@ -13,6 +13,7 @@ module settings
 
   type, public :: settings_t
      integer :: ntst, ncol, iad, isp, ilp, nmx, npr, itnw, nwtn, iads, itmx
+     integer :: ips                     ! 1: algebraic equilibria, 4: BVP (AUTO's IPS)
      ! Stop at the n-th BP / LP (0: never); from STOP = ['BP3', ...] in Python.
      integer :: stop_bp, stop_lp
      real(dp) :: ds, dsmin, dsmax, epsl, epsu, epss, rl0, rl1, a0, a1
@@ -59,6 +60,7 @@ contains
     call take_int('NMX', st%nmx); call take_int('NPR', st%npr)
     call take_int('ITNW', st%itnw); call take_int('NWTN', st%nwtn)
     call take_int('IADS', st%iads); call take_int('ITMX', st%itmx)
+    call take_int('IPS', st%ips)
     call take_int('STOP_BP', st%stop_bp); call take_int('STOP_LP', st%stop_lp)
     call take_real('DS', st%ds); call take_real('DSMIN', st%dsmin); call take_real('DSMAX', st%dsmax)
     call take_real('EPSL', st%epsl); call take_real('EPSU', st%epsu); call take_real('EPSS', st%epss)

@@ -242,10 +242,15 @@ def b_columns(branch: Branch, constants: Any = None
     h, v = _amplitude(branch, iplt, ndm, unames)
     heads.append(h)
     cols.append(v)
+    # Equilibria (IPS=1): the components themselves, U(j) (max = value).
+    equilibria = c.is_set("IPS") and c["IPS"] == 1
     for j in range(1, n2 + 1):
         nm = unames.get(j)
-        heads.append(_writecol(-1, f"MAX {nm}") if nm else
-                     _writecol(4, "MAX U", j))
+        if equilibria:
+            heads.append(_writecol(-1, nm) if nm else _writecol(6, "U", j))
+        else:
+            heads.append(_writecol(-1, f"MAX {nm}") if nm else
+                         _writecol(4, "MAX U", j))
         cols.append(branch.umax[:, j - 1])
     for i in icp[1:]:
         heads.append(parcol(i))
@@ -811,7 +816,7 @@ def read_s(path: PathLike, unames: Any = None, parnames: Any = None
                                 f"has {len(data)} numbers, its header needs "
                                 f"{total}")
         ups = data[:n * ntpl].reshape(ntpl, n)
-        if ntst > 0:
+        if ntst > 0 and ncol > 0:     # NCOL = 0: an equilibrium, one node
             _check_mesh(ups[:, 0], ntst, ncol, lab, source,
                         line_of[np.arange(ntpl) * n])
         j = n * ntpl

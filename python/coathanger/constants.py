@@ -923,6 +923,16 @@ def _merge_names(key: str, problem: dict[int, str], given: dict[int, str],
     return dict(sorted(out.items()))
 
 
+def free_parameter_count(ips: int, ndim: int, nbc: int, nint: int) -> int:
+    """How many ICP entries are free: one for equilibria (IPS=1), NBC + NINT
+    - NDIM + 1 for a BVP (IPS=4)."""
+    return 1 if ips == 1 else nbc + nint - ndim + 1
+
+
+#: PAR(11): the slot AUTO-07p keeps for the period of periodic solutions.
+AUTO_PERIOD_SLOT = 11
+
+
 def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
              nint: int, npar: int, parnames: Any = None, unames: Any = None,
              source: Optional[str] = None, *,
@@ -1003,7 +1013,7 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
         return i
 
     icp = [par_index("ICP", e) for e in c["ICP"]]
-    nfree = nbc + nint - ndim + 1
+    nfree = free_parameter_count(c["IPS"], ndim, nbc, nint)
     if nfree < 1:
         raise err(f"the problem has NBC + NINT - NDIM + 1 = {nbc} + {nint} - "
                   f"{ndim} + 1 = {nfree} free parameters: a BVP needs at "
@@ -1022,7 +1032,11 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
                   "parameters)", "ICP", c["ICP"], nfree)
     c["ICP"] = icp
 
-    thl = {par_index("THL", k): v for k, v in c["THL"].items()}
+    # AUTO's constants files weigh PAR(11), the period slot AUTO always
+    # has, even for problems with fewer parameters (demo ab: THL = {11: 0}):
+    # a parameter the problem lacks is never free, so its weight is moot.
+    thl = {par_index("THL", k): v for k, v in c["THL"].items()
+           if not (k == AUTO_PERIOD_SLOT and npar < AUTO_PERIOD_SLOT)}
     parv = {par_index("PAR", k): v for k, v in c["PAR"].items()}
     uzr: dict[int, list] = {}
     uzstop: dict[int, list] = {}

@@ -31,9 +31,9 @@ from .results import Branch, Solution
 #: Their defaults are AUTO's, :data:`coathanger.constants.DEFAULTS`, except the
 #: two counts the runner derives from STOP (the n-th BP/LP ends the run).
 INT_KEYS = ("NTST", "NCOL", "IAD", "ISP", "ILP", "NMX", "NPR", "ITNW", "NWTN", "IADS",
-            "ITMX", "STOP_BP", "STOP_LP")
+            "ITMX", "STOP_BP", "STOP_LP", "IPS")
 REAL_KEYS = ("DS", "DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS", "RL0", "RL1", "A0", "A1")
-_DERIVED_DEFAULTS = {"STOP_BP": 0, "STOP_LP": 0}
+_DERIVED_DEFAULTS = {"STOP_BP": 0, "STOP_LP": 0, "IPS": 4}
 
 #: Start modes of api.f90; FRESH_RESTART recomputes the tangent of a restart.
 START_FRESH, START_WITH_TANGENT, START_SWITCH, START_FRESH_RESTART = 0, 1, 2, 3

@@ -20,12 +20,41 @@ from typing import Any, Optional
 import numpy as np
 
 from . import engine
-from .constants import Constants, ConstantsError, read_constants, validate
+from .constants import Constants, ConstantsError, free_parameter_count, read_constants, validate
 from .results import BifurcationDiagram, Branch, Solution
 
 log = logging.getLogger("coathanger")
 
 __all__ = ["run", "problem", "NoConvergence", "RunError", "ConstantsError"]
+
+
+#: The mesh of an equilibrium (IPS=1): one interval, the lowest degree.
+ALGEBRAIC_NTST, ALGEBRAIC_NCOL = 1, 2
+
+
+def supported_ips(prob) -> tuple:
+    """The problem types a problem can be run as: IPS=1 (equilibria of
+    u' = f(u, p)) for one without boundary or integral conditions, else
+    IPS=4 (a BVP)."""
+    return (1,) if prob.nbc == 0 and prob.nint == 0 else (4,)
+
+
+def _as_equilibrium(sol: Solution) -> Solution:
+    """An equilibrium as AUTO stores it (IPS=1): one node, NTST=1, NCOL=0."""
+    sol.t, sol.u = sol.t[:1].copy(), sol.u[:1].copy()
+    if sol.udot is not None:
+        sol.udot = sol.udot[:1].copy()
+    sol.ntst, sol.ncol, sol.ips = 1, 0, 1
+    return sol
+
+
+def _equilibrium_start(sol: Solution) -> "engine.Start":
+    """The constant solution on the one-interval mesh of an equilibrium."""
+    nodes = ALGEBRAIC_NTST * ALGEBRAIC_NCOL + 1
+    u = np.repeat(np.asarray(sol.u, float)[:1], nodes, axis=0)
+    udot = None if sol.udot is None else np.repeat(np.asarray(sol.udot, float)[:1], nodes, axis=0)
+    return engine.Start(t=np.linspace(0.0, 1.0, ALGEBRAIC_NTST + 1), ncol=ALGEBRAIC_NCOL, u=u,
+                        par=sol.par, udot=udot, pardot=sol.pardot)
 
 
 class RunError(RuntimeError):
@@ -168,20 +197,25 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
     consts = base.updated(**overrides)
     consts = validate(consts, prob.ndim, prob.nbc, prob.nint, prob.npar,
                       parnames=prob.parnames, unames=dict(enumerate(prob.unames, 1)),
-                      source=consts.source)
+                      source=consts.source, supported_ips=supported_ips(prob))
     if start_sol is None and consts["IRS"] not in (0, "0", None):
         if s is None:
             raise ConstantsError(f"{consts.source}: IRS = {consts['IRS']!r} but no solutions (s=) were given",
                                  key="IRS", value=consts["IRS"])
         start_sol, store_max_label = _find_solution(s, consts["IRS"], consts.source)
 
-    nfree = prob.nbc + prob.nint - prob.ndim + 1
+    algebraic = consts["IPS"] == 1
+    nfree = free_parameter_count(consts["IPS"], prob.ndim, prob.nbc, prob.nint)
     icp = [int(i) for i in consts["ICP"]][:nfree]
-    ntst, ncol = int(consts["NTST"]), int(consts["NCOL"])
+    # Equilibria are the BVP u' = 0 with NDIM conditions F(u(0), p) = 0
+    # (api.f90): constant on one interval, whatever the file's NTST, NCOL.
+    ntst, ncol = (ALGEBRAIC_NTST, ALGEBRAIC_NCOL) if algebraic else (int(consts["NTST"]), int(consts["NCOL"]))
     # Before the starting solution is built on that mesh.
     engine.check_workspace(prob, ntst, ncol, nfree, consts)
     settings = {k: consts[k] for k in engine.INT_KEYS + engine.REAL_KEYS if k in consts}
     settings["NMX"] = consts["NMX"] if consts["NMX"] > 0 else 100000
+    if algebraic:
+        settings.update(NTST=ntst, NCOL=ncol, IAD=0)
     settings.update(_stop_counts(consts))
 
     label0, number, mode = 0, int(consts["IBR"]) or 1, engine.START_FRESH
@@ -190,7 +224,7 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         u, par = prob.model.starting_solution(engine.node_coordinates(t, ncol), par=dict(consts["PAR"]))
         start = engine.Start(t=t, ncol=ncol, u=u, par=par)
     else:
-        start = engine.Start.from_solution(start_sol)
+        start = _equilibrium_start(start_sol) if algebraic else engine.Start.from_solution(start_sol)
         # Labels go on after the largest of the run or file the start came from.
         label0 = next(x for x in (store_max_label, start_sol.max_label, start_sol.label)
                       if x is not None)
@@ -223,6 +257,8 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         branch.stats = stats
         branch.status, branch.message = status, message
         max_label = max([label0] + [int(x) for x in branch.lab])
+        if algebraic:
+            branch.solutions = [_as_equilibrium(sol) for sol in branch.solutions]
         for sol in branch.solutions:
             sol.problem = prob
             sol.constants = consts

@@ -8,7 +8,7 @@ generated into the same file and gives the problem a spectrum
 (:func:`coathanger.spectrum`).
 """
 
-from . import bvp, exp, gyrostring, lin, rod, rod_eigen
+from . import ab, bvp, exp, gyrostring, lin, rod, rod_eigen
 
 BUILTIN = {
     "exp": exp.model,
@@ -19,6 +19,7 @@ BUILTIN = {
     "gyrostring": gyrostring.model,
     "rod_eig30": rod_eigen.model30,
     "rod_eig42": rod_eigen.model42,
+    "ab": ab.model,
 }
 
 

@@ -1,0 +1,221 @@
+"""Equilibria (IPS=1) on AUTO-07p's demo ``ab`` (reaction A -> B in a CSTR).
+
+AUTO's ab.auto: ``c.ab.1`` continues the trivial state u = 0 in PAR(2) with
+UZ points at PAR(2) = 14..17 (and stops at 18); each labelled solution is then
+continued in PAR(1) with ``c.ab.2``, finding folds (LP) and Hopf points (HB).
+
+Checks, each independent of the engine:
+* closed forms: on the branch u2 = PAR(2) u1 / (1 + PAR(3)) and
+  PAR(1) = u1 exp(-u2) / (1 - u1); a fold is d PAR(1)/du1 = 0, a Hopf point
+  trace F_u = 0 with det F_u > 0 (two dimensions);
+* AUTO-07p's own run of the same demo (equations emitted from the same model);
+* the PT sign against the eigenvalues of F_u computed here with numpy.
+"""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import coathanger as ch
+from coathanger.autofiles import read_diagram, read_s
+from coathanger.problems import get_model
+from coathanger.results import ty_name
+from coathanger.symbolic.auto07p import generate_auto07p
+
+from auto07p import run_script as run_auto
+
+DEMOS = Path(__file__).resolve().parents[1] / "demos"
+C1, C2 = DEMOS / "c.ab.1", DEMOS / "c.ab.2"
+#: AUTO-07p 0.9.x demos/ab/c.ab.1 and c.ab.2, verbatim (the files must stay AUTO's)
+AUTO_C1 = """\
+NDIM=   2, IPS =   1, IRS =   0, ILP =   1
+ICP =  [2]
+NTST=  50, NCOL=   4, IAD =   3, ISP =   1, ISW = 1, IPLT= 0, NBC= 0, NINT= 0
+NMX=  200, NPR=  200, MXBF=  10, IID =   2, ITMX= 8, ITNW= 5, NWTN= 3, JAC= 0
+EPSL= 1e-07, EPSU = 1e-07, EPSS = 1e-05
+DS  =   0.1, DSMIN= 0.001, DSMAX=   0.2, IADS=   1
+NPAR=   3, THL =  {11: 0.0}, THU =  {}
+UZR =  {2: [14.0, 15.0, 16.0, 17.0]}
+UZSTOP={2: 18.0}
+"""
+AUTO_C2 = """\
+NDIM=   2, IPS =   1, IRS =   0, ILP =   1
+ICP =  [1]
+NTST=  50, NCOL=   4, IAD =   3, ISP =   1, ISW = 1, IPLT= 0, NBC= 0, NINT= 0
+NMX=  400, NPR=  400, MXBF=  10, IID =   2, ITMX= 8, ITNW= 5, NWTN= 3, JAC= 0
+EPSL= 1e-07, EPSU = 1e-07, EPSS = 1e-05
+DS  =   0.1, DSMIN= 0.001, DSMAX=  0.05, IADS=   1
+NPAR=   3, THL =  {11: 0.0}, THU =  {}
+UZSTOP = {1: 0.25}
+"""
+
+
+def test_constants_files_are_autos():
+    assert C1.read_text() == AUTO_C1
+    assert C2.read_text() == AUTO_C2
+
+
+# ------------------------------------------------------------------ runs
+@pytest.fixture(scope="module")
+def start():
+    return ch.run("ab", c=str(C1))
+
+
+@pytest.fixture(scope="module")
+def families(start):
+    """ab.auto: every labelled solution of the first run continued with c.ab.2."""
+    return [ch.run(sol, c=str(C2)) for sol in start.solutions]
+
+
+def test_first_run_is_autos(start):
+    b = start[0]
+    assert [ty_name(int(t)) for t in b.ty[b.lab > 0]] == ["EP", "UZ", "UZ", "UZ", "UZ", "UZ"]
+    np.testing.assert_allclose([s["B"] for s in start.solutions], [8, 14, 15, 16, 17, 18], atol=1e-12)
+    assert np.all(b.pt < 0)               # u = 0 is stable: F_u = diag(-1, -1 - PAR(3))
+
+
+# ------------------------------------------------------------------ closed forms
+def _branch(p2, p3):
+    """(u1 -> PAR(1), u1 -> trace F_u, u1 -> det F_u) on the equilibrium branch."""
+    def u2(u1):
+        return p2 * u1 / (1 + p3)
+
+    def p1(u1):
+        return u1 * np.exp(-u2(u1)) / (1 - u1)
+
+    def jac(u1):
+        e = np.exp(u2(u1))
+        a = p1(u1)
+        return np.array([[-1 - a * e, a * (1 - u1) * e],
+                         [-a * p2 * e, -1 + a * p2 * (1 - u1) * e - p3]])
+    return u2, p1, jac
+
+
+def _exact_points(p2, p3):
+    """The folds (roots of d log PAR(1)/du1) and Hopf points (trace 0, det > 0) in u1."""
+    u2, p1, jac = _branch(p2, p3)
+    grid = np.linspace(1e-6, 1 - 1e-6, 20001)
+    dlog = lambda u: 1 / u + 1 / (1 - u) - p2 / (1 + p3)        # noqa: E731
+    trace = lambda u: np.trace(jac(u))                            # noqa: E731
+
+    def roots(g):
+        vals = np.array([g(u) for u in grid])
+        k = np.flatnonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) < 0)
+        return [brentq(g, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15) for i in k]
+    folds = roots(dlog)
+    hopfs = [u for u in roots(trace) if np.linalg.det(jac(u)) > 0]
+    return ([(p1(u), u, u2(u)) for u in folds], [(p1(u), u, u2(u)) for u in hopfs])
+
+
+def _found(diagram, name):
+    return [(s["Da"], s.u[0, 0], s.u[0, 1]) for s in diagram(name)]
+
+
+def test_folds_and_hopf_points_agree_with_the_closed_form(start, families):
+    checked = 0
+    for sol, fam in zip(start.solutions, families):
+        p2, p3 = sol["B"], sol["beta"]
+        folds, hopfs = _exact_points(p2, p3)
+        # the families end at PAR(1) = 0.25 (UZSTOP): only the points before it
+        folds = [x for x in folds if x[0] < 0.25 and x[1] < fam[0].umax[:, 0].max()]
+        hopfs = [x for x in hopfs if x[1] < fam[0].umax[:, 0].max()]
+        lp, hb = _found(fam, "LP"), _found(fam, "HB")
+        assert len(lp) == len(folds), (p2, lp, folds)
+        assert len(hb) == len(hopfs), (p2, hb, hopfs)
+        for got, want in zip(lp + hb, folds + hopfs):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+            checked += 1
+    assert checked >= 10
+
+
+def test_pt_sign_is_stability(families):
+    """PT < 0 exactly where every eigenvalue of F_u (numpy, here) has Re < 0."""
+    model = get_model("ab")
+    n = 0
+    for fam in families:
+        b = fam[0]
+        for i in range(len(b)):
+            if b.ty[i] in (2, 3):          # at an LP/HB an eigenvalue is on the axis
+                continue
+            u, par = b.u0[i], b.par[i]
+            e = np.exp(u[1])
+            J = np.array([[-1 - par[0] * e, par[0] * (1 - u[0]) * e],
+                          [-par[0] * par[1] * e, -1 + par[0] * par[1] * (1 - u[0]) * e - par[2]]])
+            lam = np.linalg.eigvals(J)
+            if np.min(np.abs(lam.real)) < 1e-6:
+                continue
+            assert (b.pt[i] < 0) == bool(np.all(lam.real < 0)), (i, b.pt[i], lam)
+            n += 1
+    assert n > 100 and model.ndim == 2
+
+
+def test_hopf_is_located_to_epss(families):
+    """At a located HB the complex pair is on the imaginary axis."""
+    for fam in families:
+        for s in fam("HB"):
+            u, par = s.u[0], s.par
+            e = np.exp(u[1])
+            J = np.array([[-1 - par[0] * e, par[0] * (1 - u[0]) * e],
+                          [-par[0] * par[1] * e, -1 + par[0] * par[1] * (1 - u[0]) * e - par[2]]])
+            lam = np.linalg.eigvals(J)
+            assert abs(lam.real).max() < 1e-8 and abs(lam.imag).min() > 0.1
+
+
+# ------------------------------------------------------------------ files, command line
+def test_command_line_runs_the_demo_with_restarts(tmp_path, start):
+    out = tmp_path
+    def cli(*args):
+        res = subprocess.run([sys.executable, "-m", "coathanger.cli", "run", "ab", *map(str, args)],
+                             capture_output=True, text=True, cwd=out, timeout=300)
+        assert res.returncode == 0, res.stderr
+    shutil.copy(C1, out / "c.ab.1")
+    shutil.copy(C2, out / "c.ab.2")
+    cli("-c", "c.ab.1", "--out", out)
+    (b,) = read_diagram(out / "b.ab", out / "s.ab")
+    sols = read_s(out / "s.ab")
+    assert [s.label for s in sols] == [1, 2, 3, 4, 5, 6]
+    assert all(s.ips == 1 and s.ncol == 0 and s.nnodes == 1 for s in sols)
+    shutil.copy(out / "s.ab", out / "s.start")
+    cli("-c", "c.ab.2", "-s", "s.start", "IRS=3", "--out", out)
+    (fam,) = read_diagram(out / "b.ab", out / "s.ab")
+    ref = ch.run(start(3), c=str(C2))
+    np.testing.assert_allclose([s["PAR(1)"] for s in read_diagram(out / "b.ab", out / "s.ab")("HB")],
+                               [s["Da"] for s in ref("HB")], rtol=0, atol=1e-10)
+    head = (out / "b.ab").read_text().splitlines()
+    cols = next(ln for ln in head if "PT  TY  LAB" in ln)
+    assert "L2-NORM" in cols and "MAX" not in cols
+
+
+# ------------------------------------------------------------------ AUTO-07p side by side
+@pytest.fixture(scope="module")
+def auto_ab(auto07p, tmp_path_factory):
+    """AUTO-07p runs ab.auto's first two steps on the equations emitted from our model."""
+    root = tmp_path_factory.mktemp("auto_ab")
+    (root / "ab.f90").write_text(generate_auto07p(get_model("ab")))
+    shutil.copy(C1, root / "c.ab.1")
+    shutil.copy(C2, root / "c.ab.2")
+    run_auto(root, "start = run(e='ab', c='ab.1')\nsave(start, 'start')\n"
+                   "for k, s in enumerate(start()):\n"
+                   "    save(run(s, c='ab.2'), 'fam%d' % (k + 1))\n")
+    return root
+
+
+def test_special_points_agree_with_auto(auto_ab, start, families):
+    n = 0
+    for k, fam in enumerate(families, 1):
+        a = read_diagram(auto_ab / f"b.fam{k}", auto_ab / f"s.fam{k}")
+        for name in ("LP", "HB"):
+            want = [(s["PAR(1)"], *s.u[0]) for s in a(name)]
+            got = _found(fam, name)
+            assert len(got) == len(want), (k, name, got, want)
+            if want:
+                np.testing.assert_allclose(got, want, rtol=0, atol=1e-8)
+                n += len(want)
+        # stability as AUTO reports it, point for point where both have the point
+        assert np.sign(a[0].pt[0]) == np.sign(fam[0].pt[0])
+    assert n >= 10
