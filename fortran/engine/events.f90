@@ -60,10 +60,10 @@ contains
   subroutine event_table(st, table)
     type(settings_t), intent(in) :: st
     type(event_t), allocatable, intent(out) :: table(:)
-    type(event_t) :: rows(6 + size(st%uzr_index))
+    type(event_t) :: rows(7 + size(st%uzr_index))   ! LP, BP, HB, RL0, RL1, A0, A1 and the UZRs
     integer :: n, j, m
-    n = 0
     logical :: ae
+    n = 0
     ae = st%ips == 1
     ! Algebraic problems have AUTO's own type codes for LP and BP (2, 1).
     if (st%ilp > 0) call add(event_t('LP', merge(ty_lp_ae, ty_lp, ae), test_fold, locate_falsi, &

@@ -923,10 +923,12 @@ def _merge_names(key: str, problem: dict[int, str], given: dict[int, str],
     return dict(sorted(out.items()))
 
 
-def free_parameter_count(ips: int, ndim: int, nbc: int, nint: int) -> int:
-    """How many ICP entries are free: one for equilibria (IPS=1), NBC + NINT
-    - NDIM + 1 for a BVP (IPS=4)."""
-    return 1 if ips == 1 else nbc + nint - ndim + 1
+def free_parameter_count(ips: int, ndim: int, nbc: int, nint: int, isw: int = 1) -> int:
+    """How many ICP entries are free: for equilibria (IPS=1) one, two when
+    a fold is continued (ISW=2); NBC + NINT - NDIM + 1 for a BVP (IPS=4)."""
+    if ips == 1:
+        return 2 if isw == 2 else 1
+    return nbc + nint - ndim + 1
 
 
 #: PAR(11): the slot AUTO-07p keeps for the period of periodic solutions.
@@ -1013,7 +1015,7 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
         return i
 
     icp = [par_index("ICP", e) for e in c["ICP"]]
-    nfree = free_parameter_count(c["IPS"], ndim, nbc, nint)
+    nfree = free_parameter_count(c["IPS"], ndim, nbc, nint, c["ISW"])
     if nfree < 1:
         raise err(f"the problem has NBC + NINT - NDIM + 1 = {nbc} + {nint} - "
                   f"{ndim} + 1 = {nfree} free parameters: a BVP needs at "
@@ -1078,7 +1080,7 @@ def _check_ranges(c: Constants, err) -> None:
     if c["NCOL"] > 7:
         raise err(f"NCOL = {c['NCOL']} (expected 2 <= NCOL <= 7)", "NCOL",
                   c["NCOL"], "2..7")
-    if c["ISW"] not in SUPPORTED_ISW:
+    if c["ISW"] not in SUPPORTED_ISW and not (c["ISW"] == 2 and c["IPS"] == 1):
         raise err(f"ISW = {c['ISW']} is not supported (expected ISW = 1, or "
                   "-1 to switch branches at a BP)", "ISW", c["ISW"],
                   SUPPORTED_ISW)
@@ -1093,7 +1095,9 @@ def _check_ranges(c: Constants, err) -> None:
         raise err(f"DSMAX = {c['DSMAX']!r} is below DSMIN = {c['DSMIN']!r} "
                   "(expected DSMIN <= DSMAX)", "DSMAX", c["DSMAX"],
                   f">= {c['DSMIN']!r}")
-    if not c["DSMIN"] <= abs(c["DS"]) <= c["DSMAX"]:
+    # |DS| > DSMAX is AUTO's too (its demo ab's c.ab.2: DS = 0.1, DSMAX =
+    # 0.05): the runner starts with DS clipped to DSMAX.
+    if not c["DSMIN"] <= abs(c["DS"]):
         raise err(f"DS = {c['DS']!r} is outside DSMIN = {c['DSMIN']!r} <= "
                   f"|DS| <= DSMAX = {c['DSMAX']!r}", "DS", c["DS"],
                   f"{c['DSMIN']!r} <= |DS| <= {c['DSMAX']!r}")

@@ -205,6 +205,10 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         start_sol, store_max_label = _find_solution(s, consts["IRS"], consts.source)
 
     algebraic = consts["IPS"] == 1
+    if algebraic and consts["ISW"] == 2:
+        # the fold continued in two parameters: its own extended system
+        from .equilibria import continue_fold
+        return continue_fold(prob, start_sol, consts, strict=strict)
     nfree = free_parameter_count(consts["IPS"], prob.ndim, prob.nbc, prob.nint)
     icp = [int(i) for i in consts["ICP"]][:nfree]
     # Equilibria are the BVP u' = 0 with NDIM conditions F(u(0), p) = 0
@@ -216,6 +220,8 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
     settings["NMX"] = consts["NMX"] if consts["NMX"] > 0 else 100000
     if algebraic:
         settings.update(NTST=ntst, NCOL=ncol, IAD=0)
+    if abs(consts["DS"]) > consts["DSMAX"]:
+        settings["DS"] = float(np.copysign(consts["DSMAX"], consts["DS"]))
     settings.update(_stop_counts(consts))
 
     label0, number, mode = 0, int(consts["IBR"]) or 1, engine.START_FRESH
