@@ -116,21 +116,34 @@ def _found(diagram, name):
     return [(s["Da"], s.u[0, 0], s.u[0, 1]) for s in diagram(name)]
 
 
-def test_folds_and_hopf_points_agree_with_the_closed_form(start, families):
+def _check_closed_form(start, families, atol):
     checked = 0
     for sol, fam in zip(start.solutions, families):
         p2, p3 = sol["B"], sol["beta"]
         folds, hopfs = _exact_points(p2, p3)
         # the families end at PAR(1) = 0.25 (UZSTOP): only the points before it
-        folds = [x for x in folds if x[0] < 0.25 and x[1] < fam[0].umax[:, 0].max()]
-        hopfs = [x for x in hopfs if x[1] < fam[0].umax[:, 0].max()]
+        reach = fam[0].umax[:, 0].max()
+        folds = [x for x in folds if x[1] < reach]
+        hopfs = [x for x in hopfs if x[1] < reach]
         lp, hb = _found(fam, "LP"), _found(fam, "HB")
         assert len(lp) == len(folds), (p2, lp, folds)
         assert len(hb) == len(hopfs), (p2, hb, hopfs)
         for got, want in zip(lp + hb, folds + hopfs):
-            np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+            np.testing.assert_allclose(got, want, rtol=0, atol=atol)
             checked += 1
     assert checked >= 10
+
+
+def test_special_points_are_located_to_epss(start, families):
+    """At AUTO's EPSS = 1e-5 the location brackets the point in arclength to
+    EPSS |ds| <= EPSS DSMAX = 5e-7; no component moves faster than s."""
+    _check_closed_form(start, families, atol=1e-5 * 0.05)
+
+
+def test_special_points_agree_with_the_closed_form(start):
+    """With a tight EPSS the located LP and HB are the exact ones to 1e-9."""
+    tight = [ch.run(sol, c=str(C2), EPSS=1e-10) for sol in start.solutions]
+    _check_closed_form(start, tight, atol=1e-9)
 
 
 def test_pt_sign_is_stability(families):
@@ -155,7 +168,7 @@ def test_pt_sign_is_stability(families):
 
 
 def test_hopf_is_located_to_epss(families):
-    """At a located HB the complex pair is on the imaginary axis."""
+    """At a located HB the complex pair is on the imaginary axis (to EPSS)."""
     for fam in families:
         for s in fam("HB"):
             u, par = s.u[0], s.par
@@ -163,7 +176,7 @@ def test_hopf_is_located_to_epss(families):
             J = np.array([[-1 - par[0] * e, par[0] * (1 - u[0]) * e],
                           [-par[0] * par[1] * e, -1 + par[0] * par[1] * (1 - u[0]) * e - par[2]]])
             lam = np.linalg.eigvals(J)
-            assert abs(lam.real).max() < 1e-8 and abs(lam.imag).min() > 0.1
+            assert abs(lam.real).max() < 1e-5 and abs(lam.imag).min() > 0.1   # EPSS = 1e-5
 
 
 # ------------------------------------------------------------------ files, command line
@@ -206,16 +219,28 @@ def auto_ab(auto07p, tmp_path_factory):
 
 
 def test_special_points_agree_with_auto(auto_ab, start, families):
+    """Same LP and HB points, in the same order, as AUTO-07p's run.
+
+    Not to 1e-8: AUTO's own points are off the closed form (at its PAR(2),
+    which its UZ location leaves 6e-7 above 14, ..., 18) by up to 4.4e-6 in
+    u2 with EPSS = 1e-5 (its secant stops on a correction below EPSS); so the
+    agreement asserted is 1e-5, and AUTO's own error is asserted below it."""
     n = 0
     for k, fam in enumerate(families, 1):
         a = read_diagram(auto_ab / f"b.fam{k}", auto_ab / f"s.fam{k}")
+        assert [ty_name(int(t)) for t in a[0].ty if t in (2, 3)] == \
+               [ty_name(int(t)) for t in fam[0].ty if t in (2, 3)]
         for name in ("LP", "HB"):
             want = [(s["PAR(1)"], *s.u[0]) for s in a(name)]
             got = _found(fam, name)
             assert len(got) == len(want), (k, name, got, want)
             if want:
-                np.testing.assert_allclose(got, want, rtol=0, atol=1e-8)
+                np.testing.assert_allclose(got, want, rtol=0, atol=1e-5)
                 n += len(want)
-        # stability as AUTO reports it, point for point where both have the point
+            for s in a(name):
+                folds, hopfs = _exact_points(s["PAR(2)"], s["PAR(3)"])
+                exact = min(folds if name == "LP" else hopfs, key=lambda x: abs(x[1] - s.u[0, 0]))
+                np.testing.assert_allclose((s["PAR(1)"], *s.u[0]), exact, rtol=0, atol=1e-5)
+        # stability as AUTO reports it: the sign of PT of the first point
         assert np.sign(a[0].pt[0]) == np.sign(fam[0].pt[0])
     assert n >= 10

@@ -1047,7 +1047,8 @@ def _check_row(b: Branch, r: int, s: Solution, mismatch) -> None:
     if int(b.ty[r]) != s.ty:
         mismatch(f"{what} is {ty_name(b.ty[r]) or b.ty[r]} in the b-file, "
                  f"{s.ty_name or s.ty} in the s-file")
-    if _wrap_pt(b.pt[r]) != _wrap_pt(s.pt):
+    # the b-file's PT is negative at a stable point, the s-file's is not
+    if _wrap_pt(abs(int(b.pt[r]))) != _wrap_pt(abs(s.pt)):
         mismatch(f"{what} is point {int(b.pt[r])} in the b-file, {s.pt} in "
                  "the s-file")
     for i in range(min(b.npar, s.npar)):
