@@ -244,3 +244,29 @@ def test_special_points_agree_with_auto(auto_ab, start, families):
         # stability as AUTO reports it: the sign of PT of the first point
         assert np.sign(a[0].pt[0]) == np.sign(fam[0].pt[0])
     assert n >= 10
+
+
+# ------------------------------------------------------------------ two parameters
+def test_fold_continued_in_two_parameters(start):
+    """ISW=2 at an LP with ICP = [1, 2]: every point of the locus is a fold
+    (closed form: 1/u1 + 1/(1 - u1) = PAR(2)/(1 + PAR(3)) with u on the
+    branch), and the locus turns at the cusp PAR(2) = 4 (1 + PAR(3)) = 16,
+    u1 = 1/2, where the two folds meet."""
+    fam = ch.run(start.solutions[5], c=str(C2))           # PAR(2) = 18: two folds
+    lp = fam("LP")[0]
+    locus = ch.run(lp, c=str(C2), ISW=2, ICP=[1, 2], NMX=200, UZSTOP={2: [20.0]}, STOP=[])
+    b = locus[0]
+    u1, u2, p1, p2, p3 = b.u0[:, 0], b.u0[:, 1], b.par[:, 0], b.par[:, 1], b.par[:, 2]
+    np.testing.assert_allclose(1 / u1 + 1 / (1 - u1), p2 / (1 + p3), rtol=1e-12)
+    np.testing.assert_allclose(u2, p2 * u1 / (1 + p3), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(p1, u1 * np.exp(-u2) / (1 - u1), rtol=1e-12)
+    k = int(np.argmin(p2))
+    assert 0 < k < len(b) - 1                        # it turned
+    assert p2[k] == pytest.approx(16.0, abs=1e-3) and u1[k] == pytest.approx(0.5, abs=2e-2)
+    # and it reaches the other fold of PAR(2) = 18
+    assert np.any(np.abs(u1 - 2 / 3) < 0.05)
+
+
+def test_isw2_needs_an_lp(start):
+    with pytest.raises(ch.RunError, match="LP"):
+        ch.run(start.solutions[1], c=str(C2), ISW=2, ICP=[1, 2])

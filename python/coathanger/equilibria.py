@@ -47,7 +47,7 @@ def fold_model(model: Model) -> Model:
 
 def null_vector(problem, u, par) -> np.ndarray:
     """The unit null vector of F_u at a fold (its smallest singular direction)."""
-    _, dfdu, _ = problem.eval_func(np.asarray(u, float), np.asarray(par, float), ijac=1)
+    _, dfdu = problem.eval_func(np.asarray(u, float), np.asarray(par, float), ijac=1)
     _, _, vt = np.linalg.svd(np.asarray(dfdu, float))
     v = vt[-1]
     return v if v[np.argmax(abs(v))] > 0 else -v
