@@ -978,9 +978,11 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
                       actual)
         c[key] = actual
     if c.is_set("IPS") and c["IPS"] not in supported_ips:
+        kind = "equilibria of a problem without boundary or integral conditions" \
+            if tuple(supported_ips) == (1,) else "boundary value problems"
         raise err(f"IPS = {c['IPS']} is not supported (expected IPS = "
-                  f"{' or '.join(map(str, supported_ips))}: boundary value "
-                  "problems)", "IPS", c["IPS"], tuple(supported_ips))
+                  f"{' or '.join(map(str, supported_ips))}: {kind})", "IPS",
+                  c["IPS"], tuple(supported_ips))
     if not c.is_set("IPS"):
         c["IPS"] = supported_ips[0]
     if c.is_set("NPAR") and c["NPAR"] < npar:
