@@ -61,7 +61,9 @@ def run_direct(**settings):
 
 def test_defaults_are_autos_and_only_in_constants():
     for key in engine.INT_KEYS + engine.REAL_KEYS:
-        if key not in ("STOP_BP", "STOP_LP"):
+        # derived by the runner: STOP's counts, and IPS from the problem's
+        # type (constants.validate; a direct engine call is a BVP, IPS 4)
+        if key not in ("STOP_BP", "STOP_LP", "IPS"):
             assert engine._setting({}, key) == DEFAULTS[key]
     # AUTO-07p's values (main.f90 INIT), where constants.py and settings_t disagreed
     assert (DEFAULTS["NTST"], DEFAULTS["DSMIN"], DEFAULTS["ITMX"]) == (20, 0.005, 9)

@@ -29,7 +29,8 @@ from .results import Branch, Solution
 #: The settings the engine takes, passed by name (settings.f90 reads each by
 #: its name and refuses a missing or an unknown one; order does not matter).
 #: Their defaults are AUTO's, :data:`coathanger.constants.DEFAULTS`, except the
-#: two counts the runner derives from STOP (the n-th BP/LP ends the run).
+#: two counts the runner derives from STOP (the n-th BP/LP ends the run) and
+#: IPS, which it takes from the validated constants (4 for a direct call).
 INT_KEYS = ("NTST", "NCOL", "IAD", "ISP", "ILP", "NMX", "NPR", "ITNW", "NWTN", "IADS",
             "ITMX", "STOP_BP", "STOP_LP", "IPS")
 REAL_KEYS = ("DS", "DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS", "RL0", "RL1", "A0", "A1")
