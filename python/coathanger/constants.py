@@ -923,6 +923,18 @@ def _merge_names(key: str, problem: dict[int, str], given: dict[int, str],
     return dict(sorted(out.items()))
 
 
+def free_parameter_count(ips: int, ndim: int, nbc: int, nint: int, isw: int = 1) -> int:
+    """How many ICP entries are free: for equilibria (IPS=1) one, two when
+    a fold is continued (ISW=2); NBC + NINT - NDIM + 1 for a BVP (IPS=4)."""
+    if ips == 1:
+        return 2 if isw == 2 else 1
+    return nbc + nint - ndim + 1
+
+
+#: PAR(11): the slot AUTO-07p keeps for the period of periodic solutions.
+AUTO_PERIOD_SLOT = 11
+
+
 def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
              nint: int, npar: int, parnames: Any = None, unames: Any = None,
              source: Optional[str] = None, *,
@@ -966,9 +978,11 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
                       actual)
         c[key] = actual
     if c.is_set("IPS") and c["IPS"] not in supported_ips:
+        kind = "equilibria of a problem without boundary or integral conditions" \
+            if tuple(supported_ips) == (1,) else "boundary value problems"
         raise err(f"IPS = {c['IPS']} is not supported (expected IPS = "
-                  f"{' or '.join(map(str, supported_ips))}: boundary value "
-                  "problems)", "IPS", c["IPS"], tuple(supported_ips))
+                  f"{' or '.join(map(str, supported_ips))}: {kind})", "IPS",
+                  c["IPS"], tuple(supported_ips))
     if not c.is_set("IPS"):
         c["IPS"] = supported_ips[0]
     if c.is_set("NPAR") and c["NPAR"] < npar:
@@ -1003,7 +1017,7 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
         return i
 
     icp = [par_index("ICP", e) for e in c["ICP"]]
-    nfree = nbc + nint - ndim + 1
+    nfree = free_parameter_count(c["IPS"], ndim, nbc, nint, c["ISW"])
     if nfree < 1:
         raise err(f"the problem has NBC + NINT - NDIM + 1 = {nbc} + {nint} - "
                   f"{ndim} + 1 = {nfree} free parameters: a BVP needs at "
@@ -1022,7 +1036,11 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
                   "parameters)", "ICP", c["ICP"], nfree)
     c["ICP"] = icp
 
-    thl = {par_index("THL", k): v for k, v in c["THL"].items()}
+    # AUTO's constants files weigh PAR(11), the period slot AUTO always
+    # has, even for problems with fewer parameters (demo ab: THL = {11: 0}):
+    # a parameter the problem lacks is never free, so its weight is moot.
+    thl = {par_index("THL", k): v for k, v in c["THL"].items()
+           if not (k == AUTO_PERIOD_SLOT and npar < AUTO_PERIOD_SLOT)}
     parv = {par_index("PAR", k): v for k, v in c["PAR"].items()}
     uzr: dict[int, list] = {}
     uzstop: dict[int, list] = {}
@@ -1064,7 +1082,7 @@ def _check_ranges(c: Constants, err) -> None:
     if c["NCOL"] > 7:
         raise err(f"NCOL = {c['NCOL']} (expected 2 <= NCOL <= 7)", "NCOL",
                   c["NCOL"], "2..7")
-    if c["ISW"] not in SUPPORTED_ISW:
+    if c["ISW"] not in SUPPORTED_ISW and not (c["ISW"] == 2 and c["IPS"] == 1):
         raise err(f"ISW = {c['ISW']} is not supported (expected ISW = 1, or "
                   "-1 to switch branches at a BP)", "ISW", c["ISW"],
                   SUPPORTED_ISW)
@@ -1079,7 +1097,9 @@ def _check_ranges(c: Constants, err) -> None:
         raise err(f"DSMAX = {c['DSMAX']!r} is below DSMIN = {c['DSMIN']!r} "
                   "(expected DSMIN <= DSMAX)", "DSMAX", c["DSMAX"],
                   f">= {c['DSMIN']!r}")
-    if not c["DSMIN"] <= abs(c["DS"]) <= c["DSMAX"]:
+    # |DS| > DSMAX is AUTO's too (its demo ab's c.ab.2: DS = 0.1, DSMAX =
+    # 0.05): the runner starts with DS clipped to DSMAX.
+    if not c["DSMIN"] <= abs(c["DS"]):
         raise err(f"DS = {c['DS']!r} is outside DSMIN = {c['DSMIN']!r} <= "
                   f"|DS| <= DSMAX = {c['DSMAX']!r}", "DS", c["DS"],
                   f"{c['DSMIN']!r} <= |DS| <= {c['DSMAX']!r}")
