@@ -141,7 +141,12 @@ def parse_spectrum_settings(items):
             except (ValueError, SyntaxError):
                 raise CLIError(f"spectrum: --set {given.strip()}={text.strip()}: not a number") from None
         else:
-            rest.append(item)
+            if eq and key != given.strip():
+                try:        # an alias: its error names the key as typed
+                    ast.literal_eval(text.strip())
+                except (ValueError, SyntaxError):
+                    raise CLIError(f"spectrum: --set {given.strip()}={text.strip()}: not a number") from None
+            rest.append(f"{key}={text}" if eq else item)   # the alias resolved
     try:
         settings = _scene.parse_settings(rest)
     except ValueError as exc:

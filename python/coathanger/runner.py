@@ -100,6 +100,12 @@ def problem(source):
     raise TypeError(f"not a problem: {source!r} (give a built-in name, a Model or a CompiledProblem)")
 
 
+def _first(icp):
+    """ICP(1) as given (a name or an index)."""
+    items = [icp] if isinstance(icp, (str, int)) else list(icp)
+    return items[0] if items else None
+
+
 def _base_constants(c) -> Constants:
     if c is None:
         return Constants()
@@ -193,6 +199,11 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         base["PAR"] = {}
         base["U"] = {}
         base["ISW"] = 1
+        if "ICP" in overrides and _first(overrides["ICP"]) != _first(base["ICP"]):
+            # RL0/RL1 bound PAR(ICP(1)): a new first parameter does not inherit them
+            from .constants import DEFAULTS
+            for key in ("RL0", "RL1"):
+                base[key] = DEFAULTS[key]
         if start_sol.problem is not None and prob.name != start_sol.problem.name:
             # another problem (e.g. rod -> rod_int): its own dimensions apply
             for key in ("NDIM", "NBC", "NINT"):
