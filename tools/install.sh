@@ -52,7 +52,8 @@ if [ ! -x "$VENV/bin/python" ]; then
     echo "install.sh: creating the virtual environment $VENV ($PYTHON)"
     "$PYTHON" -m venv "$VENV"
 fi
-# every extra pyproject.toml declares (test, ...): one list, no copy here
+# every extra pyproject.toml declares (test, dask, ...): one list, no copy here, so CI
+# (which runs this script) has Dask for the chart test on a local cluster
 extras="$("$VENV/bin/python" - <<'PYEOF'
 import sys
 try:

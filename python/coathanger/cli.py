@@ -109,7 +109,7 @@ def cmd_scene(args) -> int:
         logging.basicConfig(level=logging.INFO, format="  %(message)s")
     mod = importlib.import_module(f"coathanger.scenes.{args.name}")
     try:
-        settings = _scene.parse_settings(args.set or [])
+        settings = _scene.parse_settings(args.set or [], getattr(mod, "SETTINGS", None))
     except ValueError as exc:
         raise CLIError(f"scene: {exc}") from None
     t0 = time.perf_counter()

@@ -21,16 +21,26 @@ CONSTANT_KEYS = ("NTST", "NCOL", "IAD", "EPSL", "EPSU", "EPSS", "ITNW", "NWTN", 
                  "DSMIN", "NMX", "THL", "THU")
 
 
-def parse_settings(items) -> dict:
-    """KEY=VALUE strings: rod parameters (B, omega, T, chi, P, R, Gamma) or constants."""
+def parse_settings(items, own=None) -> dict:
+    """KEY=VALUE strings: rod parameters (B, omega, T, chi, P, R, Gamma) or constants;
+    ``own``: a scene's own keys, {key: converter(text) -> value} (its ``SETTINGS``),
+    a converter raising ValueError with what it expected."""
+    own = own or {}
     out = {}
     for item in items:
         if "=" not in item:
             raise ValueError(f"--set {item!r}: expected KEY=VALUE")
         key, text = (x.strip() for x in item.split("=", 1))
+        if key in own:
+            try:
+                out[key] = own[key](text)
+            except ValueError as exc:
+                raise ValueError(f"--set {key}={text}: {exc}") from None
+            continue
         if key not in ROD_PARAMS and key not in CONSTANT_KEYS:
+            mine = f", nor one of this scene's ({', '.join(own)})" if own else ""
             raise ValueError(f"--set {key}: not a rod parameter ({', '.join(ROD_PARAMS)}) "
-                             f"nor a constant ({', '.join(CONSTANT_KEYS)})")
+                             f"nor a constant ({', '.join(CONSTANT_KEYS)}){mine}")
         try:
             out[key] = ast.literal_eval(text)
         except (ValueError, SyntaxError):
@@ -100,5 +110,5 @@ def main(module, argv=None):
     p.add_argument("--out", default="out")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
     a = p.parse_args(argv)
-    s = run_scene(module, a.out, parse_settings(a.set))
+    s = run_scene(module, a.out, parse_settings(a.set, getattr(module, "SETTINGS", None)))
     print(f"{module.NAME}: wrote {s['figure']} and {s['json']} ({s['seconds']:.2f} s)")

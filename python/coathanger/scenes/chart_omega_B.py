@@ -1,0 +1,74 @@
+"""Stability chart (beyond the paper): b1 at R = 1 in (omega, B), coloured by max Re lambda.
+
+Each cell above the first buckling curve B_1(omega) (Appendix B, formula (B)) is
+the exact whirling helix of b1 at (omega, B) (coathanger.rod.charts.helix_solution:
+no continuation), with damping gamma (default 0.05, --set damping=...), and its
+six eigenvalues nearest 3i from the direct spectrum (the paper's end conditions,
+LINBC = -1); one task per cell, run as a sweep (a process pool; --set workers=N,
+executor=thread|serial, dask=ADDRESS|local).  The boundary drawn is the 0 contour
+of max Re lambda.  With --set loci=out/fig15.json the Hopf loci of the same gamma
+are drawn over it and every sign change is checked against them
+(coathanger.rod.charts.check_boundary); otherwise the known Hopf point
+(docs/results.md Section 6.2: B = 35, gamma = 0.05, omega = 2.4282671517).
+"""
+
+from . import _chart, _scene
+
+from coathanger.rod import charts
+
+NAME = "chart_omega_B"
+DESCRIPTION = "stability chart of b1 (R = 1) in (omega, B): max Re lambda of the exact helices, gamma = 0.05"
+
+#: docs/results.md Section 6.2 (LINBC default: (per:bc12) with kappa1^t = m1)
+HOPF_B35 = 2.4282671517
+GAMMA = 0.05
+SETTINGS = {"omega_min": _chart.number, "omega_max": _chart.number, "n_omega": _chart.count,
+            "B_min": _chart.number, "B_max": _chart.number, "n_B": _chart.count,
+            **_chart.COMMON_SETTINGS}
+#: 13 x 11 cells (omega every 0.25, B every 5): about 150 spectra of 0.15 s
+GRID = {"omega_min": 0.0, "omega_max": 3.0, "n_omega": 13, "B_min": 30.0, "B_max": 80.0, "n_B": 11}
+
+
+def compute(settings):
+    own, rest = _chart.pop_own(settings, SETTINGS)
+    params, consts = _scene.split(rest, {"damping": GAMMA})
+    for key in ("omega", "B"):
+        if key in rest:
+            raise ValueError(f"{NAME}: {key} is a grid axis: set {key}_min, {key}_max, n_{key}")
+    if params["R"] != 1.0:
+        raise ValueError(f"{NAME}: the exact helices need R = 1 (got R = {params['R']:g}); "
+                         "chart_R_B charts R != 1")
+    g = {**GRID, **{k: v for k, v in own.items() if k in GRID}}
+    omega = _chart.grid(g["omega_min"], g["omega_max"], g["n_omega"], "omega")
+    B = _chart.grid(g["B_min"], g["B_max"], g["n_B"], "B")
+    rod = {k: params[k] for k in ("T", "chi", "P", "Gamma", "LINBC")}
+    with _chart.executor_for(own) as (executor, workers, how):
+        chart = charts.chart_omega_B(omega, B, params["damping"], params=rod, ntst=consts["NTST"],
+                                     ncol=consts["NCOL"], executor=executor, workers=workers)
+    out = {"params": {**params, "grid": g, "run_on": how}, "chart": chart}
+    default_rod = all(rod[k] == _scene.DEFAULT_PARAMS[k] for k in rod)
+    if default_rod and params["damping"] == GAMMA:
+        out["known_points"] = _chart.known_checks(chart, [
+            (f"Hopf, B = 35 (docs/results.md): omega = {HOPF_B35}", (HOPF_B35, 35.0), "x")])
+    if "loci" in own:
+        loci = [c for c in charts.read_loci(own["loci"], "omega_B") if c["gamma"] == params["damping"]]
+        if not loci:
+            raise ValueError(f"{NAME}: {own['loci']} has no locus for gamma = {params['damping']:g}")
+        out["loci"] = loci
+        out["check"] = charts.check_boundary(chart, loci)
+    return out
+
+
+def draw(result, path):
+    p = result["params"]
+    c = result["chart"]
+    n_unst = sum(bool(v) for row in c["unstable"] for v in row)
+    title = (f"b1, R = 1, $\\gamma$ = {p['damping']:g}: max Re $\\lambda$ of the exact whirling helices "
+             f"({c['cells']} cells, {n_unst} unstable, {len(c['failures'])} failed)")
+    if "check" in result:
+        title += f"\nsign changes on the Hopf locus within {result['check']['tol']:g} cell: {result['check']['ok']}"
+    _chart.draw(result, path, title, boundary="max_re", xlabel="$\\omega$")
+
+
+if __name__ == "__main__":
+    _scene.main(__import__(__name__))
