@@ -120,8 +120,10 @@ def make_executor(kind="process", workers=None, preload=()):
         return cf.ThreadPoolExecutor(max_workers=n)
     methods = multiprocessing.get_all_start_methods()
     ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
-    if preload and ctx.get_start_method() == "forkserver":
-        ctx.set_forkserver_preload(list(preload))   # no effect once the server runs: harmless
+    if ctx.get_start_method() == "forkserver":
+        # with a preload list the server also gets this process's sys.path (a task's module
+        # must be importable there); no effect once the server runs
+        ctx.set_forkserver_preload(["coathanger.sweep", *preload])
     return cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx)
 
 

@@ -152,8 +152,7 @@ def draw(result, path, title, *, boundary="max_re", xlabel, panels=(("B", "linea
     U = np.array([[np.nan if v is None else float(v) for v in row] for row in c["unstable"]], float)
     lim = max(float(np.nanmax(np.abs(V))) if np.isfinite(V).any() else 1.0, 1e-6)
     norm = mcolors.TwoSlopeNorm(vmin=-lim, vcenter=0.0, vmax=lim)
-    cmap = plt.get_cmap("RdBu_r").copy()
-    cmap.set_bad("0.85")
+    cmap = plt.get_cmap("RdBu_r").with_extremes(bad="0.85")
     fig, axes = plt.subplots(1, len(panels), figsize=(6.0 * len(panels) + 1.2, 5.4), squeeze=False)
     for ax, (ykind, scale) in zip(axes[0], panels):
         Y = Yb if ykind == "B" else Yb - _buckling_at(result, X)
