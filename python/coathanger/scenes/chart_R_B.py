@@ -40,6 +40,7 @@ def compute(settings):
     dB = _chart.grid(g["dB_min"], g["dB_max"], g["n_dB"], "dB", geometric=True)
     rod = {k: params[k] for k in ("P", "Gamma", "LINBC")}
     constants = {k: v for k, v in consts.items() if k in _scene.CONSTANT_KEYS}
+    loci = charts.read_loci(own["loci"], "R_B") if "loci" in own else None   # refused before computing
     with _chart.executor_for(own) as (executor, workers, how):
         chart = charts.chart_R_B(R, dB, params=rod, constants=constants,
                                  pairs=own.get("pairs", charts.PAIRS), executor=executor, workers=workers)
@@ -47,9 +48,9 @@ def compute(settings):
     if all(rod[k] == _scene.DEFAULT_PARAMS[k] for k in rod):
         out["known_points"] = _chart.known_checks(chart, [
             (f"HH at R = 0.553 (docs/results.md): B = {b}", (0.553, b), "y") for b in HH_R0553])
-    if "loci" in own:
-        out["loci"] = charts.read_loci(own["loci"], "R_B")
-        out["check"] = charts.check_boundary(chart, out["loci"])
+    if loci is not None:
+        out["loci"] = loci
+        out["check"] = charts.check_boundary(chart, loci)
     return out
 
 

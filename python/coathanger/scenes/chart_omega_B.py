@@ -42,6 +42,11 @@ def compute(settings):
     omega = _chart.grid(g["omega_min"], g["omega_max"], g["n_omega"], "omega")
     B = _chart.grid(g["B_min"], g["B_max"], g["n_B"], "B")
     rod = {k: params[k] for k in ("T", "chi", "P", "Gamma", "LINBC")}
+    loci = None
+    if "loci" in own:        # read before the computation: a bad file is refused at once
+        loci = [c for c in charts.read_loci(own["loci"], "omega_B") if c["gamma"] == params["damping"]]
+        if not loci:
+            raise ValueError(f"{NAME}: {own['loci']} has no locus for gamma = {params['damping']:g}")
     with _chart.executor_for(own) as (executor, workers, how):
         chart = charts.chart_omega_B(omega, B, params["damping"], params=rod, ntst=consts["NTST"],
                                      ncol=consts["NCOL"], executor=executor, workers=workers)
@@ -50,10 +55,7 @@ def compute(settings):
     if default_rod and params["damping"] == GAMMA:
         out["known_points"] = _chart.known_checks(chart, [
             (f"Hopf, B = 35 (docs/results.md): omega = {HOPF_B35}", (HOPF_B35, 35.0), "x")])
-    if "loci" in own:
-        loci = [c for c in charts.read_loci(own["loci"], "omega_B") if c["gamma"] == params["damping"]]
-        if not loci:
-            raise ValueError(f"{NAME}: {own['loci']} has no locus for gamma = {params['damping']:g}")
+    if loci is not None:
         out["loci"] = loci
         out["check"] = charts.check_boundary(chart, loci)
     return out
