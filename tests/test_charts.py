@@ -221,6 +221,17 @@ def test_chart_R_B_scene_small_grid(tmp_path):
     assert (tmp_path / "chart_R_B.png").stat().st_size > 10000
 
 
+def test_chart_scene_from_the_command_line(tmp_path, capsys):
+    from coathanger import cli
+    rc = cli.main(["scene", "chart_omega_B", "--out", str(tmp_path), "--quiet", "--set", "n_omega=1",
+                   "omega_min=2.5", "n_B=1", "B_min=35", "executor=serial"])
+    assert rc == 0 and "chart_omega_B: wrote" in capsys.readouterr().out
+    res = json.loads((tmp_path / "chart_omega_B.json").read_text())
+    assert res["chart"]["unstable"] == [[True]] and res["params"]["run_on"] == "serial"
+    assert cli.main(["scene", "chart_omega_B", "--out", str(tmp_path), "--set", "workers=two"]) == 2
+    assert "--set workers=two: not a number" in capsys.readouterr().err
+
+
 # ---------------------------------------------------------------------------- Dask
 def _dask_chart(processes):
     distributed = pytest.importorskip("distributed", reason="Dask is not installed (pip install \".[dask]\")")
@@ -246,3 +257,15 @@ def test_chart_on_a_local_dask_cluster_of_processes():
     serial = charts.chart_omega_B([2.25, 2.5], [35.0, 40.0], 0.05, executor="serial")
     for key in ("max_re", "lambda", "unstable"):
         assert dask[key] == serial[key], key
+
+
+@pytest.mark.slow
+def test_chart_scene_on_dask_local(tmp_path):
+    """--set dask=local: a LocalCluster of `workers` processes made for the run and closed."""
+    pytest.importorskip("distributed", reason="Dask is not installed (pip install \".[dask]\")")
+    settings = {"omega_min": 2.25, "omega_max": 2.5, "n_omega": 2, "B_min": 35.0, "n_B": 1,
+                "dask": "local", "workers": 2}
+    out = _scene.run_scene(chart_omega_B, str(tmp_path), settings)
+    res = json.loads(open(out["json"]).read())
+    assert res["params"]["run_on"] == "dask (local)" and res["chart"]["executor"] == "ClientExecutor"
+    assert res["chart"]["unstable"] == [[False], [True]]

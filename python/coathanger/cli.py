@@ -213,7 +213,8 @@ def main(argv=None) -> int:
     sc.add_argument("name", nargs="?")
     sc.add_argument("--out", default="out")
     sc.add_argument("--set", nargs="*", metavar="KEY=VALUE",
-                    help="rod parameters (B, omega, T, chi, P, R, Gamma) or constants (NTST, DSMAX, ...)")
+                    help="rod parameters (B, omega, T, chi, P, R, Gamma) or constants (NTST, DSMAX, ...), "
+                         "or a scene's own keys (chart scenes: the grid, workers, loci, ...)")
     sc.add_argument("--list", action="store_true", help="list the scenes")
     sc.add_argument("--quiet", action="store_true", help="no progress lines")
     sc.set_defaults(func=cmd_scene)
