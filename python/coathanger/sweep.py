@@ -22,7 +22,10 @@ a task also runs Python between the compiled calls (the continuation driver,
 building solutions, numpy), which holds the GIL; a crash in compiled code
 takes down one worker, not the caller; and a process pool has the same model
 as a distributed cluster (nothing shared, tasks pickled).  The measurement is
-in docs/charts.md (benchmarks/chart_throughput.py).
+in docs/charts.md (benchmarks/chart_throughput.py): 95 % of a chart cell's CPU
+time and 78 % of a chart column's is in the compiled calls; and once two
+continuations in two threads of one process did not reproduce the in-process
+numbers (unexplained; never on processes).
 """
 
 from __future__ import annotations
