@@ -23,6 +23,7 @@ from scipy.optimize import brentq
 
 import coathanger as ch
 from coathanger.autofiles import read_diagram, read_s
+from coathanger.constants import ConstantsError
 from coathanger.problems import get_model
 from coathanger.results import ty_name
 from coathanger.symbolic.auto07p import generate_auto07p
@@ -267,6 +268,72 @@ def test_fold_continued_in_two_parameters(start):
     assert np.any(np.abs(u1 - 2 / 3) < 0.05)
 
 
-def test_isw2_needs_an_lp(start):
-    with pytest.raises(ch.RunError, match="LP"):
+def _hopf_exact(p2, p3, u1_near):
+    """The Hopf point of the closed-form branch at (PAR(2), PAR(3)) nearest u1_near:
+    (PAR(1), u1, u2, frequency sqrt(det F_u)); trace F_u = 0 solved by brentq."""
+    u2, p1, jac = _branch(p2, p3)
+    u1 = brentq(lambda u: np.trace(jac(u)), u1_near - 0.05, u1_near + 0.05, xtol=1e-15, rtol=1e-15)
+    return p1(u1), u1, u2(u1), float(np.sqrt(np.linalg.det(jac(u1))))
+
+
+@pytest.fixture(scope="module")
+def hopf_locus(start):
+    """ISW=2 at the first HB of PAR(2) = 18, continued in PAR(1), PAR(3)."""
+    fam = ch.run(start.solutions[5], c=str(C2))
+    return ch.run(fam("HB")[0], c=str(C2), ISW=2, ICP=[1, 3], NMX=80, UZR={3: [4.0, 5.0]},
+                  UZSTOP={}, STOP=[])
+
+
+def test_hopf_continued_in_two_parameters(hopf_locus):
+    """Every point of the locus is a Hopf point of the closed-form branch: trace F_u = 0,
+    the state on the branch, the last state the frequency sqrt(det F_u)."""
+    b = hopf_locus[0]
+    assert len(b) == 80
+    for u, par in zip(b.u0, b.par):
+        u2, p1, jac = _branch(par[1], par[2])
+        J = jac(u[0])
+        assert abs(np.trace(J)) < 1e-10 * np.abs(J).max()
+        assert u[1] == pytest.approx(u2(u[0]), abs=1e-12)
+        assert par[0] == pytest.approx(p1(u[0]), rel=1e-12)
+        assert u[-1] == pytest.approx(np.sqrt(np.linalg.det(J)), rel=1e-10)
+    # it moves in both parameters, from PAR(3) = 3 past 5
+    assert b.par[0, 2] == pytest.approx(3.0, abs=1e-8) and b.par[:, 2].max() > 5.0
+    uz = hopf_locus("UZ")
+    np.testing.assert_allclose([s["beta"] for s in uz], [4.0, 5.0], rtol=0, atol=1e-12)
+    for s in uz:
+        want = _hopf_exact(s["B"], s["beta"], s.u[0, 0])
+        np.testing.assert_allclose((s["Da"], s.u[0, 0], s.u[0, 1], s.u[0, -1]), want, rtol=0, atol=1e-10)
+
+
+def test_hopf_locus_agrees_with_auto(auto07p, tmp_path, hopf_locus):
+    """AUTO-07p's own ISW=2 at the same HB (ICP = [1, 3]): the same UZ points. AUTO's
+    start is its PAR(2) = 18.000001 (its UZ location in c.ab.1, see above) and its UZ
+    at PAR(3) = 3.9999999981: each code is compared with the closed form at its own
+    parameters (AUTO's period PAR(11) = 2 pi / frequency), to 1e-8 for AUTO and
+    1e-10 for coathanger, and the two with each other to the parameters' offset."""
+    (tmp_path / "ab.f90").write_text(generate_auto07p(get_model("ab")))
+    shutil.copy(C1, tmp_path / "c.ab.1")
+    shutil.copy(C2, tmp_path / "c.ab.2")
+    run_auto(tmp_path, "start = run(e='ab', c='ab.1')\nfam = run(start(6), c='ab.2')\n"
+                       "loc = run(fam('HB')[0], ISW=2, ICP=[1, 3], NMX=80, UZR={3: [4.0, 5.0]}, UZSTOP={})\n"
+                       "save(loc, 'loc')\n")
+    auto = read_diagram(tmp_path / "b.loc", tmp_path / "s.loc")
+    mine = hopf_locus("UZ")
+    theirs = auto("UZ")
+    assert len(theirs) == len(mine) == 2
+    for a, m in zip(theirs, mine):
+        want = _hopf_exact(a["PAR(2)"], a["PAR(3)"], a.u[0, 0])
+        got = (a["PAR(1)"], a.u[0, 0], a.u[0, 1], 2 * np.pi / a["PAR(11)"])
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-8)
+        np.testing.assert_allclose((m["Da"], *m.u[0, :2]), got[:3], rtol=0, atol=1e-5)
+
+
+def test_isw2_needs_an_lp_or_hb(start):
+    with pytest.raises(ch.RunError, match="LP or an HB"):
         ch.run(start.solutions[1], c=str(C2), ISW=2, ICP=[1, 2])
+
+
+def test_isw2_at_a_hopf_point_needs_two_parameters(start):
+    fam = ch.run(start.solutions[5], c=str(C2))
+    with pytest.raises(ConstantsError, match="need 2 with ISW = 2"):
+        ch.run(fam("HB")[0], c=str(C2), ISW=2, ICP=[1])

@@ -925,7 +925,7 @@ def _merge_names(key: str, problem: dict[int, str], given: dict[int, str],
 
 def free_parameter_count(ips: int, ndim: int, nbc: int, nint: int, isw: int = 1) -> int:
     """How many ICP entries are free: for equilibria (IPS=1) one, two when
-    a fold is continued (ISW=2); NBC + NINT - NDIM + 1 for a BVP (IPS=4)."""
+    a fold or a Hopf point is continued (ISW=2); NBC + NINT - NDIM + 1 for a BVP (IPS=4)."""
     if ips == 1:
         return 2 if isw == 2 else 1
     return nbc + nint - ndim + 1
@@ -1023,6 +1023,10 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
                   f"{ndim} + 1 = {nfree} free parameters: a BVP needs at "
                   "least NDIM - NINT boundary conditions", "NBC", nbc,
                   ndim - nint)
+    if len(icp) < nfree and c["IPS"] == 1:
+        raise err(f"ICP = {c['ICP']} gives {len(icp)} free parameter(s), but equilibria "
+                  f"need {nfree} with ISW = {c['ISW']} (two to continue an LP or HB with ISW = 2)",
+                  "ICP", c["ICP"], nfree)
     if len(icp) < nfree:
         raise err(f"ICP = {c['ICP']} gives {len(icp)} free parameter(s), but "
                   f"this BVP needs NBC + NINT - NDIM + 1 = {nbc} + {nint} - "

@@ -1,14 +1,22 @@
-"""Two-parameter continuation of folds of equilibria (AUTO's IPS=1, ISW=2 at an LP).
+"""Two-parameter continuation of folds and Hopf points of equilibria (AUTO's IPS=1, ISW=2).
 
-The fold of F(u, p) = 0 is continued as the extended system
+The fold of F(u, p) = 0 (restart at an LP) is continued as the extended system
 
     F(u, p) = 0,   F_u(u, p) v = 0,   <v, v> - 1 = 0
 
 in (u, v, PAR(ICP(1)), PAR(ICP(2))): 2 NDIM + 1 equations, 2 NDIM + 2
-unknowns. It is generated from the model (sympy: F_u symbolically) as the BVP
-u' = 0, v' = 0 on [0, 1] with those 2 NDIM + 1 conditions at s = 0 (NBC =
-2 NDIM + 1, two free parameters), which the engine solves exactly like any
-BVP; the equilibrium is the first NDIM components.
+unknowns. The Hopf point (restart at an HB) as
+
+    F = 0,   F_u v_r + w v_i = 0,   F_u v_i - w v_r = 0,   <c, v_r> = 1,   <c, v_i> = 0
+
+in (u, v_r, v_i, w, PAR(ICP(1)), PAR(ICP(2))): the eigenvector v_r + i v_i of
+F_u for the eigenvalue i w, normalised against the fixed real vector c (the
+start's v_r, kept in parameter slots after the model's: linear conditions,
+so the normalisation never degenerates); 3 NDIM + 2 equations, 3 NDIM + 3
+unknowns.  Each is generated from the model (sympy: F_u symbolically) as the
+BVP u' = 0, ... on [0, 1] with its conditions at s = 0 (two free
+parameters), which the engine solves exactly like any BVP; the equilibrium is
+the first NDIM components, w (the Hopf frequency) the last state.
 """
 
 from __future__ import annotations
@@ -40,9 +48,65 @@ def fold_model(model: Model) -> Model:
         f=[0] * (2 * n),
         bc=bc,
         start=[0] * (2 * n),
-        defaults=dict(zip(model.parnames.values(), model.defaults[[k - 1 for k in model.parnames]])),
+        defaults=_defaults(model),
         doc=f"folds of the equilibria of {model.name} (two-parameter continuation)",
     )
+
+
+def _defaults(model):
+    return dict(zip(model.parnames.values(), model.defaults[[k - 1 for k in model.parnames]]))
+
+
+def hopf_model(model: Model) -> Model:
+    """The extended system of a Hopf point of ``model``'s equilibria (see the module)."""
+    n = model.ndim
+    vr, vi = [f"vr_{x}" for x in model.unames], [f"vi_{x}" for x in model.unames]
+    w = "omega_hopf"
+    cslots = {model.npar + k + 1: f"hopf_c{k + 1}" for k in range(n)}
+    if set(cslots.values()) & set(model.parnames.values()) or w in model.unames:
+        raise ValueError(f"model {model.name!r}: names {sorted(cslots.values())} or {w!r} are taken; "
+                         "the Hopf system needs them")
+    jac = sympy.Matrix(model.f).jacobian(list(model.u))
+
+    def bc(u0, u1, p):
+        at0 = {model.u[i]: getattr(u0, model.unames[i]) for i in range(n)}
+        a = sympy.Matrix([getattr(u0, x) for x in vr])
+        b = sympy.Matrix([getattr(u0, x) for x in vi])
+        c = sympy.Matrix([getattr(p, x) for x in cslots.values()])
+        om = getattr(u0, w)
+        ju = jac.xreplace(at0)
+        f = [e.xreplace(at0) for e in model.f]
+        return f + list(ju * a + om * b) + list(ju * b - om * a) + [c.dot(a) - 1, c.dot(b)]
+
+    return Model(
+        f"{model.name}_hb",
+        unames=list(model.unames) + vr + vi + [w],
+        parnames={**model.parnames, **cslots},
+        npar=model.npar + n,
+        f=[0] * (3 * n + 1),
+        bc=bc,
+        start=[0] * (3 * n + 1),
+        defaults=_defaults(model),
+        doc=f"Hopf points of the equilibria of {model.name} (two-parameter continuation)",
+    )
+
+
+def hopf_eigenvector(problem, u, par):
+    """(w, v_r, v_i, c) at a Hopf point: F_u (v_r + i v_i) = i w (v_r + i v_i), w > 0,
+    normalised so that <c, v_r> = 1, <c, v_i> = 0 with c = v_r / |v_r|^2."""
+    _, dfdu = problem.eval_func(np.asarray(u, float), np.asarray(par, float), ijac=1)
+    lam, vec = np.linalg.eig(np.asarray(dfdu, float))
+    pairs = [k for k in range(len(lam)) if lam[k].imag > 0]
+    if not pairs:
+        raise ValueError("no complex pair of F_u at this point: not a Hopf point")
+    k = min(pairs, key=lambda j: abs(lam[j].real))
+    v = vec[:, k]
+    c = v.real / np.dot(v.real, v.real) if np.linalg.norm(v.real) > 1e-8 * np.linalg.norm(v) else None
+    if c is None:                       # a purely imaginary representative: rotate by i
+        v = 1j * v
+        c = v.real / np.dot(v.real, v.real)
+    v = v / np.dot(c, v)                # <c, v> = 1 + 0i
+    return float(lam[k].imag), v.real, v.imag, c
 
 
 def null_vector(problem, u, par) -> np.ndarray:
@@ -53,34 +117,48 @@ def null_vector(problem, u, par) -> np.ndarray:
     return v if v[np.argmax(abs(v))] > 0 else -v
 
 
-def continue_fold(problem, start_sol, consts, *, strict=False):
-    """``run(lp, ISW=2, ICP=[a, b])`` for equilibria: the fold continued in
-    PAR(a), PAR(b) through :func:`fold_model`. The branch's solutions hold
-    (u, v) on the embedding's mesh."""
+def continue_special(problem, start_sol, consts, *, strict=False):
+    """``run(sol, ISW=2, ICP=[a, b])`` for equilibria: the fold (sol an LP) or the
+    Hopf point (sol an HB) continued in PAR(a), PAR(b) through :func:`fold_model`
+    or :func:`hopf_model`. The branch's solutions hold the extended state on the
+    embedding's mesh; a Hopf locus' par holds c after the model's slots."""
     from .compile import compile_problem
     from .results import Solution
     from .runner import ALGEBRAIC_NCOL, ALGEBRAIC_NTST, RunError, run
 
-    if start_sol is None or start_sol.ty_name != "LP":
-        raise RunError("ISW = 2 for equilibria continues a fold: restart from an LP (IRS = its label), "
-                       f"not {'a fresh start' if start_sol is None else start_sol.ty_name or 'a regular point'}")
+    kind = None if start_sol is None else start_sol.ty_name
+    if kind not in ("LP", "HB"):
+        raise RunError("ISW = 2 for equilibria continues a fold or a Hopf point: restart from an LP or "
+                       f"an HB (IRS = its label), not {'a fresh start' if start_sol is None else kind or 'a regular point'}")
     if len(consts["ICP"]) < 2:
-        raise RunError(f"ISW = 2 continues a fold in two parameters: ICP = {consts['ICP']} names one")
-    extended = compile_problem(fold_model(problem.model))
+        raise RunError(f"ISW = 2 continues {'a fold' if kind == 'LP' else 'a Hopf point'} in two "
+                       f"parameters: ICP = {consts['ICP']} names one")
     u = np.asarray(start_sol.u, float)[0]
     par = np.asarray(start_sol.par, float)
-    v = null_vector(problem, u, par)
+    if kind == "LP":
+        extended = compile_problem(fold_model(problem.model))
+        state = np.concatenate([u, null_vector(problem, u, par)])
+    else:
+        extended = compile_problem(hopf_model(problem.model))
+        try:
+            w, vr, vi, c = hopf_eigenvector(problem, u, par)
+        except ValueError as e:
+            raise RunError(f"ISW = 2 at HB label {start_sol.label}: {e}") from None
+        state = np.concatenate([u, vr, vi, [w]])
+        par = np.concatenate([par[:problem.model.npar], c])
     nodes = ALGEBRAIC_NTST * ALGEBRAIC_NCOL + 1
     start = Solution(label=start_sol.label, ty=start_sol.ty, pt=start_sol.pt, branch=start_sol.branch,
                      ntst=ALGEBRAIC_NTST, ncol=ALGEBRAIC_NCOL,
-                     t=np.linspace(0.0, 1.0, nodes), u=np.tile(np.concatenate([u, v]), (nodes, 1)),
-                     par=par, icp=list(consts["ICP"][:2]), parnames=start_sol.parnames)
+                     t=np.linspace(0.0, 1.0, nodes), u=np.tile(state, (nodes, 1)),
+                     par=par, icp=list(consts["ICP"][:2]), parnames=extended.parnames)
     start.problem = extended
     start.max_label = start_sol.max_label
     c = consts.copy()
     for key in ("NDIM", "NBC", "NINT", "IPS", "IRS", "THU", "U", "unames"):
         if key in c:
             del c[key]
+    if kind == "HB" and "NPAR" in c:        # the file's NPAR counts the model's slots, not c's
+        c["NPAR"] = max(int(c["NPAR"]), extended.npar)
     c["ISW"] = 1
     c["NTST"], c["NCOL"], c["IAD"] = ALGEBRAIC_NTST, ALGEBRAIC_NCOL, 0
     return run(start, c=c, strict=strict)

@@ -217,9 +217,9 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
 
     algebraic = consts["IPS"] == 1
     if algebraic and consts["ISW"] == 2:
-        # the fold continued in two parameters: its own extended system
-        from .equilibria import continue_fold
-        return continue_fold(prob, start_sol, consts, strict=strict)
+        # the fold or Hopf point continued in two parameters: its own extended system
+        from .equilibria import continue_special
+        return continue_special(prob, start_sol, consts, strict=strict)
     nfree = free_parameter_count(consts["IPS"], prob.ndim, prob.nbc, prob.nint)
     icp = [int(i) for i in consts["ICP"]][:nfree]
     # Equilibria are the BVP u' = 0 with NDIM conditions F(u(0), p) = 0
