@@ -7,6 +7,7 @@ module coathanger_api
   use settings, only: settings_t, settings_from_names, workspace_bytes, max_workspace_bytes
   use branch_record, only: branch_record_t, status_input
   use continuation, only: run_branch
+  use spectrum, only: linear_problem_t, linear_problem_from_addresses
   implicit none
   private
 
@@ -30,6 +31,16 @@ module coathanger_api
      ! Events seen but not located (the run went on past them), the first described.
      integer :: nunlocated = 0
      character(len=512) :: warning = ''
+     ! NEIG > 0: each point's eigenvalues (neig, npoints; nfound(k) of them,
+     ! -1 if its spectrum failed), its count of unstable ones (-1 unknown),
+     ! the same for the stored solutions; points whose spectrum failed.
+     integer :: neig = 0
+     real(dp), allocatable :: eig_re(:,:), eig_im(:,:)
+     integer, allocatable :: nfound(:), nunstable(:)
+     real(dp), allocatable :: sol_eig_re(:,:), sol_eig_im(:,:)
+     integer, allocatable :: sol_nfound(:)
+     integer :: nspecfail = 0
+     character(len=256) :: specwhy = ''
   end type continuation_run
 
   public :: run_continuation, workspace_estimate
@@ -40,7 +51,8 @@ contains
   ! separated (NTST NCOL ...); real_names those of rvalues (settings.f90).
   subroutine run_continuation(run, func_addr, bcnd_addr, icnd_addr, ndim, nbc, nint, npar, &
        nfpar, icp, int_names, ivalues, real_names, rvalues, thl, thu, nuzr, uzr_index, uzr_value, &
-       uzr_stop, start_mode, ntst0, ncol0, nnodes0, t0, u0, par0, udot0, pardot0, label0, cancel)
+       uzr_stop, start_mode, ntst0, ncol0, nnodes0, t0, u0, par0, udot0, pardot0, label0, cancel, &
+       lin_ode_addr, lin_bc_addr, lin_ic_addr, lin_npar, nlin, lin_nbc, lin_nq)
     type(continuation_run), intent(inout) :: run
     integer(kind=8), intent(in) :: func_addr, bcnd_addr, icnd_addr
     integer, intent(in) :: ndim, nbc, nint, npar, nfpar
@@ -59,6 +71,11 @@ contains
     ! cancel(1) /= 0 (set by Python from another thread) ends the run
     ! before its next step, keeping the branch so far.
     integer, intent(in) :: cancel(1)
+    ! The problem's linearisation (spectrum.f90), all addresses 0 if it declares none.
+    integer(kind=8), intent(in) :: lin_ode_addr, lin_bc_addr, lin_ic_addr
+    integer, intent(in) :: lin_npar, nlin, lin_nbc, lin_nq
+    type(linear_problem_t) :: lp
+    logical :: has_lin
     type(problem_t) :: prob
     type(settings_t) :: st
     type(branch_record_t) :: rec
@@ -88,8 +105,18 @@ contains
     st%uzr_value = uzr_value
     st%uzr_stop = uzr_stop
 
+    has_lin = lin_ode_addr /= 0 .and. lin_bc_addr /= 0 .and. lin_ic_addr /= 0
+    if (has_lin) then
+       if (nlin < 1 .or. lin_nbc < 0 .or. lin_nq < 0 .or. lin_nbc + lin_nq /= nlin) then
+          run%status = status_input
+          run%message = 'the linearisation needs NBC + NQ = NLIN >= 1 conditions'
+          return
+       end if
+       call linear_problem_from_addresses(lp, int(lin_ode_addr, c_intptr_t), int(lin_bc_addr, c_intptr_t), &
+            int(lin_ic_addr, c_intptr_t), ndim, lin_npar, nlin, lin_nbc, lin_nq)
+    end if
     call run_branch(prob, st, start_mode, ntst0, ncol0, t0, u0, par0, udot0, pardot0, label0, &
-         cancel, rec)
+         cancel, rec, lp, has_lin)
 
     run%status = rec%status
     run%message = rec%message
@@ -99,6 +126,7 @@ contains
     run%nsol = rec%nsol
     run%nsteps = rec%nsteps; run%nnewton = rec%nnewton; run%nfactor = rec%nfactor
     run%nunlocated = rec%nunlocated; run%warning = rec%warning
+    run%neig = rec%neig; run%nspecfail = rec%nspecfail; run%specwhy = rec%specwhy
     if (rec%npoints > 0) then
        run%pt = rec%pt(1:rec%npoints); run%ty = rec%ty(1:rec%npoints)
        run%lab = rec%lab(1:rec%npoints); run%nit = rec%nit(1:rec%npoints)
@@ -106,6 +134,10 @@ contains
        run%l2norm = rec%l2norm(1:rec%npoints); run%step = rec%step(1:rec%npoints)
        run%umax = rec%umax(:, 1:rec%npoints); run%umin = rec%umin(:, 1:rec%npoints)
        run%ustart = rec%ustart(:, 1:rec%npoints); run%uend = rec%uend(:, 1:rec%npoints)
+       run%nfound = rec%nfound(1:rec%npoints); run%nunstable = rec%nunstable(1:rec%npoints)
+       if (rec%neig > 0) then
+          run%eig_re = real(rec%eig(:, 1:rec%npoints)); run%eig_im = aimag(rec%eig(:, 1:rec%npoints))
+       end if
     end if
     if (rec%nsol > 0) then
        run%sol_lab = rec%sol_lab(1:rec%nsol); run%sol_ty = rec%sol_ty(1:rec%nsol)
@@ -115,6 +147,10 @@ contains
        run%sol_par = rec%sol_par(:, 1:rec%nsol)
        run%sol_udot = rec%sol_udot(:, :, 1:rec%nsol)
        run%sol_pardot = rec%sol_pardot(:, 1:rec%nsol)
+       run%sol_nfound = rec%sol_nfound(1:rec%nsol)
+       if (rec%neig > 0) then
+          run%sol_eig_re = real(rec%sol_eig(:, 1:rec%nsol)); run%sol_eig_im = aimag(rec%sol_eig(:, 1:rec%nsol))
+       end if
     end if
   end subroutine run_continuation
 

@@ -8,7 +8,10 @@ module branch_record
 
   ! AUTO-07p type codes for BVPs.
   integer, parameter, public :: ty_regular = 0, ty_labelled = 4, ty_lp = 5, ty_bp = 6, &
-       ty_uz = -4, ty_ep = 9, ty_mx = -9
+       ty_uz = -4, ty_ep = 9, ty_mx = -9, ty_hb = 3
+  ! Hamiltonian-Hopf: AUTO has no code; coathanger's is 13, named 'HH' by
+  ! results.ty_name (AUTO would read 13 as an HB on a branch with ITPST = 1).
+  integer, parameter, public :: ty_hh = 13
   ! How a run ended (engine.py STATUS_*).
   integer, parameter, public :: status_ok = 0, status_mx = 1, status_nan = 2, &
        status_input = 3, status_singular = 4, status_cancelled = 5
@@ -18,8 +21,15 @@ module branch_record
      integer, allocatable :: pt(:), ty(:), lab(:), nit(:)
      real(dp), allocatable :: par(:,:), l2norm(:), step(:)
      real(dp), allocatable :: umax(:,:), umin(:,:), ustart(:,:), uend(:,:)
+     ! With NEIG > 0: each point's eigenvalues (neig, npoints; nfound of them,
+     ! the rest 0) and its count of unstable ones (-1: no spectrum there).
+     integer :: neig = 0
+     complex(dp), allocatable :: eig(:,:)
+     integer, allocatable :: nfound(:), nunstable(:)
      integer :: nsol = 0
      integer, allocatable :: sol_lab(:), sol_ty(:), sol_pt(:)
+     complex(dp), allocatable :: sol_eig(:,:)
+     integer, allocatable :: sol_nfound(:)
      real(dp), allocatable :: sol_t(:,:), sol_u(:,:,:), sol_par(:,:), sol_udot(:,:,:), sol_pardot(:,:)
      integer :: status = status_ok
      character(len=512) :: message = ''
@@ -28,6 +38,9 @@ module branch_record
      integer :: nunlocated = 0
      character(len=512) :: warning = ''
      integer :: nsteps = 0, nnewton = 0, nfactor = 0
+     ! Points whose spectrum failed (stability unknown there), the first described.
+     integer :: nspecfail = 0
+     character(len=256) :: specwhy = ''
   end type branch_record_t
 
   public :: record_point, retype_last, record_fail, record_unlocated, l2norm
@@ -53,14 +66,20 @@ contains
   ! One point of the branch (u: node values, t: the mesh, wnode: the node
   ! quadrature weights for the L2 norm); with keep_solution it gets the
   ! next label and its solution is stored.
-  subroutine record_point(rec, u, par, udot, pdot, t, wnode, pt, ty, lab, nit, ds, keep_solution)
+  ! eig(1:nfound): the point's eigenvalues (nfound = -1: none computed),
+  ! nunstable how many are unstable (-1 unknown).
+  subroutine record_point(rec, u, par, udot, pdot, t, wnode, pt, ty, lab, nit, ds, keep_solution, &
+       eig, nfound, nunstable)
     type(branch_record_t), intent(inout) :: rec
     real(dp), intent(in) :: u(:,:), par(:), udot(:,:), pdot(:), t(:), wnode(:)
     integer, intent(in) :: pt, ty, nit
     integer, intent(inout) :: lab
     real(dp), intent(in) :: ds
     logical, intent(in) :: keep_solution
+    complex(dp), intent(in) :: eig(:)
+    integer, intent(in) :: nfound, nunstable
     integer :: n, label
+    rec%neig = size(eig)
     call grow_points(rec, size(u, 1), size(par))
     rec%npoints = rec%npoints + 1
     n = rec%npoints
@@ -80,6 +99,10 @@ contains
     rec%umin(:, n) = minval(u, dim=2)
     rec%ustart(:, n) = u(:, 1)
     rec%uend(:, n) = u(:, size(u, 2))
+    rec%eig(:, n) = (0.0_dp, 0.0_dp)
+    if (nfound > 0) rec%eig(1:nfound, n) = eig(1:nfound)
+    rec%nfound(n) = nfound
+    rec%nunstable(n) = nunstable
     rec%nsteps = pt
     if (keep_solution) call store_solution(rec, u, par, udot, pdot, t, pt, ty, label)
   end subroutine record_point
@@ -130,6 +153,9 @@ contains
     rec%sol_par(:, n) = par
     rec%sol_udot(:, :, n) = udot
     rec%sol_pardot(:, n) = pdot
+    ! The eigenvalues of the point stored (always the last one recorded).
+    rec%sol_eig(:, n) = rec%eig(:, rec%npoints)
+    rec%sol_nfound(n) = rec%nfound(rec%npoints)
   end subroutine store_solution
 
   subroutine grow_points(rec, ndim, npar)
@@ -147,7 +173,16 @@ contains
     call grow_r1(rec%l2norm); call grow_r1(rec%step)
     call grow_r2(rec%par, npar); call grow_r2(rec%umax, ndim); call grow_r2(rec%umin, ndim)
     call grow_r2(rec%ustart, ndim); call grow_r2(rec%uend, ndim)
+    call grow_i(rec%nfound); call grow_i(rec%nunstable); call grow_c2(rec%eig, rec%neig)
   contains
+    subroutine grow_c2(a, m)
+      complex(dp), allocatable, intent(inout) :: a(:,:)
+      integer, intent(in) :: m
+      complex(dp), allocatable :: b(:,:)
+      allocate(b(m, cap)); b = (0.0_dp, 0.0_dp)
+      if (allocated(a)) b(:, 1:n) = a(:, 1:n)
+      call move_alloc(b, a)
+    end subroutine grow_c2
     subroutine grow_i(a)
       integer, allocatable, intent(inout) :: a(:)
       integer, allocatable :: b(:)
@@ -178,6 +213,7 @@ contains
     integer :: cap, n
     integer, allocatable :: bi(:)
     real(dp), allocatable :: b2(:,:), b3(:,:,:)
+    complex(dp), allocatable :: bc(:,:)
     n = rec%nsol
     if (allocated(rec%sol_lab)) then
        if (size(rec%sol_lab) > n) return
@@ -188,6 +224,9 @@ contains
     allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_lab(1:n); call move_alloc(bi, rec%sol_lab)
     allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_ty(1:n); call move_alloc(bi, rec%sol_ty)
     allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_pt(1:n); call move_alloc(bi, rec%sol_pt)
+    allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_nfound(1:n); call move_alloc(bi, rec%sol_nfound)
+    allocate(bc(rec%neig, cap)); bc = 0; if (n > 0) bc(:, 1:n) = rec%sol_eig(:, 1:n)
+    call move_alloc(bc, rec%sol_eig)
     allocate(b2(ntst + 1, cap)); b2 = 0; if (n > 0) b2(:, 1:n) = rec%sol_t(:, 1:n)
     call move_alloc(b2, rec%sol_t)
     allocate(b2(npar, cap)); b2 = 0; if (n > 0) b2(:, 1:n) = rec%sol_par(:, 1:n)

@@ -15,7 +15,9 @@ module continuation
        status_mx, status_nan, status_input, status_singular, status_cancelled
   use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
        events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
-       singular_at_zero
+       singular_at_zero, spectral, spectrum_tests, count_unstable
+  use spectrum, only: linear_problem_t, pencil_t, eigen_result_t, assemble_pencil, &
+       eigs_shift_invert, spec_ok, spec_singular
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan
   implicit none
   private
@@ -24,10 +26,20 @@ module continuation
   integer, parameter, public :: start_fresh = 0, start_with_tangent = 1, start_switch = 2, &
        start_fresh_restart = 3
 
-  ! A point on the branch with its unit tangent.
+  ! A point on the branch with its unit tangent; with NEIG > 0 its
+  ! eigenvalues eig(1:nfound) (nfound = -1: not computed, or failed).
   type :: point_t
      real(dp), allocatable :: u(:,:), par(:), udot(:,:), pdot(:)
+     complex(dp), allocatable :: eig(:)
+     integer :: nfound = -1
   end type point_t
+
+  ! Shifts tried in turn for a point's spectrum: 0 is singular exactly at a
+  ! zero eigenvalue (a BP), and the others are off both axes.
+  complex(dp), parameter :: spectrum_shifts(3) = [(0.0_dp, 0.0_dp), (1.0e-3_dp, 1.3e-3_dp), &
+       (-0.07_dp, 0.11_dp)]
+  ! Arnoldi's relative Ritz tolerance for the spectra along a run.
+  real(dp), parameter :: spectrum_tol = 1.0e-12_dp
 
   type :: workspace_t
      type(collocation_t) :: col
@@ -38,6 +50,10 @@ module continuation
      integer :: nfpar = 0, ndense = 0, nevents = 0
      type(event_t), allocatable :: events(:)
      integer :: nnewton = 0, nfactor = 0
+     ! The problem's linearisation (NEIG > 0), and the spectra that failed.
+     type(linear_problem_t) :: lp
+     integer :: neig = 0, nspecfail = 0
+     character(len=256) :: specwhy = ''
   end type workspace_t
 
   public :: run_branch
@@ -49,8 +65,13 @@ contains
   ! One run. cancel(1) /= 0, set by the caller while the run goes on (Python's
   ! Ctrl-C, from another thread), ends it before the next step with status
   ! cancelled, keeping the branch so far.
-  subroutine run_branch(prob, st, mode, ntst0, ncol0, t0, u0, par0, udot0, pdot0, label0, cancel, rec)
+  ! lp: the problem's linearisation (read with NEIG > 0; has_lin says whether
+  ! the problem declares one).
+  subroutine run_branch(prob, st, mode, ntst0, ncol0, t0, u0, par0, udot0, pdot0, label0, cancel, rec, &
+       lp, has_lin)
     type(problem_t), intent(in) :: prob
+    type(linear_problem_t), intent(in) :: lp
+    logical, intent(in) :: has_lin
     type(settings_t), intent(in) :: st
     integer, intent(in) :: mode, ntst0, ncol0, label0
     real(dp), intent(in) :: t0(:), u0(:,:), par0(:), udot0(:,:), pdot0(:)
@@ -75,6 +96,19 @@ contains
        call record_fail(rec, status_input, why_long)
        return
     end if
+    if (st%neig > 0 .and. .not. has_lin) then
+       call record_fail(rec, status_input, 'NEIG > 0 asks for the spectrum at every point, but the '// &
+            'problem declares no linearisation')
+       return
+    end if
+    if (st%neig > 0) then
+       if (lp%ndim /= prob%ndim .or. lp%npar > prob%npar) then
+          call record_fail(rec, status_input, 'the linearisation is not about this problem (NDIM or NPAR differ)')
+          return
+       end if
+    end if
+    ws%lp = lp
+    ws%neig = st%neig
     call workspace_setup(ws, prob, st)
     call start_point(ws, prob, st, ntst0, ncol0, t0, u0, par0, udot0, pdot0, x)
     lab = label0
@@ -125,6 +159,7 @@ contains
             'could not factor the Jacobian at the starting point: '//trim(why))
        return
     end if
+    call point_spectrum(ws, st, x)
     call evaluate_tests(ws, st, x, tau)
     ! As in AUTO-07p: a fresh start is EP with the first label; a restart's
     ! first point repeats a stored solution and is not labelled again.
@@ -166,6 +201,7 @@ contains
        istep = istep + 1
        call tangent(ws, xnew)
        call normalise(ws, st, xnew)
+       call point_spectrum(ws, st, xnew)
        call evaluate_tests(ws, st, xnew, taunew)
        ev = first_event(tau, taunew)
        confirm = .false.
@@ -294,6 +330,8 @@ contains
     type(branch_record_t), intent(inout) :: rec
     rec%nnewton = ws%nnewton
     rec%nfactor = ws%nfactor
+    rec%nspecfail = ws%nspecfail
+    rec%specwhy = ws%specwhy
   end subroutine finish
 
   subroutine workspace_setup(ws, prob, st)
@@ -554,29 +592,76 @@ contains
     type(point_t), intent(in) :: a
     type(point_t), intent(inout) :: b
     b%u = a%u; b%par = a%par; b%udot = a%udot; b%pdot = a%pdot
+    if (allocated(a%eig)) b%eig = a%eig
+    b%nfound = a%nfound
   end subroutine copy_point
 
   subroutine move_point(a, b)
     type(point_t), intent(inout) :: a, b
     call move_alloc(a%u, b%u); call move_alloc(a%par, b%par)
     call move_alloc(a%udot, b%udot); call move_alloc(a%pdot, b%pdot)
+    if (allocated(a%eig)) call move_alloc(a%eig, b%eig)
+    b%nfound = a%nfound
   end subroutine move_point
+
+  ! x's eigenvalues: the NEIG nearest 0 of the linearisation collocated on
+  ! the run's mesh (spectrum.f90), Newton-refined; a shift that is an
+  ! eigenvalue is replaced by the next of spectrum_shifts. A failure
+  ! leaves nfound = -1 (stability unknown, no spectral event there) and
+  ! is counted in the record.
+  subroutine point_spectrum(ws, st, x)
+    type(workspace_t), intent(inout) :: ws
+    type(settings_t), intent(in) :: st
+    type(point_t), intent(inout) :: x
+    type(pencil_t) :: pen
+    type(eigen_result_t) :: res
+    integer :: status, k
+    character(len=512) :: message
+    x%nfound = -1
+    if (st%neig <= 0) return
+    message = ''
+    call assemble_pencil(ws%lp, st%ntst, st%ncol, ws%col%t, x%u, x%par(1:ws%lp%npar), pen, status, message)
+    if (status == spec_ok) then
+       do k = 1, size(spectrum_shifts)
+          res = eigen_result_t()
+          call eigs_shift_invert(pen, min(st%neig, pen%n * pen%degree), spectrum_shifts(k), .false., &
+               spectrum_tol, .true., res)
+          status = res%status
+          message = res%message
+          if (status /= spec_singular) exit
+       end do
+    end if
+    if (status /= spec_ok) then
+       ws%nspecfail = ws%nspecfail + 1
+       if (ws%nspecfail == 1) ws%specwhy = message
+       return
+    end if
+    x%eig = res%lambda(1:res%nfound)
+    x%nfound = res%nfound
+  end subroutine point_spectrum
 
   ! ------------------------------------------------------------ test functions
 
   ! The tests of the event table at x. The BP test (the determinant of the
   ! bordered Jacobian) and the LP test (dPAR(ICP(1))/ds) use the current
   ! factorisation and the tangent at x.
-  subroutine evaluate_tests(ws, st, x, tau)
+  ! The spectral tests read x's eigenvalues (point_spectrum); clamp
+  ! (default): values within the stability tolerance have no sign.
+  subroutine evaluate_tests(ws, st, x, tau, clamp)
     type(workspace_t), intent(in) :: ws
     type(settings_t), intent(in) :: st
     type(point_t), intent(in) :: x
     type(test_value), intent(out) :: tau(:)
+    logical, intent(in), optional :: clamp
     type(test_point_t) :: at
+    logical :: cl
+    cl = .true.
+    if (present(clamp)) cl = clamp
     at%pdot1 = x%pdot(1)
     at%det_sign = real(ws%sys%det_sign, dp)
     at%log_det = ws%sys%log_det
     at%l2norm = l2norm(x%u, ws%col%wnode)
+    if (x%nfound > 0) call spectrum_tests(x%eig(1:x%nfound), cl, at%spec, at%spec_defined)
     call events_evaluate(ws%events, x%par, at, tau)
   end subroutine evaluate_tests
 
@@ -600,6 +685,7 @@ contains
     xs%par(st%icp(k)) = target
     call set_parameter_row(ws, st, xs, k)
     call newton(ws, prob, st, xs, nit, ok, why)
+    if (ok) call point_spectrum(ws, st, xs)
   end subroutine locate_value
 
   ! Locate the zero of test ev between x (arclength 0) and arclength ds by
@@ -621,12 +707,13 @@ contains
     character(len=*), intent(out) :: why
     type(test_value) :: ta, tb, tt
     type(test_value), allocatable :: all(:)
-    real(dp) :: sa, sb, s, slast, tol
+    real(dp) :: sa, sb, s, slast, tol, spec_value(3), last_spec
     integer :: it, side, nit
-    logical :: ok
+    logical :: ok, spec_defined(3)
     allocate(all(ws%nevents))
     why = ''
     ok = .true.
+    last_spec = 0.0_dp
     sa = 0.0_dp; sb = ds; ta = tau_a0; tb = tau_b0
     slast = sb
     side = 0
@@ -646,8 +733,25 @@ contains
        end if
        call tangent(ws, xs)
        call normalise(ws, st, xs)
-       call evaluate_tests(ws, st, xs, all)
+       call point_spectrum(ws, st, xs)
+       if (spectral(ws%events(ev))) then
+          ! The trial's own spectrum, its test unclamped; no spectrum, or
+          ! no eigenvalue the test reads: not located.
+          if (xs%nfound <= 0) then
+             why = 'the spectrum failed at a trial point: '//trim(ws%specwhy)
+             info = 2
+             exit
+          end if
+          call spectrum_tests(xs%eig(1:xs%nfound), .false., spec_value, spec_defined)
+          if (.not. spec_defined(ws%events(ev)%test - 4)) then
+             why = 'no eigenvalue for the test at a trial point (an eigenvalue left the NEIG computed)'
+             info = 2
+             exit
+          end if
+       end if
+       call evaluate_tests(ws, st, xs, all, clamp=.false.)
        tt = all(ev)
+       if (spectral(ws%events(ev))) last_spec = abs(spec_value(ws%events(ev)%test - 4))
        if (tt%sgn == 0.0_dp) then
           info = 0
           exit
@@ -669,6 +773,17 @@ contains
        end if
        slast = s
     end do
+    ! A spectral test is continuous only while the eigenvalue it reads keeps
+    ! its identity; where that changes (two eigenvalues trade places) the
+    ! sign changes with a jump, and the bracket closes on the jump with the
+    ! value far from 0: not an event.
+    if (info /= 2 .and. spectral(ws%events(ev))) then
+       if (last_spec > 1.0e-2_dp * max(exp(tau_a0%logabs), exp(tau_b0%logabs))) then
+          write (why, '(a,es10.3,a)') 'the test function jumps (|value| = ', last_spec, &
+               ' where the sign changes: the eigenvalue it reads changed)'
+          info = 2
+       end if
+    end if
   end subroutine locate
 
   ! ------------------------------------------------------------ branch switching
@@ -813,8 +928,16 @@ contains
     integer, intent(inout) :: lab
     real(dp), intent(in) :: ds
     logical, intent(in) :: keep_solution
+    integer :: nunstable
+    complex(dp) :: eig(ws%neig)
+    nunstable = -1
+    eig = (0.0_dp, 0.0_dp)
+    if (x%nfound > 0) then
+       nunstable = count_unstable(x%eig(1:x%nfound))
+       eig(1:x%nfound) = x%eig(1:x%nfound)
+    end if
     call record_point(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ws%col%wnode, pt, ty, lab, nit, &
-         ds, keep_solution)
+         ds, keep_solution, eig, x%nfound, nunstable)
   end subroutine record
 
 end module continuation

@@ -6,7 +6,7 @@
 module events
   use coathanger_kinds, only: dp
   use settings, only: settings_t
-  use branch_record, only: ty_lp, ty_bp, ty_uz, ty_ep
+  use branch_record, only: ty_lp, ty_bp, ty_uz, ty_ep, ty_hb, ty_hh
   implicit none
   private
 
@@ -14,7 +14,10 @@ module events
   integer, parameter, public :: test_fold = 1, & ! dPAR(ICP(1))/ds
        test_det = 2, &                           ! sign of det of the bordered Jacobian
        test_par = 3, &                           ! sense * (PAR(ipar) - value)
-       test_norm = 4                             ! sense * (L2 norm - value)
+       test_norm = 4, &                          ! sense * (L2 norm - value)
+       test_hopf = 5, &                          ! Re lam of the complex eigenvalue nearest the axis
+       test_hh = 6, &                            ! Re (lam_a - lam_b)^2, closest pair on/near the axis
+       test_eigzero = 7                          ! Re lam0^2, lam0 the eigenvalue nearest 0
   ! Location methods.
   integer, parameter, public :: locate_falsi = 1, & ! Illinois regula falsi in arclength
        locate_pinned = 2                            ! one Newton solve, ICP(kfree) = value
@@ -41,12 +44,22 @@ module events
   ! tangent's PAR(ICP(1)) component, the determinant of the factorisation
   ! there (sign, log|det|; log|det| = -huge for an exactly singular one)
   ! and the L2 norm of u.
+  ! The spectral tests (spectrum_tests below) come with a flag: not
+  ! defined means no definite sign (no eigenvalue qualifies, or the value is
+  ! within the stability tolerance of 0), and a crossing is never seen there.
   type, public :: test_point_t
      real(dp) :: pdot1 = 0.0_dp, det_sign = 0.0_dp, log_det = 0.0_dp, l2norm = 0.0_dp
+     real(dp) :: spec(3) = 0.0_dp            ! test_hopf, test_hh, test_eigzero values
+     logical :: spec_defined(3) = .false.
   end type test_point_t
 
+  ! An eigenvalue counts as off the imaginary axis (unstable if Re > 0) when
+  ! |Re lam| > stab_rtol * max(1, |lam|); docs/engine.md says why 1e-6.
+  real(dp), parameter, public :: stab_rtol = 1.0e-6_dp
+
   public :: event_table, evaluate_tests, first_event, ratio
-  public :: uses_factorisation, mesh_dependent, singular_at_zero
+  public :: uses_factorisation, mesh_dependent, singular_at_zero, spectral
+  public :: spectrum_tests, count_unstable, stab_tol
 
 contains
 
@@ -55,14 +68,25 @@ contains
   subroutine event_table(st, table)
     type(settings_t), intent(in) :: st
     type(event_t), allocatable, intent(out) :: table(:)
-    type(event_t) :: rows(6 + size(st%uzr_index))
+    type(event_t) :: rows(9 + size(st%uzr_index))
+    logical :: det_bp
     integer :: n, j, m
     n = 0
     if (st%ilp > 0) call add(event_t('LP', ty_lp, test_fold, locate_falsi, 0, 0, 0.0_dp, 1.0_dp, &
          st%epss, st%stop_lp))
     ! As AUTO-07p: BVP branch points for |ISP| >= 2 except ISP = 4.
-    if (abs(st%isp) >= 2 .and. abs(st%isp) /= 4) call add(event_t('BP', ty_bp, test_det, &
+    det_bp = abs(st%isp) >= 2 .and. abs(st%isp) /= 4
+    if (det_bp) call add(event_t('BP', ty_bp, test_det, &
          locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, st%stop_bp))
+    if (st%neig > 0) then
+       ! From the spectrum at every point: Hopf (AUTO's TY 3), Hamiltonian-Hopf
+       ! (TY 13, coathanger's own code), and an eigenvalue through 0 as a BP
+       ! where the determinant does not already give BPs.
+       call add(event_t('HB', ty_hb, test_hopf, locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, 0))
+       call add(event_t('HH', ty_hh, test_hh, locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, 0))
+       if (.not. det_bp) call add(event_t('BP', ty_bp, test_eigzero, locate_falsi, 0, 0, 0.0_dp, &
+            1.0_dp, st%epss, st%stop_bp))
+    end if
     do j = 1, size(st%uzr_index)
        ! A value of a free parameter is located directly (pinned).
        m = findloc(st%icp, st%uzr_index(j), dim=1, back=.true.)
@@ -106,6 +130,108 @@ contains
     singular_at_zero = e%test == test_det
   end function singular_at_zero
 
+  ! Tests read from the spectrum at the point.
+  elemental logical function spectral(e)
+    type(event_t), intent(in) :: e
+    spectral = e%test == test_hopf .or. e%test == test_hh .or. e%test == test_eigzero
+  end function spectral
+
+  pure real(dp) function stab_tol(lam)
+    complex(dp), intent(in) :: lam
+    stab_tol = stab_rtol * max(1.0_dp, abs(lam))
+  end function stab_tol
+
+  ! Eigenvalues with Re lam beyond the tolerance (each of a pair counts).
+  pure integer function count_unstable(lam)
+    complex(dp), intent(in) :: lam(:)
+    integer :: i
+    count_unstable = 0
+    do i = 1, size(lam)
+       if (real(lam(i)) > stab_tol(lam(i))) count_unstable = count_unstable + 1
+    end do
+  end function count_unstable
+
+  ! The spectral test values at a point from its eigenvalues lam (any order;
+  ! the pencil is real, so the set is closed under conjugation and only
+  ! Im lam > 0 is looked at). clamp: a value within tolerance of 0 has no
+  ! definite sign (detection); location reads the values unclamped.
+  !  hopf: Re lam_h, lam_h the complex eigenvalue nearest the axis among those
+  !    without a mirror image -conj(lam) in the set (in a Hamiltonian spectrum
+  !    every eigenvalue has one: no Hopf test there, which would only see
+  !    the roundoff of Re lam = 0 or the tie in a quadruple +-a + ib).
+  !  hh: Re (lam_a - lam_b)^2 for the closest pair with Im > 0, defined only
+  !    for a pair both on the axis (value -(gap)^2) or mirror images
+  !    (+-a + ib, value 4a^2): a smooth function through the collision.
+  !  eigzero: Re lam0^2 for the eigenvalue nearest 0 among those on the real
+  !    or imaginary axis (a pair +-i mu: -mu^2; a real pair +-a: a^2). A real
+  !    eigenvalue through 0 (damped) keeps lam0^2 > 0: that BP is the determinant's.
+  pure subroutine spectrum_tests(lam, clamp, value, defined)
+    complex(dp), intent(in) :: lam(:)
+    logical, intent(in) :: clamp
+    real(dp), intent(out) :: value(3)
+    logical, intent(out) :: defined(3)
+    integer :: i, j, n, ih, ia, ib, i0
+    real(dp) :: best, d, tol
+    logical :: mirrored, on_axis, mirror
+    n = size(lam)
+    value = 0.0_dp
+    defined = .false.
+    ! Hopf.
+    ih = 0
+    best = huge(1.0_dp)
+    do i = 1, n
+       if (.not. aimag(lam(i)) > stab_tol(lam(i))) cycle
+       mirrored = .false.
+       do j = 1, n
+          if (j == i) cycle
+          if (abs(lam(j) + conjg(lam(i))) <= stab_tol(lam(i))) mirrored = .true.
+       end do
+       if (mirrored) cycle
+       if (abs(real(lam(i))) < best) then
+          best = abs(real(lam(i)))
+          ih = i
+       end if
+    end do
+    if (ih > 0) then
+       value(1) = real(lam(ih))
+       defined(1) = .not. clamp .or. abs(value(1)) > stab_tol(lam(ih))
+    end if
+    ! Hamiltonian-Hopf.
+    ia = 0; ib = 0
+    best = huge(1.0_dp)
+    do i = 1, n
+       if (.not. aimag(lam(i)) > stab_tol(lam(i))) cycle
+       do j = i + 1, n
+          if (.not. aimag(lam(j)) > stab_tol(lam(j))) cycle
+          d = abs(lam(i) - lam(j))
+          if (d < best) then
+             best = d; ia = i; ib = j
+          end if
+       end do
+    end do
+    if (ia > 0) then
+       tol = max(stab_tol(lam(ia)), stab_tol(lam(ib)))
+       on_axis = abs(real(lam(ia))) <= tol .and. abs(real(lam(ib))) <= tol
+       mirror = abs(lam(ia) + conjg(lam(ib))) <= tol
+       value(2) = real((lam(ia) - lam(ib))**2)
+       if (on_axis .or. mirror) defined(2) = .not. clamp .or. abs(value(2)) > tol**2
+    end if
+    ! Eigenvalue through zero: among the eigenvalues on an axis (a complex
+    ! lam0 would change the sign of Re lam0^2 on the diagonals).
+    i0 = 0
+    best = huge(1.0_dp)
+    do i = 1, n
+       if (abs(real(lam(i))) > stab_tol(lam(i)) .and. abs(aimag(lam(i))) > stab_tol(lam(i))) cycle
+       if (abs(lam(i)) < best) then
+          best = abs(lam(i)); i0 = i
+       end if
+    end do
+    if (i0 > 0) then
+       value(3) = real(lam(i0)**2)
+       defined(3) = .not. clamp .or. abs(value(3)) > stab_rtol**2
+    end if
+  end subroutine spectrum_tests
+
   pure subroutine evaluate_tests(table, par, at, tau)
     type(event_t), intent(in) :: table(:)
     real(dp), intent(in) :: par(:)
@@ -114,6 +240,12 @@ contains
     integer :: e
     do e = 1, size(table)
        select case (table(e)%test)
+       case (test_hopf, test_hh, test_eigzero)
+          tau(e) = plain(at%spec(table(e)%test - test_hopf + 1))
+          if (.not. at%spec_defined(table(e)%test - test_hopf + 1)) then
+             tau(e)%sgn = 0.0_dp
+             tau(e)%logabs = -huge(1.0_dp)
+          end if
        case (test_fold)
           tau(e) = plain(at%pdot1)
        case (test_det)

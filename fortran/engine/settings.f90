@@ -15,6 +15,9 @@ module settings
      integer :: ntst, ncol, iad, isp, ilp, nmx, npr, itnw, nwtn, iads, itmx
      ! Stop at the n-th BP / LP (0: never); from STOP = ['BP3', ...] in Python.
      integer :: stop_bp, stop_lp
+     ! Eigenvalues of the problem's linearisation computed at every point
+     ! (nearest 0; 0: no spectrum, no stability, no HB/HH events).
+     integer :: neig
      real(dp) :: ds, dsmin, dsmax, epsl, epsu, epss, rl0, rl1, a0, a1
      integer, allocatable :: icp(:)
      real(dp), allocatable :: thl(:), thu(:)
@@ -60,6 +63,7 @@ contains
     call take_int('ITNW', st%itnw); call take_int('NWTN', st%nwtn)
     call take_int('IADS', st%iads); call take_int('ITMX', st%itmx)
     call take_int('STOP_BP', st%stop_bp); call take_int('STOP_LP', st%stop_lp)
+    call take_int('NEIG', st%neig)
     call take_real('DS', st%ds); call take_real('DSMIN', st%dsmin); call take_real('DSMAX', st%dsmax)
     call take_real('EPSL', st%epsl); call take_real('EPSU', st%epsu); call take_real('EPSS', st%epss)
     call take_real('RL0', st%rl0); call take_real('RL1', st%rl1)
@@ -197,6 +201,8 @@ contains
        call refuse_int('IAD', st%iad, 'must be at least 0')
     else if (st%iads < 0) then
        call refuse_int('IADS', st%iads, 'must be at least 0')
+    else if (st%neig < 0) then
+       call refuse_int('NEIG', st%neig, 'must be at least 0')
     else if (st%stop_bp < 0 .or. st%stop_lp < 0) then
        message = 'the STOP counts must be at least 0'
        ok = .false.

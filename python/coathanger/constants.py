@@ -66,7 +66,10 @@ KEY_KINDS: dict[str, str] = {
     **{k: _INT for k in (
         "NDIM", "IPS", "ILP", "NTST", "NCOL", "IAD", "IADS", "ISP", "ISW",
         "IPLT", "NBC", "NINT", "NMX", "NPR", "MXBF", "IID", "ITMX", "ITNW",
-        "NWTN", "JAC", "NPAR", "IBR", "LAB", "IIS")},
+        "NWTN", "JAC", "NPAR", "IBR", "LAB", "IIS",
+        # coathanger's own: eigenvalues of the declared linearisation at
+        # every point (stability in PT's sign, HB/HH events), 0 = off
+        "NEIG")},
     # reals (READC RCONSTANTS)
     **{k: _REAL for k in (
         "DS", "DSMIN", "DSMAX", "RL0", "RL1", "A0", "A1", "EPSL", "EPSU",
@@ -109,7 +112,7 @@ DEFAULTS: dict[str, Any] = {
     "NPAR": 36, "THL": {}, "THU": {},
     "RL0": -_HUGE, "RL1": _HUGE, "A0": -_HUGE, "A1": _HUGE,
     "UZR": {}, "UZSTOP": {}, "SP": [], "STOP": [],
-    "IIS": 3, "IBR": 0, "LAB": 0, "TY": "",
+    "IIS": 3, "IBR": 0, "LAB": 0, "TY": "", "NEIG": 0,
     "U": {}, "PAR": {}, "unames": {}, "parnames": {},
     "e": "", "s": "", "dat": "", "sv": "",
     "NUNSTAB": -1, "NSTAB": -1, "IEQUIB": 1, "ITWIST": 0, "ISTART": 5,
@@ -121,7 +124,7 @@ assert set(DEFAULTS) == set(KEY_KINDS)
 #: the engine's check_settings refuses them again).
 INT_MINIMA: dict[str, int] = {
     "NTST": 1, "NCOL": 2, "NMX": 0, "NPR": 0, "ITNW": 1, "NWTN": 0, "ITMX": 0,
-    "IAD": 0, "IADS": 0, "IBR": 0, "LAB": 0,
+    "IAD": 0, "IADS": 0, "IBR": 0, "LAB": 0, "NEIG": 0,
 }
 #: Real constants that must be > 0 (all reals must be finite: see _real).
 POSITIVE_REALS = ("DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS")
@@ -130,7 +133,7 @@ SUPPORTED_ISW = (1, -1)
 #: The engine's integers are 32-bit.
 _INT32_MAX = 2**31 - 1
 
-_TY_NAMES = ("BP", "LP", "HB", "UZ", "PD", "TR", "EP", "MX", "RG", "BT", "CP",
+_TY_NAMES = ("BP", "LP", "HB", "HH", "UZ", "PD", "TR", "EP", "MX", "RG", "BT", "CP",
              "ZH", "GH", "R1", "R2", "R3", "R4", "LPD", "LTR", "PTR", "TTR")
 
 

@@ -31,7 +31,7 @@ from .results import Branch, Solution
 #: Their defaults are AUTO's, :data:`coathanger.constants.DEFAULTS`, except the
 #: two counts the runner derives from STOP (the n-th BP/LP ends the run).
 INT_KEYS = ("NTST", "NCOL", "IAD", "ISP", "ILP", "NMX", "NPR", "ITNW", "NWTN", "IADS",
-            "ITMX", "STOP_BP", "STOP_LP")
+            "ITMX", "STOP_BP", "STOP_LP", "NEIG")
 REAL_KEYS = ("DS", "DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS", "RL0", "RL1", "A0", "A1")
 _DERIVED_DEFAULTS = {"STOP_BP": 0, "STOP_LP": 0}
 
@@ -68,6 +68,18 @@ class EventNotLocatedWarning(UserWarning):
     """A test function changed sign between two points but the event could
     not be located (a trial point did not converge): the run went on past
     it, and the point after it is labelled (TY RG) for a restart."""
+
+
+class SpectrumFailedWarning(UserWarning):
+    """With NEIG > 0, the spectrum could not be computed at some points."""
+
+
+def _linearisation_args(lin):
+    """The linearisation's addresses and dimensions for run_continuation (zeros: none)."""
+    if lin is None:
+        return (0, 0, 0, 0, 0, 0, 0)
+    return (int(lin.ode_addr), int(lin.bc_addr), int(lin.ic_addr), int(lin.npar), int(lin.nlin),
+            int(lin.nbc), int(lin.nq))
 
 
 @dataclass
@@ -125,14 +137,16 @@ def _int_array(a, n=None):
 def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: int,
                *, label0: int = 0, branch: int = 1, thl: Optional[dict] = None,
                thu: Optional[dict] = None, uzr: Sequence = (), names=None,
-               constants=None) -> tuple:
+               constants=None, linearisation=None) -> tuple:
     """One continuation run. ``settings`` maps INT_KEYS/REAL_KEYS names to
     values (a missing one takes its default); ``icp`` are the free
     parameters (1-based); ``uzr`` holds (parameter index, value, stop)
     triples; ``constants`` (a :class:`~coathanger.constants.Constants`, if
     given) names the file and line in errors. Returns (Branch, RunStats,
     status, message); raises :class:`Interrupted` on Ctrl-C, ConstantsError
-    when the run would take more memory than the engine allows."""
+    when the run would take more memory than the engine allows.
+    ``linearisation``: the problem's CompiledLinearisation, read with NEIG > 0
+    (the spectrum at every point; the engine refuses NEIG > 0 without one)."""
     core = _core_api()
     ndim, npar = problem.ndim, problem.npar
     nfpar = len(icp)
@@ -172,7 +186,8 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
             len(uzr), _int_array([int(z[0]) for z in uzr]),
             np.asarray([float(z[1]) for z in uzr] or [0.0]), _int_array([int(bool(z[2])) for z in uzr]),
             int(mode), start.ntst, int(start.ncol), u0.shape[1],
-            np.asarray(start.t, float), u0, par0, udot0, pardot0, int(label0), cancel)
+            np.asarray(start.t, float), u0, par0, udot0, pardot0, int(label0), cancel,
+            *_linearisation_args(linearisation))
     t_start = time.perf_counter()
     interrupted = _call_cancellable(core.coathanger_api.run_continuation, args, cancel)
     seconds = time.perf_counter() - t_start
@@ -182,6 +197,10 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
     status, message = int(run.status), str(_text(run.message)).strip()
     if interrupted or status == STATUS_CANCELLED:
         raise Interrupted(message or "interrupted", result, stats)
+    if int(run.nspecfail) > 0:
+        warnings.warn(SpectrumFailedWarning(
+            f"the spectrum failed at {int(run.nspecfail)} point(s) (stability unknown there, no HB/HH/"
+            f"eigenvalue BP test): {str(_text(run.specwhy)).strip()}"), stacklevel=3)
     if int(run.nunlocated) > 0:
         warnings.warn(EventNotLocatedWarning(
             f"{int(run.nunlocated)} event(s) seen but not located, the run went on past them; "
@@ -297,4 +316,25 @@ def _branch_from_run(run, problem, icp, number, settings, names):
                parnames=parnames, unames=unames)
     b.columns["NEWTON"] = np.array(run.nit[:n])
     b.columns["STEP"] = np.array(run.step[:n])
+    neig = int(run.neig)
+    if neig > 0:
+        nfound = np.array(run.nfound[:n])
+        eig = (np.array(run.eig_re[:, :n]) + 1j * np.array(run.eig_im[:, :n])).T
+        for r in range(n):
+            eig[r, max(nfound[r], 0):] = np.nan
+        b.eigenvalues = eig
+        b.nunstable = np.array(run.nunstable[:n])
+        # AUTO's rule: PT < 0 at a stable point (no eigenvalue with Re > tolerance).
+        b.pt = np.where(b.nunstable == 0, -np.abs(b.pt), b.pt)
+        sol_nfound = np.array(run.sol_nfound[:len(solutions)])
+        sol_eig = (np.array(run.sol_eig_re[:, :len(solutions)]) + 1j * np.array(run.sol_eig_im[:, :len(solutions)])).T
+        for k, sol in enumerate(solutions):
+            if sol_nfound[k] > 0:
+                sol.eigenvalues = sol_eig[k, :sol_nfound[k]].copy()
+                if not np.any(sol.eigenvalues.real > _STAB_RTOL * np.maximum(1.0, np.abs(sol.eigenvalues))):
+                    sol.pt = -abs(sol.pt)
     return b
+
+
+#: events.f90 stab_rtol: |Re lam| > this * max(1, |lam|) is off the imaginary axis.
+_STAB_RTOL = 1.0e-6

@@ -66,7 +66,14 @@ TY_NAMES: dict[int, str] = {
     -5: "R1", -6: "R2", -7: "R3", -8: "R4", -32: "GH",
     23: "LTR", 83: "LTR", 77: "PTR", 87: "PTR", 28: "LPD", 78: "LPD",
     88: "TTR",
+    # coathanger's own: Hamiltonian-Hopf (two imaginary pairs collide and
+    # leave the axis; AUTO has no code, and would read 13 as an HB on a
+    # branch with ITPST = 1).
+    13: "HH",
 }
+
+TY_HB = 3        #: Hopf bifurcation (a complex pair crosses Re lambda = 0)
+TY_HH = 13       #: Hamiltonian-Hopf (coathanger's code)
 
 _ALL_TY_NAMES = sorted({n for n in TY_NAMES.values() if n}, key=len,
                        reverse=True)
@@ -79,7 +86,7 @@ def ty_name(code: int) -> str:
     added, e.g. 65 or -24) are named after their last digit, as AUTO does.
     """
     code = int(code)
-    if code in (-32, 23, 83, 77, 87, 28, 78, 88):
+    if code in (-32, 23, 83, 77, 87, 28, 78, 88, 13):
         return TY_NAMES[code]
     reduced = code % 10 if code >= 0 else -((-code) % 10)
     return TY_NAMES.get(reduced, "??")
@@ -309,6 +316,10 @@ class Solution:
     problem: Any = None
     constants: Optional[Mapping] = None
     max_label: Optional[int] = None
+    #: With NEIG > 0: the eigenvalues of the linearisation at this solution
+    #: (complex, the NEIG nearest 0 as the engine computed them; None if not
+    #: computed or failed); the solution is stable when ``pt < 0`` (AUTO's rule).
+    eigenvalues: Optional[np.ndarray] = None
 
     def __post_init__(self):
         self.label, self.ty, self.pt = int(self.label), int(self.ty), int(self.pt)
@@ -563,6 +574,11 @@ class Branch:
     stats: Any = None
     status: int = 0
     message: str = ""
+    #: With NEIG > 0: (npoints, NEIG) complex eigenvalues at every point (NaN
+    #: where fewer were found or the spectrum failed) and ``nunstable``
+    #: (npoints,) the count with Re > tolerance (-1: unknown); pt < 0 = stable.
+    eigenvalues: Optional[np.ndarray] = None
+    nunstable: Optional[np.ndarray] = None
 
     def __post_init__(self):
         self.number = int(self.number)

@@ -47,6 +47,32 @@ class NoConvergenceWarning(UserWarning):
 _PROBLEMS: dict = {}
 
 
+def _linearisation_of(prob, consts, given=None):
+    """The problem's linearisation when NEIG > 0 asks for spectra: ``given``
+    (a Linearisation, compiled here, or a CompiledLinearisation), else the
+    built-in problem's declared one."""
+    if int(consts["NEIG"]) <= 0:
+        return None
+    from .compile import builtin_linearisation
+    if given is not None:
+        from .spectral import _linearisation_for
+        lin = _linearisation_for(None, prob, given)
+        if lin.ndim != prob.ndim:
+            raise ConstantsError(f"{consts.source}: the linearisation {lin.name!r} is about a problem with "
+                                 f"NDIM = {lin.ndim}, not {prob.name!r} (NDIM = {prob.ndim})", key="NEIG",
+                                 value=consts["NEIG"])
+        return lin
+    if prob.source is None:
+        try:
+            return builtin_linearisation(prob.name)
+        except ValueError as exc:
+            raise ConstantsError(f"{consts.source}: NEIG = {consts['NEIG']}: {exc}", key="NEIG",
+                                 value=consts["NEIG"]) from None
+    raise ConstantsError(f"{consts.source}: NEIG = {consts['NEIG']} needs a linearisation, but problem "
+                         f"{prob.name!r} (compiled at run time) declares none", key="NEIG",
+                         value=consts["NEIG"])
+
+
 def problem(source):
     """A loaded problem from a built-in name, a Model or a CompiledProblem."""
     from .compile import CompiledProblem, builtin_problem, compile_problem
@@ -116,7 +142,8 @@ def _stop_counts(c: Constants) -> dict:
     return out
 
 
-def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> BifurcationDiagram:
+def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None,
+        **overrides) -> BifurcationDiagram:
     """Run one continuation, AUTO-style.
 
     ``source``: a built-in problem name, a Model, a CompiledProblem, or a
@@ -233,7 +260,8 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
     try:
         branch, stats, status, message = engine.run_engine(
             prob, settings, icp, start, mode, label0=label0, branch=number,
-            thl=consts["THL"], thu=consts["THU"], uzr=uzr, constants=consts)
+            thl=consts["THL"], thu=consts["THU"], uzr=uzr, constants=consts,
+            linearisation=_linearisation_of(prob, consts, linearisation))
     except engine.Interrupted as exc:
         # Ctrl-C: the branch so far goes with the KeyboardInterrupt.
         exc.diagram = diagram_of(exc.branch, exc.stats, engine.STATUS_CANCELLED, str(exc))
