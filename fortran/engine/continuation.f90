@@ -203,7 +203,7 @@ contains
        call normalise(ws, st, xnew)
        call point_spectrum(ws, st, xnew)
        call evaluate_tests(ws, st, xnew, taunew)
-       ev = first_event(tau, taunew)
+       ev = detect(ws, tau, taunew, x, xnew)
        confirm = .false.
        if (ev /= 0) confirm = uses_factorisation(ws%events(ev))
        if (confirm) then
@@ -232,7 +232,7 @@ contains
           call tangent(ws, xnew)
           call normalise(ws, st, xnew)
           call evaluate_tests(ws, st, xnew, taunew)
-          ev = first_event(tau, taunew)
+          ev = detect(ws, tau, taunew, x, xnew)
        end if
        last_event = 0
 
@@ -664,6 +664,24 @@ contains
     if (x%nfound > 0) call spectrum_tests(x%eig(1:x%nfound), cl, at%spec, at%spec_defined)
     call events_evaluate(ws%events, x%par, at, tau)
   end subroutine evaluate_tests
+
+  ! The first event between x and xnew. A spectral test changes sign at a
+  ! real event only if the number of unstable eigenvalues changes too: its
+  ! sign change with that number the same is the test switching to another
+  ! eigenvalue (two at the same distance from the axis), not an event.
+  integer function detect(ws, tau, taunew, x, xnew)
+    type(workspace_t), intent(in) :: ws
+    type(test_value), intent(in) :: tau(:), taunew(:)
+    type(point_t), intent(in) :: x, xnew
+    type(test_value) :: seen(size(taunew))
+    seen = taunew
+    if (x%nfound > 0 .and. xnew%nfound > 0) then
+       if (count_unstable(x%eig(1:x%nfound)) == count_unstable(xnew%eig(1:xnew%nfound))) then
+          where (spectral(ws%events)) seen%sgn = tau%sgn
+       end if
+    end if
+    detect = first_event(tau, seen)
+  end function detect
 
   subroutine locate_value(ws, prob, st, x, ds, tau_a, tau_b, k, target, xs, ok)
     type(workspace_t), intent(inout) :: ws
