@@ -169,3 +169,22 @@ def test_straight_rod_eigenvalue_bp_agrees_with_the_determinant():
     # omega = T = gamma = 0: lambda^2 is real for every eigenvalue (symmetric problem).
     lam = eig.eigenvalues[np.isfinite(eig.eigenvalues)]
     assert np.max(np.abs((lam ** 2).imag) / np.maximum(1, np.abs(lam) ** 2)) < 1e-8
+
+
+def test_b1_stable_b2_unstable():
+    """Section 6.1: the first helical branch is stable, the second unstable
+    (here through a real positive eigenvalue, one unstable)."""
+    from coathanger.rod import driver
+    sb = driver.straight_branch({}, nbp=2)
+    for n, stable in ((1, True), (2, False)):
+        bp = sb.branch_points[n - 1]
+        br = driver.helical_branch(bp, n, B_stop=bp.par[0] + 30,
+                                   constants={"NEIG": 8, "NMX": 6, "DSMAX": 0.1})[0]
+        assert np.all(br.nunstable >= 0)
+        if stable:
+            assert np.all(br.pt < 0) and np.all(br.nunstable == 0)
+        else:
+            assert np.all(br.pt > 0) and np.all(br.nunstable >= 1)
+            lam = br.eigenvalues[-1]
+            top = lam[np.nanargmax(lam.real)]
+            assert top.real > 1.0 and abs(top.imag) < 1e-6 * abs(top)
