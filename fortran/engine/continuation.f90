@@ -83,7 +83,7 @@ contains
     real(dp) :: ds
     integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty
     integer, allocatable :: nfound(:)
-    logical :: ok, stop_now, pinned, confirm
+    logical :: ok, stop_now, pinned, confirm, unlocated
     type(point_t) :: xa
     type(test_value), allocatable :: told(:)
     integer :: last_event
@@ -237,37 +237,43 @@ contains
        last_event = 0
 
        stop_now = .false.
+       ! Locate the first event of the step; one that cannot be located (or a
+       ! spectral test that only jumped) is passed, and the next event crossed
+       ! in the same step, if any, is taken instead.
+       unlocated = .false.
+       pinned = .false.
+       do while (ev /= 0)
+          pinned = ws%events(ev)%method == locate_pinned
+          if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), &
+               ws%events(ev)%kfree, ws%events(ev)%value, xstar, pinned)
+          if (pinned) exit
+          call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info, why)
+          if (info /= 2 .and. info /= 3) exit
+          if (info == 2) then
+             write (why_long, '(a,a,i0,a,i0,a,es12.5,a,es12.5,a)') trim(ws%events(ev)%name), &
+                  ' between points ', pt, ' and ', pt + 1, ' (PAR(ICP(1)) = ', &
+                  x%par(st%icp(1)), ' .. ', xnew%par(st%icp(1)), ') not located: '//trim(why)
+             call record_unlocated(rec, why_long)
+             unlocated = .true.
+          end if
+          tau(ev) = taunew(ev)
+          ev = detect(ws, tau, taunew, x, xnew)
+       end do
        if (ev == 0) then
+          ! No event, or none located: go on from the step's converged end,
+          ! labelled after an event not located so that a restart can start
+          ! next to it.
           call move_point(xnew, x)
           tau = taunew
+          last_event = 0
           pt = pt + 1
           sty = ty_regular
           if (st%npr > 0) then
              if (mod(pt, st%npr) == 0) sty = ty_labelled
           end if
+          if (unlocated) sty = ty_labelled
           call record(ws, rec, x, pt, sty, lab, nit, ds, sty /= ty_regular)
        else
-          pinned = ws%events(ev)%method == locate_pinned
-          if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), &
-               ws%events(ev)%kfree, ws%events(ev)%value, xstar, pinned)
-          if (.not. pinned) then
-             call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info, why)
-             if (info == 2) then
-                ! Not located: go on from the step's converged end, past the
-                ! event, labelled so that a restart can start next to it.
-                write (why_long, '(a,a,i0,a,i0,a,es12.5,a,es12.5,a)') trim(ws%events(ev)%name), &
-                     ' between points ', pt, ' and ', pt + 1, ' (PAR(ICP(1)) = ', &
-                     x%par(st%icp(1)), ' .. ', xnew%par(st%icp(1)), ') not located: '//trim(why)
-                call record_unlocated(rec, why_long)
-                call move_point(xnew, x)
-                tau = taunew
-                last_event = 0
-                pt = pt + 1
-                call record(ws, rec, x, pt, ty_labelled, lab, nit, ds, .true.)
-                call after_step()
-                cycle
-             end if
-          end if
           ! At a BP the bordered system is singular, and a pinned parameter
           ! row says nothing about the tangent: keep the old tangent.
           if (singular_at_zero(ws%events(ev)) .or. pinned) then
@@ -711,7 +717,8 @@ contains
   ! info: 0 located (bracket within tolerance, or an exact zero); 1 the
   ! iterations ran out with every trial converged (xs the last trial, in the
   ! bracket: taken as located, as a looser location); 2 a trial did not
-  ! converge (why says why; xs is then not a point of the branch).
+  ! converge (why says why; xs is then not a point of the branch); 3 a
+  ! spectral test that jumps there, not an event.
   subroutine locate(ws, prob, st, ev, x, ds, tau_a0, tau_b0, xs, info, why)
     type(workspace_t), intent(inout) :: ws
     type(problem_t), intent(in) :: prob
@@ -799,7 +806,7 @@ contains
        if (last_spec > 1.0e-2_dp * max(exp(tau_a0%logabs), exp(tau_b0%logabs))) then
           write (why, '(a,es10.3,a)') 'the test function jumps (|value| = ', last_spec, &
                ' where the sign changes: the eigenvalue it reads changed)'
-          info = 2
+          info = 3
        end if
     end if
   end subroutine locate
