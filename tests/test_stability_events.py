@@ -134,6 +134,12 @@ def test_b_file_carries_stability_in_pt(tmp_path):
     pts = [int(r[1]) for r in rows]
     assert any(p < 0 for p in pts) and any(p > 0 for p in pts)
     assert [abs(p) for p in pts] == list(range(1, len(pts) + 1))
+    # The d. file: AUTO's eigenvalue lines at every point.
+    dtext = (tmp_path / "d.voigt").read_text()
+    br = d[0]
+    assert dtext.count("Eigenvalues  :   Stable:") == len(br)
+    first = [ln for ln in dtext.splitlines() if "Eigenvalue  1:" in ln][0].split()
+    assert complex(float(first[-2]), float(first[-1])) == pytest.approx(br.eigenvalues[0, 0], abs=1e-5)
 
 
 def test_bad_input():

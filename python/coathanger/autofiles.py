@@ -48,7 +48,7 @@ __all__ = [
     "fortran_es", "format19_10E3", "write_b", "write_s", "write_d",
     "read_b", "read_s", "read_d", "read_diagram", "save", "load",
     "format_d_record", "b_columns", "AutoFileError", "b_text", "s_text",
-    "d_text", "check_output_directory",
+    "d_text", "eigenvalue_records", "check_output_directory",
 ]
 
 PathLike = Union[str, os.PathLike]
@@ -928,7 +928,36 @@ def format_d_record(rec: Mapping[str, Any]) -> list[str]:
             br, pt, fortran_es(rec["next_ds"], 13, 5)))
     if rec.get("message"):
         L.append("%4d%6d         %s" % (br, pt, rec["message"]))
+    eig = rec.get("eigenvalues")
+    if eig is not None:
+        # AUTO's layout for an equilibrium's eigenvalues (ae.f90 PRINTEIG):
+        # Stable = how many are not unstable.
+        eig = [complex(x) for x in eig]
+        L.append("")
+        L.append("%4d%6d         Eigenvalues  :   Stable:%4d" % (br, pt, int(rec.get("stable", 0))))
+        for i, x in enumerate(eig, start=1):
+            L.append("%4d%6d         Eigenvalue%3d:%s%s" % (br, pt, i, fortran_es(x.real, 14, 5),
+                                                        fortran_es(x.imag, 14, 5)))
     return L
+
+
+def eigenvalue_records(diagram) -> list[dict]:
+    """d-file records of every point that has eigenvalues (NEIG > 0 runs):
+    AUTO's Eigenvalues/Eigenvalue lines, with |PT| and Stable = NEIG found
+    minus the unstable ones."""
+    out = []
+    for b in _branches_of(diagram):
+        if getattr(b, "eigenvalues", None) is None:
+            continue
+        for r in range(len(b)):
+            lam = b.eigenvalues[r]
+            lam = lam[np.isfinite(lam)]
+            if not len(lam):
+                continue
+            nun = int(b.nunstable[r]) if b.nunstable is not None else 0
+            out.append({"branch": b.number, "pt": abs(int(b.pt[r])), "eigenvalues": lam,
+                        "stable": len(lam) - max(nun, 0)})
+    return out
 
 
 def write_d(path: PathLike, log_lines: Iterable[Any], *,
@@ -1063,7 +1092,9 @@ def save(diagram, name: str, constants: Any = None, *,
     paths = tuple(os.path.join(d, f"{p}.{name}") for p in "bsd")
     # All three texts first (an error formatting one touches no file), then
     # all three files as one unit (see _replace_all).
-    texts = (b_text(diagram, constants), s_text(diagram), d_text(log or []))
+    if log is None:
+        log = eigenvalue_records(diagram)
+    texts = (b_text(diagram, constants), s_text(diagram), d_text(log))
     _replace_all([(p, t, "ascii" if p is not paths[2] else "utf-8")
                   for p, t in zip(paths, texts)])
     return paths  # type: ignore[return-value]
