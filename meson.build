@@ -68,11 +68,28 @@ endforeach
 problem_srcs = custom_target('problem-modules',
   input: 'tools/generate_problems.py',
   output: problem_outputs,
-  command: [py, '@INPUT@', '@OUTDIR@'],
+  command: [py, '@INPUT@', '@OUTDIR@'] + problem_names,
   # No PYTHONPATH here: pip's isolated build environment reaches its packages
   # (sympy) through PYTHONPATH; the script finds ../python by itself.
   env: {'PYTHONDONTWRITEBYTECODE': '1'},
   depend_files: generator_deps,
+)
+# The rod's eigenvalue systems (issue 7, paper Section 5.3) take minutes to
+# generate: their own target, rebuilt only when the sources they come from change.
+eigen_problem_names = ['rod_eig30', 'rod_eig42']
+eigen_problem_outputs = []
+foreach n : eigen_problem_names
+  eigen_problem_outputs += 'problem_' + n + '.f90'
+endforeach
+eigen_problem_srcs = custom_target('eigen-problem-modules',
+  input: 'tools/generate_problems.py',
+  output: eigen_problem_outputs,
+  command: [py, '@INPUT@', '@OUTDIR@'] + eigen_problem_names,
+  env: {'PYTHONDONTWRITEBYTECODE': '1'},
+  depend_files: files('python/coathanger/symbolic/model.py', 'python/coathanger/symbolic/linear.py',
+    'python/coathanger/symbolic/fortran.py', 'python/coathanger/symbolic/eigensystem.py',
+    'python/coathanger/problems/rod.py', 'python/coathanger/problems/rod_eigen.py',
+    'python/coathanger/rod/linearisation.py'),
 )
 
 # ---------------------------------------------------------------------------
@@ -85,7 +102,7 @@ f90wrap_outputs = custom_target('f90wrap',
   input: api_f90,
   output: ['f90wrap_api.f90', 'f90wrap_spectrum_api.f90', 'core.py'],
   command: [py, run_f90wrap, '--outdir', '@OUTDIR@', '--log', 'f90wrap.log',
-    '--kind-map', 'kind_map_f90wrap', '--threadsafe', 'run_continuation',
+    '--kind-map', 'kind_map_f90wrap', '--threadsafe', 'run_continuation', '--threadsafe', 'compute_spectrum',
     '--expect', 'f90wrap_api.f90', '--expect', 'f90wrap_spectrum_api.f90', '--expect', 'core.py', '--',
     '--f90wrap', '-m', 'core', '--f90-mod-name', 'coathanger._core',
     '-k', 'kind_map_f90wrap', '@INPUT@'],
@@ -100,7 +117,7 @@ f2py_outputs = custom_target('f2py-core',
   input: [f90wrap_outputs[0], f90wrap_outputs[1]],
   output: ['_coremodule.c', '_core-f2pywrappers.f'],
   command: [py, run_f90wrap, '--outdir', '@OUTDIR@', '--log', 'f2py.log',
-    '--kind-map', 'kind_map_f2py', '--python-sigint', '--threadsafe', 'run_continuation',
+    '--kind-map', 'kind_map_f2py', '--python-sigint', '--threadsafe', 'run_continuation', '--threadsafe', 'compute_spectrum',
     '--expect', '_coremodule.c', '--expect', '_core-f2pywrappers.f', '--',
     '--f2py-f90wrap', '@INPUT@', '-m', '_core', '--lower', '--f2cmap', 'kind_map_f2py'],
   depend_files: run_f90wrap,
@@ -110,7 +127,7 @@ f2py_outputs = custom_target('f2py-core',
 # The extension. Symbols keep default visibility so that the problem modules'
 # bind(c) routines are exported (Python looks them up with ctypes).
 core_ext = py.extension_module('_core',
-  engine_srcs, problem_srcs, f90wrap_outputs[0], f90wrap_outputs[1], f2py_outputs, fortranobject_c,
+  engine_srcs, problem_srcs, eigen_problem_srcs, f90wrap_outputs[0], f90wrap_outputs[1], f2py_outputs, fortranobject_c,
   include_directories: inc_np,
   dependencies: [py_dep, lapack_dep, blas_dep],
   c_args: ['-DNPY_NO_DEPRECATED_API=NPY_1_9_API_VERSION', '-Wno-unused-function',

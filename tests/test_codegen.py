@@ -30,7 +30,10 @@ pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("FC", "gfortran")) i
                                 reason="gfortran not installed")
 
 ROOT = Path(__file__).resolve().parents[1]
-NAMES = list(BUILTIN)
+#: the rod's eigenvalue systems take minutes to generate and compile: checked in
+#: tests/test_eigen_homotopy.py (Jacobians, the compiled extension), not here
+EIGEN = {"rod_eig30", "rod_eig42"}
+NAMES = [n for n in BUILTIN if n not in EIGEN]
 
 
 @pytest.fixture(scope="session")
@@ -81,7 +84,7 @@ def assert_close_rel(a, b, rel, what):
 
 # --------------------------------------------------------------------- models
 def test_registry():
-    assert set(BUILTIN) == {"exp", "bvp", "lin", "rod", "rod_int", "gyrostring"}
+    assert set(BUILTIN) == {"exp", "bvp", "lin", "rod", "rod_int", "gyrostring"} | EIGEN
     for n in NAMES:
         m = get_model(n)
         assert isinstance(m, Model) and m.name == n
@@ -454,11 +457,12 @@ def test_compile_cache_and_errors(cache, monkeypatch, tmp_path):
 def test_generate_problems_tool(tmp_path):
     out = tmp_path / "gen"
     env = dict(os.environ)
-    subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), str(out)], check=True, env=env)
+    subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), str(out), *NAMES],
+                   check=True, env=env)
     listed = subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), "--list"],
                             check=True, capture_output=True, text=True, env=env).stdout.split()
-    assert sorted(listed) == sorted(p.name for p in out.iterdir())
-    assert set(listed) == {f"problem_{n}.f90" for n in NAMES}
+    assert sorted(p.name for p in out.iterdir()) == sorted(f"problem_{n}.f90" for n in NAMES)
+    assert set(listed) == {f"problem_{n}.f90" for n in BUILTIN}
     for p in out.iterdir():
         res = subprocess.run([os.environ.get("FC", "gfortran"), "-c", "-Wall", "-Werror",
                               "-Wno-unused-dummy-argument", "-std=f2008", "-J", str(tmp_path), "-o",
@@ -473,7 +477,8 @@ def test_builtin_problem_lookup_in_one_library(tmp_path, monkeypatch, compiled):
     """
     import types
     gen = tmp_path / "gen"
-    subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), str(gen)], check=True)
+    subprocess.run([sys.executable, str(ROOT / "tools" / "generate_problems.py"), str(gen), *NAMES],
+                   check=True)
     lib = tmp_path / "fake_core.so"
     res = subprocess.run([os.environ.get("FC", "gfortran"), "-O1", "-fPIC", "-shared", "-J", str(tmp_path),
                           "-o", str(lib), *sorted(str(p) for p in gen.iterdir())], capture_output=True, text=True)
@@ -522,16 +527,6 @@ def test_builtin_problem_matches_generated(name, compiled):
 
 
 # ------------------------------------------------------------------ AUTO-07p
-AUTO_DIR = Path(os.environ.get("AUTO_DIR", "/usr/lib/auto-07p"))
-AUTO_VENV = Path(os.environ.get("COATHANGER_AUTO07P_VENV", "/opt/coathanger-auto07p-venv"))
-
-
-def _auto_python():
-    if (AUTO_VENV / "bin" / "python").exists():
-        return str(AUTO_VENV / "bin" / "python")
-    return sys.executable  # a first run (no restart) works with current numpy too
-
-
 def _read_b(path):
     """Rows (br, pt, ty, lab, par1) of an AUTO b-file (data lines only)."""
     rows = []
@@ -543,9 +538,7 @@ def _read_b(path):
     return rows
 
 
-@pytest.mark.skipif(not (shutil.which("auto-07p") and (AUTO_DIR / "python" / "auto" / "interactiveBindings.py").exists()),
-                    reason="AUTO-07p not installed")
-def test_auto07p_runs_emitted_problems(tmp_path):
+def test_auto07p_runs_emitted_problems(auto07p, tmp_path):
     common = dict(NTST=20, NCOL=4, IAD=3, ISW=1, ILP=1, NMX=200, NPR=200, EPSL=1e-7, EPSU=1e-7,
                   EPSS=1e-5, DSMIN=0.001, IADS=1, IRS=0, ITMX=8, ITNW=5, NWTN=3, MXBF=10, IID=2)
     setups = {
@@ -562,12 +555,7 @@ def test_auto07p_runs_emitted_problems(tmp_path):
         "r = run(e='exp', c='exp')", "save(r, 'exp')",
         "r = run(e='bvp', c='bvp')", "save(r, 'bvp')",
         "r = run(e='rod_int', c='rod_int', PAR={'omega': 2.0})", "save(r, 'rod_int')", ""])
-    (tmp_path / "check.auto").write_text(script)
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    env.pop("PYTHONPATH", None)
-    res = subprocess.run([_auto_python(), str(AUTO_DIR / "python" / "auto" / "interactiveBindings.py"), "check.auto"],
-                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    res = auto07p.run_script(tmp_path, script, timeout=300, name="check.auto")
     # exp: the fold of Bratu's problem
     lps = [r[4] for r in _read_b(tmp_path / "b.exp") if r[2] == 5]
     assert lps and lps[0] == pytest.approx(3.513830719125161, abs=1e-6), res.stdout[-2000:]
