@@ -194,3 +194,27 @@ def test_b1_stable_b2_unstable():
             lam = br.eigenvalues[-1]
             top = lam[np.nanargmax(lam.real)]
             assert top.real > 1.0 and abs(top.imag) < 1e-6 * abs(top)
+
+
+@pytest.mark.slow
+def test_hopf_on_b1_at_B35_damped():
+    """Section 6.2: b1 at B = 35, gamma = 0.05, continued in omega, loses
+    stability at a Hopf point (the paper: omega ~ 1.75). With the paper's own
+    linearised end condition (LINBC default: (per:bc12) on the helix) the HB is
+    at omega = 2.4283 here (docs/spectrum.md); the checks are the event's own:
+    stable before, a pair on the axis at it, two unstable after."""
+    from coathanger.rod import driver
+    bp = driver.straight_branch({}, nbp=1).branch_points[0]
+    d = driver.helical_branch(bp, 1, B_stop=36.0, constants={"NMX": 400, "DSMAX": 0.2, "UZR": {"B": [35.0]}})
+    s35 = [s for s in d[0].solutions if s.ty_name == "UZ"][0]
+    br = coathanger.run(s35, ICP=["omega"], PAR={"damping": 0.05}, NEIG=6, ISP=0, ILP=0, DS=0.25,
+                        DSMAX=0.25, NMX=40, RL0=-1.0, RL1=2.6, EPSS=1e-8, UZR={})[0]
+    hb = [s for s in br.solutions if s.ty_name == "HB"]
+    assert len(hb) == 1
+    w = hb[0].par[1]
+    assert 2.40 < w < 2.45
+    lam = hb[0].eigenvalues
+    pair = lam[np.argmin(np.abs(lam.real) + (lam.imag <= 0) * 1e9)]
+    assert abs(pair.real) < 1e-8 and pair.imag > 1.0
+    om = br.par[:, 1]
+    assert np.all(br.nunstable[om < w - 1e-6] == 0) and np.all(br.nunstable[om > w + 1e-6] == 2)
