@@ -85,7 +85,8 @@ def call_engine(int_names, ivalues, real_names, rvalues):
         np.array([1], np.int32), int_names, np.array(ivalues, np.int32), real_names,
         np.array(rvalues, float), np.ones(prob.npar), np.ones(2), 0, np.zeros(1, np.int32),
         np.zeros(1), np.zeros(1, np.int32), 0, 10, 4, u0.shape[1], start.t, u0,
-        np.asarray(start.par, float), np.zeros_like(u0), np.zeros(1), 0, np.zeros(1, np.int32))
+        np.asarray(start.par, float), np.zeros_like(u0), np.zeros(1), 0, np.zeros(1, np.int32),
+        *engine._linearisation_args(None))
     return int(run.status), str(engine._text(run.message)).strip()
 
 
