@@ -15,7 +15,9 @@ module continuation
        status_mx, status_nan, status_input, status_singular, status_cancelled
   use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
        events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
-       singular_at_zero
+       singular_at_zero, spectral, spectrum_tests, count_unstable
+  use spectrum, only: linear_problem_t, pencil_t, eigen_result_t, assemble_pencil, &
+       eigs_shift_invert, spec_ok, spec_singular
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan, ieee_is_finite
   implicit none
   private
@@ -24,10 +26,20 @@ module continuation
   integer, parameter, public :: start_fresh = 0, start_with_tangent = 1, start_switch = 2, &
        start_fresh_restart = 3
 
-  ! A point on the branch with its unit tangent.
+  ! A point on the branch with its unit tangent; with NEIG > 0 its
+  ! eigenvalues eig(1:nfound) (nfound = -1: not computed, or failed).
   type :: point_t
      real(dp), allocatable :: u(:,:), par(:), udot(:,:), pdot(:)
+     complex(dp), allocatable :: eig(:)
+     integer :: nfound = -1
   end type point_t
+
+  ! Shifts tried in turn for a point's spectrum: 0 is singular exactly at a
+  ! zero eigenvalue (a BP), and the others are off both axes.
+  complex(dp), parameter :: spectrum_shifts(3) = [(0.0_dp, 0.0_dp), (1.0e-3_dp, 1.3e-3_dp), &
+       (-0.07_dp, 0.11_dp)]
+  ! Arnoldi's relative Ritz tolerance for the spectra along a run.
+  real(dp), parameter :: spectrum_tol = 1.0e-12_dp
 
   type :: workspace_t
      type(collocation_t) :: col
@@ -38,6 +50,10 @@ module continuation
      integer :: nfpar = 0, ndense = 0, nevents = 0
      type(event_t), allocatable :: events(:)
      integer :: nnewton = 0, nfactor = 0
+     ! The problem's linearisation (NEIG > 0), and the spectra that failed.
+     type(linear_problem_t) :: lp
+     integer :: neig = 0, nspecfail = 0
+     character(len=256) :: specwhy = ''
   end type workspace_t
 
   public :: run_branch
@@ -49,8 +65,13 @@ contains
   ! One run. cancel(1) /= 0, set by the caller while the run goes on (Python's
   ! Ctrl-C, from another thread), ends it before the next step with status
   ! cancelled, keeping the branch so far.
-  subroutine run_branch(prob, st, mode, ntst0, ncol0, t0, u0, par0, udot0, pdot0, label0, cancel, rec)
+  ! lp: the problem's linearisation (read with NEIG > 0; has_lin says whether
+  ! the problem declares one).
+  subroutine run_branch(prob, st, mode, ntst0, ncol0, t0, u0, par0, udot0, pdot0, label0, cancel, rec, &
+       lp, has_lin)
     type(problem_t), intent(in) :: prob
+    type(linear_problem_t), intent(in) :: lp
+    logical, intent(in) :: has_lin
     type(settings_t), intent(in) :: st
     integer, intent(in) :: mode, ntst0, ncol0, label0
     real(dp), intent(in) :: t0(:), u0(:,:), par0(:), udot0(:,:), pdot0(:)
@@ -62,7 +83,7 @@ contains
     real(dp) :: ds
     integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty
     integer, allocatable :: nfound(:)
-    logical :: ok, stop_now, pinned, confirm
+    logical :: ok, stop_now, pinned, confirm, unlocated
     type(point_t) :: xa
     type(test_value), allocatable :: told(:)
     integer :: last_event
@@ -75,6 +96,25 @@ contains
        call record_fail(rec, status_input, why_long)
        return
     end if
+    if (prob%algebraic .and. st%neig > 0) then
+       call record_fail(rec, status_input, 'NEIG > 0 asks for the spectrum of a linearisation, but '// &
+            'equilibria (IPS=1) always have all NDIM eigenvalues of F_u: NEIG applies to BVPs')
+       return
+    end if
+    if (st%neig > 0 .and. .not. has_lin) then
+       call record_fail(rec, status_input, 'NEIG > 0 asks for the spectrum at every point, but the '// &
+            'problem declares no linearisation')
+       return
+    end if
+    if (st%neig > 0) then
+       if (lp%ndim /= prob%ndim .or. lp%npar > prob%npar) then
+          call record_fail(rec, status_input, 'the linearisation is not about this problem (NDIM or NPAR differ)')
+          return
+       end if
+    end if
+    ws%lp = lp
+    ! Eigenvalues per point: all NDIM of F_u for equilibria, else NEIG.
+    ws%neig = merge(prob%ndim, st%neig, prob%algebraic)
     call workspace_setup(ws, prob, st)
     call start_point(ws, prob, st, ntst0, ncol0, t0, u0, par0, udot0, pdot0, x)
     lab = label0
@@ -125,13 +165,14 @@ contains
             'could not factor the Jacobian at the starting point: '//trim(why))
        return
     end if
-    call evaluate_tests(ws, prob, st, x, tau)
+    call point_spectrum(ws, prob, st, x)
+    call evaluate_tests(ws, st, x, tau)
     ! As in AUTO-07p: a fresh start is EP with the first label; a restart's
     ! first point repeats a stored solution and is not labelled again.
     if (mode == start_fresh) then
-       call record(ws, prob, rec, x, pt, ty_ep, lab, 0, 0.0_dp, .true.)
+       call record(ws, rec, x, pt, ty_ep, lab, 0, 0.0_dp, .true.)
     else
-       call record(ws, prob, rec, x, pt, ty_regular, lab, 0, 0.0_dp, .false.)
+       call record(ws, rec, x, pt, ty_regular, lab, 0, 0.0_dp, .false.)
     end if
 
     steps_since_adapt = 0
@@ -166,8 +207,9 @@ contains
        istep = istep + 1
        call tangent(ws, xnew)
        call normalise(ws, st, xnew)
-       call evaluate_tests(ws, prob, st, xnew, taunew)
-       ev = first_event(tau, taunew)
+       call point_spectrum(ws, prob, st, xnew)
+       call evaluate_tests(ws, st, xnew, taunew)
+       ev = detect(ws, tau, taunew, x, xnew)
        confirm = .false.
        if (ev /= 0) confirm = uses_factorisation(ws%events(ev))
        if (confirm) then
@@ -184,7 +226,7 @@ contains
           call copy_point(x, xa)
           call tangent(ws, xa)
           call normalise(ws, st, xa)
-          call evaluate_tests(ws, prob, st, xa, tau)
+          call evaluate_tests(ws, st, xa, tau)
           ! A point just located keeps the side its event was passed to.
           if (last_event > 0) tau(last_event) = told(last_event)
           call set_arclength_row(ws, st, x, ds)
@@ -195,50 +237,56 @@ contains
           end if
           call tangent(ws, xnew)
           call normalise(ws, st, xnew)
-          call evaluate_tests(ws, prob, st, xnew, taunew)
-          ev = first_event(tau, taunew)
+          call evaluate_tests(ws, st, xnew, taunew)
+          ev = detect(ws, tau, taunew, x, xnew)
        end if
        last_event = 0
 
        stop_now = .false.
+       ! Locate the first event of the step; one that cannot be located (or a
+       ! spectral test that only jumped) is passed, and the next event crossed
+       ! in the same step, if any, is taken instead.
+       unlocated = .false.
+       pinned = .false.
+       do while (ev /= 0)
+          pinned = ws%events(ev)%method == locate_pinned
+          if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), &
+               ws%events(ev)%kfree, ws%events(ev)%value, xstar, pinned)
+          if (pinned) exit
+          call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info, why)
+          if (info /= 2 .and. info /= 3) exit
+          if (info == 2) then
+             write (why_long, '(a,a,i0,a,i0,a,es12.5,a,es12.5,a)') trim(ws%events(ev)%name), &
+                  ' between points ', pt, ' and ', pt + 1, ' (PAR(ICP(1)) = ', &
+                  x%par(st%icp(1)), ' .. ', xnew%par(st%icp(1)), ') not located: '//trim(why)
+             call record_unlocated(rec, why_long)
+             unlocated = .true.
+          end if
+          tau(ev) = taunew(ev)
+          ev = detect(ws, tau, taunew, x, xnew)
+       end do
        if (ev == 0) then
+          ! No event, or none located: go on from the step's converged end,
+          ! labelled after an event not located so that a restart can start
+          ! next to it.
           call move_point(xnew, x)
           tau = taunew
+          last_event = 0
           pt = pt + 1
           sty = ty_regular
           if (st%npr > 0) then
              if (mod(pt, st%npr) == 0) sty = ty_labelled
           end if
-          call record(ws, prob, rec, x, pt, sty, lab, nit, ds, sty /= ty_regular)
+          if (unlocated) sty = ty_labelled
+          call record(ws, rec, x, pt, sty, lab, nit, ds, sty /= ty_regular)
        else
-          pinned = ws%events(ev)%method == locate_pinned
-          if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), &
-               ws%events(ev)%kfree, ws%events(ev)%value, xstar, pinned)
-          if (.not. pinned) then
-             call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info, why)
-             if (info == 2) then
-                ! Not located: go on from the step's converged end, past the
-                ! event, labelled so that a restart can start next to it.
-                write (why_long, '(a,a,i0,a,i0,a,es12.5,a,es12.5,a)') trim(ws%events(ev)%name), &
-                     ' between points ', pt, ' and ', pt + 1, ' (PAR(ICP(1)) = ', &
-                     x%par(st%icp(1)), ' .. ', xnew%par(st%icp(1)), ') not located: '//trim(why)
-                call record_unlocated(rec, why_long)
-                call move_point(xnew, x)
-                tau = taunew
-                last_event = 0
-                pt = pt + 1
-                call record(ws, prob, rec, x, pt, ty_labelled, lab, nit, ds, .true.)
-                call after_step()
-                cycle
-             end if
-          end if
           ! At a BP the bordered system is singular, and a pinned parameter
           ! row says nothing about the tangent: keep the old tangent.
           if (singular_at_zero(ws%events(ev)) .or. pinned) then
              xstar%udot = x%udot
              xstar%pdot = x%pdot
           end if
-          call evaluate_tests(ws, prob, st, xstar, taustar)
+          call evaluate_tests(ws, st, xstar, taustar)
           if (pinned) then
              ! That factorisation had the parameter row: BP and LP tests keep
              ! the values of x (no crossing was found before this event).
@@ -251,7 +299,7 @@ contains
           last_event = ev
           pt = pt + 1
           sty = ws%events(ev)%ty
-          call record(ws, prob, rec, x, pt, sty, lab, nit, ds, .true.)
+          call record(ws, rec, x, pt, sty, lab, nit, ds, .true.)
           nfound(ev) = nfound(ev) + 1
           if (ws%events(ev)%stop_after > 0) stop_now = nfound(ev) >= ws%events(ev)%stop_after
        end if
@@ -281,7 +329,7 @@ contains
     subroutine end_mx(what, tail)
       character(len=*), intent(in) :: what, tail
       pt = pt + 1
-      call record(ws, prob, rec, x, pt, ty_mx, lab, nit, ds, .true.)
+      call record(ws, rec, x, pt, ty_mx, lab, nit, ds, .true.)
       write (rec%message, '(a,i0,a,es12.5,a)') what, pt, ' (PAR(ICP(1)) = ', x%par(st%icp(1)), ')'
       rec%message = trim(rec%message)//tail//': '//trim(why)
       rec%status = status_mx
@@ -294,6 +342,8 @@ contains
     type(branch_record_t), intent(inout) :: rec
     rec%nnewton = ws%nnewton
     rec%nfactor = ws%nfactor
+    rec%nspecfail = ws%nspecfail
+    rec%specwhy = ws%specwhy
   end subroutine finish
 
   subroutine workspace_setup(ws, prob, st)
@@ -554,84 +604,130 @@ contains
     type(point_t), intent(in) :: a
     type(point_t), intent(inout) :: b
     b%u = a%u; b%par = a%par; b%udot = a%udot; b%pdot = a%pdot
+    if (allocated(a%eig)) b%eig = a%eig
+    b%nfound = a%nfound
   end subroutine copy_point
 
   subroutine move_point(a, b)
     type(point_t), intent(inout) :: a, b
     call move_alloc(a%u, b%u); call move_alloc(a%par, b%par)
     call move_alloc(a%udot, b%udot); call move_alloc(a%pdot, b%pdot)
+    if (allocated(a%eig)) call move_alloc(a%eig, b%eig)
+    b%nfound = a%nfound
   end subroutine move_point
+
+  ! x's eigenvalues, the one spectrum every stability statement and spectral
+  ! event of a run reads. Equilibria (IPS=1): all NDIM eigenvalues of F_u
+  ! (LAPACK dgeev). A BVP with NEIG > 0: the NEIG nearest 0 of the declared
+  ! linearisation collocated on the run's mesh (spectrum.f90), Newton-refined;
+  ! a shift that is an eigenvalue is replaced by the next of spectrum_shifts.
+  ! A failure leaves nfound = -1 (stability unknown, no spectral event
+  ! there) and is counted in the record.
+  subroutine point_spectrum(ws, prob, st, x)
+    type(workspace_t), intent(inout) :: ws
+    type(problem_t), intent(in) :: prob
+    type(settings_t), intent(in) :: st
+    type(point_t), intent(inout) :: x
+    type(pencil_t) :: pen
+    type(eigen_result_t) :: res
+    integer :: status, k
+    character(len=512) :: message
+    x%nfound = -1
+    if (prob%algebraic) then
+       call jacobian_eigenvalues(ws, prob, x)
+       return
+    end if
+    if (ws%neig <= 0) return
+    message = ''
+    call assemble_pencil(ws%lp, st%ntst, st%ncol, ws%col%t, x%u, x%par(1:ws%lp%npar), pen, status, message)
+    if (status == spec_ok) then
+       do k = 1, size(spectrum_shifts)
+          res = eigen_result_t()
+          call eigs_shift_invert(pen, min(ws%neig, pen%n * pen%degree), spectrum_shifts(k), .false., &
+               spectrum_tol, .true., res)
+          status = res%status
+          message = res%message
+          if (status /= spec_singular) exit
+       end do
+    end if
+    if (status /= spec_ok) then
+       ws%nspecfail = ws%nspecfail + 1
+       if (ws%nspecfail == 1) ws%specwhy = message
+       return
+    end if
+    x%eig = res%lambda(1:res%nfound)
+    x%nfound = res%nfound
+  end subroutine point_spectrum
+
+  ! The eigenvalues of F_u at an equilibrium x (LAPACK dgeev of the
+  ! problem's Jacobian at u(0)); x%nfound = -1 if F_u is not finite or
+  ! dgeev fails.
+  subroutine jacobian_eigenvalues(ws, prob, x)
+    type(workspace_t), intent(inout) :: ws
+    type(problem_t), intent(in) :: prob
+    type(point_t), intent(inout) :: x
+    real(dp) :: f(prob%ndim), a(prob%ndim, prob%ndim), dfdp(prob%ndim, prob%npar)
+    real(dp) :: wr(prob%ndim), wi(prob%ndim), vdum(1, 1), work(4 * prob%ndim)
+    integer :: info
+    f = 0.0_dp; a = 0.0_dp; dfdp = 0.0_dp
+    call prob%func(prob%ndim, x%u(:, 1), prob%npar, x%par, 1, f, a, dfdp)
+    info = 1
+    if (all(ieee_is_finite(a))) &
+         call dgeev('N', 'N', prob%ndim, a, prob%ndim, wr, wi, vdum, 1, vdum, 1, work, size(work), info)
+    if (info /= 0) then
+       ws%nspecfail = ws%nspecfail + 1
+       if (ws%nspecfail == 1) then
+          ws%specwhy = 'the eigenvalues of F_u: F_u is not finite'
+          if (all(ieee_is_finite(a))) write (ws%specwhy, '(a,i0)') 'the eigenvalues of F_u: dgeev info = ', info
+       end if
+       return
+    end if
+    x%eig = cmplx(wr, wi, dp)
+    x%nfound = prob%ndim
+  end subroutine jacobian_eigenvalues
 
   ! ------------------------------------------------------------ test functions
 
   ! The tests of the event table at x. The BP test (the determinant of the
   ! bordered Jacobian) and the LP test (dPAR(ICP(1))/ds) use the current
   ! factorisation and the tangent at x.
-  subroutine evaluate_tests(ws, prob, st, x, tau)
+  ! The spectral tests read x's eigenvalues (point_spectrum); clamp
+  ! (default): values within the stability tolerance have no sign.
+  subroutine evaluate_tests(ws, st, x, tau, clamp)
     type(workspace_t), intent(in) :: ws
-    type(problem_t), intent(in) :: prob
     type(settings_t), intent(in) :: st
     type(point_t), intent(in) :: x
     type(test_value), intent(out) :: tau(:)
+    logical, intent(in), optional :: clamp
     type(test_point_t) :: at
+    logical :: cl
+    cl = .true.
+    if (present(clamp)) cl = clamp
     at%pdot1 = x%pdot(1)
     at%det_sign = real(ws%sys%det_sign, dp)
     at%log_det = ws%sys%log_det
     at%l2norm = l2norm(x%u, ws%col%wnode)
-    if (prob%algebraic) call hopf_test(prob, x, at%hopf, at%has_pair)
+    if (x%nfound > 0) call spectrum_tests(x%eig(1:x%nfound), cl, at%spec, at%spec_defined)
     call events_evaluate(ws%events, x%par, at, tau)
   end subroutine evaluate_tests
 
-  ! The eigenvalues of F_u at an equilibrium x (LAPACK dgeev); ok false if
-  ! F_u is not finite or dgeev fails.
-  subroutine jacobian_eigenvalues(prob, x, wr, wi, ok)
-    type(problem_t), intent(in) :: prob
-    type(point_t), intent(in) :: x
-    real(dp), intent(out) :: wr(:), wi(:)
-    logical, intent(out) :: ok
-    real(dp) :: f(prob%ndim), a(prob%ndim, prob%ndim), dfdp(prob%ndim, prob%npar)
-    real(dp) :: vdum(1, 1), work(4 * prob%ndim)
-    integer :: info
-    f = 0.0_dp; a = 0.0_dp; dfdp = 0.0_dp
-    wr = 0.0_dp; wi = 0.0_dp
-    call prob%func(prob%ndim, x%u(:, 1), prob%npar, x%par, 1, f, a, dfdp)
-    ok = all(ieee_is_finite(a))
-    if (.not. ok) return
-    call dgeev('N', 'N', prob%ndim, a, prob%ndim, wr, wi, vdum, 1, vdum, 1, work, size(work), info)
-    ok = info == 0
-  end subroutine jacobian_eigenvalues
-
-  ! AUTO's Hopf test for equilibria: the real part of the eigenvalue with
-  ! nonzero imaginary part closest to the imaginary axis.
-  subroutine hopf_test(prob, x, value, has_pair)
-    type(problem_t), intent(in) :: prob
-    type(point_t), intent(in) :: x
-    real(dp), intent(out) :: value
-    logical, intent(out) :: has_pair
-    real(dp) :: wr(prob%ndim), wi(prob%ndim)
-    logical :: ok
-    integer :: i
-    value = 0.0_dp
-    has_pair = .false.
-    call jacobian_eigenvalues(prob, x, wr, wi, ok)
-    if (.not. ok) return
-    do i = 1, prob%ndim
-       if (wi(i) /= 0.0_dp) then
-          if (.not. has_pair .or. abs(wr(i)) < abs(value)) value = wr(i)
-          has_pair = .true.
+  ! The first event between x and xnew. A spectral test changes sign at a
+  ! real event only if the number of unstable eigenvalues changes too: its
+  ! sign change with that number the same is the test switching to another
+  ! eigenvalue (two at the same distance from the axis), not an event.
+  integer function detect(ws, tau, taunew, x, xnew)
+    type(workspace_t), intent(in) :: ws
+    type(test_value), intent(in) :: tau(:), taunew(:)
+    type(point_t), intent(in) :: x, xnew
+    type(test_value) :: seen(size(taunew))
+    seen = taunew
+    if (x%nfound > 0 .and. xnew%nfound > 0) then
+       if (count_unstable(x%eig(1:x%nfound)) == count_unstable(xnew%eig(1:xnew%nfound))) then
+          where (spectral(ws%events)) seen%sgn = tau%sgn
        end if
-    end do
-  end subroutine hopf_test
-
-  ! An equilibrium is stable when every eigenvalue of F_u has Re < 0.
-  logical function stable_equilibrium(prob, x)
-    type(problem_t), intent(in) :: prob
-    type(point_t), intent(in) :: x
-    real(dp) :: wr(prob%ndim), wi(prob%ndim)
-    logical :: ok
-    call jacobian_eigenvalues(prob, x, wr, wi, ok)
-    stable_equilibrium = ok .and. all(wr < 0.0_dp)
-  end function stable_equilibrium
+    end if
+    detect = first_event(tau, seen)
+  end function detect
 
   subroutine locate_value(ws, prob, st, x, ds, tau_a, tau_b, k, target, xs, ok)
     type(workspace_t), intent(inout) :: ws
@@ -653,6 +749,7 @@ contains
     xs%par(st%icp(k)) = target
     call set_parameter_row(ws, st, xs, k)
     call newton(ws, prob, st, xs, nit, ok, why)
+    if (ok) call point_spectrum(ws, prob, st, xs)
   end subroutine locate_value
 
   ! Locate the zero of test ev between x (arclength 0) and arclength ds by
@@ -660,7 +757,8 @@ contains
   ! info: 0 located (bracket within tolerance, or an exact zero); 1 the
   ! iterations ran out with every trial converged (xs the last trial, in the
   ! bracket: taken as located, as a looser location); 2 a trial did not
-  ! converge (why says why; xs is then not a point of the branch).
+  ! converge (why says why; xs is then not a point of the branch); 3 a
+  ! spectral test that jumps there, not an event.
   subroutine locate(ws, prob, st, ev, x, ds, tau_a0, tau_b0, xs, info, why)
     type(workspace_t), intent(inout) :: ws
     type(problem_t), intent(in) :: prob
@@ -674,12 +772,13 @@ contains
     character(len=*), intent(out) :: why
     type(test_value) :: ta, tb, tt
     type(test_value), allocatable :: all(:)
-    real(dp) :: sa, sb, s, slast, tol
+    real(dp) :: sa, sb, s, slast, tol, spec_value(3), last_spec
     integer :: it, side, nit
-    logical :: ok
+    logical :: ok, spec_defined(3)
     allocate(all(ws%nevents))
     why = ''
     ok = .true.
+    last_spec = 0.0_dp
     sa = 0.0_dp; sb = ds; ta = tau_a0; tb = tau_b0
     slast = sb
     side = 0
@@ -699,8 +798,25 @@ contains
        end if
        call tangent(ws, xs)
        call normalise(ws, st, xs)
-       call evaluate_tests(ws, prob, st, xs, all)
+       call point_spectrum(ws, prob, st, xs)
+       if (spectral(ws%events(ev))) then
+          ! The trial's own spectrum, its test unclamped; no spectrum, or
+          ! no eigenvalue the test reads: not located.
+          if (xs%nfound <= 0) then
+             why = 'the spectrum failed at a trial point: '//trim(ws%specwhy)
+             info = 2
+             exit
+          end if
+          call spectrum_tests(xs%eig(1:xs%nfound), .false., spec_value, spec_defined)
+          if (.not. spec_defined(ws%events(ev)%test - 4)) then
+             why = 'no eigenvalue for the test at a trial point (an eigenvalue left the NEIG computed)'
+             info = 2
+             exit
+          end if
+       end if
+       call evaluate_tests(ws, st, xs, all, clamp=.false.)
        tt = all(ev)
+       if (spectral(ws%events(ev))) last_spec = abs(spec_value(ws%events(ev)%test - 4))
        if (tt%sgn == 0.0_dp) then
           info = 0
           exit
@@ -722,6 +838,17 @@ contains
        end if
        slast = s
     end do
+    ! A spectral test is continuous only while the eigenvalue it reads keeps
+    ! its identity; where that changes (two eigenvalues trade places) the
+    ! sign changes with a jump, and the bracket closes on the jump with the
+    ! value far from 0: not an event.
+    if (info /= 2 .and. spectral(ws%events(ev))) then
+       if (last_spec > 1.0e-2_dp * max(exp(tau_a0%logabs), exp(tau_b0%logabs))) then
+          write (why, '(a,es10.3,a)') 'the test function jumps (|value| = ', last_spec, &
+               ' where the sign changes: the eigenvalue it reads changed)'
+          info = 3
+       end if
+    end if
   end subroutine locate
 
   ! ------------------------------------------------------------ branch switching
@@ -850,7 +977,7 @@ contains
           call copy_point(x_old, x)
           return
        end if
-       call evaluate_tests(ws, prob, st, x, fresh)
+       call evaluate_tests(ws, st, x, fresh)
        where (mesh_dependent(ws%events)) tau = fresh
     end if
   end subroutine adapt
@@ -858,21 +985,28 @@ contains
   ! ------------------------------------------------------------ output
 
   ! One point into the record (labelled and stored with keep_solution).
-  subroutine record(ws, prob, rec, x, pt, ty, lab, nit, ds, keep_solution)
+  subroutine record(ws, rec, x, pt, ty, lab, nit, ds, keep_solution)
     type(workspace_t), intent(in) :: ws
-    type(problem_t), intent(in) :: prob
     type(branch_record_t), intent(inout) :: rec
     type(point_t), intent(in) :: x
     integer, intent(in) :: pt, ty, nit
     integer, intent(inout) :: lab
     real(dp), intent(in) :: ds
     logical, intent(in) :: keep_solution
-    call record_point(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ws%col%wnode, pt, ty, lab, nit, &
-         ds, keep_solution)
-    ! AUTO's sign of PT for equilibria: negative when stable.
-    if (prob%algebraic) then
-       if (stable_equilibrium(prob, x)) rec%pt(rec%npoints) = -pt
+    integer :: nunstable
+    complex(dp) :: eig(ws%neig)
+    nunstable = -1
+    eig = (0.0_dp, 0.0_dp)
+    if (x%nfound > 0) then
+       nunstable = count_unstable(x%eig(1:x%nfound))
+       eig(1:x%nfound) = x%eig(1:x%nfound)
     end if
+    call record_point(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ws%col%wnode, pt, ty, lab, nit, &
+         ds, keep_solution, eig, x%nfound, nunstable)
+    ! AUTO's sign of PT: negative at a stable point (no eigenvalue with
+    ! Re lam beyond the tolerance, events.f90 count_unstable); a stored
+    ! solution keeps PT positive, as in AUTO's s-file.
+    if (nunstable == 0) rec%pt(rec%npoints) = -pt
   end subroutine record
 
 end module continuation
