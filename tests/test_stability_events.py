@@ -218,3 +218,32 @@ def test_hopf_on_b1_at_B35_damped():
     assert abs(pair.real) < 1e-8 and pair.imag > 1.0
     om = br.par[:, 1]
     assert np.all(br.nunstable[om < w - 1e-6] == 0) and np.all(br.nunstable[om > w + 1e-6] == 2)
+
+
+def test_core_bp_agrees_with_the_scene_special_point():
+    """Issue 7 item 4: the event the core locates in a NEIG run (regula falsi
+    on the trial points' spectra) is the special point a stability scene
+    writes to its JSON (fig07: bisection in B on the spectrum,
+    scenes/_stability.py, rod/stability.py), on the same mesh: the straight
+    rod's lowest pair through 0 (B = pi^3 for R = 1). They agree to the sum
+    of the two location tolerances: the scene's final bracket in B and the
+    core's EPSS |ds| in arclength (|dB/ds| <= 1)."""
+    from coathanger.rod import driver, stability
+    from coathanger.scenes import _scene, _stability
+    params, consts = _scene.split({})
+    sol0 = stability.solution_on_branch("straight", {**params, "B": 0.0}, consts)
+    Bs = [25.0, 40.0]
+    rows, _ = _stability.spectra([stability._with_par(sol0, B=b) for b in Bs])
+    (sp,) = stability.locate_special_points(Bs, rows, lambda b: stability._with_par(sol0, B=b),
+                                            _stability.PAIRS, name="B",
+                                            fixed=_stability.fixed_params({**params, "B": None}))
+    assert sp["type"] == "BP"
+    epss, dsmax = 1e-10, 8.0
+    statics = {k: params[k] for k in driver.ROD_PARAMS}
+    br = coathanger.run("rod", ICP=["B"], PAR=driver._par(statics, ENDBC=0.0),
+                        **{**ROD, "NTST": consts["NTST"], "NCOL": consts["NCOL"]}, ISP=0, NEIG=4,
+                        EPSS=epss, DS=4.0, DSMAX=dsmax, RL1=40.0, NMX=50)[0]
+    (bp,) = [s for s in br.solutions if s.ty_name == "BP"]
+    assert abs(bp.par[0] - sp["B"]) <= sp["tolerance"] + epss * dsmax, (bp.par[0], sp)
+    # and both are the exact one to the statics' discretisation error (see above)
+    assert abs(bp.par[0] - PI ** 3) < 1e-6 and abs(sp["B"] - PI ** 3) < 1e-6
