@@ -167,6 +167,32 @@ def test_pt_sign_is_stability(families):
     assert n > 100 and model.ndim == 2
 
 
+def test_eigenvalues_are_those_of_f_u(families):
+    """The engine's spectrum of an equilibrium (the one its HB and PT read) is
+    F_u's, here from numpy; a stored solution's PT stays positive (AUTO's s-file)."""
+    n = 0
+    for fam in families:
+        b = fam[0]
+        assert b.eigenvalues.shape == (len(b), 2) and np.all(b.nunstable >= 0)
+        for i in range(len(b)):
+            u, par = b.u0[i], b.par[i]
+            e = np.exp(u[1])
+            J = np.array([[-1 - par[0] * e, par[0] * (1 - u[0]) * e],
+                          [-par[0] * par[1] * e, -1 + par[0] * par[1] * (1 - u[0]) * e - par[2]]])
+            want = np.sort_complex(np.linalg.eigvals(J).astype(complex))
+            got = np.sort_complex(b.eigenvalues[i])
+            np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
+            n += 1
+        assert all(s.pt > 0 for s in b.solutions)
+    assert n > 100
+
+
+def test_neig_is_refused_for_equilibria():
+    from coathanger.constants import ConstantsError
+    with pytest.raises(ConstantsError, match="NEIG = 2 .*IPS=1"):
+        ch.run("ab", c=str(C1), NEIG=2)
+
+
 def test_hopf_is_located_to_epss(families):
     """At a located HB the complex pair is on the imaginary axis (to EPSS)."""
     for fam in families:
