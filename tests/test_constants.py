@@ -12,7 +12,7 @@ import os
 
 import pytest
 
-from coathanger.constants import (ALL_KEYS, IGNORED_KEYS,
+from coathanger.constants import (ALL_KEYS, IGNORED_KEYS, OWN_KEYS,
                                   Constants, ConstantsError, parse_constants,
                                   parse_override, parse_overrides,
                                   read_constants, validate, write_constants)
@@ -179,7 +179,8 @@ def test_defaults_are_autos(demo_dir):
     d = read_constants(demo_dir / "c.default")
     for k in expected:
         assert d[k] == c[k], k
-    assert set(d.explicit()) == set(ALL_KEYS)   # it lists every key
+    # it lists every key but coathanger's own (NEIG)
+    assert set(d.explicit()) == set(ALL_KEYS) - set(OWN_KEYS)
     assert dict(c) == {k: c[k] for k in ALL_KEYS}
     # mutable defaults are not shared
     c["ICP"].append(5)

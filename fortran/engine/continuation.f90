@@ -26,8 +26,8 @@ module continuation
   integer, parameter, public :: start_fresh = 0, start_with_tangent = 1, start_switch = 2, &
        start_fresh_restart = 3
 
-  ! A point on the branch with its unit tangent; with NEIG > 0 its
-  ! eigenvalues eig(1:nfound) (nfound = -1: not computed, or failed).
+  ! A point on the branch with its unit tangent and its spectrum
+  ! eig(1:nfound) (point_spectrum; nfound = -1: not computed, or failed).
   type :: point_t
      real(dp), allocatable :: u(:,:), par(:), udot(:,:), pdot(:)
      complex(dp), allocatable :: eig(:)

@@ -16,8 +16,9 @@ module settings
      integer :: ips                     ! 1: algebraic equilibria, 4: BVP (AUTO's IPS)
      ! Stop at the n-th BP / LP (0: never); from STOP = ['BP3', ...] in Python.
      integer :: stop_bp, stop_lp
-     ! Eigenvalues of the problem's linearisation computed at every point
-     ! (nearest 0; 0: no spectrum, no stability, no HB/HH events).
+     ! Eigenvalues of a BVP's linearisation computed at every point (nearest
+     ! 0; 0: no spectrum, no stability, no HB/HH events). Equilibria (IPS=1)
+     ! always have all of F_u's and refuse NEIG > 0.
      integer :: neig
      real(dp) :: ds, dsmin, dsmax, epsl, epsu, epss, rl0, rl1, a0, a1
      integer, allocatable :: icp(:)

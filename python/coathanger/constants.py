@@ -35,7 +35,7 @@ from collections.abc import MutableMapping
 from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
 __all__ = [
-    "ConstantsError", "Constants", "KEY_KINDS", "ALL_KEYS", "DEFAULTS",
+    "ConstantsError", "Constants", "KEY_KINDS", "ALL_KEYS", "OWN_KEYS", "DEFAULTS",
     "IGNORED_KEYS", "read_constants", "parse_constants", "parse_override",
     "parse_overrides", "validate", "suggest_key", "resolve_parameter",
     "write_constants",
@@ -92,6 +92,8 @@ KEY_KINDS: dict[str, str] = {
     "IREV": "intlist", "IFIXED": "intlist", "IPSI": "intlist",
 }
 ALL_KEYS: tuple[str, ...] = tuple(KEY_KINDS)
+#: The keys that are coathanger's own (AUTO-07p would refuse them).
+OWN_KEYS: tuple[str, ...] = ("NEIG",)
 
 #: Keys AUTO accepts that the coathanger BVP engine ignores.
 IGNORED_KEYS = frozenset({"NUNSTAB", "NSTAB", "IEQUIB", "ITWIST", "ISTART",
