@@ -19,7 +19,9 @@
 ! form (explicit restarts, full reorthogonalisation, no saved state), then
 ! Newton on P(lam) v = 0 for any Ritz pair whose backward error is not yet
 ! at rounding level. A dense QZ (dggev) of the companion pencil is the
-! reference. docs/spectrum.md says why and what it costs.
+! reference. Eigenvalues next to an accumulation point of the spectrum (a
+! root of det E(lam): lam = -1/gamma with Kelvin-Voigt damping) are left out
+! by both. docs/spectrum.md says why and what it costs.
 module spectrum
   use coathanger_kinds, only: dp
   use iso_c_binding, only: c_int, c_double, c_intptr_t, c_funptr, c_f_procpointer
@@ -28,6 +30,9 @@ module spectrum
   implicit none
   private
 
+  ! At most this many distinct accumulation points are kept (an E(lam)
+  ! whose roots vary along s gives one per Gauss point).
+  integer, parameter :: max_acc = 64
   integer, parameter, public :: spec_ok = 0, spec_input = 3, spec_singular = 4, &
        spec_not_converged = 5, spec_lapack = 6
 
@@ -70,6 +75,12 @@ module spectrum
      integer :: nnz(0:2) = 0
      integer, allocatable :: nz_row(:,:), nz_col(:,:)   ! (max nnz, 0:2)
      real(dp), allocatable :: nz_val(:,:)
+     ! Accumulation points of the spectrum: the finite roots of det E(lam)
+     ! at the Gauss points (Kelvin-Voigt damping: lam = -1/gamma). Eigenvalues
+     ! with |lam - acc| < acc_radius |acc| are not resolved by any mesh and are
+     ! left out (docs/spectrum.md, "Damping").
+     integer :: nacc = 0
+     complex(dp) :: acc(max_acc) = (0.0_dp, 0.0_dp)
   end type pencil_t
 
   ! Eigenvalues (sorted by distance to the shift), backward errors
@@ -100,6 +111,9 @@ module spectrum
   ! at 1e-16..1e-14).
   real(dp), parameter :: backward_ok = 1.0e-15_dp
   integer, parameter :: newton_max = 6, restart_max = 12
+  ! Relative radius of the disc around an accumulation point whose
+  ! eigenvalues are left out: |lam - acc| < acc_radius |acc|.
+  real(dp), parameter :: acc_radius = 0.1_dp
 
   public :: linear_problem_from_addresses, assemble_pencil, eigs_shift_invert, eigs_dense
 
@@ -133,6 +147,7 @@ contains
     logical :: at_left(lp%nbc), at_right(lp%nbc)
     real(dp) :: ba(lp%nbc, lp%nlin, 3), bb(lp%nbc, lp%nlin, 3)
     real(dp) :: e(lp%nlin, lp%nlin, 3), l(lp%nlin, lp%nlin, 3), qm(max(1, lp%nq), lp%nlin, 3)
+    real(dp) :: eprev(lp%nlin, lp%nlin, 3)
     real(dp) :: zg(ncol), wg(ncol), phi(0:ncol, ncol), dphi(0:ncol, ncol), uc(lp%ndim), h, val
 
     status = spec_ok
@@ -207,6 +222,12 @@ contains
              message = 'the linearisation''s coefficients are not finite at this solution'
              return
           end if
+          if (j == 1 .and. i == 1) then
+             call add_accumulation_points(nlin, e, pen)
+          else if (any(e /= eprev)) then
+             call add_accumulation_points(nlin, e, pen)
+          end if
+          eprev = e
           row0 = nleft + (base + i - 1) * nz
           do k = 0, ncol
              g = base + k + 1
@@ -287,6 +308,65 @@ contains
     end subroutine put
 
   end subroutine assemble_pencil
+
+  ! The finite roots of det(E0 + lam E1 + lam^2 E2) (QZ of the companion
+  ! pencil, nlin or 2 nlin), added to pen%acc unless already there. Where
+  ! E(lam) is singular the ODE loses its highest derivative: the continuous
+  ! problem has essential spectrum there and the discrete eigenvalues of
+  ! ever higher modes cluster at it.
+  subroutine add_accumulation_points(nlin, e, pen)
+    integer, intent(in) :: nlin
+    real(dp), intent(in) :: e(nlin, nlin, 3)
+    type(pencil_t), intent(inout) :: pen
+    real(dp), allocatable :: a(:,:), b(:,:), ar(:), ai(:), be(:), work(:)
+    real(dp) :: vl(1, 1), vr(1, 1), wq(1), scale
+    complex(dp) :: z
+    integer :: m, i, j, info, lwork
+    if (all(e(:, :, 2:3) == 0.0_dp)) return
+    if (all(e(:, :, 3) == 0.0_dp)) then
+       m = nlin
+       allocate (a(m, m), b(m, m))
+       a = e(:, :, 1)
+       b = -e(:, :, 2)
+    else
+       m = 2 * nlin
+       allocate (a(m, m), b(m, m))
+       a = 0.0_dp; b = 0.0_dp
+       do i = 1, nlin
+          a(i, nlin + i) = 1.0_dp
+          b(i, i) = 1.0_dp
+       end do
+       a(nlin + 1:, 1:nlin) = -e(:, :, 1)
+       a(nlin + 1:, nlin + 1:) = -e(:, :, 2)
+       b(nlin + 1:, nlin + 1:) = e(:, :, 3)
+    end if
+    allocate (ar(m), ai(m), be(m))
+    call dggev('N', 'N', m, a, m, b, m, ar, ai, be, vl, 1, vr, 1, wq, -1, info)
+    lwork = int(wq(1))
+    allocate (work(lwork))
+    call dggev('N', 'N', m, a, m, b, m, ar, ai, be, vl, 1, vr, 1, work, lwork, info)
+    if (info /= 0) return   ! no accumulation points known: nothing is left out
+    do i = 1, m
+       scale = max(abs(ar(i)), abs(ai(i)))
+       if (.not. (abs(be(i)) > 1.0e3_dp * eps * scale .and. be(i) /= 0.0_dp)) cycle
+       z = cmplx(ar(i), ai(i), dp) / be(i)
+       if (any([(abs(z - pen%acc(j)) <= 1.0e-8_dp * max(1.0_dp, abs(z)), j = 1, pen%nacc)])) cycle
+       if (pen%nacc == max_acc) return
+       pen%nacc = pen%nacc + 1
+       pen%acc(pen%nacc) = z
+    end do
+  end subroutine add_accumulation_points
+
+  ! lam lies in the disc left out around an accumulation point.
+  pure logical function near_accumulation(pen, lam)
+    type(pencil_t), intent(in) :: pen
+    complex(dp), intent(in) :: lam
+    integer :: j
+    near_accumulation = .false.
+    do j = 1, pen%nacc
+       if (abs(lam - pen%acc(j)) < acc_radius * abs(pen%acc(j))) near_accumulation = .true.
+    end do
+  end function near_accumulation
 
   pure real(dp) function band_norm1(pen, d) result(s)
     type(pencil_t), intent(in) :: pen
@@ -417,7 +497,7 @@ contains
     complex(dp), allocatable :: v(:,:), hm(:,:), hs(:,:), w(:), theta(:), y(:,:), z(:), work(:)
     complex(dp), allocatable :: c(:), vl(:,:), x(:,:), lam(:)
     real(dp), allocatable :: rwork(:), ritzres(:), eta(:)
-    integer, allocatable :: order(:)
+    integer, allocatable :: order(:), sel(:)
     real(dp) :: rcond, beta, thmax
     logical :: breakdown
 
@@ -472,9 +552,9 @@ contains
           v(:, j + 1) = w / beta
        end do
        ! Ritz pairs of H(1:jm, 1:jm).
-       if (allocated(theta)) deallocate (theta, y, hs, rwork, work, vl, ritzres, order)
+       if (allocated(theta)) deallocate (theta, y, hs, rwork, work, vl, ritzres, order, sel)
        allocate (theta(jm), y(jm, jm), hs(jm, jm), rwork(2 * jm), work(4 * jm), vl(1, 1))
-       allocate (ritzres(jm), order(jm))
+       allocate (ritzres(jm), order(jm), sel(jm))
        hs = hm(1:jm, 1:jm)
        call zgeev('N', 'V', jm, hs, jm, theta, vl, 1, y, jm, work, 4 * jm, rwork, info)
        if (info /= 0) then
@@ -492,7 +572,9 @@ contains
        do i = 1, jm
           k = order(i)
           if (abs(theta(k)) <= theta_infinite * thmax) exit
+          if (near_accumulation(pen, sigma + 1.0_dp / theta(k))) cycle
           ngood = ngood + 1
+          sel(ngood) = k
           if (ritzres(k) <= tol * abs(theta(k))) nconv = nconv + 1
           if (ngood == nwant) exit
        end do
@@ -506,17 +588,16 @@ contains
        ! Explicit restart: the sum of the wanted Ritz vectors, in a larger space.
        z = (0.0_dp, 0.0_dp)
        do i = 1, ngood
-          k = order(i)
-          z = z + matmul(v(:, 1:jm), y(:, k))
+          z = z + matmul(v(:, 1:jm), y(:, sel(i)))
        end do
        v(:, 1) = z / norm2c(z)
-       m = min(mmax, nop, m + max(15, nwant))
+          m = min(mmax, nop, m + max(15, nwant))
     end do
 
     ! Ritz vectors, then Newton on P(lam) v = 0 where still needed.
     allocate (lam(ngood), eta(ngood), x(pen%n, ngood))
     do i = 1, ngood
-       k = order(i)
+       k = sel(i)
        z = matmul(v(:, 1:jm), y(:, k))
        lam(i) = sigma + 1.0_dp / theta(k)
        x(:, i) = z(1:pen%n)
@@ -618,6 +699,8 @@ contains
     do i = 1, nop
        scale = max(abs(ar(i)), abs(ai(i)))
        finite(i) = abs(be(i)) > 1.0e3_dp * eps * scale .and. be(i) /= 0.0_dp
+       ! the Arnoldi's rule: no eigenvalue next to an accumulation point
+       if (finite(i)) finite(i) = .not. near_accumulation(pen, cmplx(ar(i), ai(i), dp) / be(i))
        if (finite(i)) then
           dist(i) = abs(cmplx(ar(i), ai(i), dp) / be(i) - sigma)
        else

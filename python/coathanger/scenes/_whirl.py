@@ -24,6 +24,12 @@ GAMMA = 0.05          #: Section 6.2's damping for Figs 13-14 and the Hopf point
 #: the end conditions computed: the paper's default (as ENDBC: (per:bc12) on b1) and the physical one
 CONDITIONS = ((lin.LINBC_AS_ENDBC, "paper: (per:bc12), LINBC = -1"),
               (lin.LINBC_SLIDE, "sliding end F(1).e2 = 0, LINBC = 2"))
+#: eigenvalues computed per point with damping (nearest the shift, outside the disc
+#: around -1/gamma that the core leaves out): enough to hold b1's four underdamped
+#: pairs at B = 35, gamma = 0.05 (the fourth, |lambda| ~ 33, comes about 14th)
+DAMPED_COUNT = 28
+#: omega spacing of the spectra drawn (the Hopf points are bisected, not read off)
+OMEGA_STEP = 0.1
 
 
 def omega_solutions(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX):
@@ -39,6 +45,48 @@ def omega_solutions(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX):
     return omegas, [sols[w] for w in omegas]
 
 
+def sample(omegas, step=OMEGA_STEP):
+    """Indices of the continuation points nearest a uniform grid of spacing ``step``
+    (with omega = 0 and both ends): the spectra are drawn there only."""
+    omegas = np.asarray(omegas, float)
+    grid = np.arange(np.ceil(omegas[0] / step), np.floor(omegas[-1] / step) + 1) * step
+    idx = {int(np.argmin(np.abs(omegas - g))) for g in grid}
+    idx |= {0, len(omegas) - 1, int(np.argmin(np.abs(omegas)))}
+    return sorted(idx)
+
+
+def damped_rows(solutions, k=_stability.PAIRS, count=DAMPED_COUNT):
+    """With damping: per point, the underdamped pairs (Im > 0, by |lambda|, at most k - 1)
+    and then the real eigenvalues with the largest real parts, k in all (list of (k,)
+    complex arrays), and the largest backward error.
+
+    Kelvin-Voigt damping leaves b1 at B = 35, gamma = 0.05 four underdamped pairs; the
+    fifth of the undamped pairs is overdamped (two real eigenvalues, the slower the
+    rightmost real one); the rest of the spectrum is real, accumulating at -1/gamma
+    and going to -infinity.  Ordering all of them by |lambda| would put the
+    accumulation point's real eigenvalues (|lambda| ~ 20) before the third and fourth
+    pairs (docs/stability-scenes.md)."""
+    rows, backward = [], 0.0
+    for sol in solutions:
+        sp = stability.point_spectrum(sol, count, refine=False)
+        lam = np.asarray(sp.eigenvalues)
+        tol = 1e-6 * (1.0 + np.abs(lam))
+        # the problem is real: a complex eigenvalue without its conjugate among the
+        # computed ones is spurious (far from a shift next to an eigenvalue, e.g. the
+        # sliding end's rigid translation at omega = 0, Ritz values lose accuracy)
+        paired = np.array([np.min(np.abs(lam - np.conj(z))) <= t for z, t in zip(lam, tol)])
+        cplx = lam[(lam.imag > tol) & paired]
+        cplx = cplx[np.argsort(np.abs(cplx), kind="stable")][:k - 1]
+        real = lam[np.abs(lam.imag) <= tol].real
+        real = np.sort(real)[::-1][:k - len(cplx)]
+        row = np.concatenate([cplx, real.astype(complex)])
+        if len(row) < k:
+            raise RuntimeError(f"only {len(row)} eigenvalues with Im >= 0 among {len(lam)} (wanted {k})")
+        rows.append(row)
+        backward = max(backward, float(np.max(sp.backward)))
+    return rows, backward
+
+
 def conditions_for(params):
     """The LINBC values to compute: the one asked for (default: the paper's), then the sliding end."""
     first = float(params["LINBC"])
@@ -52,14 +100,19 @@ def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, 
     """The spectrum along omega for each end condition: {'omega', 'conditions': [...],
     'special_points': [...]} (special points of every condition, each tagged with its LINBC)."""
     gamma = float(params["damping"])
-    omegas, sols = omega_solutions(params, consts, B_fix, omega_max)
+    all_omegas, all_sols = omega_solutions(params, consts, B_fix, omega_max)
+    keep = sample(all_omegas)
+    omegas, sols = all_omegas[keep], [all_sols[i] for i in keep]
     conds, special_all, backward = [], [], 0.0
     for linbc, label in conditions_for(params):
         at = [stability._with_par(s, damping=gamma, LINBC=linbc) for s in sols]
         # omega != 0: lambda enters linearly, the eigenvalues with Im >= 0 are the paths
-        rows, back = _stability.spectra(at, k=k, symmetric=False)
+        if gamma > 0:
+            rows, back = damped_rows(at, k)
+        else:
+            rows, back = _stability.spectra(at, k=k, symmetric=False)
         backward = max(backward, back)
-        continuer = _stability.nearest_solution_continuer(omegas, sols, "omega")
+        continuer = _stability.nearest_solution_continuer(all_omegas, all_sols, "omega")
         special = stability.locate_special_points(
             omegas, rows, lambda w: stability._with_par(continuer(w), damping=gamma, LINBC=linbc), k,
             name="omega", fixed=_stability.fixed_params({**params, "B": B_fix, "omega": None}),
@@ -75,6 +128,13 @@ def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, 
         if paths:
             entry.update(_stability.paths_json(omegas, rows, "omega"))
             del entry["omega"]
+            if gamma > 0:
+                entry["paths_note"] = (
+                    "with damping: at each point the underdamped pairs (Im > 0, by |lambda|, at "
+                    f"most {k - 1}) and then the real eigenvalues with the largest real parts, {k} "
+                    f"in all, from the {DAMPED_COUNT} eigenvalues nearest the origin outside the "
+                    "disc |lambda + 1/gamma| < 0.1/gamma (the accumulation point, left out by "
+                    "the core); connected point to point by scipy.optimize.linear_sum_assignment")
         conds.append(entry)
     return {"omega": [float(w) for w in omegas], "conditions": conds,
             "special_points": special_all, "max_backward_error": backward}
