@@ -13,6 +13,7 @@ import pytest
 
 from coathanger.rod import stability
 from coathanger.scenes import _whirl, fig13, fig18
+import stability_points as points
 
 
 def test_conditions_paper_default_then_sliding():
@@ -66,6 +67,14 @@ def test_fig13_json_and_hopf(whirl):
     assert np.max(below.real) < 0 < np.max(above.real)
     crossing = above[np.argmax(above.real)]
     assert abs(crossing.imag) > 0.1 and abs(abs(crossing.imag) - first["lambda"][1]) < 1e-2
+    # located on Re lambda (not the on-axis count): the crossing of the exact helix's
+    # spectrum found by a secant (tests/stability_points, another solution path)
+    w_exact, lam = points.hopf_in_omega(35.0, 0.05, "paper", 2.3, 2.5)
+    assert abs(first["omega"] - w_exact) < 1e-8 and abs(first["lambda"][0]) < 1e-10
+    # with damping the paths are the four underdamped pairs and the rightmost real eigenvalue
+    for c in whirl["conditions"]:
+        im0 = [p["im"][int(np.argmin(np.abs(w)))] for p in c["paths"]]
+        assert sum(v > 1.0 for v in im0) == 4 and min(im0) == 0.0, im0
 
 
 @pytest.fixture(scope="module")

@@ -28,8 +28,10 @@ CONDITIONS = ((lin.LINBC_AS_ENDBC, "paper: (per:bc12), LINBC = -1"),
 #: around -1/gamma that the core leaves out): enough to hold b1's four underdamped
 #: pairs at B = 35, gamma = 0.05 (the fourth, |lambda| ~ 33, comes about 14th)
 DAMPED_COUNT = 28
-#: omega spacing of the spectra drawn (the Hopf points are bisected, not read off)
-OMEGA_STEP = 0.1
+#: omega spacing of the spectra drawn (the Hopf points are located, not read off)
+OMEGA_STEP = 0.15
+#: eigenvalues computed per step of the location of a crossing (it is among the lowest)
+CROSSING_COUNT = 12
 
 
 def omega_solutions(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX):
@@ -87,6 +89,75 @@ def damped_rows(solutions, k=_stability.PAIRS, count=DAMPED_COUNT):
     return rows, backward
 
 
+def _crossing_re(sol, near):
+    """Re of the eigenvalue of ``sol`` nearest ``near`` (Newton-refined), and that eigenvalue."""
+    lam = stability.point_spectrum(sol, CROSSING_COUNT, refine=True).eigenvalues
+    z = lam[np.argmin(np.abs(lam - near))]
+    return float(z.real), complex(z.real, abs(z.imag))
+
+
+def locate_crossings(omegas, rows, solution_at, fixed, *, rtol=1e-11, max_steps=30):
+    """With damping: where an eigenvalue crosses Re = 0 between consecutive points
+    (the number right of the axis changes), located by Illinois false position on
+    Re lambda of the crossing eigenvalue (smooth in omega), not on the count, whose
+    on-axis tolerance would bias the point by AXIS_TOL / (dRe/domega).
+
+    HB if the crossing eigenvalue is complex, BP if real.  A change next to omega = 0
+    where lambda = 0 is an eigenvalue (the sliding end's rigid translation, which
+    becomes the slot drift lambda ~ omega for omega != 0) is that point: omega = 0,
+    not bisected."""
+    found = []
+    omegas = np.asarray(omegas, float)
+    at_zero = [i for i, (w, r) in enumerate(zip(omegas, rows)) if w == 0.0 and np.min(np.abs(r)) < 1e-6]
+    for i in range(len(omegas) - 1):
+        na, nb = (stability._n_off_axis(rows[j]) for j in (i, i + 1))
+        if na == nb:
+            continue
+        direction = "leaves the axis" if nb > na else "returns to the axis"
+        if i in at_zero or i + 1 in at_zero:
+            if not any(sp["omega"] == 0.0 and sp["type"] == "BP" for sp in found):
+                found.append({"type": "BP", "B": fixed.get("B"), "omega": 0.0, "gamma": fixed.get("damping"),
+                              "R": fixed.get("R"), "lambda": [0.0, 0.0], "direction": "at omega = 0",
+                              "located": "omega = 0: lambda = 0 is an eigenvalue there", "tolerance": 0.0,
+                              "steps": 0})
+            continue
+        # the crossing eigenvalue: right of the axis on one side, its nearest on the other
+        more, fewer = (rows[i + 1], rows[i]) if nb > na else (rows[i], rows[i + 1])
+        off = more[more.real > stability.AXIS_TOL * (1.0 + np.abs(more))]
+        new = off[np.argmin([np.min(np.abs(z - fewer)) for z in off])]
+        old = fewer[np.argmin(np.abs(fewer - new))]
+        za, zb = (old, new) if nb > na else (new, old)
+        a, b, fa, fb = float(omegas[i]), float(omegas[i + 1]), float(za.real), float(zb.real)
+        near, side, steps = 0.5 * (za + zb), 0, 0
+        w, z, last = a, za, abs(b - a)
+        while abs(b - a) > rtol * max(1.0, abs(a)) and steps < max_steps:
+            w, w_prev = (a * fb - b * fa) / (fb - fa), w
+            last = abs(w - w_prev)
+            f, z = _crossing_re(solution_at(w), near)
+            near, steps = z, steps + 1
+            if f == 0.0:
+                a = b = w
+                break
+            if (f < 0) == (fa < 0):
+                a, fa = w, f
+                if side == -1:
+                    fb *= 0.5          # Illinois: the stale end's value halved
+                side = -1
+            else:
+                b, fb = w, f
+                if side == +1:
+                    fa *= 0.5
+                side = +1
+            if abs(f) <= 1e-13 * (1.0 + abs(z)) or last <= rtol * max(1.0, abs(w)):
+                break
+        kind = "BP" if abs(z.imag) <= 1e-6 * (1.0 + abs(z)) else "HB"
+        found.append({"type": kind, "B": fixed.get("B"), "omega": float(w), "gamma": fixed.get("damping"),
+                      "R": fixed.get("R"), "lambda": [float(z.real), float(abs(z.imag))],
+                      "direction": direction, "located": "Illinois false position on Re lambda",
+                      "tolerance": min(abs(b - a), last), "steps": steps})
+    return found
+
+
 def conditions_for(params):
     """The LINBC values to compute: the one asked for (default: the paper's), then the sliding end."""
     first = float(params["LINBC"])
@@ -113,10 +184,13 @@ def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, 
             rows, back = _stability.spectra(at, k=k, symmetric=False)
         backward = max(backward, back)
         continuer = _stability.nearest_solution_continuer(all_omegas, all_sols, "omega")
-        special = stability.locate_special_points(
-            omegas, rows, lambda w: stability._with_par(continuer(w), damping=gamma, LINBC=linbc), k,
-            name="omega", fixed=_stability.fixed_params({**params, "B": B_fix, "omega": None}),
-            symmetric=False)
+        solution_at = lambda w, lb=linbc: stability._with_par(continuer(w), damping=gamma, LINBC=lb)
+        fixed = _stability.fixed_params({**params, "B": B_fix, "omega": None})
+        if gamma > 0:
+            special = locate_crossings(omegas, rows, solution_at, fixed)
+        else:
+            special = stability.locate_special_points(omegas, rows, solution_at, k, name="omega",
+                                                      fixed=fixed, symmetric=False)
         for sp in special:
             sp["LINBC"] = linbc
         special_all += special
@@ -129,6 +203,9 @@ def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, 
             entry.update(_stability.paths_json(omegas, rows, "omega"))
             del entry["omega"]
             if gamma > 0:
+                for p in entry["paths"]:
+                    if np.max(np.abs(p["im"])) <= 1e-6 * (1.0 + np.max(np.abs(p["re"]))):
+                        p["name"] = "rightmost real"
                 entry["paths_note"] = (
                     "with damping: at each point the underdamped pairs (Im > 0, by |lambda|, at "
                     f"most {k - 1}) and then the real eigenvalues with the largest real parts, {k} "
