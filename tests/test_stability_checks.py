@@ -39,13 +39,11 @@ def test_straight_rod_direct_spectrum_matches_the_reference(B, T, omega, gamma, 
     """The ten eigenvalues (Im >= 0) nearest 0 of the straight rod, NTST = 16, NCOL = 6,
     against rod_spectrum.py's beam reduction (Chebyshev, n = 48), to 1e-8 relative."""
     sol = sp.straight_solution(B=B, T=T, omega=omega, damping=gamma)
-    # With damping only the two pairs nearest the axis: -1/gamma is an accumulation point
-    # of the spectrum (Kelvin-Voigt), and Arnoldi does not converge for more than the
-    # four eigenvalues nearest the shift there (docs/results.md, stability section).
-    count = 2 if gamma else 8
+    # With damping -1/gamma is an accumulation point of the spectrum (Kelvin-Voigt): the
+    # core and the reference both leave out |gamma lam + 1| < 0.1 (docs/spectrum.md, "Damping")
+    count = 8
     want = ref_straight.straight_rod_eigenvalues(B, T=T, omega=omega, gamma=gamma, count=count, end=end)
-    got = sp.upper(sp.spectrum(sol, end, count=2 * count if gamma else 3 * count,
-                               shift=3j if gamma else 0.05j).eigenvalues)
+    got = sp.upper(sp.spectrum(sol, end, count=3 * count, shift=3j if gamma else 0.05j).eigenvalues)
     assert nearest_error(got, want) < 1e-8
     assert nearest_error(want, got[np.abs(got) < 0.9 * np.abs(want[-1])]) < 1e-8  # none extra
 
