@@ -6,7 +6,7 @@
 module events
   use coathanger_kinds, only: dp
   use settings, only: settings_t
-  use branch_record, only: ty_lp, ty_bp, ty_uz, ty_ep, ty_lp_ae, ty_bp_ae, ty_hb
+  use branch_record, only: ty_lp, ty_bp, ty_uz, ty_ep, ty_hb, ty_hh, ty_lp_ae, ty_bp_ae
   implicit none
   private
 
@@ -15,7 +15,9 @@ module events
        test_det = 2, &                           ! sign of det of the bordered Jacobian
        test_par = 3, &                           ! sense * (PAR(ipar) - value)
        test_norm = 4, &                          ! sense * (L2 norm - value)
-       test_hopf = 5                             ! Re of the complex eigenvalue of F_u nearest the imaginary axis
+       test_hopf = 5, &                          ! Re lam of the complex eigenvalue nearest the axis
+       test_hh = 6, &                            ! Re (lam_a - lam_b)^2, closest pair on/near the axis
+       test_eigzero = 7                          ! Re lam0^2, lam0 the eigenvalue nearest 0
   ! Location methods.
   integer, parameter, public :: locate_falsi = 1, & ! Illinois regula falsi in arclength
        locate_pinned = 2                            ! one Newton solve, ICP(kfree) = value
@@ -42,27 +44,33 @@ module events
   ! tangent's PAR(ICP(1)) component, the determinant of the factorisation
   ! there (sign, log|det|; log|det| = -huge for an exactly singular one)
   ! and the L2 norm of u.
+  ! The spectral tests (spectrum_tests below) come with a flag: not
+  ! defined means no definite sign (no eigenvalue qualifies, or the value is
+  ! within the stability tolerance of 0), and a crossing is never seen there.
   type, public :: test_point_t
      real(dp) :: pdot1 = 0.0_dp, det_sign = 0.0_dp, log_det = 0.0_dp, l2norm = 0.0_dp
-     ! Equilibria (IPS=1): Re of the complex eigenvalue of F_u closest to the
-     ! imaginary axis; has_pair false when F_u has no complex pair.
-     real(dp) :: hopf = 0.0_dp
-     logical :: has_pair = .false.
+     real(dp) :: spec(3) = 0.0_dp            ! test_hopf, test_hh, test_eigzero values
+     logical :: spec_defined(3) = .false.
   end type test_point_t
 
+  ! An eigenvalue counts as off the imaginary axis (unstable if Re > 0) when
+  ! |Re lam| > stab_rtol * max(1, |lam|); docs/engine.md says why 1e-6.
+  real(dp), parameter, public :: stab_rtol = 1.0e-6_dp
+
   public :: event_table, evaluate_tests, first_event, ratio
-  public :: uses_factorisation, mesh_dependent, singular_at_zero
+  public :: uses_factorisation, mesh_dependent, singular_at_zero, spectral
+  public :: spectrum_tests, count_unstable, stab_tol
 
 contains
 
-  ! The events of a run, in the order ties are broken: LP, BP, the UZR
-  ! values, RL0, RL1, A0, A1.
+  ! The events of a run, in the order ties are broken: LP, BP, HB, HH, the
+  ! eigenvalue BP, the UZR values, RL0, RL1, A0, A1.
   subroutine event_table(st, table)
     type(settings_t), intent(in) :: st
     type(event_t), allocatable, intent(out) :: table(:)
-    type(event_t) :: rows(7 + size(st%uzr_index))   ! LP, BP, HB, RL0, RL1, A0, A1 and the UZRs
+    type(event_t) :: rows(9 + size(st%uzr_index))   ! LP, BP, HB, HH, eigenvalue BP, RL0, RL1, A0, A1, UZRs
+    logical :: det_bp, ae
     integer :: n, j, m
-    logical :: ae
     n = 0
     ae = st%ips == 1
     ! Algebraic problems have AUTO's own type codes for LP and BP (2, 1).
@@ -70,12 +78,26 @@ contains
          0, 0, 0.0_dp, 1.0_dp, st%epss, st%stop_lp))
     ! As AUTO-07p: BVP branch points for |ISP| >= 2 except ISP = 4; for
     ! equilibria whenever ISP /= 0.
-    if ((ae .and. st%isp /= 0) .or. (.not. ae .and. abs(st%isp) >= 2 .and. abs(st%isp) /= 4)) &
-         call add(event_t('BP', merge(ty_bp_ae, ty_bp, ae), test_det, &
+    det_bp = (ae .and. st%isp /= 0) .or. (.not. ae .and. abs(st%isp) >= 2 .and. abs(st%isp) /= 4)
+    if (det_bp) call add(event_t('BP', merge(ty_bp_ae, ty_bp, ae), test_det, &
          locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, st%stop_bp))
-    ! Hopf points of equilibria (AUTO: ISP /= 0 and /= 3).
-    if (ae .and. st%isp /= 0 .and. st%isp /= 3) call add(event_t('HB', ty_hb, test_hopf, &
-         locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, 0))
+    ! The spectral events read each point's eigenvalues (continuation.f90
+    ! point_spectrum): all those of F_u for equilibria, the NEIG nearest 0 of
+    ! the declared linearisation for a BVP.
+    if (ae) then
+       ! Equilibria: AUTO's Hopf points (ISP /= 0 and /= 3); no HH (AUTO has
+       ! no such event), BPs from the determinant.
+       if (st%isp /= 0 .and. st%isp /= 3) call add(event_t('HB', ty_hb, test_hopf, locate_falsi, &
+            0, 0, 0.0_dp, 1.0_dp, st%epss, 0))
+    else if (st%neig > 0) then
+       ! Hopf (AUTO's TY 3), Hamiltonian-Hopf (TY 13, coathanger's own code),
+       ! and an eigenvalue through 0 as a BP where the determinant does not
+       ! already give BPs.
+       call add(event_t('HB', ty_hb, test_hopf, locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, 0))
+       call add(event_t('HH', ty_hh, test_hh, locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, 0))
+       if (.not. det_bp) call add(event_t('BP', ty_bp, test_eigzero, locate_falsi, 0, 0, 0.0_dp, &
+            1.0_dp, st%epss, st%stop_bp))
+    end if
     do j = 1, size(st%uzr_index)
        ! A value of a free parameter is located directly (pinned).
        m = findloc(st%icp, st%uzr_index(j), dim=1, back=.true.)
@@ -103,7 +125,7 @@ contains
   ! crossing seen on a chord step is confirmed with refactored ends.
   elemental logical function uses_factorisation(e)
     type(event_t), intent(in) :: e
-    uses_factorisation = e%test == test_fold .or. e%test == test_det .or. e%test == test_hopf
+    uses_factorisation = e%test == test_fold .or. e%test == test_det
   end function uses_factorisation
 
   ! Tests whose values on different meshes do not compare (determinants).
@@ -119,6 +141,108 @@ contains
     singular_at_zero = e%test == test_det
   end function singular_at_zero
 
+  ! Tests read from the spectrum at the point.
+  elemental logical function spectral(e)
+    type(event_t), intent(in) :: e
+    spectral = e%test == test_hopf .or. e%test == test_hh .or. e%test == test_eigzero
+  end function spectral
+
+  pure real(dp) function stab_tol(lam)
+    complex(dp), intent(in) :: lam
+    stab_tol = stab_rtol * max(1.0_dp, abs(lam))
+  end function stab_tol
+
+  ! Eigenvalues with Re lam beyond the tolerance (each of a pair counts).
+  pure integer function count_unstable(lam)
+    complex(dp), intent(in) :: lam(:)
+    integer :: i
+    count_unstable = 0
+    do i = 1, size(lam)
+       if (real(lam(i)) > stab_tol(lam(i))) count_unstable = count_unstable + 1
+    end do
+  end function count_unstable
+
+  ! The spectral test values at a point from its eigenvalues lam (any order;
+  ! the pencil is real, so the set is closed under conjugation and only
+  ! Im lam > 0 is looked at). clamp: a value within tolerance of 0 has no
+  ! definite sign (detection); location reads the values unclamped.
+  !  hopf: Re lam_h, lam_h the complex eigenvalue nearest the axis among those
+  !    without a mirror image -conj(lam) in the set (in a Hamiltonian spectrum
+  !    every eigenvalue has one: no Hopf test there, which would only see
+  !    the roundoff of Re lam = 0 or the tie in a quadruple +-a + ib).
+  !  hh: Re (lam_a - lam_b)^2 for the closest pair with Im > 0, defined only
+  !    for a pair both on the axis (value -(gap)^2) or mirror images
+  !    (+-a + ib, value 4a^2): a smooth function through the collision.
+  !  eigzero: Re lam0^2 for the eigenvalue nearest 0 among those on the real
+  !    or imaginary axis (a pair +-i mu: -mu^2; a real pair +-a: a^2). A real
+  !    eigenvalue through 0 (damped) keeps lam0^2 > 0: that BP is the determinant's.
+  pure subroutine spectrum_tests(lam, clamp, value, defined)
+    complex(dp), intent(in) :: lam(:)
+    logical, intent(in) :: clamp
+    real(dp), intent(out) :: value(3)
+    logical, intent(out) :: defined(3)
+    integer :: i, j, n, ih, ia, ib, i0
+    real(dp) :: best, d, tol
+    logical :: mirrored, on_axis, mirror
+    n = size(lam)
+    value = 0.0_dp
+    defined = .false.
+    ! Hopf.
+    ih = 0
+    best = huge(1.0_dp)
+    do i = 1, n
+       if (.not. aimag(lam(i)) > stab_tol(lam(i))) cycle
+       mirrored = .false.
+       do j = 1, n
+          if (j == i) cycle
+          if (abs(lam(j) + conjg(lam(i))) <= stab_tol(lam(i))) mirrored = .true.
+       end do
+       if (mirrored) cycle
+       if (abs(real(lam(i))) < best) then
+          best = abs(real(lam(i)))
+          ih = i
+       end if
+    end do
+    if (ih > 0) then
+       value(1) = real(lam(ih))
+       defined(1) = .not. clamp .or. abs(value(1)) > stab_tol(lam(ih))
+    end if
+    ! Hamiltonian-Hopf.
+    ia = 0; ib = 0
+    best = huge(1.0_dp)
+    do i = 1, n
+       if (.not. aimag(lam(i)) > stab_tol(lam(i))) cycle
+       do j = i + 1, n
+          if (.not. aimag(lam(j)) > stab_tol(lam(j))) cycle
+          d = abs(lam(i) - lam(j))
+          if (d < best) then
+             best = d; ia = i; ib = j
+          end if
+       end do
+    end do
+    if (ia > 0) then
+       tol = max(stab_tol(lam(ia)), stab_tol(lam(ib)))
+       on_axis = abs(real(lam(ia))) <= tol .and. abs(real(lam(ib))) <= tol
+       mirror = abs(lam(ia) + conjg(lam(ib))) <= tol
+       value(2) = real((lam(ia) - lam(ib))**2)
+       if (on_axis .or. mirror) defined(2) = .not. clamp .or. abs(value(2)) > tol**2
+    end if
+    ! Eigenvalue through zero: among the eigenvalues on an axis (a complex
+    ! lam0 would change the sign of Re lam0^2 on the diagonals).
+    i0 = 0
+    best = huge(1.0_dp)
+    do i = 1, n
+       if (abs(real(lam(i))) > stab_tol(lam(i)) .and. abs(aimag(lam(i))) > stab_tol(lam(i))) cycle
+       if (abs(lam(i)) < best) then
+          best = abs(lam(i)); i0 = i
+       end if
+    end do
+    if (i0 > 0) then
+       value(3) = real(lam(i0)**2)
+       defined(3) = .not. clamp .or. abs(value(3)) > stab_rtol**2
+    end if
+  end subroutine spectrum_tests
+
   pure subroutine evaluate_tests(table, par, at, tau)
     type(event_t), intent(in) :: table(:)
     real(dp), intent(in) :: par(:)
@@ -127,6 +251,12 @@ contains
     integer :: e
     do e = 1, size(table)
        select case (table(e)%test)
+       case (test_hopf, test_hh, test_eigzero)
+          tau(e) = plain(at%spec(table(e)%test - test_hopf + 1))
+          if (.not. at%spec_defined(table(e)%test - test_hopf + 1)) then
+             tau(e)%sgn = 0.0_dp
+             tau(e)%logabs = -huge(1.0_dp)
+          end if
        case (test_fold)
           tau(e) = plain(at%pdot1)
        case (test_det)
@@ -137,10 +267,6 @@ contains
           tau(e) = plain(table(e)%sense * (par(table(e)%ipar) - table(e)%value))
        case (test_norm)
           tau(e) = plain(table(e)%sense * (at%l2norm - table(e)%value))
-       case (test_hopf)
-          tau(e) = plain(at%hopf)
-          ! No complex pair: no sign (a real pair meeting is not a Hopf point).
-          if (.not. at%has_pair) tau(e)%sgn = 0.0_dp
        end select
     end do
   end subroutine evaluate_tests
