@@ -40,10 +40,10 @@ __all__ = ["helix_solution", "omega_B_cell", "R_B_column", "chart_omega_B", "cha
            "sign_changes", "brackets", "check_boundary", "read_loci", "cell_verdict",
            "DAMPED_COUNT", "DAMPED_SHIFTS", "PAIRS"]
 
-#: damped spectra: the eigenvalues nearest 3i (docs/results.md "Limits of these checks":
-#: with damping only a few eigenvalues nearest the shift converge; -1/gamma accumulates
-#: the Kelvin-Voigt spectrum).  The lowest pairs of b1 lie between 0 and ~9i for
-#: B <= 100, omega <= 3, all nearer 3i than the real eigenvalues near -1/gamma.
+#: damped spectra: the six eigenvalues nearest 3i, as the damped checks of
+#: tests/test_stability_checks.py (-1/gamma accumulates the Kelvin-Voigt spectrum:
+#: docs/spectrum.md "Damping").  The lowest pairs of b1 lie between 0 and ~9i for
+#: B <= 100, omega <= 3, nearer 3i than the real eigenvalues towards -1/gamma.
 DAMPED_COUNT = 6
 DAMPED_SHIFTS = (3j, 3.1j + 0.013, 2.9j - 0.021)   # the next when one is an eigenvalue
 #: undamped (R_B) charts: the lowest pairs (one eigenvalue of each +-lambda)
