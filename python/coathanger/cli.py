@@ -109,7 +109,7 @@ def cmd_scene(args) -> int:
         logging.basicConfig(level=logging.INFO, format="  %(message)s")
     mod = importlib.import_module(f"coathanger.scenes.{args.name}")
     try:
-        settings = _scene.parse_settings(args.set or [])
+        settings = _scene.parse_settings(args.set or [], getattr(mod, "SETTINGS", None))
     except ValueError as exc:
         raise CLIError(f"scene: {exc}") from None
     t0 = time.perf_counter()
@@ -213,7 +213,8 @@ def main(argv=None) -> int:
     sc.add_argument("name", nargs="?")
     sc.add_argument("--out", default="out")
     sc.add_argument("--set", nargs="*", metavar="KEY=VALUE",
-                    help="rod parameters (B, omega, T, chi, P, R, Gamma) or constants (NTST, DSMAX, ...)")
+                    help="rod parameters (B, omega, T, chi, P, R, Gamma) or constants (NTST, DSMAX, ...), "
+                         "or a scene's own keys (chart scenes: the grid, workers, loci, ...)")
     sc.add_argument("--list", action="store_true", help="list the scenes")
     sc.add_argument("--quiet", action="store_true", help="no progress lines")
     sc.set_defaults(func=cmd_scene)
