@@ -340,13 +340,14 @@ def test_a_jacobian_that_cannot_be_factored_at_the_start_is_reported(fold_model)
     probe = JacobianFault(problem(fold_model))
     ch.run(probe.prob, ISP=0, **FIXED)
     calls = jacobian_calls(probe)
-    # At the start (exact already): Newton's factorisations, the last at the
-    # converged point, then the start's own with the continuation row, the
-    # last call before the first step's (at another lam).
+    # At the start (exact already): Newton's factorisation, that of the
+    # converged point after a roundoff-sized correction; the continuation row
+    # is bordered onto it (no new Jacobian). The last call before the first
+    # step's (at another lam).
     k = next(i for i in range(len(calls)) if calls[i] != calls[0])
-    assert k >= 2
+    assert k >= 1
     fault = JacobianFault(problem(fold_model), bad=k)
-    with pytest.warns(NoConvergenceWarning, match="starting point: NaN"):
+    with pytest.warns(NoConvergenceWarning, match="starting solution did not converge: NaN in the Jacobian"):
         r = ch.run(fault.prob, ISP=0, **FIXED)
     assert len(r[0]) == 0 and fault.count == k
 

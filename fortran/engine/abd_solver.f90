@@ -11,6 +11,7 @@
 ! cost is linear in ntst. Factors are kept for repeated right-hand sides.
 module abd_solver
   use coathanger_kinds, only: dp
+  use, intrinsic :: ieee_arithmetic, only: ieee_is_nan
   implicit none
   private
 
@@ -26,11 +27,21 @@ module abd_solver
      ! Factors.
      integer, allocatable :: piv_c(:,:), piv_m(:,:), piv_f(:)
      real(dp), allocatable :: stack(:,:,:), w_m(:,:,:), final(:,:)
+     ! What abd_reborder needs: the dense rows as assembled (the caller
+     ! writes new ones here), the final system's first ndim+nbc rows before
+     ! its LU, and the panels' share of the determinant.
+     real(dp), allocatable :: dense_int0(:,:,:), dense_mesh0(:,:,:), dense_p0(:,:), final0(:,:)
+     real(dp) :: log_det_panels = 0.0_dp
+     integer :: det_sign_panels = 1
+     logical :: factored = .false.
+     ! With want_det the determinant is accumulated (BP test); without, only
+     ! a NaN among the pivots is recorded, as log_det = NaN.
+     logical :: want_det = .true.
      real(dp) :: log_det = 0.0_dp
      integer :: det_sign = 1
   end type abd_system
 
-  public :: abd_allocate, abd_factor, abd_solve
+  public :: abd_allocate, abd_factor, abd_solve, abd_reborder
 
 contains
 
@@ -41,7 +52,8 @@ contains
        if (sys%ndim == ndim .and. sys%ntst == ntst .and. sys%ncol == ncol .and. &
            sys%nfpar == nfpar .and. sys%nbc == nbc .and. sys%ndense == ndense) return
        deallocate(sys%coll, sys%bc, sys%dense_int, sys%dense_mesh, sys%dense_p, &
-            sys%piv_c, sys%piv_m, sys%piv_f, sys%stack, sys%w_m, sys%final)
+            sys%piv_c, sys%piv_m, sys%piv_f, sys%stack, sys%w_m, sys%final, &
+            sys%dense_int0, sys%dense_mesh0, sys%dense_p0, sys%final0)
     end if
     sys%ndim = ndim; sys%ntst = ntst; sys%ncol = ncol
     sys%nfpar = nfpar; sys%nbc = nbc; sys%ndense = ndense
@@ -56,35 +68,67 @@ contains
     allocate(sys%piv_c(sys%nint_cols, ntst), sys%piv_m(ndim, 2:max(2, ntst)), sys%piv_f(sys%nfinal))
     allocate(sys%stack(2 * ndim, ndim + sys%ny, 2:max(2, ntst)), sys%w_m(ndense, ndim, 2:max(2, ntst)))
     allocate(sys%final(sys%nfinal, sys%nfinal))
+    allocate(sys%dense_int0(ndense, sys%nint_cols, ntst), sys%dense_mesh0(ndense, ndim, 0:ntst))
+    allocate(sys%dense_p0(ndense, nfpar), sys%final0(ndim + nbc, sys%nfinal))
+    sys%factored = .false.
   end subroutine abd_allocate
 
   ! LU of a tall panel with partial pivoting; the rest columns and the dense
   ! rows are reduced by it. On return rest(1:n,:) holds L11^-1 P rest (the
   ! back-substitution rows) and rest(n+1:m,:) the reduced equations;
   ! dpanel holds the dense multipliers W = D U11^-1.
-  subroutine eliminate_panel(m, n, panel, nrest, rest, nd, dpanel, drest, ipiv, log_det, det_sign, info)
+  subroutine eliminate_panel(m, n, panel, nrest, rest, nd, dpanel, drest, ipiv, want_det, &
+       log_det, det_sign, info)
     integer, intent(in) :: m, n, nrest, nd
     real(dp), intent(inout) :: panel(m, n), rest(m, nrest), dpanel(nd, n), drest(nd, nrest)
     integer, intent(out) :: ipiv(n), info
+    logical, intent(in) :: want_det
     real(dp), intent(inout) :: log_det
     integer, intent(inout) :: det_sign
-    integer :: i
     call dgetrf(m, n, panel, m, ipiv, info)
     if (info /= 0) return
-    do i = 1, n
-       if (ipiv(i) /= i) det_sign = -det_sign
-       if (panel(i, i) < 0.0_dp) det_sign = -det_sign
-       log_det = log_det + log(abs(panel(i, i)))
-    end do
+    call add_pivots(n, panel, m, ipiv, want_det, log_det, det_sign)
     call dlaswp(nrest, rest, m, 1, n, ipiv, 1)
     call dtrsm('L', 'L', 'N', 'U', n, nrest, 1.0_dp, panel, m, rest, m)
     if (m > n) call dgemm('N', 'N', m - n, nrest, n, -1.0_dp, panel(n + 1, 1), m, rest, m, &
          1.0_dp, rest(n + 1, 1), m)
-    if (nd > 0) then
-       call dtrsm('R', 'U', 'N', 'N', nd, n, 1.0_dp, panel, m, dpanel, nd)
-       call dgemm('N', 'N', nd, nrest, n, -1.0_dp, dpanel, nd, rest, m, 1.0_dp, drest, nd)
-    end if
+    call reduce_dense(m, n, panel, nrest, rest, nd, dpanel, drest)
   end subroutine eliminate_panel
+
+  ! The dense rows' part of a panel elimination: W = D U11^-1, drest -= W rest(1:n,:).
+  subroutine reduce_dense(m, n, panel, nrest, rest, nd, dpanel, drest)
+    integer, intent(in) :: m, n, nrest, nd
+    real(dp), intent(in) :: panel(m, n), rest(m, nrest)
+    real(dp), intent(inout) :: dpanel(nd, n), drest(nd, nrest)
+    if (nd == 0) return
+    call dtrsm('R', 'U', 'N', 'N', nd, n, 1.0_dp, panel, m, dpanel, nd)
+    call dgemm('N', 'N', nd, nrest, n, -1.0_dp, dpanel, nd, rest, m, 1.0_dp, drest, nd)
+  end subroutine reduce_dense
+
+  ! The pivots' share of the determinant (sign, log magnitude); without
+  ! want_det only a NaN pivot is recorded (log_det becomes NaN).
+  subroutine add_pivots(n, a, lda, ipiv, want_det, log_det, det_sign)
+    integer, intent(in) :: n, lda, ipiv(n)
+    real(dp), intent(in) :: a(lda, n)
+    logical, intent(in) :: want_det
+    real(dp), intent(inout) :: log_det
+    integer, intent(inout) :: det_sign
+    integer :: i
+    real(dp) :: s
+    if (want_det) then
+       do i = 1, n
+          if (ipiv(i) /= i) det_sign = -det_sign
+          if (a(i, i) < 0.0_dp) det_sign = -det_sign
+          log_det = log_det + log(abs(a(i, i)))
+       end do
+    else
+       s = 0.0_dp
+       do i = 1, n
+          s = s + a(i, i)
+       end do
+       if (ieee_is_nan(s)) log_det = s
+    end if
+  end subroutine add_pivots
 
   ! Apply a panel's elimination to a right-hand side.
   subroutine forward_panel(m, n, panel, ipiv, nd, w, r, rd)
@@ -111,17 +155,22 @@ contains
   subroutine abd_factor(sys, info)
     type(abd_system), intent(inout) :: sys
     integer, intent(out) :: info
-    integer :: j, n, nd, ndim, ny, nf
+    integer :: j, n, nd, ndim, ny
     real(dp), allocatable :: drest(:,:)
-    n = sys%nint_cols; nd = sys%ndense; ndim = sys%ndim; ny = sys%ny; nf = sys%nfinal
+    n = sys%nint_cols; nd = sys%ndense; ndim = sys%ndim; ny = sys%ny
+    sys%factored = .false.
     sys%log_det = 0.0_dp
     sys%det_sign = 1
+    sys%dense_int0 = sys%dense_int
+    sys%dense_mesh0 = sys%dense_mesh
+    sys%dense_p0 = sys%dense_p
     allocate(drest(nd, ny))
     ! 1. Condensation of the interior nodes of each interval.
     do j = 1, sys%ntst
        call pack_dense(sys, j - 1, j, drest)
        call eliminate_panel(sys%ncoll, n, sys%coll(:, 1:n, j), ny, sys%coll(:, n + 1:n + ny, j), &
-            nd, sys%dense_int(:, :, j), drest, sys%piv_c(:, j), sys%log_det, sys%det_sign, info)
+            nd, sys%dense_int(:, :, j), drest, sys%piv_c(:, j), sys%want_det, sys%log_det, &
+            sys%det_sign, info)
        if (info /= 0) then
           info = j
           return
@@ -148,7 +197,8 @@ contains
          sys%w_m(:, :, j) = sys%dense_mesh(:, :, j - 1)
          call pack_dense(sys, 0, j, drest)
          call eliminate_panel(2 * ndim, ndim, st(:, 1:ndim), ny, st(:, ndim + 1:), nd, &
-              sys%w_m(:, :, j), drest, sys%piv_m(:, j), sys%log_det, sys%det_sign, info)
+              sys%w_m(:, :, j), drest, sys%piv_m(:, j), sys%want_det, sys%log_det, &
+              sys%det_sign, info)
          if (info /= 0) then
             info = sys%ntst + j
             return
@@ -157,13 +207,64 @@ contains
        end associate
     end do
     ! 3. The final dense system in [u(0) | u(1) | p].
+    if (sys%ntst == 1) then
+       sys%final0(1:ndim, :) = sys%coll(n + 1:, n + 1:n + ny, 1)
+    else
+       sys%final0(1:ndim, :) = sys%stack(ndim + 1:, ndim + 1:, sys%ntst)
+    end if
+    sys%final0(ndim + 1:, :) = sys%bc
+    sys%log_det_panels = sys%log_det
+    sys%det_sign_panels = sys%det_sign
+    sys%factored = .true.
+    call factor_final(sys, drest, info)
+  end subroutine abd_factor
+
+  ! New dense rows (written by the caller into dense_int0, dense_mesh0,
+  ! dense_p0) with the collocation blocks of the last abd_factor: only the
+  ! dense rows are reduced again with the stored panel factors, and the
+  ! final system refactored; a few per cent of abd_factor. info as abd_factor's.
+  subroutine abd_reborder(sys, info)
+    type(abd_system), intent(inout) :: sys
+    integer, intent(out) :: info
+    integer :: j, n, nd, ndim, ny
+    real(dp), allocatable :: drest(:,:)
+    n = sys%nint_cols; nd = sys%ndense; ndim = sys%ndim; ny = sys%ny
+    if (.not. sys%factored) then
+       info = 1
+       return
+    end if
+    allocate(drest(nd, ny))
+    sys%dense_int = sys%dense_int0
+    sys%dense_mesh = sys%dense_mesh0
+    sys%dense_p = sys%dense_p0
+    do j = 1, sys%ntst
+       call pack_dense(sys, j - 1, j, drest)
+       call reduce_dense(sys%ncoll, n, sys%coll(:, 1:n, j), ny, sys%coll(:, n + 1:n + ny, j), nd, &
+            sys%dense_int(:, :, j), drest)
+       call unpack_dense(sys, j - 1, j, drest)
+    end do
+    do j = 2, sys%ntst
+       sys%w_m(:, :, j) = sys%dense_mesh(:, :, j - 1)
+       call pack_dense(sys, 0, j, drest)
+       call reduce_dense(2 * ndim, ndim, sys%stack(:, 1:ndim, j), ny, sys%stack(:, ndim + 1:, j), nd, &
+            sys%w_m(:, :, j), drest)
+       call unpack_dense(sys, 0, j, drest)
+    end do
+    sys%log_det = sys%log_det_panels
+    sys%det_sign = sys%det_sign_panels
+    call factor_final(sys, drest, info)
+  end subroutine abd_reborder
+
+  ! LU of the final system: the reduced equations and boundary rows
+  ! (final0) and the reduced dense rows (drest, packed here).
+  subroutine factor_final(sys, drest, info)
+    type(abd_system), intent(inout) :: sys
+    real(dp), intent(inout) :: drest(:,:)
+    integer, intent(out) :: info
+    integer :: ndim, nf
+    ndim = sys%ndim; nf = sys%nfinal
     associate (f => sys%final)
-      if (sys%ntst == 1) then
-         f(1:ndim, :) = sys%coll(n + 1:, n + 1:n + ny, 1)
-      else
-         f(1:ndim, :) = sys%stack(ndim + 1:, ndim + 1:, sys%ntst)
-      end if
-      f(ndim + 1:ndim + sys%nbc, :) = sys%bc
+      f(1:ndim + sys%nbc, :) = sys%final0
       call pack_dense(sys, 0, sys%ntst, drest)
       f(ndim + sys%nbc + 1:, :) = drest
       call dgetrf(nf, nf, f, nf, sys%piv_f, info)
@@ -173,14 +274,10 @@ contains
          info = -1
          return
       end if
-      do j = 1, nf
-         if (sys%piv_f(j) /= j) sys%det_sign = -sys%det_sign
-         if (f(j, j) < 0.0_dp) sys%det_sign = -sys%det_sign
-         sys%log_det = sys%log_det + log(abs(f(j, j)))
-      end do
+      call add_pivots(nf, f, nf, sys%piv_f, sys%want_det, sys%log_det, sys%det_sign)
     end associate
     info = 0
-  end subroutine abd_factor
+  end subroutine factor_final
 
   ! Dense-row columns [node a | node b | p] gathered into one block.
   subroutine pack_dense(sys, a, b, drest)

@@ -5,7 +5,7 @@
 module continuation
   use coathanger_kinds, only: dp
   use problem_interface, only: problem_t
-  use abd_solver, only: abd_system, abd_allocate, abd_factor, abd_solve
+  use abd_solver, only: abd_system, abd_allocate, abd_factor, abd_solve, abd_reborder
   use collocation, only: collocation_t, collocation_setup, collocation_set_mesh, &
        collocation_evaluate, node_block
   use mesh, only: adapt_and_interpolate, interpolate_solution, uniform_mesh
@@ -15,7 +15,7 @@ module continuation
        status_mx, status_nan, status_input, status_singular, status_cancelled
   use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
        events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
-       singular_at_zero
+       singular_at_zero, test_det
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan, ieee_is_finite
   implicit none
   private
@@ -38,9 +38,26 @@ module continuation
      integer :: nfpar = 0, ndense = 0, nevents = 0
      type(event_t), allocatable :: events(:)
      integer :: nnewton = 0, nfactor = 0
+     ! Steps may start from the last step's Jacobian (only re-bordered with
+     ! the new continuation row) when no test reads the factorisation.
+     logical :: reuse_allowed = .false.
+     ! The last Newton solve ended with a Jacobian evaluated at the iterate
+     ! its last correction (<= EPSU) started from: the factorisation is
+     ! that of the converged point, as a refactorisation there would give.
+     logical :: factor_at_solution = .false.
   end type workspace_t
 
   public :: run_branch
+
+  ! Jacobian reuse across steps (no test reading the factorisation): the
+  ! next step reuses it if this one converged within reuse_max_its
+  ! iterations; a reused one is dropped when a correction shrinks by less
+  ! than reuse_contraction.
+  integer, parameter :: reuse_max_its = 2
+  real(dp), parameter :: reuse_contraction = 0.2_dp
+  ! A converged correction below exact_correction * EPSU (EPSL) leaves the
+  ! factorisation it was computed with as that of the solution.
+  real(dp), parameter :: exact_correction = 1.0e-2_dp
 
 contains
 
@@ -62,7 +79,7 @@ contains
     real(dp) :: ds
     integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty
     integer, allocatable :: nfound(:)
-    logical :: ok, stop_now, pinned, confirm
+    logical :: ok, stop_now, pinned, confirm, reuse_next
     type(point_t) :: xa
     type(test_value), allocatable :: told(:)
     integer :: last_event
@@ -84,6 +101,7 @@ contains
     allocate(nfound(ws%nevents))
     nfound = 0
     last_event = 0
+    reuse_next = .false.
 
     select case (mode)
     case (start_fresh, start_fresh_restart)
@@ -117,9 +135,10 @@ contains
        return
     end select
     call normalise(ws, st, x)
-    ! Reference test values with the continuation row the steps will use.
+    ! Reference test values with the continuation row the steps will use:
+    ! the Jacobian at x is factored, only the border row is new.
     call set_arclength_row(ws, st, x, 0.0_dp)
-    call refactor(ws, prob, st, x, ok, why)
+    call reborder(ws, ok, why)
     if (.not. ok) then
        call record_fail(rec, merge(status_nan, status_singular, index(why, 'NaN') > 0), &
             'could not factor the Jacobian at the starting point: '//trim(why))
@@ -154,8 +173,23 @@ contains
           xnew%u = x%u + ds * x%udot
           xnew%par(st%icp) = x%par(st%icp) + ds * x%pdot
           call set_arclength_row(ws, st, x, ds)
-          call newton(ws, prob, st, xnew, nit, ok, why)
+          ok = .false.
+          if (reuse_next) then
+             ! Chord iterations with the last Jacobian, bordered with this
+             ! step's row; on slow convergence, a fresh Jacobian below.
+             call reborder(ws, ok, why)
+             if (ok) call newton(ws, prob, st, xnew, nit, ok, why, reuse=.true.)
+             if (.not. ok) then
+                xnew%u = x%u + ds * x%udot
+                xnew%par = x%par
+                xnew%par(st%icp) = x%par(st%icp) + ds * x%pdot
+             end if
+          end if
+          if (.not. ok) then
+             call newton(ws, prob, st, xnew, nit, ok, why)
+          end if
           if (ok) exit
+          reuse_next = .false.
           ds = 0.5_dp * ds
           ! Written so that a NaN step ends the halving too.
           if (.not. (abs(ds) >= st%dsmin)) then
@@ -201,6 +235,9 @@ contains
        last_event = 0
 
        stop_now = .false.
+       ! Reuse the Jacobian on the next step while Newton converges fast
+       ! (not after an event: location and confirmation refactor elsewhere).
+       reuse_next = ws%reuse_allowed .and. ev == 0 .and. .not. confirm .and. nit <= reuse_max_its
        if (ev == 0) then
           call move_point(xnew, x)
           tau = taunew
@@ -272,6 +309,7 @@ contains
          if (steps_since_adapt >= st%iad .and. ev == 0) then
             steps_since_adapt = 0
             call adapt(ws, prob, st, x, tau)
+            reuse_next = .false.   ! the factors are of the old mesh
          end if
       end if
     end subroutine after_step
@@ -313,6 +351,8 @@ contains
     allocate(ws%dx(prob%ndim, nnodes), ws%dxp(ws%nfpar), ws%cu(prob%ndim, nnodes), ws%cp(ws%nfpar))
     call event_table(st, ws%events)
     ws%nevents = size(ws%events)
+    ws%sys%want_det = any(ws%events%test == test_det)
+    ws%reuse_allowed = .not. any(uses_factorisation(ws%events))
   end subroutine workspace_setup
 
   ! The starting point on the run's discretisation (interpolated if needed).
@@ -375,28 +415,54 @@ contains
     type(point_t), intent(in) :: x
     logical, intent(in) :: jacobian
     integer, intent(out) :: info
-    integer :: i, kind, j, c, nd
+    integer :: nd
     nd = ws%ndense
     call collocation_evaluate(ws%col, prob, x%u, x%par, st%icp, jacobian, ws%sys, &
          ws%r_coll, ws%r_bc, ws%r_dense)
     ws%r_dense(nd) = sum(ws%cu * x%u) + sum(ws%cp * x%par(st%icp)) - ws%beta
     info = 0
     if (.not. jacobian) return
-    ws%sys%dense_mesh(nd, :, :) = 0.0_dp
-    do i = 1, ws%col%nnodes
-       call node_block(ws%col, i, kind, j, c)
-       if (kind == 0) then
-          ws%sys%dense_mesh(nd, :, j) = ws%cu(:, i)
-       else
-          ws%sys%dense_int(nd, c + 1:c + prob%ndim, j) = ws%cu(:, i)
-       end if
-    end do
-    ws%sys%dense_p(nd, :) = ws%cp
+    call put_border_row(ws, ws%sys%dense_int, ws%sys%dense_mesh, ws%sys%dense_p)
     ! A NaN in the matrix surfaces as a NaN determinant or correction.
     call abd_factor(ws%sys, info)
     if (ieee_is_nan(ws%sys%log_det)) info = -2
     ws%nfactor = ws%nfactor + 1
   end subroutine evaluate_system
+
+  ! The continuation row (ws%cu, ws%cp) as the last dense row.
+  subroutine put_border_row(ws, dense_int, dense_mesh, dense_p)
+    type(workspace_t), intent(in) :: ws
+    real(dp), intent(inout) :: dense_int(:,:,:), dense_mesh(:,:,0:), dense_p(:,:)
+    integer :: i, kind, j, c, nd, ndim
+    nd = ws%ndense
+    ndim = size(ws%cu, 1)
+    dense_mesh(nd, :, :) = 0.0_dp
+    do i = 1, ws%col%nnodes
+       call node_block(ws%col, i, kind, j, c)
+       if (kind == 0) then
+          dense_mesh(nd, :, j) = ws%cu(:, i)
+       else
+          dense_int(nd, c + 1:c + ndim, j) = ws%cu(:, i)
+       end if
+    end do
+    dense_p(nd, :) = ws%cp
+  end subroutine put_border_row
+
+  ! The factored Jacobian bordered with the current continuation row
+  ! (abd_reborder); not ok if the final system is singular.
+  subroutine reborder(ws, ok, why)
+    type(workspace_t), intent(inout) :: ws
+    logical, intent(out) :: ok
+    character(len=*), intent(out) :: why
+    integer :: info
+    call put_border_row(ws, ws%sys%dense_int0, ws%sys%dense_mesh0, ws%sys%dense_p0)
+    call abd_reborder(ws%sys, info)
+    if (ieee_is_nan(ws%sys%log_det)) info = -2
+    ok = info == 0 .or. info == -1
+    why = ''
+    if (info == -2) why = 'NaN in the Jacobian'
+    if (info > 0) why = 'no factorisation to border'
+  end subroutine reborder
 
   ! Factor the system at x with its current border row; not ok on a NaN or
   ! a singular elimination panel (an exactly singular final system, a BP
@@ -429,7 +495,7 @@ contains
 
   ! Newton (Jacobian updated in the first NWTN iterations, chord after) on the
   ! bordered system; with refactor, the factorisation is that of the converged point.
-  subroutine newton(ws, prob, st, x, nit, ok, why, refactor, near_singular)
+  subroutine newton(ws, prob, st, x, nit, ok, why, refactor, near_singular, reuse)
     type(workspace_t), intent(inout) :: ws
     type(problem_t), intent(in) :: prob
     type(settings_t), intent(in) :: st
@@ -441,9 +507,13 @@ contains
     ! Near a branch point Newton converges only linearly: full Newton and
     ! four times ITNW iterations there.
     logical, intent(in), optional :: near_singular
+    ! Chord iterations on the factorisation in place (an earlier point's
+    ! Jacobian, re-bordered): given up as soon as a correction is not
+    ! reuse_contraction times the last one, or after reuse_max_its.
+    logical, intent(in), optional :: reuse
     integer :: it, info, itmax, njac, stalled
-    real(dp) :: du, dp_, umax, pmax, best_du
-    logical :: jac
+    real(dp) :: du, dp_, umax, pmax, best_du, last
+    logical :: jac, chord_only
     ok = .false.
     why = ''
     nit = 0
@@ -451,6 +521,14 @@ contains
     njac = max(1, st%nwtn)
     best_du = huge(1.0_dp)
     stalled = 0
+    ws%factor_at_solution = .false.
+    chord_only = .false.
+    if (present(reuse)) chord_only = reuse
+    if (chord_only) then
+       njac = 0
+       itmax = min(st%itnw, reuse_max_its + 1)
+    end if
+    last = huge(1.0_dp)
     if (present(near_singular)) then
        if (near_singular) then
           itmax = 4 * st%itnw
@@ -460,8 +538,12 @@ contains
     do it = 1, itmax
        jac = it <= njac
        call evaluate_system(ws, prob, st, x, jac, info)
-       if (residual_has_nan(ws) .or. info == -2) then
+       if (residual_has_nan(ws)) then
           why = 'NaN in the right-hand side, boundary or integral conditions'
+          return
+       end if
+       if (info == -2) then
+          why = 'NaN in the Jacobian'
           return
        end if
        if (info /= 0) then
@@ -496,12 +578,23 @@ contains
              dp_ = 0.0_dp
           end if
        end if
+       if (chord_only .and. it > 1 .and. max(du, dp_) > reuse_contraction * last &
+            .and. .not. (du <= st%epsu .and. dp_ <= st%epsl)) then
+          why = 'slow chord convergence with a reused Jacobian'
+          return
+       end if
+       last = max(du, dp_)
        if (du <= st%epsu .and. dp_ <= st%epsl) then
+          ! A Jacobian evaluated this iteration, moved by a roundoff-sized
+          ! correction (an exact predictor): that of the converged point.
+          ws%factor_at_solution = jac .and. du <= exact_correction * st%epsu &
+               .and. dp_ <= exact_correction * st%epsl
           ! Regular steps reuse the last factorisation (as AUTO does) for
           ! the tangent and the tests; event location refactors here.
           ok = .true.
           if (.not. present(refactor)) return
           if (.not. refactor) return
+          if (ws%factor_at_solution) return
           call evaluate_system(ws, prob, st, x, .true., info)
           if (residual_has_nan(ws) .or. info == -2) then
              why = 'NaN at the converged point'

@@ -8,12 +8,12 @@ to generate the problem modules before the extension exists).
 
 __version__ = "0.1.0"
 
-__all__ = ["run", "save", "load", "problem", "Model", "compile_problem", "spectrum",
+__all__ = ["run", "run_many", "save", "load", "problem", "Model", "compile_problem", "spectrum",
            "read_constants", "BifurcationDiagram", "Branch", "Solution"]
 
 
 def __getattr__(name):
-    if name in ("run", "problem", "NoConvergence", "RunError"):
+    if name in ("run", "run_many", "problem", "NoConvergence", "RunError"):
         from . import runner
         return getattr(runner, name)
     if name in ("save", "load"):

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import os
+import threading
 import warnings
 from typing import Any, Optional
 
@@ -25,7 +26,7 @@ from .results import BifurcationDiagram, Branch, Solution
 
 log = logging.getLogger("coathanger")
 
-__all__ = ["run", "problem", "NoConvergence", "RunError", "ConstantsError"]
+__all__ = ["run", "run_many", "problem", "NoConvergence", "RunError", "ConstantsError"]
 
 
 #: The mesh of an equilibrium (IPS=1): one interval, the lowest degree.
@@ -74,24 +75,28 @@ class NoConvergenceWarning(UserWarning):
 
 
 _PROBLEMS: dict = {}
+# Runs in threads (run_many) load a problem once, not once per thread.
+_PROBLEMS_LOCK = threading.Lock()
 
 
 def problem(source):
     """A loaded problem from a built-in name, a Model or a CompiledProblem."""
     from .compile import CompiledProblem, builtin_problem, compile_problem
-    from .symbolic import Model
     if isinstance(source, CompiledProblem):
         return source
-    if isinstance(source, Model):
-        key = ("model", id(source))
-        if key not in _PROBLEMS:
-            _PROBLEMS[key] = compile_problem(source)
-        return _PROBLEMS[key]
     if isinstance(source, str):
         key = ("builtin", source)
-        if key not in _PROBLEMS:
-            _PROBLEMS[key] = builtin_problem(source)
-        return _PROBLEMS[key]
+        with _PROBLEMS_LOCK:
+            if key not in _PROBLEMS:
+                _PROBLEMS[key] = builtin_problem(source)
+            return _PROBLEMS[key]
+    from .symbolic import Model
+    if isinstance(source, Model):
+        key = ("model", id(source))
+        with _PROBLEMS_LOCK:
+            if key not in _PROBLEMS:
+                _PROBLEMS[key] = compile_problem(source)
+            return _PROBLEMS[key]
     raise TypeError(f"not a problem: {source!r} (give a built-in name, a Model or a CompiledProblem)")
 
 
@@ -303,3 +308,29 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         warnings.warn(text, NoConvergenceWarning, stacklevel=2)
         return diagram
     raise RunError(f"{prob.name}: {message}", diagram)
+
+
+def run_many(starts, executor=None, **overrides) -> list:
+    """``run(start, **overrides)`` for every start, concurrently; the
+    diagrams in the order of ``starts``.
+
+    The engine releases the GIL while it computes, so the runs go to threads
+    (``executor``: a ``concurrent.futures`` executor; None: a thread pool
+    with one thread per core). Each run has its own workspace: the numbers
+    are those of sequential runs. The first run that raises re-raises here,
+    after all have ended."""
+    starts = list(starts)
+    if executor is None:
+        from concurrent.futures import ThreadPoolExecutor
+        pool = ThreadPoolExecutor(max_workers=max(1, min(len(starts), os.cpu_count() or 1)))
+        try:
+            return run_many(starts, pool, **overrides)
+        finally:
+            # On Ctrl-C the runs not yet started are dropped (the running ones end first).
+            pool.shutdown(wait=True, cancel_futures=True)
+    futures = [executor.submit(run, start, **overrides) for start in starts]
+    errors = [f.exception() for f in futures]
+    for e in errors:
+        if e is not None:
+            raise e
+    return [f.result() for f in futures]

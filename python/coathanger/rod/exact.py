@@ -388,7 +388,7 @@ def y_bending_frequencies(nmax, P=P_DEFAULT):
     scan uniform in alpha (step pi/16; mu(alpha) = alpha^2/sqrt(1 + P alpha^2) is
     increasing, and alpha beta = mu), each root then by brentq in mu.
     """
-    from scipy.optimize import brentq   # here: the build's problem generator imports this module without scipy
+    from scipy.optimize import brentq   # here: ~1 s of start-up, and the build's problem generator has no scipy
     nmax = int(nmax)
     roots = []
     step = PI / 16

@@ -13,6 +13,8 @@ also listed under "warnings" in the JSON.
 """
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -25,30 +27,51 @@ DESCRIPTION = "isotropic rod: straight branch, six branch points, helical branch
 
 NBP = 6
 FRACTION = 0.99       # branches stop at r = FRACTION / |n pi + chi|
+# Steps on the helical branches (arclength in the driver's natural units, a
+# branch is about 8 long): every point is a converged collocation solution
+# checked against the exact helix, so the step only has to keep Newton
+# converging on the right branch; 0.3 growing to 0.8 takes about 20 steps
+# per branch instead of 38 at the driver's 0.02..0.2, errors unchanged
+# (docs/performance.md, section 7).
+STEPS = {"DS": 0.3, "DSMAX": 0.8}
 
 
 def compute(settings):
-    params, consts = _scene.split(settings)
+    params, consts = _scene.split(settings, scene_constants=STEPS)
     checks.validate(params, NAME, isotropic=True)
     report = checks.Report(NAME)
     keep = checks.exact_params(params)
     nbp = NBP + (params["chi"] != 0.0)
     straight, matched = checks.checked_straight_branch(params, consts, nbp, report)
     expected = checks.expected_branch_points(params, params["B"], nbp)
-    branches = []
+    jobs = []
     for bp, m in zip(straight.branch_points, matched):
         n = m["n"]
-        name = f"b{n}"
         a, b = _coefficients(n, keep)
         r_lim = FRACTION / abs(n * math.pi + params["chi"])
         # b = 0: B(theta) constant (n = 0, T = 0), the branch is stopped by its radius
         stop = ({"B_stop": driver.stop_for_radius(n, FRACTION, **keep)}
                 if abs(b) > 1e-9 * max(1.0, abs(a)) else {"r_stop": r_lim})
-        try:
-            d = driver.helical_branch(bp, n, constants=dict(consts), **stop)
-        except Exception as exc:  # noqa: BLE001 - reported, the other branches go on
+        jobs.append((bp, n, r_lim, stop))
+    # The helical branches are independent: computed concurrently (threads:
+    # the engine releases the GIL), reported in order as if sequential.
+    pool = ThreadPoolExecutor(max_workers=max(1, min(len(jobs), os.cpu_count() or 1)))
+    try:
+        futures = [pool.submit(driver.helical_branch, bp, n, constants=dict(consts), **stop)
+                   for bp, n, _, stop in jobs]
+        for future in futures:
+            future.exception()
+    finally:
+        # On Ctrl-C the branches not yet started are dropped (the running ones end first).
+        pool.shutdown(wait=True, cancel_futures=True)
+    branches = []
+    for (bp, n, r_lim, stop), future in zip(jobs, futures):
+        name = f"b{n}"
+        exc = future.exception()
+        if exc is not None:   # reported, the other branches go on
             report.warn(f"{name} could not be computed: {exc}")
             continue
+        d = future.result()
         br = d[0]
         r = driver.radius(br)
         entry = {"n": n, "B": br.par[:, 0].tolist(), "r": np.abs(r).tolist(), "r_limit": r_lim,
