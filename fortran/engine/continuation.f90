@@ -51,8 +51,8 @@ module continuation
 
   ! Jacobian reuse across steps (no test reading the factorisation): the
   ! next step reuses it if this one converged within reuse_max_its
-  ! iterations; a reused one is dropped when a correction shrinks by less
-  ! than reuse_contraction.
+  ! iterations; a reused one is dropped when the u or the parameter
+  ! correction shrinks by less than reuse_contraction.
   integer, parameter :: reuse_max_its = 2
   real(dp), parameter :: reuse_contraction = 0.2_dp
   ! A converged correction below exact_correction * EPSU (EPSL) leaves the
@@ -508,11 +508,10 @@ contains
     ! four times ITNW iterations there.
     logical, intent(in), optional :: near_singular
     ! Chord iterations on the factorisation in place (an earlier point's
-    ! Jacobian, re-bordered): given up as soon as a correction is not
-    ! reuse_contraction times the last one, or after reuse_max_its.
+    ! Jacobian, re-bordered): see reused_chord_verdict.
     logical, intent(in), optional :: reuse
-    integer :: it, info, itmax, njac, stalled
-    real(dp) :: du, dp_, umax, pmax, best_du, last
+    integer :: it, info, itmax, njac, stalled, verdict
+    real(dp) :: du, dp_, umax, pmax, best_du, du_last, dp_last
     logical :: jac, chord_only
     ok = .false.
     why = ''
@@ -524,11 +523,9 @@ contains
     ws%factor_at_solution = .false.
     chord_only = .false.
     if (present(reuse)) chord_only = reuse
-    if (chord_only) then
-       njac = 0
-       itmax = min(st%itnw, reuse_max_its + 1)
-    end if
-    last = huge(1.0_dp)
+    if (chord_only) njac = 0
+    du_last = huge(1.0_dp)
+    dp_last = huge(1.0_dp)
     if (present(near_singular)) then
        if (near_singular) then
           itmax = 4 * st%itnw
@@ -578,12 +575,16 @@ contains
              dp_ = 0.0_dp
           end if
        end if
-       if (chord_only .and. it > 1 .and. max(du, dp_) > reuse_contraction * last &
-            .and. .not. (du <= st%epsu .and. dp_ <= st%epsl)) then
-          why = 'slow chord convergence with a reused Jacobian'
-          return
+       if (chord_only) then
+          verdict = reused_chord_verdict(st, it, du, dp_, du_last, dp_last)
+          if (verdict < 0) then
+             why = 'slow chord convergence with a reused Jacobian'
+             return
+          end if
+          du_last = du
+          dp_last = dp_
+          if (verdict == 0) cycle
        end if
-       last = max(du, dp_)
        if (du <= st%epsu .and. dp_ <= st%epsl) then
           ! A Jacobian evaluated this iteration, moved by a roundoff-sized
           ! correction (an exact predictor): that of the converged point.
@@ -608,6 +609,45 @@ contains
     write (why, '(a,i0,a,es9.2,a,es9.2)') 'Newton did not converge in ', itmax, &
          ' iterations (ITNW); last relative corrections u ', du, ', par ', dp_
   end subroutine newton
+
+  ! Chord iterations on a reused Jacobian (an earlier point's) converge
+  ! linearly, at a rate rho that can be poor for one component (the
+  ! parameter next to a branch point) while the other converges: after
+  ! iteration it, -1 give up (a correction above roundoff, exact_correction
+  ! EPSU or EPSL, that did not shrink by reuse_contraction), 0 go on,
+  ! 1 converged: both remaining errors, estimated rho/(1 - rho) times the
+  ! last correction, below exact_correction EPSU (EPSL), about what a fresh
+  ! Jacobian's last correction leaves.
+  integer function reused_chord_verdict(st, it, du, dp_, du_last, dp_last) result(verdict)
+    type(settings_t), intent(in) :: st
+    integer, intent(in) :: it
+    real(dp), intent(in) :: du, dp_, du_last, dp_last
+    logical :: u_done, p_done
+    verdict = -1
+    if (it > 1) then
+       if (du > exact_correction * st%epsu .and. du > reuse_contraction * du_last) return
+       if (dp_ > exact_correction * st%epsl .and. dp_ > reuse_contraction * dp_last) return
+    end if
+    verdict = 0
+    if (it == 1) then
+       ! No rate yet: converged only if the predictor was exact.
+       u_done = du <= exact_correction * st%epsu
+       p_done = dp_ <= exact_correction * st%epsl
+    else
+       u_done = remaining(du, du_last) <= exact_correction * st%epsu
+       p_done = remaining(dp_, dp_last) <= exact_correction * st%epsl
+    end if
+    if (u_done .and. p_done) verdict = 1
+  contains
+    real(dp) function remaining(d, d_last)
+      real(dp), intent(in) :: d, d_last
+      real(dp) :: rho
+      remaining = d
+      if (d_last <= 0.0_dp) return
+      rho = min(d / d_last, reuse_contraction)
+      remaining = rho / (1.0_dp - rho) * d
+    end function remaining
+  end function reused_chord_verdict
 
   ! Tangent from the current factorisation: G_X z = 0, border row . z = 1.
   subroutine tangent(ws, x)
