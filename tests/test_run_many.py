@@ -18,7 +18,10 @@ def test_run_many_equals_sequential_runs_in_order():
     assert len(starts) == 3
     kw = dict(NMX=15, DS=0.05)
     sequential = [ch.run(s, **kw) for s in starts]
-    for executor in (None, ThreadPoolExecutor(max_workers=2)):
+    # Repeated: concurrent calls into a BLAS that is not thread-safe (the
+    # machine's serial OpenBLAS) differ from sequential ones in about half
+    # of such rounds, by 1 ulp to O(1) (docs/performance.md).
+    for executor in [None, ThreadPoolExecutor(max_workers=2), ThreadPoolExecutor(max_workers=3)] * 6:
         many = ch.run_many(starts, executor=executor, **kw)
         assert len(many) == len(starts)
         for a, b in zip(sequential, many):

@@ -11,10 +11,17 @@ main thread, the run goes on in a worker thread while the main thread waits;
 Ctrl-C sets the cancel flag the engine reads before every step, and the
 engine returns the branch so far, raised as :class:`Interrupted` (a
 ``KeyboardInterrupt``).
+
+Two engine calls run at once only if the linked BLAS/LAPACK allows
+concurrent calls (:func:`blas_thread_safe`); otherwise they take turns
+(:func:`engine_calls`).
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import functools
 import threading
 import time
 import warnings
@@ -175,7 +182,8 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
             int(mode), start.ntst, int(start.ncol), u0.shape[1],
             np.asarray(start.t, float), u0, par0, udot0, pardot0, int(label0), cancel)
     t_start = time.perf_counter()
-    interrupted = _call_cancellable(core.coathanger_api.run_continuation, args, cancel)
+    with engine_calls():
+        interrupted = _call_cancellable(core.coathanger_api.run_continuation, args, cancel)
     seconds = time.perf_counter() - t_start
     result = _branch_from_run(run, problem, icp, branch, settings, names)
     stats = RunStats(seconds=seconds, steps=int(run.nsteps), newton=int(run.nnewton),
@@ -188,6 +196,34 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
             f"{int(run.nunlocated)} event(s) seen but not located, the run went on past them; "
             f"the first: {str(_text(run.warning)).strip()}"), stacklevel=3)
     return result, stats, status, message
+
+
+@functools.lru_cache(maxsize=None)
+def blas_thread_safe() -> bool:
+    """Whether the BLAS/LAPACK linked to the extension may be called from two
+    threads at once. An OpenBLAS built SINGLE_THREADED is taken as not: its
+    buffer allocator (``blas_memory_alloc``) takes no lock unless built with
+    USE_LOCKING, which its configuration string does not say, and Debian's
+    0.3.21 serial build gives wrong numbers when two threads call
+    dgetrf/dtrsm/dgemm at once (docs/performance.md, benchmarks/blas_race.f90).
+    Other BLAS (reference, OpenBLAS with threads, MKL) are re-entrant."""
+    from . import _core
+    try:
+        config = ctypes.CDLL(_core.__file__).openblas_get_config
+    except AttributeError:   # not OpenBLAS
+        return True
+    config.restype = ctypes.c_char_p
+    return b"SINGLE_THREADED" not in config()
+
+
+_ENGINE_LOCK = threading.Lock()
+
+
+def engine_calls():
+    """Context for a compiled engine call: a process-wide lock when the BLAS
+    is not thread-safe (:func:`blas_thread_safe`), so that concurrent runs
+    take turns and give the numbers of sequential ones; else nothing."""
+    return contextlib.nullcontext() if blas_thread_safe() else _ENGINE_LOCK
 
 
 def _call_cancellable(function, args, cancel) -> bool:

@@ -316,9 +316,11 @@ def run_many(starts, executor=None, **overrides) -> list:
 
     The engine releases the GIL while it computes, so the runs go to threads
     (``executor``: a ``concurrent.futures`` executor; None: a thread pool
-    with one thread per core). Each run has its own workspace: the numbers
-    are those of sequential runs. The first run that raises re-raises here,
-    after all have ended."""
+    with one thread per core). Each run has its own workspace; the engine
+    calls overlap only if the linked BLAS is thread-safe
+    (:func:`coathanger.engine.blas_thread_safe`; the serial OpenBLAS is not,
+    and then the runs take turns): the numbers are those of sequential runs.
+    The first run that raises re-raises here, after all have ended."""
     starts = list(starts)
     if executor is None:
         from concurrent.futures import ThreadPoolExecutor

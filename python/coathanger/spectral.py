@@ -151,13 +151,15 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
     par[:len(p)] = p
 
     from . import core
+    from .engine import engine_calls
     run = core.spectrum_api.spectrum_run()
     t0 = time.perf_counter()
-    core.spectrum_api.compute_spectrum(
-        run, int(lin.ode_addr), int(lin.bc_addr), int(lin.ic_addr), lin.ndim, lin.npar, lin.nlin,
-        lin.nbc, lin.nq, ntst, ncol, u.shape[0], mesh, np.asfortranarray(u.T), par[:max(lin.npar, 1)],
-        int(count), sigma.real, sigma.imag, METHODS[method], int(bool(eigenfunctions)),
-        int(bool(estimate)), float(tol), int(bool(refine)))
+    with engine_calls():   # LAPACK inside: concurrent calls only with a thread-safe one
+        core.spectrum_api.compute_spectrum(
+            run, int(lin.ode_addr), int(lin.bc_addr), int(lin.ic_addr), lin.ndim, lin.npar, lin.nlin,
+            lin.nbc, lin.nq, ntst, ncol, u.shape[0], mesh, np.asfortranarray(u.T), par[:max(lin.npar, 1)],
+            int(count), sigma.real, sigma.imag, METHODS[method], int(bool(eigenfunctions)),
+            int(bool(estimate)), float(tol), int(bool(refine)))
     seconds = time.perf_counter() - t0
     status = int(run.status)
     if status != 0:

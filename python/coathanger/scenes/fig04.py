@@ -53,8 +53,9 @@ def compute(settings):
         stop = ({"B_stop": driver.stop_for_radius(n, FRACTION, **keep)}
                 if abs(b) > 1e-9 * max(1.0, abs(a)) else {"r_stop": r_lim})
         jobs.append((bp, n, r_lim, stop))
-    # The helical branches are independent: computed concurrently (threads:
-    # the engine releases the GIL), reported in order as if sequential.
+    # The helical branches are independent: computed in threads (the engine
+    # releases the GIL; its calls overlap only with a thread-safe BLAS, see
+    # engine.engine_calls), reported in order as if sequential.
     pool = ThreadPoolExecutor(max_workers=max(1, min(len(jobs), os.cpu_count() or 1)))
     try:
         futures = [pool.submit(driver.helical_branch, bp, n, constants=dict(consts), **stop)
