@@ -35,7 +35,7 @@ from collections.abc import MutableMapping
 from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
 __all__ = [
-    "ConstantsError", "Constants", "KEY_KINDS", "ALL_KEYS", "DEFAULTS",
+    "ConstantsError", "Constants", "KEY_KINDS", "ALL_KEYS", "OWN_KEYS", "DEFAULTS",
     "IGNORED_KEYS", "read_constants", "parse_constants", "parse_override",
     "parse_overrides", "validate", "suggest_key", "resolve_parameter",
     "write_constants",
@@ -66,7 +66,10 @@ KEY_KINDS: dict[str, str] = {
     **{k: _INT for k in (
         "NDIM", "IPS", "ILP", "NTST", "NCOL", "IAD", "IADS", "ISP", "ISW",
         "IPLT", "NBC", "NINT", "NMX", "NPR", "MXBF", "IID", "ITMX", "ITNW",
-        "NWTN", "JAC", "NPAR", "IBR", "LAB", "IIS")},
+        "NWTN", "JAC", "NPAR", "IBR", "LAB", "IIS",
+        # coathanger's own: eigenvalues of the declared linearisation at
+        # every point (stability in PT's sign, HB/HH events), 0 = off
+        "NEIG")},
     # reals (READC RCONSTANTS)
     **{k: _REAL for k in (
         "DS", "DSMIN", "DSMAX", "RL0", "RL1", "A0", "A1", "EPSL", "EPSU",
@@ -89,6 +92,8 @@ KEY_KINDS: dict[str, str] = {
     "IREV": "intlist", "IFIXED": "intlist", "IPSI": "intlist",
 }
 ALL_KEYS: tuple[str, ...] = tuple(KEY_KINDS)
+#: The keys that are coathanger's own (AUTO-07p would refuse them).
+OWN_KEYS: tuple[str, ...] = ("NEIG",)
 
 #: Keys AUTO accepts that the coathanger BVP engine ignores.
 IGNORED_KEYS = frozenset({"NUNSTAB", "NSTAB", "IEQUIB", "ITWIST", "ISTART",
@@ -109,7 +114,7 @@ DEFAULTS: dict[str, Any] = {
     "NPAR": 36, "THL": {}, "THU": {},
     "RL0": -_HUGE, "RL1": _HUGE, "A0": -_HUGE, "A1": _HUGE,
     "UZR": {}, "UZSTOP": {}, "SP": [], "STOP": [],
-    "IIS": 3, "IBR": 0, "LAB": 0, "TY": "",
+    "IIS": 3, "IBR": 0, "LAB": 0, "TY": "", "NEIG": 0,
     "U": {}, "PAR": {}, "unames": {}, "parnames": {},
     "e": "", "s": "", "dat": "", "sv": "",
     "NUNSTAB": -1, "NSTAB": -1, "IEQUIB": 1, "ITWIST": 0, "ISTART": 5,
@@ -121,7 +126,7 @@ assert set(DEFAULTS) == set(KEY_KINDS)
 #: the engine's check_settings refuses them again).
 INT_MINIMA: dict[str, int] = {
     "NTST": 1, "NCOL": 2, "NMX": 0, "NPR": 0, "ITNW": 1, "NWTN": 0, "ITMX": 0,
-    "IAD": 0, "IADS": 0, "IBR": 0, "LAB": 0,
+    "IAD": 0, "IADS": 0, "IBR": 0, "LAB": 0, "NEIG": 0,
 }
 #: Real constants that must be > 0 (all reals must be finite: see _real).
 POSITIVE_REALS = ("DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS")
@@ -130,7 +135,7 @@ SUPPORTED_ISW = (1, -1)
 #: The engine's integers are 32-bit.
 _INT32_MAX = 2**31 - 1
 
-_TY_NAMES = ("BP", "LP", "HB", "UZ", "PD", "TR", "EP", "MX", "RG", "BT", "CP",
+_TY_NAMES = ("BP", "LP", "HB", "HH", "UZ", "PD", "TR", "EP", "MX", "RG", "BT", "CP",
              "ZH", "GH", "R1", "R2", "R3", "R4", "LPD", "LTR", "PTR", "TTR")
 
 
@@ -925,7 +930,7 @@ def _merge_names(key: str, problem: dict[int, str], given: dict[int, str],
 
 def free_parameter_count(ips: int, ndim: int, nbc: int, nint: int, isw: int = 1) -> int:
     """How many ICP entries are free: for equilibria (IPS=1) one, two when
-    a fold is continued (ISW=2); NBC + NINT - NDIM + 1 for a BVP (IPS=4)."""
+    a fold or a Hopf point is continued (ISW=2); NBC + NINT - NDIM + 1 for a BVP (IPS=4)."""
     if ips == 1:
         return 2 if isw == 2 else 1
     return nbc + nint - ndim + 1
@@ -1023,6 +1028,10 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
                   f"{ndim} + 1 = {nfree} free parameters: a BVP needs at "
                   "least NDIM - NINT boundary conditions", "NBC", nbc,
                   ndim - nint)
+    if len(icp) < nfree and c["IPS"] == 1:
+        raise err(f"ICP = {c['ICP']} gives {len(icp)} free parameter(s), but equilibria "
+                  f"need {nfree} with ISW = {c['ISW']} (two to continue an LP or HB with ISW = 2)",
+                  "ICP", c["ICP"], nfree)
     if len(icp) < nfree:
         raise err(f"ICP = {c['ICP']} gives {len(icp)} free parameter(s), but "
                   f"this BVP needs NBC + NINT - NDIM + 1 = {nbc} + {nint} - "
