@@ -308,7 +308,9 @@ def part_a(ntsts, n0, k, reps):
         r["step_per_ntst_us"] = r[STEP_KEY] / ntst * 1e6
         fl = factor_flops(18, ntst, 4)
         r["factor_mflop"] = fl["total"] / 1e6
-        r["gflops_incl_assembly"] = fl["total"] / r[STEP_KEY] / r["factorisations_per_step"] / 1e9
+        # the straight rod's steps are exact: with no test, they may reuse the Jacobian (0 factorisations)
+        nf = r["factorisations_per_step"]
+        r["gflops_incl_assembly"] = fl["total"] / r[STEP_KEY] / nf / 1e9 if nf > 0 else float("nan")
         rows.append(r)
         log(f"  a: NTST={ntst}: {r['step_s'] * 1e3:.3f} ms/step wall, {r['step_cpu_s'] * 1e3:.3f} cpu")
     return rows

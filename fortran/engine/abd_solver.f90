@@ -43,6 +43,10 @@ module abd_solver
 
   public :: abd_allocate, abd_factor, abd_solve, abd_reborder
 
+  ! Columns per block of the panel LU (eliminate_panel); measured best at
+  ! 8-16 for NDIM = 18..42, NCOL = 6 (benchmarks/condensation_panel.f90).
+  integer, parameter :: panel_block = 12
+
 contains
 
   subroutine abd_allocate(sys, ndim, ntst, ncol, nfpar, nbc, ndense)
@@ -73,26 +77,41 @@ contains
     sys%factored = .false.
   end subroutine abd_allocate
 
-  ! LU of a tall panel with partial pivoting; the rest columns and the dense
-  ! rows are reduced by it. On return rest(1:n,:) holds L11^-1 P rest (the
-  ! back-substitution rows) and rest(n+1:m,:) the reduced equations;
-  ! dpanel holds the dense multipliers W = D U11^-1.
-  subroutine eliminate_panel(m, n, panel, nrest, rest, nd, dpanel, drest, ipiv, want_det, &
+  ! LU of a tall panel w(:, 1:n) with partial pivoting; the rest columns
+  ! w(:, n+1:n+nrest) and the dense rows are reduced by it. On return
+  ! w(1:n, n+1:) holds L11^-1 P rest (the back-substitution rows) and
+  ! w(n+1:m, n+1:) the reduced equations; dpanel holds the dense multipliers
+  ! W = D U11^-1. The LU is blocked by panel_block columns, each block's
+  ! update applied to the rest columns too, as dgetrf does to its own
+  ! trailing columns: the rest's reduction is then mostly dgemm, instead of
+  ! one n x nrest dtrsm (docs/performance.md: 1.4-1.5x on the panels at
+  ! NDIM = 18..42 with the machine's OpenBLAS). The factors are dgetrf's.
+  subroutine eliminate_panel(m, n, nrest, w, nd, dpanel, drest, ipiv, want_det, &
        log_det, det_sign, info)
     integer, intent(in) :: m, n, nrest, nd
-    real(dp), intent(inout) :: panel(m, n), rest(m, nrest), dpanel(nd, n), drest(nd, nrest)
+    real(dp), intent(inout) :: w(m, n + nrest), dpanel(nd, n), drest(nd, nrest)
     integer, intent(out) :: ipiv(n), info
     logical, intent(in) :: want_det
     real(dp), intent(inout) :: log_det
     integer, intent(inout) :: det_sign
-    call dgetrf(m, n, panel, m, ipiv, info)
-    if (info /= 0) return
-    call add_pivots(n, panel, m, ipiv, want_det, log_det, det_sign)
-    call dlaswp(nrest, rest, m, 1, n, ipiv, 1)
-    call dtrsm('L', 'L', 'N', 'U', n, nrest, 1.0_dp, panel, m, rest, m)
-    if (m > n) call dgemm('N', 'N', m - n, nrest, n, -1.0_dp, panel(n + 1, 1), m, rest, m, &
-         1.0_dp, rest(n + 1, 1), m)
-    call reduce_dense(m, n, panel, nrest, rest, nd, dpanel, drest)
+    integer :: jb, b, nc
+    nc = n + nrest
+    do jb = 1, n, panel_block
+       b = min(panel_block, n - jb + 1)
+       call dgetrf(m - jb + 1, b, w(jb, jb), m, ipiv(jb), info)
+       if (info /= 0) then
+          info = info + jb - 1
+          return
+       end if
+       ipiv(jb:jb + b - 1) = ipiv(jb:jb + b - 1) + jb - 1
+       if (jb > 1) call dlaswp(jb - 1, w, m, jb, jb + b - 1, ipiv, 1)
+       call dlaswp(nc - jb - b + 1, w(1, jb + b), m, jb, jb + b - 1, ipiv, 1)
+       call dtrsm('L', 'L', 'N', 'U', b, nc - jb - b + 1, 1.0_dp, w(jb, jb), m, w(jb, jb + b), m)
+       if (m > jb + b - 1) call dgemm('N', 'N', m - jb - b + 1, nc - jb - b + 1, b, -1.0_dp, &
+            w(jb + b, jb), m, w(jb, jb + b), m, 1.0_dp, w(jb + b, jb + b), m)
+    end do
+    call add_pivots(n, w, m, ipiv, want_det, log_det, det_sign)
+    call reduce_dense(m, n, w, nrest, w(1, n + 1), nd, dpanel, drest)
   end subroutine eliminate_panel
 
   ! The dense rows' part of a panel elimination: W = D U11^-1, drest -= W rest(1:n,:).
@@ -168,7 +187,7 @@ contains
     ! 1. Condensation of the interior nodes of each interval.
     do j = 1, sys%ntst
        call pack_dense(sys, j - 1, j, drest)
-       call eliminate_panel(sys%ncoll, n, sys%coll(:, 1:n, j), ny, sys%coll(:, n + 1:n + ny, j), &
+       call eliminate_panel(sys%ncoll, n, ny, sys%coll(:, :, j), &
             nd, sys%dense_int(:, :, j), drest, sys%piv_c(:, j), sys%want_det, sys%log_det, &
             sys%det_sign, info)
        if (info /= 0) then
@@ -196,7 +215,7 @@ contains
          st(ndim + 1:, 3 * ndim + 1:) = sys%coll(n + 1:, n + 2 * ndim + 1:n + ny, j)
          sys%w_m(:, :, j) = sys%dense_mesh(:, :, j - 1)
          call pack_dense(sys, 0, j, drest)
-         call eliminate_panel(2 * ndim, ndim, st(:, 1:ndim), ny, st(:, ndim + 1:), nd, &
+         call eliminate_panel(2 * ndim, ndim, ny, st, nd, &
               sys%w_m(:, :, j), drest, sys%piv_m(:, j), sys%want_det, sys%log_det, &
               sys%det_sign, info)
          if (info /= 0) then
