@@ -1,3 +1,7 @@
+! Is the BLAS/LAPACK safe to call from two threads at once? Two OpenMP threads
+! each repeat one condensation panel (dgetrf, dlaswp, dtrsm, dgemm) on their own
+! matrices and count the repeats that differ from their first result.
+! gfortran -O2 -fopenmp blas_race.f90 -llapack -lblas; ./a.out M N 4
 program race
   use omp_lib
   implicit none
