@@ -5,7 +5,7 @@
 module continuation
   use coathanger_kinds, only: dp
   use problem_interface, only: problem_t
-  use abd_solver, only: abd_system, abd_allocate, abd_factor, abd_solve
+  use abd_solver, only: abd_system, abd_allocate, abd_factor, abd_solve, abd_reborder
   use collocation, only: collocation_t, collocation_setup, collocation_set_mesh, &
        collocation_evaluate, node_block
   use mesh, only: adapt_and_interpolate, interpolate_solution, uniform_mesh
@@ -15,7 +15,7 @@ module continuation
        status_mx, status_nan, status_input, status_singular, status_cancelled
   use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
        events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
-       singular_at_zero, spectral, spectrum_tests, count_unstable
+       singular_at_zero, test_det, spectral, spectrum_tests, count_unstable
   use spectrum, only: linear_problem_t, pencil_t, eigen_result_t, assemble_pencil, &
        eigs_shift_invert, spec_ok, spec_singular
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan, ieee_is_finite
@@ -50,6 +50,13 @@ module continuation
      integer :: nfpar = 0, ndense = 0, nevents = 0
      type(event_t), allocatable :: events(:)
      integer :: nnewton = 0, nfactor = 0
+     ! Steps may start from the last step's Jacobian (only re-bordered with
+     ! the new continuation row) when no test reads the factorisation.
+     logical :: reuse_allowed = .false.
+     ! The last Newton solve ended with a Jacobian evaluated at the iterate
+     ! its last correction (<= EPSU) started from: the factorisation is
+     ! that of the converged point, as a refactorisation there would give.
+     logical :: factor_at_solution = .false.
      ! The problem's linearisation (NEIG > 0), and the spectra that failed.
      type(linear_problem_t) :: lp
      integer :: neig = 0, nspecfail = 0
@@ -57,6 +64,16 @@ module continuation
   end type workspace_t
 
   public :: run_branch
+
+  ! Jacobian reuse across steps (no test reading the factorisation): the
+  ! next step reuses it if this one converged within reuse_max_its
+  ! iterations; a reused one is dropped when the u or the parameter
+  ! correction shrinks by less than reuse_contraction.
+  integer, parameter :: reuse_max_its = 2
+  real(dp), parameter :: reuse_contraction = 0.2_dp
+  ! A converged correction below exact_correction * EPSU (EPSL) leaves the
+  ! factorisation it was computed with as that of the solution.
+  real(dp), parameter :: exact_correction = 1.0e-2_dp
 
 contains
 
@@ -83,7 +100,7 @@ contains
     real(dp) :: ds
     integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty
     integer, allocatable :: nfound(:)
-    logical :: ok, stop_now, pinned, confirm, unlocated
+    logical :: ok, stop_now, pinned, confirm, unlocated, reuse_next
     type(point_t) :: xa
     type(test_value), allocatable :: told(:)
     integer :: last_event
@@ -124,6 +141,7 @@ contains
     allocate(nfound(ws%nevents))
     nfound = 0
     last_event = 0
+    reuse_next = .false.
 
     select case (mode)
     case (start_fresh, start_fresh_restart)
@@ -157,9 +175,10 @@ contains
        return
     end select
     call normalise(ws, st, x)
-    ! Reference test values with the continuation row the steps will use.
+    ! Reference test values with the continuation row the steps will use:
+    ! the Jacobian at x is factored, only the border row is new.
     call set_arclength_row(ws, st, x, 0.0_dp)
-    call refactor(ws, prob, st, x, ok, why)
+    call reborder(ws, ok, why)
     if (.not. ok) then
        call record_fail(rec, merge(status_nan, status_singular, index(why, 'NaN') > 0), &
             'could not factor the Jacobian at the starting point: '//trim(why))
@@ -195,8 +214,23 @@ contains
           xnew%u = x%u + ds * x%udot
           xnew%par(st%icp) = x%par(st%icp) + ds * x%pdot
           call set_arclength_row(ws, st, x, ds)
-          call newton(ws, prob, st, xnew, nit, ok, why)
+          ok = .false.
+          if (reuse_next) then
+             ! Chord iterations with the last Jacobian, bordered with this
+             ! step's row; on slow convergence, a fresh Jacobian below.
+             call reborder(ws, ok, why)
+             if (ok) call newton(ws, prob, st, xnew, nit, ok, why, reuse=.true.)
+             if (.not. ok) then
+                xnew%u = x%u + ds * x%udot
+                xnew%par = x%par
+                xnew%par(st%icp) = x%par(st%icp) + ds * x%pdot
+             end if
+          end if
+          if (.not. ok) then
+             call newton(ws, prob, st, xnew, nit, ok, why)
+          end if
           if (ok) exit
+          reuse_next = .false.
           ds = 0.5_dp * ds
           ! Written so that a NaN step ends the halving too.
           if (.not. (abs(ds) >= st%dsmin)) then
@@ -243,6 +277,9 @@ contains
        last_event = 0
 
        stop_now = .false.
+       ! Reuse the Jacobian on the next step while Newton converges fast
+       ! (not after an event: location and confirmation refactor elsewhere).
+       reuse_next = ws%reuse_allowed .and. ev == 0 .and. .not. confirm .and. nit <= reuse_max_its
        ! Locate the first event of the step; one that cannot be located (or a
        ! spectral test that only jumped) is passed, and the next event crossed
        ! in the same step, if any, is taken instead.
@@ -320,6 +357,7 @@ contains
          if (steps_since_adapt >= st%iad .and. ev == 0) then
             steps_since_adapt = 0
             call adapt(ws, prob, st, x, tau)
+            reuse_next = .false.   ! the factors are of the old mesh
          end if
       end if
     end subroutine after_step
@@ -363,6 +401,8 @@ contains
     allocate(ws%dx(prob%ndim, nnodes), ws%dxp(ws%nfpar), ws%cu(prob%ndim, nnodes), ws%cp(ws%nfpar))
     call event_table(st, ws%events)
     ws%nevents = size(ws%events)
+    ws%sys%want_det = any(ws%events%test == test_det)
+    ws%reuse_allowed = .not. any(uses_factorisation(ws%events))
   end subroutine workspace_setup
 
   ! The starting point on the run's discretisation (interpolated if needed).
@@ -425,28 +465,54 @@ contains
     type(point_t), intent(in) :: x
     logical, intent(in) :: jacobian
     integer, intent(out) :: info
-    integer :: i, kind, j, c, nd
+    integer :: nd
     nd = ws%ndense
     call collocation_evaluate(ws%col, prob, x%u, x%par, st%icp, jacobian, ws%sys, &
          ws%r_coll, ws%r_bc, ws%r_dense)
     ws%r_dense(nd) = sum(ws%cu * x%u) + sum(ws%cp * x%par(st%icp)) - ws%beta
     info = 0
     if (.not. jacobian) return
-    ws%sys%dense_mesh(nd, :, :) = 0.0_dp
-    do i = 1, ws%col%nnodes
-       call node_block(ws%col, i, kind, j, c)
-       if (kind == 0) then
-          ws%sys%dense_mesh(nd, :, j) = ws%cu(:, i)
-       else
-          ws%sys%dense_int(nd, c + 1:c + prob%ndim, j) = ws%cu(:, i)
-       end if
-    end do
-    ws%sys%dense_p(nd, :) = ws%cp
+    call put_border_row(ws, ws%sys%dense_int, ws%sys%dense_mesh, ws%sys%dense_p)
     ! A NaN in the matrix surfaces as a NaN determinant or correction.
     call abd_factor(ws%sys, info)
     if (ieee_is_nan(ws%sys%log_det)) info = -2
     ws%nfactor = ws%nfactor + 1
   end subroutine evaluate_system
+
+  ! The continuation row (ws%cu, ws%cp) as the last dense row.
+  subroutine put_border_row(ws, dense_int, dense_mesh, dense_p)
+    type(workspace_t), intent(in) :: ws
+    real(dp), intent(inout) :: dense_int(:,:,:), dense_mesh(:,:,0:), dense_p(:,:)
+    integer :: i, kind, j, c, nd, ndim
+    nd = ws%ndense
+    ndim = size(ws%cu, 1)
+    dense_mesh(nd, :, :) = 0.0_dp
+    do i = 1, ws%col%nnodes
+       call node_block(ws%col, i, kind, j, c)
+       if (kind == 0) then
+          dense_mesh(nd, :, j) = ws%cu(:, i)
+       else
+          dense_int(nd, c + 1:c + ndim, j) = ws%cu(:, i)
+       end if
+    end do
+    dense_p(nd, :) = ws%cp
+  end subroutine put_border_row
+
+  ! The factored Jacobian bordered with the current continuation row
+  ! (abd_reborder); not ok if the final system is singular.
+  subroutine reborder(ws, ok, why)
+    type(workspace_t), intent(inout) :: ws
+    logical, intent(out) :: ok
+    character(len=*), intent(out) :: why
+    integer :: info
+    call put_border_row(ws, ws%sys%dense_int0, ws%sys%dense_mesh0, ws%sys%dense_p0)
+    call abd_reborder(ws%sys, info)
+    if (ieee_is_nan(ws%sys%log_det)) info = -2
+    ok = info == 0 .or. info == -1
+    why = ''
+    if (info == -2) why = 'NaN in the Jacobian'
+    if (info > 0) why = 'no factorisation to border'
+  end subroutine reborder
 
   ! Factor the system at x with its current border row; not ok on a NaN or
   ! a singular elimination panel (an exactly singular final system, a BP
@@ -479,7 +545,7 @@ contains
 
   ! Newton (Jacobian updated in the first NWTN iterations, chord after) on the
   ! bordered system; with refactor, the factorisation is that of the converged point.
-  subroutine newton(ws, prob, st, x, nit, ok, why, refactor, near_singular)
+  subroutine newton(ws, prob, st, x, nit, ok, why, refactor, near_singular, reuse)
     type(workspace_t), intent(inout) :: ws
     type(problem_t), intent(in) :: prob
     type(settings_t), intent(in) :: st
@@ -491,9 +557,12 @@ contains
     ! Near a branch point Newton converges only linearly: full Newton and
     ! four times ITNW iterations there.
     logical, intent(in), optional :: near_singular
-    integer :: it, info, itmax, njac, stalled
-    real(dp) :: du, dp_, umax, pmax, best_du
-    logical :: jac
+    ! Chord iterations on the factorisation in place (an earlier point's
+    ! Jacobian, re-bordered): see reused_chord_verdict.
+    logical, intent(in), optional :: reuse
+    integer :: it, info, itmax, njac, stalled, verdict
+    real(dp) :: du, dp_, umax, pmax, best_du, du_last, dp_last
+    logical :: jac, chord_only
     ok = .false.
     why = ''
     nit = 0
@@ -501,6 +570,12 @@ contains
     njac = max(1, st%nwtn)
     best_du = huge(1.0_dp)
     stalled = 0
+    ws%factor_at_solution = .false.
+    chord_only = .false.
+    if (present(reuse)) chord_only = reuse
+    if (chord_only) njac = 0
+    du_last = huge(1.0_dp)
+    dp_last = huge(1.0_dp)
     if (present(near_singular)) then
        if (near_singular) then
           itmax = 4 * st%itnw
@@ -510,8 +585,12 @@ contains
     do it = 1, itmax
        jac = it <= njac
        call evaluate_system(ws, prob, st, x, jac, info)
-       if (residual_has_nan(ws) .or. info == -2) then
+       if (residual_has_nan(ws)) then
           why = 'NaN in the right-hand side, boundary or integral conditions'
+          return
+       end if
+       if (info == -2) then
+          why = 'NaN in the Jacobian'
           return
        end if
        if (info /= 0) then
@@ -546,12 +625,27 @@ contains
              dp_ = 0.0_dp
           end if
        end if
+       if (chord_only) then
+          verdict = reused_chord_verdict(st, it, du, dp_, du_last, dp_last)
+          if (verdict < 0) then
+             why = 'slow chord convergence with a reused Jacobian'
+             return
+          end if
+          du_last = du
+          dp_last = dp_
+          if (verdict == 0) cycle
+       end if
        if (du <= st%epsu .and. dp_ <= st%epsl) then
+          ! A Jacobian evaluated this iteration, moved by a roundoff-sized
+          ! correction (an exact predictor): that of the converged point.
+          ws%factor_at_solution = jac .and. du <= exact_correction * st%epsu &
+               .and. dp_ <= exact_correction * st%epsl
           ! Regular steps reuse the last factorisation (as AUTO does) for
           ! the tangent and the tests; event location refactors here.
           ok = .true.
           if (.not. present(refactor)) return
           if (.not. refactor) return
+          if (ws%factor_at_solution) return
           call evaluate_system(ws, prob, st, x, .true., info)
           if (residual_has_nan(ws) .or. info == -2) then
              why = 'NaN at the converged point'
@@ -565,6 +659,45 @@ contains
     write (why, '(a,i0,a,es9.2,a,es9.2)') 'Newton did not converge in ', itmax, &
          ' iterations (ITNW); last relative corrections u ', du, ', par ', dp_
   end subroutine newton
+
+  ! Chord iterations on a reused Jacobian (an earlier point's) converge
+  ! linearly, at a rate rho that can be poor for one component (the
+  ! parameter next to a branch point) while the other converges: after
+  ! iteration it, -1 give up (a correction above roundoff, exact_correction
+  ! EPSU or EPSL, that did not shrink by reuse_contraction), 0 go on,
+  ! 1 converged: both remaining errors, estimated rho/(1 - rho) times the
+  ! last correction, below exact_correction EPSU (EPSL), about what a fresh
+  ! Jacobian's last correction leaves.
+  integer function reused_chord_verdict(st, it, du, dp_, du_last, dp_last) result(verdict)
+    type(settings_t), intent(in) :: st
+    integer, intent(in) :: it
+    real(dp), intent(in) :: du, dp_, du_last, dp_last
+    logical :: u_done, p_done
+    verdict = -1
+    if (it > 1) then
+       if (du > exact_correction * st%epsu .and. du > reuse_contraction * du_last) return
+       if (dp_ > exact_correction * st%epsl .and. dp_ > reuse_contraction * dp_last) return
+    end if
+    verdict = 0
+    if (it == 1) then
+       ! No rate yet: converged only if the predictor was exact.
+       u_done = du <= exact_correction * st%epsu
+       p_done = dp_ <= exact_correction * st%epsl
+    else
+       u_done = remaining(du, du_last) <= exact_correction * st%epsu
+       p_done = remaining(dp_, dp_last) <= exact_correction * st%epsl
+    end if
+    if (u_done .and. p_done) verdict = 1
+  contains
+    real(dp) function remaining(d, d_last)
+      real(dp), intent(in) :: d, d_last
+      real(dp) :: rho
+      remaining = d
+      if (d_last <= 0.0_dp) return
+      rho = min(d / d_last, reuse_contraction)
+      remaining = rho / (1.0_dp - rho) * d
+    end function remaining
+  end function reused_chord_verdict
 
   ! Tangent from the current factorisation: G_X z = 0, border row . z = 1.
   subroutine tangent(ws, x)
