@@ -157,7 +157,7 @@ CASES = [
          "one line naming the key, exit != 0, no traceback, no hang (DS=nan hung forever; "
          "NTST=1e8 killed the interpreter)", C + "test_cli_gives_one_clear_line_and_never_hangs"),
     Case("settings", "non-finite or out-of-range values in a constants file (EPSL=-1, EPSS=nan, "
-         "ISW=2, NTST=3e9, ...)", "a c. file with the bad line appended",
+         "ISW=3, NTST=3e9, ...)", "a c. file with the bad line appended",
          "ConstantsError naming key, file and line", C + "test_bad_values_name_key_file_and_line"),
     Case("settings", "non-finite PAR / UZR values, negative THL", "ch.run('exp', c=..., PAR={1: inf})",
          "ConstantsError naming the key", C + "test_uzr_and_par_values_must_be_finite"),

@@ -170,7 +170,7 @@ def test_too_much_memory_is_refused_before_allocating():
 PYTHON_REFUSES = [
     ("DS", "nan"), ("DSMAX", "nan"), ("DSMIN", "inf"), ("DS", "0"), ("DSMIN", "0.5"),
     ("EPSL", "-1"), ("EPSU", "0"), ("EPSS", "nan"), ("ITNW", "0"), ("NMX", "-1"),
-    ("NWTN", "-2"), ("ISW", "2"), ("NPR", "-5"), ("RL0", "nan"), ("A1", "-1.7976931348623157e308"),
+    ("NWTN", "-2"), ("ISW", "3"), ("NPR", "-5"), ("RL0", "nan"), ("A1", "-1.7976931348623157e308"),
     ("NTST", "3000000000"), ("NTST", "100000000"),
 ]
 

@@ -194,16 +194,18 @@ def _compile_and_load(stem_name, what, source, workdir, fflags):
         raise CompileError(f"could not load {so}: {exc}") from exc
 
 
-def compile_problem(model, workdir=None, fflags=None) -> CompiledProblem:
+def compile_problem(model, workdir=None, fflags=None, source=None) -> CompiledProblem:
     """Generate, compile (cached) and load a model's problem module.
 
     ``workdir``: cache directory (default :func:`cache_dir`).  The shared
     object is named ``problem_NAME-HASH.so``; HASH covers the generated source,
     the compiler and its flags, so an unchanged model is compiled only once.
+    ``source``: the model's generated module, when the caller has it already
+    (generating a large model takes minutes: coathanger.folds keeps it).
     """
-    from .symbolic.fortran import generate_fortran  # sympy is imported only here
-
-    source = generate_fortran(model)
+    if source is None:
+        from .symbolic.fortran import generate_fortran  # sympy is imported only here
+        source = generate_fortran(model)
     lib, so = _compile_and_load(f"problem_{model.name}", f"problem {model.name!r}", source, workdir, fflags)
     return CompiledProblem(model.name, model, model.ndim, model.nbc, model.nint, model.npar,
                            model.unames, model.parnames, lib, so, source)

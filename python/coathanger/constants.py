@@ -127,6 +127,8 @@ INT_MINIMA: dict[str, int] = {
 POSITIVE_REALS = ("DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS")
 #: ISW values the engine supports: 1 (continue) and -1 (switch at a BP).
 SUPPORTED_ISW = (1, -1)
+#: Problem types whose folds ISW = 2 continues (equilibria, BVPs: coathanger.equilibria, .folds).
+FOLD_IPS = (1, 4)
 #: The engine's integers are 32-bit.
 _INT32_MAX = 2**31 - 1
 
@@ -1082,9 +1084,9 @@ def _check_ranges(c: Constants, err) -> None:
     if c["NCOL"] > 7:
         raise err(f"NCOL = {c['NCOL']} (expected 2 <= NCOL <= 7)", "NCOL",
                   c["NCOL"], "2..7")
-    if c["ISW"] not in SUPPORTED_ISW and not (c["ISW"] == 2 and c["IPS"] == 1):
-        raise err(f"ISW = {c['ISW']} is not supported (expected ISW = 1, or "
-                  "-1 to switch branches at a BP)", "ISW", c["ISW"],
+    if c["ISW"] not in SUPPORTED_ISW and not (c["ISW"] == 2 and c["IPS"] in FOLD_IPS):
+        raise err(f"ISW = {c['ISW']} is not supported (expected ISW = 1, "
+                  "-1 to switch branches at a BP, or 2 at an LP)", "ISW", c["ISW"],
                   SUPPORTED_ISW)
     for key in POSITIVE_REALS:
         if not c[key] > 0:
