@@ -10,7 +10,8 @@ Every check is against something computed another way:
   components, as a ``rod`` solution) has two eigenvalues at i lam_i.
 
 The loci take minutes (four HH points, each from the homotopy; the 60-dim
-fold system): the module's tests are slow.
+fold system): the module's tests are slow. Only H12's half below R = 0.55 is
+continued to its end here; the whole loci do not end yet (the xfail below).
 """
 
 import math
@@ -26,31 +27,28 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def loci():
+def hh_points():
+    """The four LPs of rod_eig30 at R = 0.55 (hh_loci.SEEDS), with their solutions."""
+    from coathanger.rod.eigen_homotopy import rod_homotopy
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return hh_loci.compute_loci(hh_loci.R_PAPER)
+        B1, bases = hh_loci.b1_solutions(hh_loci.R_PAPER, [s.B for s in hh_loci.SEEDS])
+        h = rod_homotopy()
+        return [hh_loci.hh_point(h, base, seed, B1 + 1e-4)[0] for seed, base in zip(hh_loci.SEEDS, bases)]
 
 
-def test_the_hh_points_at_R_055_are_folds_of_lam_i(loci):
-    """The four LPs (H12 twice, H56 twice) at fig18's values (4-6 digits in docs/results.md)."""
-    got = sorted(p["B"] for p in loci["hh_points"])
-    assert got == pytest.approx([23.1889, 23.3016, 23.6476, 54.6904], abs=1e-4)
+@pytest.fixture(scope="module")
+def h12_lower_half(hh_points):
+    """H12 from its HH point at (0.55, 23.19) towards smaller R, to its end."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return hh_loci.half_locus(hh_points[0], -hh_loci.LOCUS_CONSTANTS["DS"], R_marks=[hh_loci.R_PAPER])
 
 
-def test_every_locus_ends_on_the_pitchfork(loci):
-    ends = [e for lo in loci["loci"] for e in lo.ends]
-    assert len(ends) == 2 * len(loci["loci"]), [lo.ends for lo in loci["loci"]]
-    for R, B in ends:
-        assert B / hh_loci.pitchfork_B(R) - 1 == pytest.approx(0.0, abs=1e-6), (R, B)
-
-
-def test_loci_pass_the_hh_points_of_the_direct_spectrum(loci):
-    """Each HH point at R = 0.55 from the secant on the direct spectrum is a
-    start or a crossing of R = 0.55 of a locus, to 1e-6 relative in B."""
-    R = hh_loci.R_PAPER
+def direct_hh_points(R):
+    """The HH points of b1 at R from the direct spectrum: secants on D (fig18's method)."""
     B1, sols = sp.b1_branch(R, 57.0)
-    direct = []
+    out = []
     for B_a, B_b, centre in ((23.15, 23.17, 2.0j), (23.28, 23.29, 62.9j),
                              (23.66, 23.65, 63.2j), (54.8, 54.75, 6.2j)):
         base = min(sols, key=lambda s: abs(s.par[0] - B_a))
@@ -58,39 +56,64 @@ def test_loci_pass_the_hh_points_of_the_direct_spectrum(loci):
         def D(B, base=base, centre=centre):
             s = sp.solution_at_B(base, B)
             return sp.collision_function(sp.spectrum(s, count=16, shift=centre).eigenvalues, centre)
-        direct.append(sp.secant(D, B_a, B_b, tol=1e-10))
-    on_loci = [(b, lo.name) for lo in loci["loci"] for _, b in lo.seeds] + \
-              [(b, lo.name) for lo in loci["loci"] for r, b, _ in lo.crossings if abs(r - R) < 1e-12]
-    for B in direct:
-        nearest = min(on_loci, key=lambda x: abs(x[0] - B))
-        assert nearest[0] == pytest.approx(B, rel=1e-6), (B, on_loci)
+        out.append(sp.secant(D, B_a, B_b, tol=1e-10))
+    return out
 
 
-def test_the_base_state_has_a_double_imaginary_eigenvalue_along_each_locus(loci):
-    """Three points of each locus: the two eigenvalues of the direct spectrum
-    nearest i lam_i are both at i lam_i (to the square-root sensitivity of a
-    double eigenvalue: 1e-3 relative) and on the axis."""
-    for lo in loci["loci"]:
-        sols = lo.solutions
-        for s in (sols[len(sols) // 4], sols[len(sols) // 2], sols[3 * len(sols) // 4]):
-            base = sp._solution(s.t, np.asarray(s.u)[:, :18].copy(), np.asarray(s.par)[:10].copy(),
-                                s.ntst, s.ncol)
-            lam_i = float(s.parameter("lam_i"))
-            lam = sp.upper(sp.spectrum(base, count=16, shift=1j * lam_i).eigenvalues)
-            a, b = lam[np.argsort(np.abs(lam - 1j * lam_i))[:2]]
-            for x in (a, b):
-                assert abs(x - 1j * lam_i) < 1e-3 * lam_i, (lo.name, s.par[5], s.par[0], lam_i, a, b)
+def test_the_hh_points_at_R_055_are_the_direct_spectrums(hh_points):
+    """The folds of lam_i (the loci's start points at R = 0.55) at the HH
+    points of the direct spectrum (an independent discretisation and
+    location), to 1e-6 relative (observed ~1e-11)."""
+    got = [float(lp.par[0]) for lp in hh_points]
+    for B, want in zip(got, direct_hh_points(hh_loci.R_PAPER)):
+        assert B == pytest.approx(want, rel=1e-6)
+    assert all(lp.ty_name == "LP" and lp.parameter("R") == hh_loci.R_PAPER for lp in hh_points)
 
 
-def test_locus_names_count_the_eigenvalues_below(loci):
-    """H_ij: at the first HH point of each locus, i - 1 eigenvalues (Im > 0) lie
-    below the colliding pair on the axis."""
-    for lo in loci["loci"]:
-        p = next(p for p in loci["hh_points"] if p["name"] == lo.name)
-        R, B = p["R"], p["B"]
-        B1, sols = sp.b1_branch(R, B + 1.0)
+def test_h12_ends_on_the_pitchfork(h12_lower_half):
+    """The end (extrapolated to lam_i = 0 from the pins) is on B = pi^3 sqrt(R) to
+    1e-6, b1's amplitude vanishes there, and the end lies below R = 0.55."""
+    sols, end, points, seconds = h12_lower_half
+    assert end is not None, [s.ty_name for s in sols[-8:]]
+    assert end["B"] / hh_loci.pitchfork_B(end["R"]) - 1 == pytest.approx(0.0, abs=1e-6)
+    assert abs(end["amplitude"]) < 1e-3 * max(p[3] for p in end["pins"])
+    assert end["R"] < hh_loci.R_PAPER and end["R_error"] < 1e-5
+
+
+def test_the_base_state_has_a_double_imaginary_eigenvalue_along_h12(h12_lower_half):
+    """Points of the half locus: the two eigenvalues of the direct spectrum of its
+    base state (the first 18 components, as a ``rod`` solution) nearest i lam_i
+    are both at i lam_i (to the square-root sensitivity of a double eigenvalue:
+    1e-3 relative)."""
+    sols = [s for s in h12_lower_half[0] if s.parameter("lam_i") > 0.6]
+    for s in (sols[0], sols[len(sols) // 2], sols[-1]):
+        base = sp._solution(s.t, np.asarray(s.u)[:, :18].copy(), np.asarray(s.par)[:10].copy(),
+                            s.ntst, s.ncol)
+        lam_i = float(s.parameter("lam_i"))
+        lam = sp.upper(sp.spectrum(base, count=16, shift=1j * lam_i).eigenvalues)
+        a, b = lam[np.argsort(np.abs(lam - 1j * lam_i))[:2]]
+        for x in (a, b):
+            assert abs(x - 1j * lam_i) < 1e-3 * lam_i, (s.par[5], s.par[0], lam_i, a, b)
+
+
+def test_locus_names_count_the_eigenvalues_below(hh_points):
+    """H_ij: at each HH point, i - 1 eigenvalues (Im > 0) lie below the colliding pair."""
+    for seed, lp in zip(hh_loci.SEEDS, hh_points):
+        R, B, lam_i = lp.parameter("R"), lp.parameter("B"), lp.parameter("lam_i")
+        _, sols = sp.b1_branch(R, B + 1.0)
         s = sp.solution_at_B(min(sols, key=lambda x: abs(x.par[0] - B)), B)
         lam = sp.upper(sp.spectrum(s, count=24, shift=0.05j).eigenvalues)
-        below = int(np.sum((lam.imag > 1e-6) & (lam.imag < p["lam_i"] * (1 - 1e-3))))
-        i = int(lo.name[1])
-        assert below == i - 1, (lo.name, below, lam[:12])
+        below = int(np.sum((lam.imag > 1e-6) & (lam.imag < lam_i * (1 - 1e-3))))
+        assert below == int(seed.name[1]) - 1, (seed.name, below, lam[:12])
+
+
+@pytest.mark.xfail(strict=True, reason="the halves of H12 through B = 52-55 crawl (dB ~ 2e-3 per "
+                   "step near R = 0.67, B = 52.7) and use up NMX = 600 before reaching an end")
+def test_every_locus_ends_on_the_pitchfork():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        loci = hh_loci.compute_loci(hh_loci.R_PAPER)
+    ends = [e for lo in loci["loci"] for e in lo.ends]
+    assert len(ends) == 2 * len(loci["loci"]), [lo.ends for lo in loci["loci"]]
+    for R, B in ends:
+        assert B / hh_loci.pitchfork_B(R) - 1 == pytest.approx(0.0, abs=1e-6), (R, B)

@@ -55,7 +55,7 @@ SEEDS = (Seed("H12", 23.1, 2.0, +1), Seed("H12", 56.0, 6.2, -1),
          Seed("H56", 23.25, 63.0, +1), Seed("H56", 23.7, 63.3, -1))
 
 #: the locus runs (arclength in B, R, lam_i and the 60 components)
-LOCUS_CONSTANTS = {"ILP": 0, "ISP": 0, "STOP": [], "NMX": 600, "DS": 0.05, "DSMAX": 5.0,
+LOCUS_CONSTANTS = {"ILP": 0, "ISP": 0, "STOP": [], "NMX": 600, "NPR": 1, "DS": 0.05, "DSMAX": 5.0,
                    "DSMIN": 1e-7, "EPSL": 1e-11, "EPSU": 1e-11}
 
 
@@ -223,7 +223,7 @@ def compute_loci(R=R_PAPER, seeds=SEEDS, constants=None):
         lo.amplitude = [amplitude(s) for s in ordered]
         # where the locus crosses the start R again (UZ points): the other HH points there
         lo.crossings = [[float(s.par[5]), float(s.par[0]), float(s.par[slot])]
-                        for s in ordered if s.ty_name == "UZ"]
+                        for s in ordered if s.ty_name == "UZ" and abs(s.par[5] - R) <= 1e-9 * R]
         loci.append(lo)
     for p in hh:
         p.pop("solution")
