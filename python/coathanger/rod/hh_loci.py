@@ -129,6 +129,32 @@ class Locus:
                 "seconds_per_point": self.seconds / max(self.points, 1)}
 
 
+#: the locus runs go in pieces of PIECE_NMX steps, rescaled in between (_rescaled)
+PIECE_NMX, MAX_PIECES = 150, 8
+
+
+def _rescaled(sol):
+    """A locus solution with the eigenfunction v_i scaled to max |v_i| = 1 (nu_i
+    with it: the system is linear in v_i) and the null vector's eigen part
+    with it, (v, d_lam_i) renormalised: the same point of the locus."""
+    from ..results import Solution, auto_l2norm
+    names = {v: k for k, v in sol.parnames.items()}
+    u, par = np.array(sol.u, float), np.array(sol.par, float)
+    n = 18                                   # rod states; then v_i (12), then the null vector (30)
+    c = 1.0 / np.max(np.abs(u[:, n:n + 12]))
+    u[:, n:n + 12] *= c
+    u[:, n + 12 + n:] *= c                   # the null vector's v_i part
+    par[names["nu_i"] - 1] *= c
+    norm = math.hypot(auto_l2norm(sol.t, u[:, n + 12:], sol.ncol), par[names["d_lam_i"] - 1])
+    u[:, n + 12:] /= norm
+    par[names["d_lam_i"] - 1] /= norm
+    out = Solution(label=sol.label, ty=sol.ty, pt=sol.pt, branch=sol.branch, ntst=sol.ntst,
+                   ncol=sol.ncol, t=sol.t, u=u, par=par, icp=list(sol.icp),
+                   unames=dict(sol.unames), parnames=dict(sol.parnames))
+    out.problem, out.constants, out.max_label = sol.problem, sol.constants, sol.max_label
+    return out
+
+
 #: lam_i where a locus run stops near its end, and the values it is pinned at
 #: there for the extrapolation to lam_i = 0 (the end; see half_locus)
 END_APPROACH = 0.5
@@ -148,14 +174,27 @@ def half_locus(lp, ds, R_marks=(), **constants):
     smallest pins gives the extrapolation's error estimate).
 
     Returns (solutions in order, end dict or None, points, seconds)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        d = run(lp, ISW=2, ICP=["B", "R"], **{**LOCUS_CONSTANTS, "DS": ds, "UZR": {"R": list(R_marks)},
-                                                 "UZSTOP": {"lam_i": [END_APPROACH]}, **constants})
-    br = d[0]
-    sols, points, seconds = list(br.solutions), len(br), br.stats.seconds
-    last = sols[-1]
-    if last.ty_name != "UZ" or abs(last.parameter("lam_i") - END_APPROACH) > 1e-9:
+    sols, points, seconds = [], 0, 0.0
+    start, kw = lp, {"ISW": 2, "ICP": ["B", "R"], "DS": ds}
+    for _ in range(MAX_PIECES):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            d = run(start, **{**LOCUS_CONSTANTS, "NMX": PIECE_NMX, "UZR": {"R": list(R_marks)},
+                              "UZSTOP": {"lam_i": [END_APPROACH]}, **kw, **constants})
+        br = d[0]
+        sols.extend(br.solutions if not sols else br.solutions[1:])
+        points, seconds = points + len(br), seconds + br.stats.seconds
+        last = sols[-1]
+        if last.ty_name == "UZ" and abs(last.parameter("lam_i") - END_APPROACH) < 1e-9:
+            break
+        if last.ty_name != "EP" or last.pardot is None:
+            return sols, None, points, seconds
+        # the eigenfunction (its measure nu_i fixed) grows along the locus and with
+        # it the eigen part of the null vector, so that the steps shrink: rescale
+        start = _rescaled(last)
+        kw = {"ISW": 1, "ICP": list(last.icp),
+              "DS": float(np.copysign(LOCUS_CONSTANTS["DS"], last.pardot[0]))}
+    else:
         return sols, None, points, seconds
     icp = list(last.icp)
     slot = {v: k for k, v in last.parnames.items()}["lam_i"]
