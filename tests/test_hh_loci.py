@@ -107,8 +107,8 @@ def test_locus_names_count_the_eigenvalues_below(hh_points):
         assert below == int(seed.name[1]) - 1, (seed.name, below, lam[:12])
 
 
-@pytest.mark.xfail(strict=True, reason="the halves of H12 through B = 52-55 crawl (dB ~ 2e-3 per "
-                   "step near R = 0.67, B = 52.7) and use up NMX = 600 before reaching an end")
+@pytest.mark.xfail(strict=True, reason="H12 from (0.55, 23.19) to larger R stops at a singular point "
+                   "of the fold system near (R, B) = (0.6622, 52.764), not analysed (docs/loci.md)")
 def test_every_locus_ends_on_the_pitchfork():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
