@@ -16,14 +16,13 @@ from __future__ import annotations
 import numpy as np
 import sympy
 
-from .folds import check_lp_restart, oriented, tangent_names
 from .symbolic import Model
 
 
 def fold_model(model: Model) -> Model:
     """The extended system of a fold of ``model``'s equilibria (see the module)."""
     n = model.ndim
-    vnames = tangent_names(model)
+    vnames = [f"v_{x}" for x in model.unames]
     jac = sympy.Matrix(model.f).jacobian(list(model.u))
 
     def bc(u0, u1, p):
@@ -50,7 +49,8 @@ def null_vector(problem, u, par) -> np.ndarray:
     """The unit null vector of F_u at a fold (its smallest singular direction)."""
     _, dfdu = problem.eval_func(np.asarray(u, float), np.asarray(par, float), ijac=1)
     _, _, vt = np.linalg.svd(np.asarray(dfdu, float))
-    return oriented(vt[-1])
+    v = vt[-1]
+    return v if v[np.argmax(abs(v))] > 0 else -v
 
 
 def continue_fold(problem, start_sol, consts, *, strict=False):
@@ -59,9 +59,13 @@ def continue_fold(problem, start_sol, consts, *, strict=False):
     (u, v) on the embedding's mesh."""
     from .compile import compile_problem
     from .results import Solution
-    from .runner import ALGEBRAIC_NCOL, ALGEBRAIC_NTST, run
+    from .runner import ALGEBRAIC_NCOL, ALGEBRAIC_NTST, RunError, run
 
-    check_lp_restart(start_sol, consts["ICP"], "for equilibria")
+    if start_sol is None or start_sol.ty_name != "LP":
+        raise RunError("ISW = 2 for equilibria continues a fold: restart from an LP (IRS = its label), "
+                       f"not {'a fresh start' if start_sol is None else start_sol.ty_name or 'a regular point'}")
+    if len(consts["ICP"]) < 2:
+        raise RunError(f"ISW = 2 continues a fold in two parameters: ICP = {consts['ICP']} names one")
     extended = compile_problem(fold_model(problem.model))
     u = np.asarray(start_sol.u, float)[0]
     par = np.asarray(start_sol.par, float)

@@ -216,11 +216,14 @@ def run(source=None, c=None, *, s=None, strict: bool = False, **overrides) -> Bi
         start_sol, store_max_label = _find_solution(s, consts["IRS"], consts.source)
 
     algebraic = consts["IPS"] == 1
-    if consts["ISW"] == 2:
+    if algebraic and consts["ISW"] == 2:
         # the fold continued in two parameters: its own extended system
         from .equilibria import continue_fold
+        return continue_fold(prob, start_sol, consts, strict=strict)
+    if consts["ISW"] == 2:
+        # a fold of a BVP continued in two parameters (coathanger.folds)
         from .folds import continue_fold_bvp
-        return (continue_fold if algebraic else continue_fold_bvp)(prob, start_sol, consts, strict=strict)
+        return continue_fold_bvp(prob, start_sol, consts, strict=strict)
     nfree = free_parameter_count(consts["IPS"], prob.ndim, prob.nbc, prob.nint)
     icp = [int(i) for i in consts["ICP"]][:nfree]
     # Equilibria are the BVP u' = 0 with NDIM conditions F(u(0), p) = 0
