@@ -256,6 +256,10 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         # the fold or Hopf point continued in two parameters: its own extended system
         from .equilibria import continue_special
         return continue_special(prob, start_sol, consts, strict=strict)
+    if consts["ISW"] == 2:
+        # a fold of a BVP continued in two parameters (coathanger.folds)
+        from .folds import continue_fold_bvp
+        return continue_fold_bvp(prob, start_sol, consts, strict=strict)
     nfree = free_parameter_count(consts["IPS"], prob.ndim, prob.nbc, prob.nint)
     icp = [int(i) for i in consts["ICP"]][:nfree]
     # Equilibria are the BVP u' = 0 with NDIM conditions F(u(0), p) = 0
