@@ -25,10 +25,13 @@ from coathanger.engine import node_coordinates
 from coathanger.problems import rod as rod_model
 from coathanger.results import Solution
 from coathanger.rod import exact
+from coathanger.rod import linearisation as lin
 
-#: the end condition names of the checks -> (problem, LINBC); None: the paper's default
-ENDS = {"paper": ("rod", -1.0), "pin": ("rod", 0.0), "centre": ("rod", 1.0), "slide": ("rod", 2.0),
-        "int": ("rod_int", -1.0)}
+#: the end condition names of the checks -> (problem, LINBC); "paper": the default (as ENDBC);
+#: "centre_M1": (per:bc12) linearised in M1^t = (1 + gamma lam) m1 (rod.linearisation.LINBC_CENTRE_M1)
+ENDS = {"paper": ("rod", float(lin.LINBC_AS_ENDBC)), "pin": ("rod", float(lin.LINBC_PIN)),
+        "centre": ("rod", float(lin.LINBC_CENTRE)), "slide": ("rod", float(lin.LINBC_SLIDE)),
+        "centre_M1": ("rod", float(lin.LINBC_CENTRE_M1)), "int": ("rod_int", float(lin.LINBC_AS_ENDBC))}
 
 
 def rod_par(**params) -> np.ndarray:
@@ -152,23 +155,3 @@ def off_axis(lam, tol=1e-7):
     """The eigenvalues (Im >= 0) with |Re lam| > tol."""
     lam = upper(lam)
     return lam[np.abs(lam.real) > tol]
-
-
-def centring_in_M1_linearisation():
-    """The rod's linearisation with (per:bc12) written in the moment M1^t = (1 + gamma lam) m1
-    instead of the curvature kappa1^t = m1 (row 12 with LINBC = 1; equal for gamma = 0).
-    The statics' centring condition is written with k1 = M1 (rod.py, and AUTO users'
-    equations); linearising that form puts (1 + gamma lam) on m1. Compiled at run time
-    (the derivation ~15 s CPU, the compile ~a minute)."""
-    import sympy
-    from coathanger.rod.linearisation import VNAMES, linearisation
-    from coathanger.symbolic import Linearisation
-    lin = linearisation("rod")
-    gamma = lin.model.p.damping
-    j = VNAMES.index("m1")
-    Bb = [sympy.Matrix(b).copy() for b in lin.Bb]
-    c0, c1 = Bb[0][11, j], Bb[1][11, j]
-    Bb[1][11, j] = c1 + gamma * c0
-    Bb[2][11, j] = Bb[2][11, j] + gamma * c1
-    return Linearisation(lin.model, VNAMES, lin.E, lin.L, lin.Ba, Bb, name="rod_centre_M1",
-                         doc="rod, (per:bc12) linearised in M1^t")

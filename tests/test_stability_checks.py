@@ -257,17 +257,15 @@ def test_undamped_whirl_centring_condition_is_not_hamiltonian():
     assert np.max(np.abs(cplx.real)) < 1e-8
 
 
-@pytest.mark.slow   # derives and compiles a linearisation at run time (minutes on a loaded machine)
+@pytest.mark.slow
 def test_hopf_at_the_papers_omega_with_the_centring_row_in_M1():
     """Why the paper's Hopf is at omega ~ 1.75 and ours (kappa1^t) at 2.43: with the
-    centring row linearised in M1^t = (1 + gamma lam) kappa1^t (the statics' k1 = M1) the
-    crossing on b1 at B = 35, gamma = 0.05 moves to 1.75 < omega_H < 1.85."""
-    import coathanger
-    lin = sp.centring_in_M1_linearisation()
-
+    centring row linearised in M1^t = (1 + gamma lam) kappa1^t (the statics' k1 = M1,
+    LINBC = LINBC_CENTRE_M1) the crossing on b1 at B = 35, gamma = 0.05 moves to
+    1.75 < omega_H < 1.85."""
     def f(w):
-        s = sp.with_params(sp.helix_solution(1, 35.0, omega=w, damping=0.05), LINBC=1.0)
-        lam = coathanger.spectrum(s, count=6, shift=3j, linearisation=lin, estimate=False).eigenvalues
+        s = sp.helix_solution(1, 35.0, omega=w, damping=0.05)
+        lam = sp.spectrum(s, "centre_M1", count=6, shift=3j).eigenvalues
         return float(np.max(lam[np.abs(lam.imag) > 1e-6].real))
     assert f(0.0) < -0.1 and f(1.5) < 0 < f(2.0)
     w = sp.secant(f, 1.75, 2.0, tol=1e-10)

@@ -12,7 +12,8 @@ director components in {e1, e2, e3}).  Parameters (slot: name = default)::
 
 damping (the paper's viscoelastic gamma; Fortran names are case-blind, so
 not "gamma" beside "Gamma") and LINBC (the linearisation's last end
-condition: negative = as ENDBC, else 0, 1, 2 as ENDBC's) do not enter the
+condition: negative = as ENDBC, else 0, 1, 2 as ENDBC's, 3 the centring
+condition linearised in M1 instead of the curvature) do not enter the
 statics; they are read by the linearisation (coathanger.rod.linearisation).
 
 Curvatures: k1 = M1, k2 = M2/R, k3 = 2 M3/(Gamma (1+R)).  Lab-frame force and

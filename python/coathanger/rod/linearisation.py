@@ -14,8 +14,11 @@ Public, stable names (other modules build on them):
 * :func:`state_perturbation` ``(u, p, v, lam)``: the 18 components of
   delta u (x, F, M, d_ij perturbations) for a perturbation v: the map used by
   the derivation, exposed for checks and for the extended eigenvalue systems.
-* :data:`LINBC_AS_ENDBC`, :data:`LINBC_PIN`, :data:`LINBC_CENTRE`, :data:`LINBC_SLIDE`:
-  values of the parameter LINBC that selects the last boundary condition.
+* :data:`LINBC_AS_ENDBC`, :data:`LINBC_PIN`, :data:`LINBC_CENTRE`, :data:`LINBC_SLIDE`,
+  :data:`LINBC_CENTRE_M1`: values of the parameter LINBC that selects the last
+  boundary condition (LINBC_CENTRE_M1: the centring row linearised in the moment,
+  M1^t = (1 + damping lambda) m1, the statics' k1 = M1; it reproduces the
+  paper's Hopf point, docs/results.md).
 
 The system is E(lambda) v' = L(lambda) v with E = diag(1 (9 times),
 1 + damping lambda (3 times)); its 12 boundary conditions (``rod``) or 11 and
@@ -51,13 +54,15 @@ from ..problems import get_model, rod
 from ..symbolic import Linearisation, Model
 
 __all__ = ["VNAMES", "linearisation", "state_perturbation",
-           "LINBC_AS_ENDBC", "LINBC_PIN", "LINBC_CENTRE", "LINBC_SLIDE"]
+           "LINBC_AS_ENDBC", "LINBC_PIN", "LINBC_CENTRE", "LINBC_SLIDE", "LINBC_CENTRE_M1"]
 
 VNAMES = ("xt", "yt", "zt", "alpha1", "alpha2", "alpha3",
           "Ft1", "Ft2", "Ft3", "m1", "m2", "m3")
 
 #: LINBC values: the last condition at s = 1 of the linearised ``rod``
 LINBC_AS_ENDBC, LINBC_PIN, LINBC_CENTRE, LINBC_SLIDE = -1, rod.ENDBC_PIN, rod.ENDBC_CENTRE, rod.ENDBC_SLIDE
+#: the centring condition with the statics' k1 = M1 perturbed (M1^t = (1 + damping lam) m1)
+LINBC_CENTRE_M1 = 3
 
 _E3 = sympy.Matrix([0, 0, 1])
 
@@ -219,9 +224,12 @@ def _linear_bcs(model, lam, va, vb, with_end):
     rows = common[0:6] + common[12:17]
     end = None
     if with_end:
-        # the centring condition's k1 is the curvature kappa_1 (eq:radius), not M_1
-        end = [_first_order([rod.end_condition(pb, p, e, k1=kb[0])], delta)[0]
-               for e in (rod.ENDBC_PIN, rod.ENDBC_CENTRE, rod.ENDBC_SLIDE)]
+        # LINBC 0-2: the centring condition's k1 is the curvature kappa_1 (eq:radius);
+        # LINBC 3: rod.py's default k1 = M1, perturbed in the moment (1 + damping lam) m1
+        forms = [rod.end_condition(pb, p, e, k1=kb[0])
+                 for e in (rod.ENDBC_PIN, rod.ENDBC_CENTRE, rod.ENDBC_SLIDE)]
+        forms.append(rod.end_condition(pb, p, rod.ENDBC_CENTRE))
+        end = [_first_order([f], delta)[0] for f in forms]
     return rows, end
 
 
@@ -243,15 +251,16 @@ def _coeff_matrices(rows, syms, lam, negate=False):
 
 
 def _select(p, forms):
-    """LINBC < 0: as ENDBC; else by LINBC (thresholds 1/2, 3/2 as rod.py)."""
-    if forms[0] == forms[1] == forms[2]:
+    """forms: LINBC = 0, 1, 2, 3.  LINBC < 0: as ENDBC (0, 1, 2, thresholds 1/2, 3/2 as
+    rod.py); else by LINBC (thresholds 1/2, 3/2, 5/2)."""
+    if all(f == forms[0] for f in forms):
         return forms[0]
-    half, three_halves = sympy.Rational(1, 2), sympy.Rational(3, 2)
-
-    def pick(q):
-        return sympy.Piecewise((forms[0], q < half), (forms[1], q < three_halves), (forms[2], True))
-
-    return sympy.Piecewise((pick(p.ENDBC), p.LINBC < 0), (pick(p.LINBC), True))
+    half, three_halves, five_halves = (sympy.Rational(k, 2) for k in (1, 3, 5))
+    as_endbc = sympy.Piecewise((forms[0], p.ENDBC < half), (forms[1], p.ENDBC < three_halves),
+                               (forms[2], True))
+    by_linbc = sympy.Piecewise((forms[0], p.LINBC < half), (forms[1], p.LINBC < three_halves),
+                               (forms[2], p.LINBC < five_halves), (forms[3], True))
+    return sympy.Piecewise((as_endbc, p.LINBC < 0), (by_linbc, True))
 
 
 _CACHE = {}
@@ -262,8 +271,8 @@ def linearisation(problem="rod"):
     """The Linearisation of ``"rod"`` or ``"rod_int"`` (a name or that Model).
 
     ``rod``: 12 boundary conditions, the last one selected by PAR LINBC
-    (negative: as ENDBC; 0 y^t(1) = 0, 1 linearised centring, 2 linearised
-    sliding F(1).e2 = 0).  ``rod_int``: 11 boundary conditions and the
+    (negative: as ENDBC; 0 y^t(1) = 0, 1 linearised centring in kappa1^t,
+    2 linearised sliding F(1).e2 = 0, 3 linearised centring in M1^t).  ``rod_int``: 11 boundary conditions and the
     integral condition int_0^1 y^t ds = 0.
     """
     model = get_model(problem) if isinstance(problem, str) else problem
@@ -288,7 +297,7 @@ def linearisation(problem="rod"):
     if with_end:
         ends = [_coeff_matrices([e], vb, lam) for e in end]
         Ba = [b.col_join(sympy.zeros(1, 12)) for b in Ba]
-        Bb = [b.col_join(sympy.Matrix([[_select(model.p, [ends[f][k][0, j] for f in range(3)])
+        Bb = [b.col_join(sympy.Matrix([[_select(model.p, [ends[f][k][0, j] for f in range(len(ends))])
                                          for j in range(12)]])) for k, b in enumerate(Bb)]
     else:
         delta = sympy.Symbol("delta")
