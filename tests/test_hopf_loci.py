@@ -66,7 +66,7 @@ def test_extended_start_has_the_measures_and_the_eigenfunction():
 
 @pytest.fixture(scope="module")
 def locus_005_from_B30():
-    return loci.hopf_locus(0.05, B_start=30.0)
+    return loci.hopf_locus(0.05, B_start=30.0, omegas=np.linspace(2.2, 3.0, 5))
 
 
 @pytest.mark.slow
@@ -102,8 +102,11 @@ def test_damped_loci_end_on_the_pitchfork(gamma):
     ls = loci.hopf_loci(gamma)
     assert ls
     for L in ls:
-        pf = [e for e in L.ends if e.kind == "pitchfork"]
-        assert pf and all(e.rel_B_error < 1e-6 and e.mirror_gap < 1e-7 for e in pf)
+        if not L.ends:      # a closed curve (gamma = 0.01, the second pair at omega < 0)
+            assert np.min(L.lam_i) > 1.0 and np.max(L.omega) < 0
+        else:
+            pf = [e for e in L.ends if e.kind == "pitchfork"]
+            assert pf and all(e.rel_B_error < 1e-6 and e.mirror_gap < 1e-7 for e in pf)
         dist, re = _direct_check(L, every=12)
         assert dist < 1e-8 and re < 1e-8
 

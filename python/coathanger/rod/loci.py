@@ -136,8 +136,11 @@ def hopf_points_at_B(B, gamma, omegas, *, linbc=lin.LINBC_AS_ENDBC, count=6, shi
     def re(w):
         s = b1_solution(w, B, gamma=gamma, linbc=linbc, ntst=ntst, ncol=ncol)
         return float(_critical(_spectrum(s, count, shift).eigenvalues).real)
+
+    def re_or_nan(w):      # nan where b1 does not exist (B below B_1(omega))
+        return re(w) if B > exact.branch_point(1, omega=w) else math.nan
     omegas = np.asarray(omegas, float)
-    vals = [re(w) for w in omegas]
+    vals = [re_or_nan(w) for w in omegas]
     out = []
     for k in range(len(omegas) - 1):
         if vals[k] == 0.0 or vals[k] * vals[k + 1] < 0:
@@ -211,8 +214,9 @@ class End:
     extended system: it is extrapolated from the engine's located points (UZ, lam_i
     pinned) at lam_i = END_LAM_I.  ``kind``: ``"pitchfork"`` (b1's amplitude -> 0,
     B -> B_1(omega)), ``"zero"`` (on b1 away from the pitchfork: a Takens-Bogdanov
-    point, where b1 has a static zero eigenvalue) or ``"bound"`` (not an end: the run
-    stopped at B = B_max).  ``pins``: [(lam_i, omega, B, theta)] of the located points.
+    point, where b1 has a static zero eigenvalue), ``"bound"`` (not an end: the run
+    stopped at B = B_max) or ``"closed"`` (not an end: the locus is a closed curve,
+    back at its start, with lam_i away from 0; HopfLocus.ends is then empty).  ``pins``: [(lam_i, omega, B, theta)] of the located points.
     """
     kind: str
     omega: float
@@ -279,6 +283,12 @@ def _direction(start, ds, dsmax, nmx, constants, end_lam_i, B_max, B_marks=(35.0
             UZSTOP={"lam_i": [last], "B": [B_max]}, **c)
     sols = list(d[0].solutions)
     stop = sols[-1] if sols else None
+    w0, B0 = _p(start, "omega"), _p(start, "B")
+    back = [k for k, s in enumerate(sols) if k > 0 and s.ty_name == "UZ"
+            and abs(_p(s, "B") - B0) < 1e-9 and abs(_p(s, "omega") - w0) < 1e-6]
+    if back:      # a closed curve (lam_i stays away from 0): one revolution
+        keep = sols[:back[0] + 1]
+        return keep, End("closed", w0, B0, exact.branch_point(1, omega=w0)), len(keep)
     if stop is None or stop.ty_name != "UZ":
         raise RuntimeError(f"Hopf locus: the run did not reach lam_i = 0 ({d.message or 'NMX'}; "
                            f"last point omega = {_p(stop, 'omega') if stop else '?'})")
@@ -323,7 +333,7 @@ def undamped_locus(B_values, *, linbc=lin.LINBC_AS_ENDBC, delta=1e-4):
 
 
 def hopf_locus(gamma, linbc=lin.LINBC_AS_ENDBC, *, B_start=35.0, omegas=None, start=None,
-               ds=0.2, dsmax=3.0, nmx=400, end_lam_i=END_LAM_I, B_max=B_MAX, B_marks=(35.0,),
+               ds=0.2, dsmax=3.0, nmx=150, end_lam_i=END_LAM_I, B_max=B_MAX, B_marks=(35.0,),
                constants=None):
     """The Hopf locus on b1 through the Hopf point at load ``B_start``, in (omega, B).
 
@@ -333,7 +343,8 @@ def hopf_locus(gamma, linbc=lin.LINBC_AS_ENDBC, *, B_start=35.0, omegas=None, st
     the first Hopf point of :func:`hopf_points_at_B` over ``omegas`` (default 0.05..4),
     or ``start`` = (omega_H, lam) given.  The locus is continued in both directions on
     rod_eig42 (ICP = [omega, B, lam_i], lam_r = 0, nu_r + i nu_i = 1) until lam_i
-    reaches 0 at each end (:class:`End`), with UZ points at the loads ``B_marks`` and 35.
+    reaches 0 at each end (:class:`End`) or B_max, or, on a closed curve, until it is back
+    at the start; with UZ points at the loads ``B_marks``, 35 and ``B_start``.
     Returns a :class:`HopfLocus`.
     """
     import time
@@ -355,11 +366,14 @@ def hopf_locus(gamma, linbc=lin.LINBC_AS_ENDBC, *, B_start=35.0, omegas=None, st
     if abs(spec.eigenvalues[k] - lam) > 1e-8 * max(1.0, abs(lam)):
         raise RuntimeError(f"hopf_locus: the eigenvalue {lam} is not in the spectrum at the start")
     st = extended_start(base, spec.eigenvalues[k], spec.eigenfunctions[k])
-    marks = tuple(B_marks) + (35.0,)
+    marks = tuple(B_marks) + (35.0, B_start)
     up, end_up, n_up = _direction(st, ds, dsmax, nmx, constants, end_lam_i, B_max, marks)
-    down, end_down, n_down = _direction(st, -ds, dsmax, nmx, constants, end_lam_i, B_max, marks)
-    sols = down[::-1] + up[1:]
-    ends = [end_down, end_up]
+    if end_up.kind == "closed":
+        sols, ends, n_down = up, [], 0
+    else:
+        down, end_down, n_down = _direction(st, -ds, dsmax, nmx, constants, end_lam_i, B_max, marks)
+        sols = down[::-1] + up[1:]
+        ends = [end_down, end_up]
     arr = lambda f: np.array([f(s) for s in sols])  # noqa: E731
     return HopfLocus(gamma=float(gamma), linbc=float(linbc), omega=arr(lambda s: _p(s, "omega")),
                      B=arr(lambda s: _p(s, "B")), lam_i=arr(lambda s: _p(s, "lam_i")),

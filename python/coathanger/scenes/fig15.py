@@ -69,7 +69,7 @@ def loci_of(linbc):
                         "ends": [[e.omega, e.B] for e in L.ends if e.kind == "pitchfork"],
                         "zero_ends": [[e.omega, e.B] for e in L.ends if e.kind == "zero"],
                         "end_B1_rel_error": [e.rel_B_error for e in L.ends if e.kind == "pitchfork"],
-                        "end_kinds": [e.kind for e in L.ends],
+                        "end_kinds": [e.kind for e in L.ends], "closed": not L.ends,
                         "start": {"omega": L.start[0], "B": L.start[1], "lam_i": L.start[2].imag},
                         "points": L.points, "seconds": L.seconds, "method": "rod_eig42 continuation"})
     return out
