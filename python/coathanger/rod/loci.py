@@ -202,6 +202,9 @@ def extended_start(sol, lam, v, nu=1.0 + 0.0j):
 END_LAM_I = (0.2, 0.1, 0.05)
 #: the loci are followed up to this load at most (the undamped one, omega = 0, has no upper end)
 B_MAX = 120.0
+#: a run back at its start whose helix angle fell below this on the way passed the pitchfork
+#: (theta = 0) and retraced on the mirrored helix
+MIRROR_THETA = 0.1
 #: an end with a helix angle below this is on the pitchfork (b1's amplitude -> 0)
 PITCHFORK_THETA = 1e-2
 
@@ -215,8 +218,11 @@ class End:
     pinned) at lam_i = END_LAM_I.  ``kind``: ``"pitchfork"`` (b1's amplitude -> 0,
     B -> B_1(omega)), ``"zero"`` (on b1 away from the pitchfork: a Takens-Bogdanov
     point, where b1 has a static zero eigenvalue), ``"bound"`` (not an end: the run
-    stopped at B = B_max) or ``"closed"`` (not an end: the locus is a closed curve,
-    back at its start, with lam_i away from 0; HopfLocus.ends is then empty).  ``pins``: [(lam_i, omega, B, theta)] of the located points.
+    stopped at B = B_max), ``"closed"`` (not an end: the locus is a closed curve,
+    back at its start, with lam_i away from 0; HopfLocus.ends is then empty) or
+    ``"mirror"`` (the pitchfork reached with lam_i != 0: the run passed theta = 0 onto
+    the mirrored helix and came back; the end is the computed point of smallest theta,
+    NOT located: B_1(omega) holds only to O(theta^2)).  ``pins``: [(lam_i, omega, B, theta)] of the located points.
     """
     kind: str
     omega: float
@@ -286,8 +292,18 @@ def _direction(start, ds, dsmax, nmx, constants, end_lam_i, B_max, B_marks=(35.0
     w0, B0 = _p(start, "omega"), _p(start, "B")
     back = [k for k, s in enumerate(sols) if k > 0 and s.ty_name == "UZ"
             and abs(_p(s, "B") - B0) < 1e-9 and abs(_p(s, "omega") - w0) < 1e-6]
-    if back:      # a closed curve (lam_i stays away from 0): one revolution
+    if back:
         keep = sols[:back[0] + 1]
+        th = np.array([helix_angle(s) for s in keep])
+        k = int(np.argmin(th))
+        if 0 < k < len(keep) - 1 and th[k] < MIRROR_THETA:
+            # back along the same (omega, B, lam_i): the run passed theta = 0 (the pitchfork,
+            # here with lam_i != 0) onto the mirrored helix and retraced; the end is near
+            # keep[k], not located (its theta is reported)
+            s = keep[k]
+            return keep[:k + 1], End("mirror", _p(s, "omega"), _p(s, "B"),
+                                     exact.branch_point(1, omega=_p(s, "omega")), theta=th[k]), len(keep)
+        # a closed curve (lam_i stays away from 0): one revolution
         return keep, End("closed", w0, B0, exact.branch_point(1, omega=w0)), len(keep)
     if stop is None or stop.ty_name != "UZ":
         raise RuntimeError(f"Hopf locus: the run did not reach lam_i = 0 ({d.message or 'NMX'}; "

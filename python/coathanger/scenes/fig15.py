@@ -68,6 +68,7 @@ def loci_of(linbc):
                         "lam_i": L.lam_i.tolist(), "theta": L.theta.tolist(),
                         "ends": [[e.omega, e.B] for e in L.ends if e.kind == "pitchfork"],
                         "zero_ends": [[e.omega, e.B] for e in L.ends if e.kind == "zero"],
+                        "unlocated_ends": [[e.omega, e.B, e.theta] for e in L.ends if e.kind == "mirror"],
                         "end_B1_rel_error": [e.rel_B_error for e in L.ends if e.kind == "pitchfork"],
                         "end_kinds": [e.kind for e in L.ends], "closed": not L.ends,
                         "start": {"omega": L.start[0], "B": L.start[1], "lam_i": L.start[2].imag},
@@ -117,6 +118,8 @@ def draw(result, path):
                 ax.plot([e[0]], [e[1]], "o", color=col, mec="k", ms=6, zorder=5)
             for e in L["zero_ends"]:
                 ax.plot([e[0]], [e[1]], "o", mfc="white", mec=col, ms=6, zorder=5)
+            for e in L.get("unlocated_ends", []):
+                ax.plot([e[0]], [e[1]], "x", color=col, ms=7, mew=2, zorder=5)
         p = result["paper"]
         ax.plot([p["omega"]], [p["B"]], "*", color="k", ms=9, zorder=6,
                 label=f"paper: Hopf at $\\omega$ ≈ {p['omega']:g}, B = {p['B']:g}, "
@@ -126,8 +129,8 @@ def draw(result, path):
         ax.set_xlim(lo, hi)
         ax.set_ylim(min(B1) - 1.0, top)
         ax.set_title(f"Hopf loci on b1: {name}\ndots: Hopf meets the pitchfork; "
-                     "open: pair meets at 0 on b1", fontsize=8.5)
-        ax.legend(fontsize=7.5, loc="upper left")
+                     "open: pair meets at 0 on b1; x: at the pitchfork, not located", fontsize=8.5)
+        ax.legend(fontsize=7.5, loc="lower right")
         ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
