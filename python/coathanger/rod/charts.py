@@ -84,15 +84,7 @@ def cell_verdict(lam):
 
 
 def _damped_spectrum(sol, count):
-    import coathanger
-    from ..spectral import SingularShiftError
-    last = None
-    for shift in DAMPED_SHIFTS:
-        try:
-            return coathanger.spectrum(sol, count=count, shift=shift, estimate=False, refine=False)
-        except SingularShiftError as exc:
-            last = exc
-    raise last
+    return stability.point_spectrum(sol, count, shifts=DAMPED_SHIFTS, refine=False)
 
 
 def omega_B_cell(omega, B, damping, *, count=DAMPED_COUNT, ntst=16, ncol=6, **params):

@@ -143,15 +143,16 @@ def solution_on_branch(branch, params, constants=None):
     return _with_par(sol, **extra)
 
 
-def point_spectrum(sol, count, *, estimate=False, refine=True):
-    """The ``count`` eigenvalues of ``sol`` nearest the origin (a Spectrum).
+def point_spectrum(sol, count, *, estimate=False, refine=True, shifts=None):
+    """The ``count`` eigenvalues of ``sol`` nearest the origin (a Spectrum), or nearest
+    the first of ``shifts`` that is not an eigenvalue.
 
     The shift is a small complex number, not 0: at a branch point 0 is an eigenvalue
     and P(0) is singular; the next shift is tried if P(shift) is singular."""
     import coathanger
     from ..spectral import SingularShiftError
     last = None
-    for shift in _SHIFTS:
+    for shift in _SHIFTS if shifts is None else shifts:
         try:
             return coathanger.spectrum(sol, count=count, shift=shift, estimate=estimate, refine=refine)
         except SingularShiftError as exc:
