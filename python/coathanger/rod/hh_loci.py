@@ -116,6 +116,7 @@ class Locus:
     amplitude: list = field(default_factory=list)
     ends: list = field(default_factory=list)
     end_details: list = field(default_factory=list)
+    stops: list = field(default_factory=list)
     seeds: list = field(default_factory=list)
     crossings: list = field(default_factory=list)
     points: int = 0
@@ -125,7 +126,7 @@ class Locus:
     def as_json(self):
         return {"name": self.name, "R": self.R, "B": self.B, "lam_i": self.lam_i,
                 "amplitude": self.amplitude, "ends": self.ends, "end_details": self.end_details,
-                "seeds": self.seeds, "crossings": self.crossings, "points": self.points, "seconds": self.seconds,
+                "stops": self.stops, "seeds": self.seeds, "crossings": self.crossings, "points": self.points, "seconds": self.seconds,
                 "seconds_per_point": self.seconds / max(self.points, 1)}
 
 
@@ -155,6 +156,10 @@ def _rescaled(sol):
     return out
 
 
+#: nu(v_i) / max |v_i| below which a locus run is stopped (half_locus): the
+#: measure of the colliding eigenfunction crosses 0 there (0.12 at H12's start)
+MEASURE_FLOOR = 1e-4
+
 #: lam_i where a locus run stops near its end, and the values it is pinned at
 #: there for the extrapolation to lam_i = 0 (the end; see half_locus)
 END_APPROACH = 0.5
@@ -173,7 +178,14 @@ def half_locus(lp, ds, R_marks=(), **constants):
     lam_i^2 at 0 (degree len(pins) - 1; the degree-one-lower fit through the
     smallest pins gives the extrapolation's error estimate).
 
-    Returns (solutions in order, end dict or None, points, seconds)."""
+    The measures nu = int exp(z)(x^t + y^t + alpha_3) of rod_eig30 are a fixed
+    functional: where the colliding eigenfunction's measure crosses 0 the fold
+    system (nu_i fixed) has no solution and the run is stopped there (below
+    MEASURE_FLOOR after a rescaling): end dict with kind "measure_zero", not
+    an end of the locus.
+
+    Returns (solutions in order, end dict (kind "pitchfork" or "measure_zero")
+    or None, points, seconds)."""
     sols, points, seconds = [], 0, 0.0
     start, kw = lp, {"ISW": 2, "ICP": ["B", "R"], "DS": ds}
     for _ in range(MAX_PIECES):
@@ -192,6 +204,14 @@ def half_locus(lp, ds, R_marks=(), **constants):
         # the eigenfunction (its measure nu_i fixed) grows along the locus and with
         # it the eigen part of the null vector, so that the steps shrink: rescale
         start = _rescaled(last)
+        ratio = abs(start.parameter("nu_i"))          # nu(v_i) / max |v_i| there
+        if ratio < MEASURE_FLOOR:
+            # the colliding eigenfunction's measure crosses 0 here: with nu_i fixed
+            # the fold system has no solution at that point and the pieces only
+            # approach it (docs/loci.md): a stop of this normalisation, not an end
+            return sols, {"kind": "measure_zero", "R": float(last.parameter("R")),
+                          "B": float(last.parameter("B")), "lam_i": float(last.parameter("lam_i")),
+                          "nu_ratio": ratio}, points, seconds
         kw = {"ISW": 1, "ICP": list(last.icp),
               "DS": float(np.copysign(LOCUS_CONSTANTS["DS"], last.pardot[0]))}
     else:
@@ -212,7 +232,7 @@ def half_locus(lp, ds, R_marks=(), **constants):
     if len(pins) < 4:
         return sols, None, points, seconds
     li2 = np.array([x.parameter("lam_i") ** 2 for x in pins])
-    end = {"pins": [[float(x.parameter("lam_i")), float(x.parameter("R")), float(x.parameter("B")),
+    end = {"kind": "pitchfork", "pins": [[float(x.parameter("lam_i")), float(x.parameter("R")), float(x.parameter("B")),
                      amplitude(x)] for x in pins]}
     for name in ("R", "B"):
         y = np.array([x.parameter(name) for x in pins])
@@ -251,9 +271,11 @@ def compute_loci(R=R_PAPER, seeds=SEEDS, constants=None):
             halves.append(sols)
             lo.points += n
             lo.seconds += sec
-            if end is not None:
+            if end is not None and end["kind"] == "pitchfork":
                 lo.ends.append([end["R"], end["B"]])
                 lo.end_details.append(end)
+            elif end is not None:
+                lo.stops.append(end)
         ordered = halves[0][::-1] + halves[1][1:]
         lo.solutions = ordered
         lo.R = [float(s.par[5]) for s in ordered]
