@@ -6,7 +6,10 @@ of an imaginary eigenvalue in ``rod_eig30``; the fold is continued in (B, R)
 B = pi^3 sqrt(R), where b1's amplitude vanishes (coathanger.rod.hh_loci).
 Loci through several HH points at R = 0.55 are one curve, drawn once. The
 pitchfork curves (n pi)^3 sqrt(R) are dotted; b1 is unstable between a locus
-and the pitchfork curve (shaded).
+and the pitchfork curve, shaded only for a locus with both ends computed.
+A run that stops where the colliding eigenfunction's measure (rod_eig30's
+normalisation) crosses 0 is marked with a cross: a stop, not an end
+(docs/loci.md).
 """
 
 import math
@@ -63,6 +66,9 @@ def draw(result, path):
             ax.add_patch(Polygon(poly, closed=True, facecolor=col, alpha=0.18, edgecolor="none"))
         ax.plot(R, B, "-", color=col, lw=1.6, label=f"$H_{{{lo['name'][1:]}}}$")
         ax.plot(ends[:, 0], ends[:, 1], "o", color=col, ms=5)
+        # where a run stopped without reaching the pitchfork (the measure's zero)
+        for st in lo.get("stops", []):
+            ax.plot(st["R"], st["B"], "x", color=col, ms=7, mew=1.6)
     ax.axvline(result["params"]["R_start"], color="0.6", lw=0.7, ls="--")
     ax.set_xlim(r_lo, r_hi)
     ax.set_ylim(0.9 * min(Bs.min(), hh_loci.pitchfork_B(r_lo)), b_top)
@@ -70,7 +76,8 @@ def draw(result, path):
     ax.set_ylabel("$B$")
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(f"Hamiltonian-Hopf loci of b1, $\\omega$ = $\\gamma$ = 0\n"
-                 f"(started at R = {result['params']['R_start']:g}, dashed; dots: ends on the pitchfork)",
+                 f"(started at R = {result['params']['R_start']:g}, dashed)\n"
+                 f"dots: ends on the pitchfork; crosses: runs stopped where $\\nu$ = 0",
                  fontsize=9)
     ax.grid(alpha=0.3)
     fig.tight_layout()
