@@ -24,14 +24,36 @@ NAME = "fig20"
 DESCRIPTION = "Hamiltonian-Hopf loci of b1 in (R, B), omega = gamma = 0, ending on B = pi^3 sqrt(R)"
 
 
+def _seeds(text):
+    """'all' or comma-separated indices into hh_loci.SEEDS."""
+    if text.strip() == "all":
+        return tuple(range(len(hh_loci.SEEDS)))
+    try:
+        idx = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        raise ValueError(f"give 'all' or indices 0..{len(hh_loci.SEEDS) - 1} into hh_loci.SEEDS") from None
+    if not idx or any(not 0 <= i < len(hh_loci.SEEDS) for i in idx):
+        raise ValueError(f"give 'all' or indices 0..{len(hh_loci.SEEDS) - 1} into hh_loci.SEEDS")
+    return idx
+
+
+SETTINGS = {"seeds": _seeds}
+
+#: the HH points started from by default (indices into hh_loci.SEEDS): see the module docstring
+DEFAULT_SEEDS = (0, 1)
+
+
 def compute(settings):
+    settings = dict(settings)
+    seeds = tuple(hh_loci.SEEDS[i] for i in settings.pop("seeds", DEFAULT_SEEDS))
     params, consts = _scene.split(settings, {"R": hh_loci.R_PAPER})
     if params["omega"] != 0.0 or params["damping"] != 0.0:
         raise ValueError(f"{NAME} is the paper's stationary undamped rod: do not --set omega or damping")
-    result = hh_loci.compute_loci(params["R"])
+    result = hh_loci.compute_loci(params["R"], seeds=seeds)
     loci = [lo.as_json() for lo in result["loci"]]
     return {"params": {"R_start": params["R"], "omega": 0.0, "damping": 0.0, "problem": "rod_eig30",
-                       "ENDBC": 1.0, "LINBC": "as ENDBC"},
+                       "ENDBC": 1.0, "LINBC": "as ENDBC",
+                       "seeds": [[x.name, x.B, x.lam_i] for x in seeds]},
             "branch_point": result["branch_point"], "hh_points": result["hh_points"], "loci": loci,
             "ends_vs_pitchfork": [[B / hh_loci.pitchfork_B(R) - 1 for R, B in lo["ends"]] for lo in loci]}
 
