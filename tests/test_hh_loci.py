@@ -11,7 +11,8 @@ Every check is against something computed another way:
 
 The loci take minutes (four HH points, each from the homotopy; the 60-dim
 fold system): the module's tests are slow. Only H12's half below R = 0.55 is
-continued to its end here; the whole loci do not end yet (the xfail below).
+continued to its end here; the whole loci do not end yet (the xfail below:
+the runs stop where the measure normalising v_i crosses 0).
 """
 
 import math
@@ -107,8 +108,9 @@ def test_locus_names_count_the_eigenvalues_below(hh_points):
         assert below == int(seed.name[1]) - 1, (seed.name, below, lam[:12])
 
 
-@pytest.mark.xfail(strict=True, reason="H12 from (0.55, 23.19) to larger R stops at a singular point "
-                   "of the fold system near (R, B) = (0.6622, 52.764), not analysed (docs/loci.md)")
+@pytest.mark.xfail(strict=True, reason="H12 from (0.55, 23.19) to larger R stops near (R, B) = "
+                   "(0.6622, 52.764), where the colliding eigenfunction's measure nu (rod_eig30's "
+                   "normalisation, nu_i fixed) crosses 0: a stop, not an end (docs/loci.md); H56 not done")
 def test_every_locus_ends_on_the_pitchfork():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
