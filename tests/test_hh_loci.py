@@ -108,6 +108,45 @@ def test_locus_names_count_the_eigenvalues_below(hh_points):
         assert below == int(seed.name[1]) - 1, (seed.name, below, lam[:12])
 
 
+def _measures_of_the_pair(sol, centre):
+    """The two eigenvalues of b1's direct spectrum nearest ``centre`` and the
+    measures nu = int exp(z)(x^t + y^t + alpha_3) ds (rod_eig30's normalisation,
+    problems/rod_eigen.py) of their eigenfunctions, each scaled to largest entry 1."""
+    spec = sp.spectrum(sol, count=8, shift=centre, eigenfunctions=True)
+    names = list(spec.vnames)
+    z_col = {v: k for k, v in sol.unames.items()}["z"] - 1
+    z = np.interp(spec.t, np.asarray(sol.t), np.asarray(sol.u)[:, z_col])
+    out = []
+    for k in np.argsort(np.abs(spec.eigenvalues - centre))[:2]:
+        v = spec.eigenfunctions[k]
+        v = v / v[np.unravel_index(np.argmax(np.abs(v)), v.shape)]
+        f = np.exp(z) * (v[:, names.index("xt")] + v[:, names.index("yt")] + v[:, names.index("alpha3")])
+        out.append((spec.eigenvalues[k], complex(np.trapezoid(f, spec.t))))
+    return out
+
+
+def test_where_h12_stops_the_pair_is_simple_and_its_measure_crosses_0():
+    """At (R, B) ~ (0.66222, 52.764), where the locus run from (0.55, 23.19)
+    stops, the direct spectrum has a simple HH (a quartet just below, two
+    eigenvalues on the axis just above, nothing else within 10 of 6.3i) whose
+    two axis eigenfunctions have measures of opposite sign (merging: 0 at the
+    HH point), while at both HH points at R = 0.55 the pair's measures have one
+    sign, opposite at the two: so the locus joining them meets nu = 0."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _, (below, above) = hh_loci.b1_solutions(0.66222, [52.70, 52.83])
+        _, (s1, s2) = hh_loci.b1_solutions(hh_loci.R_PAPER, [23.18, 54.75])
+    lam = sp.spectrum(below, count=12, shift=6.3j).eigenvalues
+    near = lam[np.abs(lam - 6.3j) < 10]
+    assert len(near) == 2 and np.all(np.abs(near.real) > 1e-3), near        # a quartet's upper half
+    (a, nu_a), (b, nu_b) = _measures_of_the_pair(above, 6.3j)
+    assert abs(a.real) < 1e-8 and abs(b.real) < 1e-8 and abs(a - b) > 1e-3, (a, b)
+    assert nu_a.real * nu_b.real < 0 and max(abs(nu_a), abs(nu_b)) < 1e-2, (nu_a, nu_b)
+    start = [nu.real for _, nu in _measures_of_the_pair(s1, 2.0j)]
+    reverse = [nu.real for _, nu in _measures_of_the_pair(s2, 6.2j)]
+    assert start[0] * start[1] > 0 and reverse[0] * reverse[1] > 0 and start[0] * reverse[0] < 0
+
+
 @pytest.mark.xfail(strict=True, reason="H12 from (0.55, 23.19) to larger R stops near (R, B) = "
                    "(0.6622, 52.764), where the colliding eigenfunction's measure nu (rod_eig30's "
                    "normalisation, nu_i fixed) crosses 0: a stop, not an end (docs/loci.md); H56 not done")
