@@ -65,8 +65,8 @@ def test_the_hh_points_at_R_055_are_the_direct_spectrums(hh_points):
     """The folds of lam_i (the loci's start points at R = 0.55) at the HH
     points of the direct spectrum (an independent discretisation and
     location), to 1e-6 relative (observed ~1e-11)."""
-    got = [float(lp.par[0]) for lp in hh_points]
-    for B, want in zip(got, direct_hh_points(hh_loci.R_PAPER)):
+    got = sorted(float(lp.par[0]) for lp in hh_points)       # SEEDS are not in B order
+    for B, want in zip(got, sorted(direct_hh_points(hh_loci.R_PAPER))):
         assert B == pytest.approx(want, rel=1e-6)
     assert all(lp.ty_name == "LP" and lp.parameter("R") == hh_loci.R_PAPER for lp in hh_points)
 
@@ -91,21 +91,34 @@ def test_the_base_state_has_a_double_imaginary_eigenvalue_along_h12(h12_lower_ha
         base = sp._solution(s.t, np.asarray(s.u)[:, :18].copy(), np.asarray(s.par)[:10].copy(),
                             s.ntst, s.ncol)
         lam_i = float(s.parameter("lam_i"))
-        lam = sp.upper(sp.spectrum(base, count=16, shift=1j * lam_i).eigenvalues)
+        # the shift beside i lam_i: at the double eigenvalue itself the operator is singular
+        lam = sp.upper(sp.spectrum(base, count=16, shift=1j * lam_i * (1 + 1e-2)).eigenvalues)
         a, b = lam[np.argsort(np.abs(lam - 1j * lam_i))[:2]]
         for x in (a, b):
             assert abs(x - 1j * lam_i) < 1e-3 * lam_i, (s.par[5], s.par[0], lam_i, a, b)
 
 
-def test_locus_names_count_the_eigenvalues_below(hh_points):
-    """H_ij: at each HH point, i - 1 eigenvalues (Im > 0) lie below the colliding pair."""
-    for seed, lp in zip(hh_loci.SEEDS, hh_points):
+def _count_below(seeds_and_points, name):
+    for seed, lp in seeds_and_points:
         R, B, lam_i = lp.parameter("R"), lp.parameter("B"), lp.parameter("lam_i")
         _, sols = sp.b1_branch(R, B + 1.0)
         s = sp.solution_at_B(min(sols, key=lambda x: abs(x.par[0] - B)), B)
         lam = sp.upper(sp.spectrum(s, count=24, shift=0.05j).eigenvalues)
         below = int(np.sum((lam.imag > 1e-6) & (lam.imag < lam_i * (1 - 1e-3))))
-        assert below == int(seed.name[1]) - 1, (seed.name, below, lam[:12])
+        assert below == int(name[1]) - 1, (seed.name, seed.B, below, lam[:12])
+
+
+def test_locus_names_count_the_eigenvalues_below_h12(hh_points):
+    """H_ij: at each HH point of H12, i - 1 = 0 eigenvalues (Im > 0) lie below the colliding pair."""
+    _count_below([(s, lp) for s, lp in zip(hh_loci.SEEDS, hh_points) if s.name == "H12"], "H12")
+
+
+@pytest.mark.xfail(strict=True, reason="at 23.30 and 23.65 five eigenvalues (Im > 0) lie below the "
+                   "pair near 63i (the quartet's 2.19i twice, 19.69i, 27.20i, 50.93i): by this count the "
+                   "pair is the 6th and 7th, the paper's 'fifth and sixth' (H56) counts differently")
+def test_locus_names_count_the_eigenvalues_below_h56(hh_points):
+    """As above for the pair near 63i the paper calls the fifth and sixth."""
+    _count_below([(s, lp) for s, lp in zip(hh_loci.SEEDS, hh_points) if s.name == "H56"], "H56")
 
 
 def _measures_of_the_pair(sol, centre):
