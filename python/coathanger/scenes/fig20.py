@@ -10,6 +10,10 @@ and the pitchfork curve, shaded only for a locus with both ends computed.
 A run that stops where the colliding eigenfunction's measure (rod_eig30's
 normalisation) crosses 0 is marked with a cross: a stop, not an end
 (docs/loci.md).
+
+By default only H12's two HH points at R = 0.55 (23.19, 54.69; SEEDS 0, 1) are
+started from: that run takes ~8 min on a shared 2-core machine. The H56 seeds
+(``--set seeds=all``) were not run to completion (docs/loci.md "Not done").
 """
 
 import math
