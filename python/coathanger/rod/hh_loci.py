@@ -241,7 +241,21 @@ def half_locus(lp, ds, R_marks=(), **constants):
         end[name], end[f"{name}_error"] = full, abs(full - low)
     amp = np.array([amplitude(x) for x in pins])
     end["amplitude"] = float(np.polyval(np.polyfit(li2, amp, len(pins) - 1), 0.0))
+    end["kind"] = end_kind(end)
     return sols, end, points, seconds
+
+
+def end_kind(end):
+    """'pitchfork' where b1's amplitude, extrapolated to lam_i = 0 like R and B,
+    vanishes (below AMPLITUDE_FLOOR times its largest value at the pins); else
+    'lam_i_zero_off_pitchfork': the pair reaches lam = 0 on a finite b1 (seen on
+    H12 from (0.55, 54.69), which runs to R -> 0: not analysed)."""
+    top = max(p[3] for p in end["pins"])
+    return "pitchfork" if abs(end["amplitude"]) < AMPLITUDE_FLOOR * top else "lam_i_zero_off_pitchfork"
+
+
+#: the amplitude at an end on the pitchfork, relative to the pins' (end_kind)
+AMPLITUDE_FLOOR = 1e-3
 
 
 def compute_loci(R=R_PAPER, seeds=SEEDS, constants=None):

@@ -8,7 +8,8 @@ Loci through several HH points at R = 0.55 are one curve, drawn once. The
 pitchfork curves (n pi)^3 sqrt(R) are dotted; b1 is unstable between a locus
 and the pitchfork curve, shaded only for a locus with both ends computed.
 A run that stops where the colliding eigenfunction's measure (rod_eig30's
-normalisation) crosses 0 is marked with a cross: a stop, not an end
+normalisation) crosses 0 is marked with a cross, one where lam_i -> 0 with b1's
+amplitude finite (off the pitchfork) with a square: stops, not ends
 (docs/loci.md).
 
 By default only H12's two HH points at R = 0.55 (23.19, 54.69; SEEDS 0, 1) are
@@ -79,9 +80,13 @@ def draw(result, path):
         b = hh_loci.pitchfork_B(rr, n)
         if b.min() < b_top:
             ax.plot(rr, b, ":", color="k", lw=1.2, label="pitchfork $(n\\pi)^3\\sqrt{R}$" if n == 1 else None)
-    for k, lo in enumerate(loci):
+    # pieces of one locus (started from different HH points, e.g. on either side of a
+    # stop) share its colour and legend entry
+    colours = {name: f"C{k}" for k, name in enumerate(dict.fromkeys(lo["name"] for lo in loci))}
+    labelled = set()
+    for lo in loci:
         R, B = np.asarray(lo["R"], float), np.asarray(lo["B"], float)
-        col = f"C{k}"
+        col = colours[lo["name"]]
         ends = np.asarray(lo["ends"], float).reshape(-1, 2)
         # the unstable region: between the locus and the pitchfork curve joining its ends
         if len(ends) == 2:
@@ -90,11 +95,16 @@ def draw(result, path):
             poly = np.vstack([np.column_stack([R, B]), np.column_stack([rp, hh_loci.pitchfork_B(rp)])[::-1]
                               if R[-1] > R[0] else np.column_stack([rp, hh_loci.pitchfork_B(rp)])])
             ax.add_patch(Polygon(poly, closed=True, facecolor=col, alpha=0.18, edgecolor="none"))
-        ax.plot(R, B, "-", color=col, lw=1.6, label=f"$H_{{{lo['name'][1:]}}}$")
+        ax.plot(R, B, "-", color=col, lw=1.6,
+                label=None if lo["name"] in labelled else f"$H_{{{lo['name'][1:]}}}$")
+        labelled.add(lo["name"])
         ax.plot(ends[:, 0], ends[:, 1], "o", color=col, ms=5)
         # where a run stopped without reaching the pitchfork (the measure's zero)
         for st in lo.get("stops", []):
-            ax.plot(st["R"], st["B"], "x", color=col, ms=7, mew=1.6)
+            if st["kind"] == "measure_zero":
+                ax.plot(st["R"], st["B"], "x", color=col, ms=7, mew=1.6)
+            else:               # lam_i -> 0 with b1's amplitude finite: not on the pitchfork
+                ax.plot(st["R"], st["B"], "s", mfc="none", color=col, ms=6, mew=1.4)
     ax.axvline(result["params"]["R_start"], color="0.6", lw=0.7, ls="--")
     ax.set_xlim(r_lo, r_hi)
     ax.set_ylim(0.9 * min(Bs.min(), hh_loci.pitchfork_B(r_lo)), b_top)
@@ -103,7 +113,8 @@ def draw(result, path):
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(f"Hamiltonian-Hopf loci of b1, $\\omega$ = $\\gamma$ = 0\n"
                  f"(started at R = {result['params']['R_start']:g}, dashed)\n"
-                 f"dots: ends on the pitchfork; crosses: runs stopped where $\\nu$ = 0",
+                 f"dots: ends on the pitchfork; crosses: runs stopped where $\\nu$ = 0;\n"
+                 f"squares: $\\lambda_i \\to 0$ off the pitchfork (b1's amplitude finite)",
                  fontsize=9)
     ax.grid(alpha=0.3)
     fig.tight_layout()
