@@ -162,7 +162,8 @@ def test_where_h12_stops_the_pair_is_simple_and_its_measure_crosses_0():
 
 @pytest.mark.xfail(strict=True, reason="H12 from (0.55, 23.19) to larger R stops near (R, B) = "
                    "(0.6622, 52.764), where the colliding eigenfunction's measure nu (rod_eig30's "
-                   "normalisation, nu_i fixed) crosses 0: a stop, not an end (docs/loci.md); H56 not done")
+                   "normalisation, nu_i fixed) crosses 0: a stop, not an end; from (0.55, 54.69) the other way "
+                   "it runs to R -> 0 with b1's amplitude finite (docs/loci.md); H56 not done")
 def test_every_locus_ends_on_the_pitchfork():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
