@@ -269,3 +269,13 @@ def test_chart_scene_on_dask_local(tmp_path):
     res = json.loads(open(out["json"]).read())
     assert res["params"]["run_on"] == "dask (local)" and res["chart"]["executor"] == "ClientExecutor"
     assert res["chart"]["unstable"] == [[False], [True]]
+
+
+def test_fig20_seeds_setting():
+    from coathanger.scenes import fig20
+    from coathanger.rod import hh_loci
+    assert _scene.parse_settings(["seeds=0,2"], fig20.SETTINGS) == {"seeds": (0, 2)}
+    assert _scene.parse_settings(["seeds=all"], fig20.SETTINGS)["seeds"] == tuple(range(len(hh_loci.SEEDS)))
+    for bad in ("seeds=9", "seeds=x"):
+        with pytest.raises(ValueError, match="--set seeds=.*indices 0..3 into hh_loci.SEEDS"):
+            _scene.parse_settings([bad], fig20.SETTINGS)
