@@ -11,7 +11,8 @@ Every check is against something computed another way:
 
 The loci take minutes (four HH points, each from the homotopy; the 60-dim
 fold system): the module's tests are slow. Only H12's half below R = 0.55 is
-continued to its end here; the whole loci do not end yet (the xfail below).
+continued to its end here; the whole loci do not end yet (the xfail below:
+the runs stop where the measure normalising v_i crosses 0).
 """
 
 import math
@@ -64,8 +65,8 @@ def test_the_hh_points_at_R_055_are_the_direct_spectrums(hh_points):
     """The folds of lam_i (the loci's start points at R = 0.55) at the HH
     points of the direct spectrum (an independent discretisation and
     location), to 1e-6 relative (observed ~1e-11)."""
-    got = [float(lp.par[0]) for lp in hh_points]
-    for B, want in zip(got, direct_hh_points(hh_loci.R_PAPER)):
+    got = sorted(float(lp.par[0]) for lp in hh_points)       # SEEDS are not in B order
+    for B, want in zip(got, sorted(direct_hh_points(hh_loci.R_PAPER))):
         assert B == pytest.approx(want, rel=1e-6)
     assert all(lp.ty_name == "LP" and lp.parameter("R") == hh_loci.R_PAPER for lp in hh_points)
 
@@ -90,25 +91,79 @@ def test_the_base_state_has_a_double_imaginary_eigenvalue_along_h12(h12_lower_ha
         base = sp._solution(s.t, np.asarray(s.u)[:, :18].copy(), np.asarray(s.par)[:10].copy(),
                             s.ntst, s.ncol)
         lam_i = float(s.parameter("lam_i"))
-        lam = sp.upper(sp.spectrum(base, count=16, shift=1j * lam_i).eigenvalues)
+        # the shift beside i lam_i: at the double eigenvalue itself the operator is singular
+        lam = sp.upper(sp.spectrum(base, count=16, shift=1j * lam_i * (1 + 1e-2)).eigenvalues)
         a, b = lam[np.argsort(np.abs(lam - 1j * lam_i))[:2]]
         for x in (a, b):
             assert abs(x - 1j * lam_i) < 1e-3 * lam_i, (s.par[5], s.par[0], lam_i, a, b)
 
 
-def test_locus_names_count_the_eigenvalues_below(hh_points):
-    """H_ij: at each HH point, i - 1 eigenvalues (Im > 0) lie below the colliding pair."""
-    for seed, lp in zip(hh_loci.SEEDS, hh_points):
+def _count_below(seeds_and_points, name):
+    for seed, lp in seeds_and_points:
         R, B, lam_i = lp.parameter("R"), lp.parameter("B"), lp.parameter("lam_i")
         _, sols = sp.b1_branch(R, B + 1.0)
         s = sp.solution_at_B(min(sols, key=lambda x: abs(x.par[0] - B)), B)
         lam = sp.upper(sp.spectrum(s, count=24, shift=0.05j).eigenvalues)
         below = int(np.sum((lam.imag > 1e-6) & (lam.imag < lam_i * (1 - 1e-3))))
-        assert below == int(seed.name[1]) - 1, (seed.name, below, lam[:12])
+        assert below == int(name[1]) - 1, (seed.name, seed.B, below, lam[:12])
 
 
-@pytest.mark.xfail(strict=True, reason="H12 from (0.55, 23.19) to larger R stops at a singular point "
-                   "of the fold system near (R, B) = (0.6622, 52.764), not analysed (docs/loci.md)")
+def test_locus_names_count_the_eigenvalues_below_h12(hh_points):
+    """H_ij: at each HH point of H12, i - 1 = 0 eigenvalues (Im > 0) lie below the colliding pair."""
+    _count_below([(s, lp) for s, lp in zip(hh_loci.SEEDS, hh_points) if s.name == "H12"], "H12")
+
+
+@pytest.mark.xfail(strict=True, reason="at 23.30 and 23.65 five eigenvalues (Im > 0) lie below the "
+                   "pair near 63i (the quartet's 2.19i twice, 19.69i, 27.20i, 50.93i): by this count the "
+                   "pair is the 6th and 7th, the paper's 'fifth and sixth' (H56) counts differently")
+def test_locus_names_count_the_eigenvalues_below_h56(hh_points):
+    """As above for the pair near 63i the paper calls the fifth and sixth."""
+    _count_below([(s, lp) for s, lp in zip(hh_loci.SEEDS, hh_points) if s.name == "H56"], "H56")
+
+
+def _measures_of_the_pair(sol, centre):
+    """The two eigenvalues of b1's direct spectrum nearest ``centre`` and the
+    measures nu = int exp(z)(x^t + y^t + alpha_3) ds (rod_eig30's normalisation,
+    problems/rod_eigen.py) of their eigenfunctions, each scaled to largest entry 1."""
+    spec = sp.spectrum(sol, count=8, shift=centre, eigenfunctions=True)
+    names = list(spec.vnames)
+    z_col = {v: k for k, v in sol.unames.items()}["z"] - 1
+    z = np.interp(spec.t, np.asarray(sol.t), np.asarray(sol.u)[:, z_col])
+    out = []
+    for k in np.argsort(np.abs(spec.eigenvalues - centre))[:2]:
+        v = spec.eigenfunctions[k]
+        v = v / v[np.unravel_index(np.argmax(np.abs(v)), v.shape)]
+        f = np.exp(z) * (v[:, names.index("xt")] + v[:, names.index("yt")] + v[:, names.index("alpha3")])
+        out.append((spec.eigenvalues[k], complex(np.trapezoid(f, spec.t))))
+    return out
+
+
+def test_where_h12_stops_the_pair_is_simple_and_its_measure_crosses_0():
+    """At (R, B) ~ (0.66222, 52.764), where the locus run from (0.55, 23.19)
+    stops, the direct spectrum has a simple HH (a quartet just below, two
+    eigenvalues on the axis just above, nothing else within 10 of 6.3i) whose
+    two axis eigenfunctions have measures of opposite sign (merging: 0 at the
+    HH point), while at both HH points at R = 0.55 the pair's measures have one
+    sign, opposite at the two: so the locus joining them meets nu = 0."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _, (below, above) = hh_loci.b1_solutions(0.66222, [52.70, 52.83])
+        _, (s1, s2) = hh_loci.b1_solutions(hh_loci.R_PAPER, [23.18, 54.75])
+    lam = sp.spectrum(below, count=12, shift=6.3j).eigenvalues
+    near = lam[np.abs(lam - 6.3j) < 10]
+    assert len(near) == 2 and np.all(np.abs(near.real) > 1e-3), near        # a quartet's upper half
+    (a, nu_a), (b, nu_b) = _measures_of_the_pair(above, 6.3j)
+    assert abs(a.real) < 1e-8 and abs(b.real) < 1e-8 and abs(a - b) > 1e-3, (a, b)
+    assert nu_a.real * nu_b.real < 0 and max(abs(nu_a), abs(nu_b)) < 1e-2, (nu_a, nu_b)
+    start = [nu.real for _, nu in _measures_of_the_pair(s1, 2.0j)]
+    reverse = [nu.real for _, nu in _measures_of_the_pair(s2, 6.2j)]
+    assert start[0] * start[1] > 0 and reverse[0] * reverse[1] > 0 and start[0] * reverse[0] < 0
+
+
+@pytest.mark.xfail(strict=True, reason="H12 from (0.55, 23.19) to larger R stops near (R, B) = "
+                   "(0.6622, 52.764), where the colliding eigenfunction's measure nu (rod_eig30's "
+                   "normalisation, nu_i fixed) crosses 0: a stop, not an end; from (0.55, 54.69) the other way "
+                   "it runs to R -> 0 with b1's amplitude finite (docs/loci.md); H56 not done")
 def test_every_locus_ends_on_the_pitchfork():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
