@@ -40,6 +40,9 @@ B_START = 35.0                      #: each locus starts at the Hopf point of b1
 UNDAMPED_B = (32.0, 35.0, 45.0, 60.0, 80.0, 100.0, 120.0)   #: gamma = 0: checked at these B
 NAMES = {lin.LINBC_AS_ENDBC: "(per:bc12) as printed, kappa1^t (default)",
          lin.LINBC_CENTRE_M1: "(per:bc12) in M1^t = (1 + gamma lam) m1 (LINBC = 3)"}
+#: the same names as plot titles (matplotlib's mathtext)
+TITLES = {lin.LINBC_AS_ENDBC: r"(per:bc12) as printed, $\kappa_1^t$ (default)",
+          lin.LINBC_CENTRE_M1: r"(per:bc12) in $M_1^t = (1 + \gamma\lambda)\, m_1$ (LINBC = 3)"}
 PAPER = {"omega": 1.75, "B": 35.0, "gamma": 0.05, "where": "Section 6.2: 'around omega = 1.75'"}
 
 
@@ -95,9 +98,9 @@ def draw(result, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    sets = [(result["loci"], "-", result["LINBC_name"])]
+    sets = [(result["loci"], "-", TITLES.get(result["LINBC"], result["LINBC_name"]))]
     if "loci_centre_M1" in result:
-        sets.append((result["loci_centre_M1"], "--", NAMES[lin.LINBC_CENTRE_M1]))
+        sets.append((result["loci_centre_M1"], "--", TITLES[lin.LINBC_CENTRE_M1]))
     fig, axes = plt.subplots(1, len(sets), figsize=(6.0 * len(sets), 4.8), squeeze=False)
     allL = [L for ls, _, _ in sets for L in ls]
     allw = np.concatenate([np.asarray(L["omega"]) for L in allL])
