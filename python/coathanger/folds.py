@@ -56,7 +56,7 @@ def check_lp_restart(start_sol, icp, what):
     """ISW = 2 continues a fold: refuse anything but an LP and fewer than two parameters."""
     from .runner import RunError
     if start_sol is None or start_sol.ty_name != "LP":
-        raise RunError(f"ISW = 2 {what} continues a fold: restart from an LP (IRS = its label), "
+        raise RunError(f"ISW = 2 {what} continues a fold: restart from an LP (IRS = its label; or from a BP for its locus), "
                        f"not {'a fresh start' if start_sol is None else start_sol.ty_name or 'a regular point'}")
     if len(icp) < 2:
         raise RunError(f"ISW = 2 continues a fold in two parameters: ICP = {list(icp)} names one")
@@ -120,9 +120,10 @@ def fold_parameters(nfpar, lp_icp, icp):
 _EXTENDED: dict = {}
 
 
-def _definition_key(model: Model, moving) -> str:
-    """A hash of what the extended module is generated from: the model's
-    equations and names, the moving slots and the generators' own source."""
+def _definition_key(model: Model, moving, functions=None) -> str:
+    """A hash of what an extended module is generated from: the model's
+    equations and names, the builder's arguments (``moving``) and the
+    generators' own source (``functions``: the fold's by default)."""
     import hashlib
     from pathlib import Path
     from .symbolic import fortran, model as model_module
@@ -134,24 +135,25 @@ def _definition_key(model: Model, moving) -> str:
         h.update(b"\0")
     for module in (fortran, model_module):
         h.update(Path(module.__file__).read_bytes())
-    for fn in (fold_bvp_model, tangent_names, direction_parname):
+    for fn in functions or (fold_bvp_model, tangent_names, direction_parname):
         h.update(inspect.getsource(fn).encode())
     return h.hexdigest()[:20]
 
 
-def extended_problem(model: Model, moving):
-    """The compiled :func:`fold_bvp_model`, made once per model and moving set.
+def compiled_extension(model: Model, build, args, prefix, functions):
+    """``build(model, args)`` compiled, once per model, builder and args.
 
     Generating its module differentiates the model twice (the rod's 60-dim
-    system: minutes), so the generated source is kept in the compile cache
-    under a hash of its definition (:func:`_definition_key`); the Model itself
-    is rebuilt (seconds) and the shared object comes from the compile cache."""
+    fold system: minutes), so the generated source is kept in the compile
+    cache as ``PREFIX_NAME-HASH.f90``, HASH of its definition
+    (:func:`_definition_key` with the builder's ``functions``); the Model
+    itself is rebuilt (seconds) and the shared object comes from the compile cache."""
     from .compile import cache_dir, compile_problem
     from .symbolic.fortran import generate_fortran
-    key = (id(model), tuple(moving))
+    key = (id(model), build, tuple(args))
     if key not in _EXTENDED:
-        extended = fold_bvp_model(model, moving)
-        path = cache_dir() / f"fold_{extended.name}-{_definition_key(model, moving)}.f90"
+        extended = build(model, args)
+        path = cache_dir() / f"{prefix}_{extended.name}-{_definition_key(model, args, functions)}.f90"
         if path.exists():
             source = path.read_text()
         else:
@@ -162,6 +164,13 @@ def extended_problem(model: Model, moving):
             os.replace(tmp, path)
         _EXTENDED[key] = (model, compile_problem(extended, source=source))
     return _EXTENDED[key][1]
+
+
+def extended_problem(model: Model, moving):
+    """The compiled :func:`fold_bvp_model`, made once per model and moving set
+    (:func:`compiled_extension`)."""
+    return compiled_extension(model, fold_bvp_model, tuple(moving), "fold",
+                              (fold_bvp_model, tangent_names, direction_parname))
 
 
 def fold_start(start_sol, extended, free, moving, nfpar):
