@@ -142,6 +142,27 @@ def test_swap_locus_and_the_fold_system_at_its_bp():
     assert r.status != 0 and "did not converge" in r.message
 
 
+def test_two_free_parameters_at_the_bp():
+    """A BP run with NFPAR = 2 (the measure nu = int u ds free too, NINT = 1):
+    ICP = [lam, L] gets nu appended, psi^T G_lam = psi^T G_nu = 0 are both
+    imposed, and the loci of BP1, BP2 keep lam L^2 = (n pi)^2, nu = 0."""
+    m = Model("sine_nu", unames=["u", "v"], parnames=["lam", "L", "nu"],
+              f=lambda u, p: [u.v, -p.lam * p.L ** 2 * sympy.sin(u.u)],
+              bc=lambda u0, u1, p: [u0.u, u1.u], ic=lambda u, p: [u.u - p.nu], start=[0, 0],
+              defaults={"L": 1.0})
+    d = ch.run(m, ICP=["lam", "nu"], DS=0.5, DSMAX=2.0, NMX=100, ISP=2, ILP=0, STOP=["BP2"],
+               **MESH, **TIGHT)
+    bps = [s for s in d[0].solutions if s.ty_name == "BP"]
+    assert len(bps) == 2
+    for n, bp in enumerate(bps, 1):
+        loc = ch.run(bp, ISW=2, ICP=["lam", "L"], NMX=200, DS=0.5, DSMAX=2.0, STOP=[], UZSTOP={"L": [0.7]})
+        b = loc[0]
+        assert loc.status == 0 and b.solutions[-1].parameter("L") == pytest.approx(0.7, abs=1e-12)
+        assert list(b.icp[:3]) == [1, 2, 3] and len(b.icp) == 3 + 2 + 1 + 1 + 2
+        assert np.max(np.abs(b.par[:, 0] * b.par[:, 1] ** 2 / (n * math.pi) ** 2 - 1)) < 1e-12
+        assert np.max(np.abs(b.par[:, 2])) < 1e-12
+
+
 def test_bp_model_generated_from_the_model():
     m = bp_bvp_model(SINE, [1])
     assert list(m.unames) == ["u", "v"] + adjoint_names(SINE)
@@ -224,3 +245,24 @@ def test_rod_int_pitchforks_in_omega_B_on_formula_B(n):
         want = np.array([exact.branch_point(n, omega=w) for w in b.par[:, 1]])
         assert np.max(np.abs(b.par[:, 0] / want - 1)) < 1e-10
         assert np.max(np.abs(slack_of(b))) < 1e-10
+
+
+def test_rod_bp_locus_from_the_command_line(tmp_path):
+    """``coathanger run rod ...`` to BP1, then ``-s s.rod IRS=BP1 ISW=2
+    ICP=['R','B']``: the b-file's points on B = pi^3 sqrt(R) (11 digits printed)."""
+    import subprocess
+    import sys
+    from coathanger.autofiles import read_diagram
+    cli = [sys.executable, "-m", "coathanger.cli", "run", "rod"]
+    first = subprocess.run(cli + ["--out", tmp_path / "d1", "ICP=[1]", "ISP=2", "ILP=0", "STOP=['BP1']",
+                                  "DS=1", "DSMAX=50", "NMX=500", "NTST=16", "NCOL=6", "IAD=0"],
+                           capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr
+    locus = subprocess.run(cli + ["-s", tmp_path / "d1" / "s.rod", "IRS=BP1", "ISW=2", "ICP=['R','B']",
+                                  "STOP=[]", "NMX=8", "DS=1", "DSMAX=5", "EPSL=1e-12", "EPSU=1e-12",
+                                  "--out", tmp_path / "d2"], capture_output=True, text=True, timeout=600)
+    assert locus.returncode == 0, locus.stderr
+    d = read_diagram(tmp_path / "d2" / "b.rod", tmp_path / "d2" / "s.rod")
+    R, B = d[0].column("R"), d[0].column("B")
+    assert len(R) == 8 and R[-1] > 1.2
+    assert np.max(np.abs(B / (math.pi ** 3 * np.sqrt(R)) - 1)) < 1e-10
