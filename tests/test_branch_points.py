@@ -163,6 +163,28 @@ def test_two_free_parameters_at_the_bp():
         assert np.max(np.abs(b.par[:, 2])) < 1e-12
 
 
+def test_sine_locus_agrees_with_auto(auto07p, tmp_path, sine_bps):
+    """AUTO-07p's own ISW = 2 at BP1 of the same emitted equations (its start
+    run, then the locus to L = 0.7): its points on lam L^2 = pi^2 to the 11
+    digits of its b-file, and its end at coathanger's."""
+    from coathanger.autofiles import read_diagram
+    from coathanger.symbolic.auto07p import auto07p_constants, generate_auto07p
+    (tmp_path / "sine_len.f90").write_text(generate_auto07p(SINE))
+    (tmp_path / "c.sine_len").write_text(auto07p_constants(SINE, dict(
+        ICP=[1], ISP=2, ILP=0, DS=0.5, DSMAX=2.0, NMX=100, STOP=["BP1"], IAD=3, **MESH, **TIGHT)))
+    auto07p.run_script(tmp_path, "r1 = run(e='sine_len', c='sine_len')\n"
+                                 "sw = run(r1('BP1'), ICP=[1, 2], ISW=2, NMX=20, STOP=[])\n"
+                                 "loc = run(sw, NMX=200, DS=0.5, DSMAX=2.0, STOP=[], UZSTOP={2: [0.7]})\n"
+                                 "save(loc, 'loc')\n")
+    a = read_diagram(tmp_path / "b.loc", tmp_path / "s.loc")[0]
+    lam, L = a.column("lam"), a.column("L")
+    assert len(lam) > 5 and L[-1] == pytest.approx(0.7, abs=1e-10)
+    assert np.max(np.abs(lam * L ** 2 / math.pi ** 2 - 1)) < 1e-10
+    ours = ch.run(sine_bps[0], ISW=2, ICP=["lam", "L"], NMX=200, DS=0.5, DSMAX=2.0, STOP=[],
+                  UZSTOP={"L": [0.7]})[0]
+    assert ours.par[-1, 0] == pytest.approx(lam[-1], rel=1e-10)
+
+
 def test_bp_model_generated_from_the_model():
     m = bp_bvp_model(SINE, [1])
     assert list(m.unames) == ["u", "v"] + adjoint_names(SINE)
