@@ -211,6 +211,9 @@ def test_a_point_that_is_not_a_bp_is_refused(sine_bps):
     moved.par[0] += 0.5                                  # lam off the BP, still typed BP
     with pytest.raises(RunError, match="no adjoint null vector"):
         ch.run(moved, ISW=2, ICP=["lam", "L"])
+    # the same through a PAR override at the restart
+    with pytest.raises(RunError, match="no adjoint null vector"):
+        ch.run(sine_bps[0], ISW=2, ICP=["lam", "L"], PAR={"L": 1.1})
 
 
 def test_isw2_at_a_bp_needs_one_more_parameter(sine_bps):

@@ -280,10 +280,16 @@ def continue_bp_bvp(problem, start_sol, consts, *, strict=False):
         raise RunError(f"ISW = 2 at a BP of {problem.name!r}: the problem has no symbolic model to "
                        "generate the BP system from")
     extended = extended_problem(problem.model, bp_icp)
+    if consts["PAR"]:
+        # PAR overrides move the point: its adjoint is looked for where it is run
+        start_sol = start_sol.copy()
+        start_sol.par = np.array(start_sol.par, float)
+        for i, v in consts["PAR"].items():
+            start_sol.par[int(i) - 1] = float(v)
     start = bp_start(problem, start_sol, extended, free, bp_icp)
     slack_slot = next(s for s, name in extended.parnames.items() if name == SLACK)
     c = consts.copy()
-    for key in ("NDIM", "NBC", "NINT", "NPAR", "IRS", "THU", "U", "unames", "parnames"):
+    for key in ("NDIM", "NBC", "NINT", "NPAR", "IRS", "THU", "U", "PAR", "unames", "parnames"):
         if key in c:
             del c[key]
     c["ISW"] = 1
