@@ -15,7 +15,7 @@ Test problems, each with a branch point kept by a symmetry, and its locus in clo
 * the rod's straight branch (coathanger.rod): its pitchforks in (R, B) at
   omega = 0 on B = (n pi)^3 sqrt(R) (char_coat) and, for ``rod_int`` (NINT = 1),
   in (omega, B) on formula (B) of Appendix B, B_n(omega) = (n pi)^3 - omega^2/(n pi)
-  + n pi omega^2 P (coathanger.rod.exact.branch_point).
+  + n pi omega^2 P (written out here).
 
 A BP that no structure keeps (``sine`` with u^2 and a load mu, u'' + lam L^2 sin u
 + u^2 + mu = 0, continued in (lam, mu): BP1 is transcritical at mu = 0, and mu
@@ -259,15 +259,17 @@ def test_rod_int_pitchforks_in_omega_B_on_formula_B(n):
     """rod_int (the integral centring, NINT = 1) at omega = 2: its BP n
     continued in (omega, B) down to omega = 0 and up to 5, on Appendix B's
     B_n(omega) = (n pi)^3 - omega^2/(n pi) + n pi omega^2 P to 1e-10."""
-    from coathanger.rod import exact
+    from coathanger.problems.rod import DEFAULTS
     from coathanger.rod.driver import straight_branch
+    P, N = DEFAULTS["P"], n * math.pi
+    formula_B = lambda omega: N ** 3 - omega ** 2 / N + N * omega ** 2 * P  # noqa: E731  (B), T = 0
     bp = straight_branch({"omega": 2.0}, ROD_MESH, nbp=n).branch_points[n - 1]
     for ds, stop in ((1.0, 5.0), (-1.0, 0.0)):
         d = ch.run(bp, ISW=2, ICP=["omega", "B"], NMX=200, DS=ds, DSMAX=20.0, STOP=[],
                    UZSTOP={"omega": [stop]}, **ROD_TIGHT)
         b = d[0]
         assert d.status == 0 and b.solutions[-1].parameter("omega") == pytest.approx(stop, abs=1e-12)
-        want = np.array([exact.branch_point(n, omega=w) for w in b.par[:, 1]])
+        want = formula_B(b.par[:, 1])
         assert np.max(np.abs(b.par[:, 0] / want - 1)) < 1e-10
         assert np.max(np.abs(slack_of(b))) < 1e-10
 

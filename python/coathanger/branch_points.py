@@ -203,7 +203,7 @@ def adjoint_at(problem, sol, free, *, rtol=1e-11):
     return w / scale, null[:nbc] / scale, null[nbc:] / scale, ratio
 
 
-def check_bp_restart(start_sol, icp, what):
+def check_bp_restart(start_sol, what):
     from .runner import RunError
     if start_sol is None or start_sol.ty_name != "BP":
         raise RunError(f"ISW = 2 {what} continues a branch point: restart from a BP (IRS = its "
@@ -211,18 +211,12 @@ def check_bp_restart(start_sol, icp, what):
 
 
 def bp_parameters(nfpar, bp_icp, icp):
-    """(free parameters of the locus run, the BP run's own): ICP names the
-    locus's two (or AUTO's k + 1); the BP run's other free parameters are appended."""
-    from .runner import RunError
-    bp_icp = [int(i) for i in bp_icp[:nfpar]]
-    free = []
-    for i in list(icp) + bp_icp:
-        if int(i) not in free:
-            free.append(int(i))
-    if len(free) != nfpar + 1:
-        raise RunError(f"ISW = 2 at a BP of a BVP with {nfpar} free parameter(s) {bp_icp} needs "
-                       f"{nfpar + 1} in the locus run: ICP = {list(icp)} gives {free[:nfpar + 2]}")
-    return free, bp_icp
+    """(free parameters of the locus run, the BP run's own): as for a fold
+    (:func:`coathanger.folds.fold_parameters`), ICP names the locus's two (or
+    AUTO's k + 1) and the BP run's other free parameters are appended."""
+    from .folds import fold_parameters
+    free, _ = fold_parameters(nfpar, bp_icp, icp, point="a BP", run="locus")
+    return free, [int(i) for i in bp_icp[:nfpar]]
 
 
 def bp_start(problem, start_sol, extended, free, bp_icp):
@@ -273,7 +267,7 @@ def continue_bp_bvp(problem, start_sol, consts, *, strict=False):
     SLACK_TOLERANCE (the point is no longer a branch point)."""
     from .constants import free_parameter_count
     from .runner import RunError, run
-    check_bp_restart(start_sol, consts["ICP"], "for a BVP")
+    check_bp_restart(start_sol, "for a BVP")
     nfpar = free_parameter_count(4, problem.ndim, problem.nbc, problem.nint)
     free, bp_icp = bp_parameters(nfpar, start_sol.icp, consts["ICP"])
     if problem.model is None:

@@ -99,12 +99,13 @@ def fold_bvp_model(model: Model, moving=()) -> Model:
                  doc=f"folds of {model.name} (two-parameter continuation, ISW = 2)")
 
 
-def fold_parameters(nfpar, lp_icp, icp):
+def fold_parameters(nfpar, lp_icp, icp, point="an LP", run="fold"):
     """(free parameters of the fold run, the moving slots).
 
     ``lp_icp``: the LP run's free parameters (its first is the fold's);
     ``icp``: the fold run's ICP. AUTO's ICP lists k + 1 parameters: two are
-    enough here, the LP run's other free parameters are appended."""
+    enough here, the LP run's other free parameters are appended. (The same
+    for a BP's locus, coathanger.branch_points: ``point``, ``run`` name it.)"""
     from .runner import RunError
     lp_icp = [int(i) for i in lp_icp[:nfpar]]
     free = []
@@ -112,8 +113,8 @@ def fold_parameters(nfpar, lp_icp, icp):
         if int(i) not in free:
             free.append(int(i))
     if len(free) != nfpar + 1:
-        raise RunError(f"ISW = 2 at an LP of a BVP with {nfpar} free parameters {lp_icp} needs "
-                       f"{nfpar + 1} in the fold run: ICP = {list(icp)} gives {free[:nfpar + 2]}")
+        raise RunError(f"ISW = 2 at {point} of a BVP with {nfpar} free parameters {lp_icp} needs "
+                       f"{nfpar + 1} in the {run} run: ICP = {list(icp)} gives {free[:nfpar + 2]}")
     return free, lp_icp[1:]
 
 
