@@ -24,6 +24,7 @@ class Case:
 H = "tests/test_hardening.py::"
 C = "tests/test_engine_contract.py::"
 T = "tests/test_rod_twist.py::"
+B = "tests/test_branch_points.py::"
 
 CASES = [
     # ---------------------------------------------------------------- CLI
@@ -194,6 +195,15 @@ CASES = [
     Case("CLI", "Ctrl-C during coathanger run", "SIGINT to coathanger run ... NMX=100000",
          "the points computed so far are written as b./s./d., one line 'interrupted', exit 130",
          C + "test_ctrl_c_in_the_cli_writes_the_points_computed"),
+    Case("engine", "ISW = 2 at a point typed BP that is no branch point (moved, or a PAR override)",
+         "ch.run(bp, ISW=2, ICP=['lam', 'L'], PAR={'L': 1.1})",
+         "RunError 'no adjoint null vector' before running", B + "test_a_point_that_is_not_a_bp_is_refused"),
+    Case("engine", "ISW = 2 at a BP that no structure keeps in two parameters",
+         "a transcritical BP whose trivial branch a load mu breaks, ICP = ['lam', 'mu']",
+         "RunError 'the slack b of the BP system reached 1e-06' where it does, carrying the points",
+         B + "test_a_bp_no_structure_keeps_ends_in_a_run_error"),
+    Case("engine", "ISW = 2 at a BP with one or three parameters in ICP", "ch.run(bp, ISW=2, ICP=['lam'])",
+         "RunError 'needs 2 in the locus run'", B + "test_isw2_at_a_bp_needs_one_more_parameter"),
     # --------------------------------------------------------- rod scenes
     Case("scenes", "twisted supports", "coathanger scene fig04 --set chi=0.3",
          "b0..b6 computed, every point within the tolerance of Appendix B's twisted helices (was "

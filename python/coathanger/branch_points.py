@@ -12,10 +12,14 @@ Why not the fold system (coathanger.folds) started with the bifurcating
 direction: at a BP psi^T annihilates every column of the block G = 0 of
 (G, G_u v, |v| = 1), so its Jacobian has rank <= 2n where a regular curve
 needs 2n + 1; the kernel gains the direction u -> u + alpha v (the bifurcating
-direction), and Newton's bordered system is singular (checked on the rod:
-``tests/test_branch_points.py``). The d_pj of the fold system have no role
-either: the bifurcating direction has no parameter component, and keeping
-them would make the null space of [G_u G_p] two-dimensional in v.
+direction), and Newton's bordered system is singular. It still runs where the
+symmetric solution's antisymmetric components are exact zeros (the rod's
+straight branch: roundoff never excites that direction), and fails where they
+are roundoff (``tests/test_branch_points.py``: a swap symmetry a <-> b). The
+fold system's d_pj (the tangent's components along p_2..p_k) do not help: the
+bifurcating direction has no parameter component at all, and a d for p_1
+would make the normalised null vector non-unique (the null space of
+[G_u G_p1] is two-dimensional at a BP: the branch's tangent and v).
 
 So, as AUTO-07p does for BVPs (F. Dercole's "non-generic" BP continuation),
 the adjoint is continued with the point and a slack parameter b restores the
