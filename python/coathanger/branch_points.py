@@ -61,6 +61,8 @@ SLACK = "bp_slack"
 SLACK_TOLERANCE = 1e-6
 #: smallest/largest singular value of the start's adjoint matrix below which it has a null vector
 NULL_TOLERANCE = 1e-5
+#: the start adjoint's entries below this times its largest are roundoff of the shooting: set to 0
+ROUNDOFF_ZERO = 1e-12
 
 
 def adjoint_names(model: Model) -> list:
@@ -235,6 +237,10 @@ def bp_start(problem, start_sol, extended, free, bp_icp):
                        f"psi^T G_p = 0 to a relative {ratio:.2e}, above {NULL_TOLERANCE:g}): the point is "
                        "not a branch point of the continued problem's BVP at its parameters")
     x = oriented(np.concatenate([w.ravel(), psi_b, psi_q]))
+    # Roundoff where the adjoint is zero (a symmetry's exact zeros) would
+    # shrink quadratically under Newton into subnormal numbers, which make
+    # every factorisation several times slower: start those at zero.
+    x[np.abs(x) < ROUNDOFF_ZERO * np.max(np.abs(x))] = 0.0
     nw = w.size
     w, psi = x[:nw].reshape(w.shape), x[nw:]
     base = problem.npar
