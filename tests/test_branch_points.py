@@ -254,6 +254,18 @@ def test_rod_pitchforks_in_R_B_on_char_coat(rod_bps, n):
     assert sorted(ends) == pytest.approx([0.5, 2.0], abs=1e-12)
 
 
+def test_rod_locus_keeps_the_symmetrys_zeros(rod_bps):
+    """The start adjoint's roundoff is set to zero: along 20 short steps every
+    unknown stays either zero or a normal number (Newton had shrunk the
+    roundoff quadratically into subnormals, 2000 of 3500 unknowns below 1e-100,
+    making each factorisation 3-5x slower)."""
+    d = ch.run(rod_bps[0], ISW=2, ICP=["R", "B"], NMX=20, DS=1.0, DSMAX=5.0, STOP=[], NPR=1)
+    assert d.status == 0 and len(d[0].solutions) == 19     # PT 2..20
+    for s in d[0].solutions:
+        x = np.abs(np.concatenate([np.ravel(s.u), s.par]))
+        assert not np.any((x > 0) & (x < 1e-100)), s.label
+
+
 @pytest.mark.parametrize("n", [1, 2])
 def test_rod_int_pitchforks_in_omega_B_on_formula_B(n):
     """rod_int (the integral centring, NINT = 1) at omega = 2: its BP n
