@@ -16,6 +16,9 @@ import math
 import numpy as np
 import pytest
 
+from coathanger.problems import rod as rod_model
+from coathanger.problems import rod_eigen
+from coathanger.results import auto_integral
 from coathanger.rod import loci
 from coathanger.rod import linearisation as lin
 
@@ -55,13 +58,18 @@ def test_extended_start_has_the_measures_and_the_eigenfunction():
     k = int(np.argmin(np.abs(sp.eigenvalues - 3.7382j)))
     st = loci.extended_start(base, sp.eigenvalues[k], sp.eigenfunctions[k])
     v = st.u[:, 30:42] + 1j * st.u[:, 18:30]
-    nu = loci.measure(st.t, st.ncol, loci._weights(base), v)
+    # the weight as problems/rod_eigen.py states it: exp(z) on x^t, y^t, alpha_3
+    z = np.asarray(base.u)[:, rod_model.UNAMES.index("z")]
+    w = np.array([np.exp(z) if n in rod_eigen.WEIGHTED else 0 * z for n in lin.VNAMES]).T
+    wv = np.sum(w * v, axis=1)
+    nu = complex(auto_integral(st.t, wv.real[:, None], st.ncol, 1),
+                 auto_integral(st.t, wv.imag[:, None], st.ncol, 1))
     assert abs(nu - 1.0) < 1e-13
     c = v[5, 0] / sp.eigenfunctions[k][5, 0]
     assert np.max(np.abs(v - c * sp.eigenfunctions[k])) < 1e-12 * np.max(np.abs(v))
-    # the measure is exact for polynomials of degree NCOL on each interval
-    t = np.asarray(base.t)
-    assert abs(loci.measure(t, base.ncol, np.ones((t.size, 1)), (t ** 6)[:, None]) - 1 / 7) < 1e-14
+    slot = {n: k for k, n in st.problem.parnames.items()}
+    assert st.par[slot["lam_r"] - 1] == sp.eigenvalues[k].real
+    assert st.par[slot["lam_i"] - 1] == sp.eigenvalues[k].imag
 
 
 @pytest.fixture(scope="module")

@@ -256,6 +256,10 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         # the fold or Hopf point continued in two parameters: its own extended system
         from .equilibria import continue_special
         return continue_special(prob, start_sol, consts, strict=strict)
+    if consts["ISW"] == 2 and start_sol is not None and start_sol.ty_name == "HB":
+        # a Hopf point of a BVP continued in its complex eigen-system (coathanger.hopf_bvp)
+        from .hopf_bvp import continue_hopf_bvp
+        return continue_hopf_bvp(prob, start_sol, consts, strict=strict, linearisation=linearisation)
     if consts["ISW"] == 2:
         # a fold of a BVP continued in two parameters (coathanger.folds)
         from .folds import continue_fold_bvp

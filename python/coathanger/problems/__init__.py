@@ -35,6 +35,10 @@ LINEARISATIONS = {
     "gyrostring": gyrostring.linearisation,
 }
 
+#: the complex eigen-system (coathanger.symbolic.eigensystem.complex_system) of a
+#: problem's linearisation, in which ISW = 2 at an HB continues the Hopf point
+HOPF_SYSTEMS = {"rod": "rod_eig42"}
+
 _CACHE = {}
 
 
@@ -65,4 +69,4 @@ def get_linearisation(name):
     return _CACHE[key]
 
 
-__all__ = ["BUILTIN", "LINEARISATIONS", "get_model", "get_linearisation", "names"]
+__all__ = ["BUILTIN", "LINEARISATIONS", "HOPF_SYSTEMS", "get_model", "get_linearisation", "names"]

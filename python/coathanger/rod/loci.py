@@ -39,13 +39,12 @@ import numpy as np
 
 from ..engine import node_coordinates
 from ..problems import rod as rod_model
-from ..problems import rod_eigen
 from ..results import Solution
 from . import exact
 from . import linearisation as lin
 
 __all__ = ["PROBLEM", "HopfLocus", "End", "hopf_locus", "hopf_loci", "undamped_locus", "b1_solution", "base_solution",
-           "hopf_points_at_B", "extended_start", "helix_angle", "measure"]
+           "hopf_points_at_B", "extended_start", "helix_angle"]
 
 #: the extended system the loci are continued in
 PROBLEM = "rod_eig42"
@@ -150,50 +149,13 @@ def hopf_points_at_B(B, gamma, omegas, *, linbc=lin.LINBC_AS_ENDBC, count=6, shi
     return out
 
 
-def _interval_weights(ncol):
-    """Weights of the (ncol + 1) equally spaced nodes of an interval of length 1:
-    exact for the collocation polynomials (degree ncol)."""
-    x = np.arange(ncol + 1) / ncol
-    V = np.vander(x, increasing=True).T          # V[k, j] = x_j^k
-    return np.linalg.solve(V, 1.0 / np.arange(1, ncol + 2))
-
-
-def measure(t, ncol, w, v):
-    """int_0^1 sum_k w_k v_k ds for node values w, v (nnodes, ncomp), exact for piecewise
-    polynomials of degree ncol on the mesh t[::ncol]."""
-    f = np.sum(np.asarray(w) * np.asarray(v), axis=1)
-    mesh = np.asarray(t)[::ncol]
-    q = _interval_weights(ncol)
-    total = 0.0
-    for j, h in enumerate(np.diff(mesh)):
-        total = total + h * np.dot(q, f[j * ncol:(j + 1) * ncol + 1])
-    return total
-
-
-def _weights(sol):
-    """The measures' weight of rod_eigen (exp(z) on the components it names) at the nodes."""
-    z = np.asarray(sol.u)[:, rod_model.UNAMES.index("z")]
-    cols = [np.exp(z) if v in rod_eigen.WEIGHTED else np.zeros_like(z) for v in lin.VNAMES]
-    return np.array(cols).T
-
-
 def extended_start(sol, lam, v, nu=1.0 + 0.0j):
     """A rod_eig42 Solution from a rod Solution ``sol``, an eigenvalue ``lam`` and its
     eigenfunction ``v`` (nnodes, 12) at sol's nodes, scaled so that int w.v = nu
-    (nu_r + i nu_i, the values the integral conditions fix)."""
+    (nu_r + i nu_i, the values the integral conditions fix; :func:`coathanger.hopf_bvp.complex_start`)."""
+    from ..hopf_bvp import complex_start
     from ..runner import problem
-    v = np.asarray(v, complex)
-    c = complex(nu) / measure(sol.t, sol.ncol, _weights(sol), v)
-    v = c * v
-    u = np.hstack([np.asarray(sol.u, float)[:, :len(rod_model.UNAMES)], v.imag, v.real])
-    par = np.zeros(_ROD_NPAR + 4)
-    par[:_ROD_NPAR] = np.asarray(sol.par, float)[:_ROD_NPAR]
-    prob = problem(PROBLEM)
-    slot = {n: k for k, n in prob.parnames.items()}
-    for name, val in (("lam_r", lam.real), ("lam_i", lam.imag), ("nu_r", complex(nu).real),
-                      ("nu_i", complex(nu).imag)):
-        par[slot[name] - 1] = val
-    return _solution(sol.t, u, par, sol.ntst, sol.ncol, prob.unames, prob.parnames)
+    return complex_start(problem(PROBLEM), sol, complex(lam), v, nu)
 
 
 # ------------------------------------------------------------------ the locus

@@ -1,0 +1,163 @@
+"""Two-parameter continuation of Hopf points of BVPs (AUTO's ISW=2 at an HB, IPS=4).
+
+An HB of a BVP run with NEIG > 0 is a point where a pair of the declared
+linearisation's eigenvalues crosses the imaginary axis.  Its locus is
+continued in the problem's complex eigen-system (:func:`coathanger.symbolic.
+eigensystem.complex_system`: the base states, then the imaginary and real
+parts v_i, v_r of an eigenfunction at lam = lam_r + i lam_i) with lam_r = 0
+and the complex measure int w.v ds = nu_r + i nu_i fixed: the two parameters
+of ICP and lam_i are free.  A built-in problem's system is named in
+:data:`coathanger.problems.HOPF_SYSTEMS` (the rod's is ``rod_eig42``, with its
+weight); for a problem run with a user's :class:`~coathanger.symbolic.Linearisation`
+(``run(..., linearisation=L)``) it is generated from L with the constant
+weight and compiled once.
+
+The start: the HB solution, the eigenfunction of its critical eigenvalue from
+the direct spectrum (:func:`coathanger.spectrum`), scaled to the measure
+``nu``; the measure's weight is the complex system's own (its last two
+integral conditions, evaluated by the compiled routine with nu = 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .results import Solution, auto_integral
+
+__all__ = ["hopf_system", "critical_pair", "measure", "complex_start", "continue_hopf_bvp"]
+
+#: the fixed complex measure of the eigenfunction on a Hopf locus
+NU = 1.0 + 0.0j
+#: eigenvalues computed near the HB's to find its eigenfunction
+COUNT = 4
+
+
+_GENERATED: dict = {}
+
+
+def hopf_system(problem, linearisation=None):
+    """The compiled complex eigen-system of ``problem``: generated from the user's
+    symbolic ``linearisation`` (compiled once per linearisation), else the built-in
+    one of :data:`~coathanger.problems.HOPF_SYSTEMS`; RunError if there is none."""
+    from .problems import HOPF_SYSTEMS
+    from .runner import RunError, problem as load_problem
+    from .symbolic import Linearisation
+    if linearisation is not None:
+        if not isinstance(linearisation, Linearisation):
+            raise RunError(f"ISW = 2 at an HB: the Hopf locus is generated from a symbolic Linearisation; "
+                           f"{type(linearisation).__name__} {getattr(linearisation, 'name', '')!r} is compiled "
+                           "only (give the Linearisation it was compiled from)")
+        if id(linearisation) not in _GENERATED:
+            from .symbolic.eigensystem import complex_system
+            _GENERATED[id(linearisation)] = (linearisation,
+                                             load_problem(complex_system(linearisation)))
+        return _GENERATED[id(linearisation)][1]
+    if problem.name not in HOPF_SYSTEMS:
+        raise RunError(f"ISW = 2 at an HB of problem {problem.name!r}: a Hopf locus needs the problem's "
+                       f"complex eigen-system: give its Linearisation (run(..., linearisation=L)); "
+                       f"built-in problems with one: {', '.join(HOPF_SYSTEMS)} "
+                       "(coathanger.problems.HOPF_SYSTEMS)")
+    return load_problem(HOPF_SYSTEMS[problem.name])
+
+
+def critical_pair(eigenvalues, tol=1e-6) -> complex:
+    """The eigenvalue with Im > tol nearest the imaginary axis (an HB's crossing one)."""
+    lam = np.asarray(eigenvalues, complex)
+    lam = lam[np.isfinite(lam) & (lam.imag > tol)]
+    if lam.size == 0:
+        raise ValueError("no complex eigenvalue among those computed")
+    return complex(lam[np.argmin(np.abs(lam.real))])
+
+
+def measure(ext, sol, v) -> complex:
+    """int w.v ds for an eigenfunction ``v`` (nodes x nlin, complex) at the base
+    solution ``sol``: the complex system ``ext``'s last two integral conditions
+    at nu = 0, with AUTO's quadrature on sol's mesh."""
+    base = np.asarray(sol.u, float)
+    n = base.shape[1]
+    slots = {name: k for k, name in ext.parnames.items()}
+    nbase = slots["lam_r"] - 1
+    par = np.zeros(ext.npar)
+    par[:nbase] = np.asarray(sol.par, float)[:nbase]
+    u_ext = np.hstack([base, v.imag, v.real])
+    if u_ext.shape[1] != ext.ndim:
+        raise ValueError(f"{ext.name}: {u_ext.shape[1]} components from a base of {n} and "
+                         f"an eigenfunction of {v.shape[1]}, expected {ext.ndim}")
+    wv = np.array([ext.eval_icnd(row, par)[-2:] for row in u_ext])
+    return complex(auto_integral(sol.t, wv, sol.ncol, 1), auto_integral(sol.t, wv, sol.ncol, 2))
+
+
+def complex_start(ext, sol, lam, v, nu=NU) -> Solution:
+    """A Solution of the complex system ``ext`` from the base Solution ``sol``, an
+    eigenvalue ``lam`` and its eigenfunction ``v`` at sol's nodes, scaled so that
+    int w.v ds = nu."""
+    v = np.asarray(v, complex)
+    m = measure(ext, sol, v)
+    if abs(m) < 1e-12 * max(1.0, float(np.max(np.abs(v)))):
+        raise ValueError(f"{ext.name}: the eigenfunction at lam = {lam:.10g} has measure "
+                         f"{m:.3g}: the weight misses it")
+    v = (complex(nu) / m) * v
+    slots = {name: k for k, name in ext.parnames.items()}
+    nbase = slots["lam_r"] - 1
+    par = np.zeros(ext.npar)
+    par[:nbase] = np.asarray(sol.par, float)[:nbase]
+    for name, val in (("lam_r", lam.real), ("lam_i", lam.imag), ("nu_r", complex(nu).real),
+                      ("nu_i", complex(nu).imag)):
+        par[slots[name] - 1] = val
+    out = Solution(label=sol.label, ty=sol.ty, pt=sol.pt, branch=sol.branch, ntst=sol.ntst,
+                   ncol=sol.ncol, t=np.asarray(sol.t, float),
+                   u=np.hstack([np.asarray(sol.u, float), v.imag, v.real]), par=par,
+                   unames=dict(enumerate(ext.unames, 1)), parnames=dict(ext.parnames))
+    out.problem = ext
+    out.max_label = getattr(sol, "max_label", None)
+    return out
+
+
+def _eigenpair(problem, start_sol, linearisation=None):
+    """(lam, v): the HB's crossing eigenvalue and its eigenfunction, from the direct
+    spectrum near the eigenvalue the run stored (or, for a solution read from a
+    file, near the axis)."""
+    from .runner import RunError
+    from .spectral import spectrum
+    if start_sol.eigenvalues is not None and np.any(np.isfinite(start_sol.eigenvalues)):
+        lam0 = critical_pair(start_sol.eigenvalues)
+        # beside the eigenvalue, not on it (a singular shift)
+        spec = spectrum(start_sol, count=COUNT, shift=lam0 + 1e-3 * (1 + abs(lam0)), estimate=False,
+                        eigenfunctions=True, linearisation=linearisation,
+                        problem=None if linearisation is not None else problem)
+        k = int(np.argmin(np.abs(spec.eigenvalues - lam0)))
+        if abs(spec.eigenvalues[k] - lam0) > 1e-6 * max(1.0, abs(lam0)):
+            raise RunError(f"ISW = 2 at HB {start_sol.label}: the direct spectrum has no eigenvalue at the "
+                           f"stored {lam0:.10g} (nearest {spec.eigenvalues[k]:.10g})")
+    else:
+        spec = spectrum(start_sol, count=2 * COUNT, shift=0.5j, estimate=False, eigenfunctions=True,
+                        linearisation=linearisation, problem=None if linearisation is not None else problem)
+        lam0 = critical_pair(spec.eigenvalues)
+        k = int(np.argmin(np.abs(spec.eigenvalues - lam0)))
+    return complex(spec.eigenvalues[k]), np.asarray(spec.eigenfunctions[k], complex)
+
+
+def continue_hopf_bvp(problem, start_sol, consts, *, strict=False, linearisation=None):
+    """``run(hb, ISW=2, ICP=[a, b])`` for a BVP: the Hopf point continued in the
+    complex eigen-system with lam_r = 0, ICP = [a, b, lam_i] (module docstring).
+    The branch's solutions are the complex system's (base, v_i, v_r)."""
+    from .runner import RunError, run
+    if start_sol is None or start_sol.ty_name != "HB":
+        raise RunError("ISW = 2 at an HB continues a Hopf point: restart from an HB (IRS = its label)")
+    icp = list(consts["ICP"])
+    if len(icp) != 2:
+        raise RunError(f"ISW = 2 at an HB of a BVP continues the Hopf point in two parameters: "
+                       f"ICP = {icp} must name exactly two")
+    ext = hopf_system(problem, linearisation)
+    lam, v = _eigenpair(problem, start_sol, linearisation)
+    if lam.imag <= 0:
+        raise RunError(f"ISW = 2 at HB {start_sol.label}: the crossing eigenvalue {lam} is not complex")
+    start = complex_start(ext, start_sol, complex(0.0, lam.imag), v)
+    slots = {name: k for k, name in ext.parnames.items()}
+    c = consts.copy()
+    for key in ("NDIM", "NBC", "NINT", "NPAR", "IRS", "THU", "U", "unames", "parnames"):
+        if key in c:
+            del c[key]
+    c["ISW"], c["NEIG"] = 1, 0
+    c["ICP"] = [int(i) for i in icp] + [slots["lam_i"]]
+    return run(start, c=c, strict=strict)
