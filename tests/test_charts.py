@@ -279,3 +279,25 @@ def test_fig20_seeds_setting():
     for bad in ("seeds=9", "seeds=x"):
         with pytest.raises(ValueError, match="--set seeds=.*indices 0..3 into hh_loci.SEEDS"):
             _scene.parse_settings([bad], fig20.SETTINGS)
+
+
+@pytest.mark.slow
+def test_omega_B_chart_boundary_lies_on_the_continued_hopf_loci(tmp_path):
+    """Issue 9 item 5 on the scenes' own data: the gamma = 0.05 loci as fig15 computes and
+    writes them (loci.hopf_loci, fig15.locus_entry) and the chart scene on its default grid
+    read from that JSON: every sign change of max Re lambda lies on a continued locus
+    within one grid spacing, and there are sign changes along both axes."""
+    from coathanger.rod import linearisation as lin
+    from coathanger.rod import loci
+    from coathanger.scenes import fig15
+    entries = [fig15.locus_entry(L, lin.LINBC_AS_ENDBC) for L in loci.hopf_loci(0.05)]
+    path = tmp_path / "fig15.json"
+    path.write_text(json.dumps({"loci": entries}))
+    out = chart_omega_B.compute({"loci": str(path), "executor": "serial"})
+    report = out["check"]
+    assert out["chart"]["failures"] == []
+    assert report["ok"], report["unexplained"]
+    assert {c["axis"] for c in report["changes"]} == {"x", "y"} and len(report["changes"]) >= 4
+    # the check can fail: the same loci moved by two grid spacings in omega are refused
+    moved = [{**c, "x": [w + 0.5 for w in c["x"]]} for c in charts.read_loci(path, "omega_B")]
+    assert not charts.check_boundary(out["chart"], moved)["ok"]

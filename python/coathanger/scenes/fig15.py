@@ -66,17 +66,21 @@ def loci_of(linbc):
     """The loci of every gamma for one last condition (gamma = 0: omega = 0)."""
     out = [undamped(linbc)]
     for g in GAMMAS[1:]:
-        for L in loci.hopf_loci(g, linbc):
-            out.append({"gamma": g, "LINBC": linbc, "omega": L.omega.tolist(), "B": L.B.tolist(),
-                        "lam_i": L.lam_i.tolist(), "theta": L.theta.tolist(),
-                        "ends": [[e.omega, e.B] for e in L.ends if e.kind == "pitchfork"],
-                        "zero_ends": [[e.omega, e.B] for e in L.ends if e.kind == "zero"],
-                        "unlocated_ends": [[e.omega, e.B, e.theta] for e in L.ends if e.kind == "mirror"],
-                        "end_B1_rel_error": [e.rel_B_error for e in L.ends if e.kind == "pitchfork"],
-                        "end_kinds": [e.kind for e in L.ends], "closed": not L.ends,
-                        "start": {"omega": L.start[0], "B": L.start[1], "lam_i": L.start[2].imag},
-                        "points": L.points, "seconds": L.seconds, "method": "rod_eig42 continuation"})
+        out.extend(locus_entry(L, linbc) for L in loci.hopf_loci(g, linbc))
     return out
+
+
+def locus_entry(L, linbc):
+    """fig15.json's entry of a HopfLocus ``L`` (the issue's keys and the details)."""
+    return {"gamma": L.gamma, "LINBC": linbc, "omega": L.omega.tolist(), "B": L.B.tolist(),
+            "lam_i": L.lam_i.tolist(), "theta": L.theta.tolist(),
+            "ends": [[e.omega, e.B] for e in L.ends if e.kind == "pitchfork"],
+            "zero_ends": [[e.omega, e.B] for e in L.ends if e.kind == "zero"],
+            "unlocated_ends": [[e.omega, e.B, e.theta] for e in L.ends if e.kind == "mirror"],
+            "end_B1_rel_error": [e.rel_B_error for e in L.ends if e.kind == "pitchfork"],
+            "end_kinds": [e.kind for e in L.ends], "closed": not L.ends,
+            "start": {"omega": L.start[0], "B": L.start[1], "lam_i": L.start[2].imag},
+            "points": L.points, "seconds": L.seconds, "method": "rod_eig42 continuation"}
 
 
 def undamped(linbc):
