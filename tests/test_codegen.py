@@ -526,6 +526,47 @@ def test_builtin_problem_matches_generated(name, compiled):
             np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-13)
 
 
+@pytest.mark.skipif(not _core_available(), reason="coathanger._core not built")
+@pytest.mark.parametrize("name", NAMES)
+def test_builtin_description_is_the_models(name):
+    """A built-in's compiled description (problem_info_NAME: dimensions, names,
+    starting parameters and solution) against its model, the starting solution
+    against the model's own (sympy lambdified) expressions, with parameters
+    overridden by name and by slot."""
+    bp = builtin_problem(name)
+    m = get_model(name)
+    assert (bp.ndim, bp.nbc, bp.nint, bp.npar) == (m.ndim, m.nbc, m.nint, m.npar)
+    assert bp.unames == m.unames and bp.parnames == m.parnames
+    rng = np.random.default_rng(7)
+    s = np.concatenate([[0.0, 1.0], rng.uniform(0.0, 1.0, 9)])
+    slots = sorted(m.parnames)
+    par = {m.parnames[slots[0]]: 0.37}
+    if len(slots) > 1:
+        par[slots[-1]] = 1.25
+    for p in (None, par):
+        u, pv = bp.starting_solution(s, par=p)
+        u_ref, pv_ref = m.starting_solution(s, par=p)
+        np.testing.assert_array_equal(pv, pv_ref)
+        np.testing.assert_allclose(u, u_ref, rtol=1e-14, atol=1e-15)
+    with pytest.raises(ValueError, match="not a parameter name"):
+        bp.starting_solution(s, par={"nope": 1.0})
+
+
+@pytest.mark.skipif(not _core_available(), reason="coathanger._core not built")
+def test_builtin_run_and_fig04_import_no_sympy():
+    """Running a built-in problem needs no sympy (docs/performance.md: ~0.7 s of a
+    scene's start-up): in a fresh interpreter, import the fig04 scene and run
+    three steps of the rod."""
+    code = ("import sys, coathanger\n"
+            "from coathanger.scenes import fig04\n"
+            "d = coathanger.run('rod', ICP=['B'], NMX=3, DS=1.0, ISP=0, ILP=0)\n"
+            "assert len(d[0]) == 3, len(d[0])\n"
+            "print(sorted(k for k in sys.modules if k.split('.')[0] == 'sympy'))\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip().splitlines()[-1] == "[]"
+
+
 # ------------------------------------------------------------------ AUTO-07p
 def _read_b(path):
     """Rows (br, pt, ty, lab, par1) of an AUTO b-file (data lines only)."""

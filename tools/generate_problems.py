@@ -6,7 +6,9 @@
 
 Without names, every problem of ``coathanger.problems.BUILTIN`` is written
 (exp, bvp, lin, rod, rod_int, gyrostring, rod_eig30, rod_eig42; meson builds
-the last two in a target of their own); a problem with a linearisation
+the last two in a target of their own), each with its description
+``problem_info_NAME`` (dimensions, names, starting solution: running a
+built-in problem needs no sympy); a problem with a linearisation
 (``coathanger.problems.LINEARISATIONS``) gets its module ``linear_NAME`` in
 the same file.  Each file is written atomically.  The package is
 imported from ../python next to this script unless it is already importable
@@ -24,10 +26,12 @@ def _import_package():
         sys.path.insert(0, src)
     from coathanger.problems import BUILTIN, get_linearisation, get_model
     from coathanger.symbolic import generate_fortran
+    from coathanger.symbolic.fortran_info import generate_fortran_info
     from coathanger.symbolic.fortran_linear import generate_fortran_linear
 
     def generate(name):
-        text = generate_fortran(get_model(name))
+        model = get_model(name)
+        text = generate_fortran(model) + "\n" + generate_fortran_info(model)
         lin = get_linearisation(name)
         return text if lin is None else text + "\n" + generate_fortran_linear(lin)
     return BUILTIN, generate

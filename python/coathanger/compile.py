@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["CompiledProblem", "CompileError", "compile_problem", "builtin_problem", "cache_dir",
-           "FFLAGS", "CompiledLinearisation", "compile_linearisation", "builtin_linearisation"]
+           "FFLAGS", "CompiledLinearisation", "compile_linearisation", "builtin_linearisation",
+           "info_routine_names"]
 
 #: compiler flags for run-time compiled problems
 FFLAGS = ["-O2", "-fPIC", "-shared"]
@@ -33,6 +34,11 @@ _dp = ctypes.POINTER(ctypes.c_double)
 _FUNC_T = ctypes.CFUNCTYPE(None, _c_int, _dp, _c_int, _dp, _c_int, _dp, _dp, _dp)
 _BCND_T = ctypes.CFUNCTYPE(None, _c_int, _dp, _dp, _c_int, _dp, _c_int, _c_int, _dp, _dp, _dp, _dp)
 _ICND_T = ctypes.CFUNCTYPE(None, _c_int, _dp, _c_int, _dp, _c_int, _c_int, _dp, _dp, _dp)
+
+
+def info_routine_names(name) -> dict:
+    """Routines of a built-in problem's description (coathanger.symbolic.fortran_info)."""
+    return {k: f"{name}_info_{k}" for k in ("dims", "uname", "parname", "start_par", "start")}
 
 
 class CompileError(RuntimeError):
@@ -51,8 +57,8 @@ def cache_dir() -> Path:
 class CompiledProblem:
     """A problem whose routines are loaded: what the engine needs to run it.
 
-    Attributes: ``name``, ``model`` (may be None for a built-in without its
-    model), ``ndim``, ``nbc``, ``nint``, ``npar``, ``unames`` (tuple),
+    Attributes: ``name``, ``model`` (a built-in's is built on first use:
+    it needs sympy), ``ndim``, ``nbc``, ``nint``, ``npar``, ``unames`` (tuple),
     ``parnames`` ({slot: name}), ``func_addr``, ``bcnd_addr``, ``icnd_addr``
     (integer addresses, for the engine's ``integer(c_intptr_t)`` arguments),
     ``library`` (path of the shared object), ``source`` (generated Fortran or None).
@@ -65,9 +71,12 @@ class CompiledProblem:
         # A loaded library is shared, never copied (solutions refer to it).
         return self
 
-    def __init__(self, name, model, ndim, nbc, nint, npar, unames, parnames, lib, library, source=None):
+    def __init__(self, name, model, ndim, nbc, nint, npar, unames, parnames, lib, library, source=None,
+                 start=None):
         self.name = name
-        self.model = model
+        self._model = model
+        # (start parameters, start routine or None) of a built-in described by its compiled module
+        self._start = start
         self.ndim, self.nbc, self.nint, self.npar = int(ndim), int(nbc), int(nint), int(npar)
         self.unames = tuple(unames)
         self.parnames = dict(parnames)
@@ -84,6 +93,34 @@ class CompiledProblem:
         self._func = _FUNC_T(self.func_addr)
         self._bcnd = _BCND_T(self.bcnd_addr)
         self._icnd = _ICND_T(self.icnd_addr)
+
+    @property
+    def model(self):
+        if self._model is None:
+            from .problems import get_model   # sympy: only when the model itself is asked for
+            self._model = get_model(self.name)
+        return self._model
+
+    def starting_solution(self, s, par=None):
+        """(u (len(s), ndim), par (npar,)): the model's starting solution at the points s,
+        ``par`` ({name or slot: value}) overriding its starting parameters."""
+        if self._start is None or self._start[1] is None:
+            return self.model.starting_solution(s, par=par)
+        s = np.ascontiguousarray(np.atleast_1d(np.asarray(s, dtype=float)))
+        pv = self._start[0].copy()
+        slots = {v: k for k, v in self.parnames.items()}
+        for k, v in (par or {}).items():
+            slot = slots.get(k, k)
+            if not isinstance(slot, (int, np.integer)) or not 1 <= slot <= self.npar:
+                raise ValueError(f"problem {self.name!r}: par: {k!r} is not a parameter name or "
+                                 f"slot 1..{self.npar}")
+            try:
+                pv[slot - 1] = float(v)
+            except (TypeError, ValueError):
+                raise ValueError(f"problem {self.name!r}: par: {k} = {v!r} is not a real number") from None
+        u = np.zeros((s.size, self.ndim))   # C order (npts, ndim) = Fortran u(ndim, npts)
+        self._start[1](s.size, self._ptr(s), self.npar, self._ptr(pv), self.ndim, self._ptr(u))
+        return u, pv
 
     @property
     def addresses(self):
@@ -212,10 +249,15 @@ def compile_problem(model, workdir=None, fflags=None, source=None) -> CompiledPr
 
 
 def builtin_problem(name) -> CompiledProblem:
-    """A problem compiled into the extension ``coathanger._core`` (see coathanger.problems)."""
-    from .problems import get_model
+    """A problem compiled into the extension ``coathanger._core`` (see coathanger.problems).
 
-    model = get_model(name)
+    Its dimensions, names and starting solution are read from the compiled
+    module ``problem_info_NAME``: no sympy here (the model is built only if
+    asked for, ``.model``)."""
+    from .problems import BUILTIN
+
+    if name not in BUILTIN:
+        raise ValueError(f"unknown built-in problem {name!r}; known: {', '.join(BUILTIN)}")
     try:
         from . import _core
     except ImportError as exc:
@@ -224,11 +266,49 @@ def builtin_problem(name) -> CompiledProblem:
                            "compile_problem(get_model(name))") from exc
     lib = ctypes.CDLL(_core.__file__)
     try:
-        return CompiledProblem(name, model, model.ndim, model.nbc, model.nint, model.npar,
-                               model.unames, model.parnames, lib, _core.__file__)
+        ndim, nbc, nint, npar, unames, parnames, start = _read_info(lib, name)
+        return CompiledProblem(name, None, ndim, nbc, nint, npar, unames, parnames, lib, _core.__file__,
+                               start=start)
     except CompileError as exc:
         raise CompileError(f"built-in problem {name!r}: {exc} (is problem_{name}.f90 compiled into "
                            "the extension, with default symbol visibility?)") from None
+
+
+def _read_info(lib, name):
+    """(ndim, nbc, nint, npar, unames, parnames, (start par, start routine or None)) from
+    a built-in's compiled description (coathanger.symbolic.fortran_info)."""
+    r = info_routine_names(name)
+    try:
+        fn = {k: getattr(lib, v) for k, v in r.items() if k != "start"}
+    except AttributeError as exc:
+        raise CompileError(f"routine missing from {lib._name}: {exc}") from None
+    dims = (ctypes.c_int * 5)()
+    fn["dims"].restype = None
+    fn["dims"](dims)
+    ndim, nbc, nint, npar, has_start = (int(d) for d in dims)
+
+    def names(routine, count):
+        routine.restype = None
+        routine.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int]
+        out = []
+        for k in range(1, count + 1):
+            buf = ctypes.create_string_buffer(256)
+            routine(k, buf, 256)
+            out.append(buf.raw.decode().strip("\0 "))
+        return out
+    unames = names(fn["uname"], ndim)
+    parnames = {k: v for k, v in enumerate(names(fn["parname"], npar), 1) if v}
+    par = np.zeros(npar)
+    fn["start_par"].restype = None
+    fn["start_par"](ctypes.c_int(npar), par.ctypes.data_as(_dp))
+    routine = None
+    if has_start:
+        try:
+            routine = ctypes.CFUNCTYPE(None, _c_int, _dp, _c_int, _dp, _c_int, _dp)(
+                ctypes.cast(getattr(lib, r["start"]), ctypes.c_void_p).value)
+        except AttributeError as exc:
+            raise CompileError(f"routine missing from {lib._name}: {exc}") from None
+    return ndim, nbc, nint, npar, unames, parnames, (par, routine)
 
 
 class CompiledLinearisation:

@@ -278,7 +278,7 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
     label0, number, mode = 0, int(consts["IBR"]) or 1, engine.START_FRESH
     if start_sol is None:
         t = np.linspace(0.0, 1.0, ntst + 1)
-        u, par = prob.model.starting_solution(engine.node_coordinates(t, ncol), par=dict(consts["PAR"]))
+        u, par = prob.starting_solution(engine.node_coordinates(t, ncol), par=dict(consts["PAR"]))
         start = engine.Start(t=t, ncol=ncol, u=u, par=par)
     else:
         start = _equilibrium_start(start_sol) if algebraic else engine.Start.from_solution(start_sol)

@@ -6,6 +6,12 @@ and compiled into the extension.  ``LINEARISATIONS`` maps a problem name to
 a factory ``f(model) -> Linearisation``; its module ``linear_NAME`` is
 generated into the same file and gives the problem a spectrum
 (:func:`coathanger.spectrum`).
+
+Importing this package (and its problem modules) imports no sympy: that
+comes with building a model. Running a built-in problem needs none (its
+dimensions, names and starting solution are compiled with it, module
+``problem_info_NAME``), which saves a scene like fig04 about 0.7 s of
+start-up.
 """
 
 from . import ab, bvp, exp, gyrostring, lin, rod, rod_eigen

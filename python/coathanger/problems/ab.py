@@ -9,12 +9,13 @@ problem: no boundary or integral conditions (NBC = NINT = 0), solved with
 IPS = 1.  The start is AUTO's: u = 0 at PAR = (0, 8, 3).
 """
 
-import sympy
-
-from ..symbolic import Model
+# sympy is imported where a model is built, not here (coathanger.problems).
 
 
 def model():
+    import sympy
+
+    from ..symbolic import Model
     return Model(
         "ab",
         unames=["u1", "u2"],

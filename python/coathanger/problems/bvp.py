@@ -7,12 +7,13 @@ starting from u = 0, PAR(1) = PAR(2) = 0.  The trivial branch (ICP = [1, 2])
 has branch points at PAR(1) = 1, 2, 3, ...
 """
 
-import sympy
-
-from ..symbolic import Model
+# sympy is imported where a model is built, not here (coathanger.problems).
 
 
 def model():
+    import sympy
+
+    from ..symbolic import Model
     return Model(
         "bvp",
         unames=["u1", "u2"],

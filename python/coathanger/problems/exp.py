@@ -7,15 +7,16 @@ unames {1: 'u', 2: 'v'}, parnames {1: 'lambda'}.  The branch has a fold at
 PAR(1) = 3.513830719125161.
 """
 
-import sympy
-
-from ..symbolic import Model
+# sympy is imported where a model is built, not here (coathanger.problems).
 
 #: PAR(1) at the fold of the solution branch (AUTO-07p demo exp)
 FOLD_LAMBDA = 3.513830719125161
 
 
 def model():
+    import sympy
+
+    from ..symbolic import Model
     return Model(
         "exp",
         unames=["u", "v"],

@@ -15,12 +15,12 @@ mu > Omega^2 + pi^2 makes the first pair complex (unstable).
 """
 
 import numpy as np
-import sympy
 
-from ..symbolic import Linearisation, Model
+# sympy is imported where a model is built, not here (coathanger.problems).
 
 
 def model():
+    from ..symbolic import Model
     return Model(
         "gyrostring",
         unames=["x"],
@@ -35,6 +35,9 @@ def model():
 
 def linearisation(m):
     """The whirling string's E v' = L(lambda) v with Dirichlet ends (module docstring)."""
+    import sympy
+
+    from ..symbolic import Linearisation
     W, mu = m.p.Omega, m.p.mu
     Z = sympy.zeros(4, 4)
     L0 = sympy.Matrix([[0, 1, 0, 0], [-mu, 0, 0, 0], [0, 0, 0, 1], [0, 0, -mu, 0]])

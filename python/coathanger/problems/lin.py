@@ -18,12 +18,12 @@ solution at the starting PAR(1) (default 0).
 """
 
 import numpy as np
-import sympy
 
-from ..symbolic import Model
+# sympy is imported where a model is built, not here (coathanger.problems).
 
 
 def _g(s):
+    import sympy
     pi = sympy.pi
     return sympy.exp(s) * (2 * pi * sympy.cos(pi * s) - pi ** 2 * sympy.sin(pi * s))
 
@@ -37,6 +37,9 @@ def exact(s, par):
 
 
 def model():
+    import sympy
+
+    from ..symbolic import Model
     pi = sympy.pi
     return Model(
         "lin",

@@ -50,9 +50,9 @@ P, R, Gamma::
 """
 
 import numpy as np
-import sympy
 
-from ..symbolic import Model
+# sympy is imported where expressions are built, not here: running the
+# built-in rod needs none (coathanger.problems).
 
 UNAMES = ["x", "y", "z", "F1", "F2", "F3", "M1", "M2", "M3",
           "d11", "d12", "d13", "d21", "d22", "d23", "d31", "d32", "d33"]
@@ -66,6 +66,7 @@ ENDBC_PIN, ENDBC_CENTRE, ENDBC_SLIDE = 0, 1, 2
 
 
 def _frame(u):
+    import sympy
     d1 = sympy.Matrix([u.d11, u.d12, u.d13])
     d2 = sympy.Matrix([u.d21, u.d22, u.d23])
     d3 = sympy.Matrix([u.d31, u.d32, u.d33])
@@ -74,6 +75,7 @@ def _frame(u):
 
 def stiffnesses(p):
     """Bending and torsional stiffnesses K: M_i = K_i kappa_i (statics)."""
+    import sympy
     return sympy.Integer(1), p.R, p.Gamma * (1 + p.R) / 2
 
 
@@ -114,6 +116,7 @@ def rhs(u, p, k=None):
 
 def _common_bcs(u0, u1, p):
     """The 17 boundary conditions shared by ``rod`` and ``rod_int``."""
+    import sympy
     chi, T = p.chi, p.T
     v0 = sympy.Matrix([sympy.sin(chi), sympy.cos(chi), 0])
     e2 = sympy.Matrix([0, 1, 0])
@@ -147,6 +150,7 @@ def end_condition(u1, p, endbc, k1=None):
 
 
 def bcs(u0, u1, p):
+    import sympy
     half, three_halves = sympy.Rational(1, 2), sympy.Rational(3, 2)
     sel = sympy.Piecewise(
         (end_condition(u1, p, 0), p.ENDBC < half),
@@ -163,6 +167,7 @@ def centring_integrand(u, p):
 
 def straight_rod(s, p):
     """Symbolic straight twisted rod (list of 18 expressions in s and parameters)."""
+    import sympy
     phi = p.chi * (s - 1)
     c, sn = sympy.cos(phi), sympy.sin(phi)
     return [0, 0, s, 0, 0, p.T, 0, 0, p.Gamma * (1 + p.R) * p.chi / 2,
@@ -189,6 +194,7 @@ MEASURES = {
 
 
 def model():
+    from ..symbolic import Model
     return Model(
         "rod", unames=UNAMES, parnames=PARNAMES, f=rhs, bc=bcs,
         start=straight_rod, defaults=DEFAULTS, measures=MEASURES,
@@ -197,6 +203,7 @@ def model():
 
 
 def model_int():
+    from ..symbolic import Model
     return Model(
         "rod_int", unames=UNAMES, parnames=PARNAMES, f=rhs, bc=_common_bcs,
         ic=centring_integrand,

@@ -12,7 +12,7 @@ non-zero one, since int exp(s) sin(n pi s) ds != 0 for every n (a constant
 weight misses every even mode).
 """
 
-import sympy
+# sympy is imported where a model is built, not here (coathanger.problems).
 
 #: the perturbation components the measures weight (by exp(z))
 WEIGHTED = ("xt", "yt", "alpha3")
@@ -20,6 +20,7 @@ WEIGHTED = ("xt", "yt", "alpha3")
 
 def weight(u, p, vnames):
     """exp(z) on x^t, y^t, alpha_3, zero on the other components."""
+    import sympy
     e = sympy.exp(u.z)
     return [e if v in WEIGHTED else 0 for v in vnames]
 

@@ -60,8 +60,6 @@ def split(settings, scene_params=None, scene_constants=None):
 def run_scene(module, out, settings) -> dict:
     # An unwritable --out is refused before the computation, not after it.
     check_output_directory(out)
-    # 'seconds' is the computation: library start-up (sympy, ~0.6 s) comes first.
-    import coathanger.symbolic  # noqa: F401
     t0 = time.perf_counter()
     result = module.compute(settings)
     seconds = time.perf_counter() - t0
