@@ -105,6 +105,7 @@ def draw(result, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter
     fig, ax = plt.subplots(figsize=(7, 4.5))
     p = result["params"]
     keep = checks.exact_params(p)
@@ -129,16 +130,21 @@ def draw(result, path):
         ax.annotate(f"b0 up to r/L = {max(b0['r']):.3g}", (b0["B"][-1], top), xytext=(8, -14),
                     textcoords="offset points", fontsize=8)
     ax.set_xscale("symlog", linthresh=100)
+    # No mathtext anywhere (plain tick labels, a Unicode title): its parser
+    # costs ~0.2 s per process, a third of the drawing.
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x:g}"))
     ax.set_xlim(min(Bs), 1.1 * max(Bs))
     ax.set_xlabel("B")
     ax.set_ylabel("r / L")
-    title = "coat hanger rod, $\\omega$ = %g, $\\chi$ = %g, T = %g: grey = exact helices (Appendix B)" % (
+    title = "coat hanger rod, \u03c9 = %g, \u03c7 = %g, T = %g: grey = exact helices (Appendix B)" % (
         p["omega"], p["chi"], p["T"])
     if result.get("warnings"):
         title += "\nWARNING: %d check(s) failed, see the JSON" % len(result["warnings"])
     ax.set_title(title, fontsize=9, color="C3" if result.get("warnings") else "k")
     ax.legend(fontsize=8, ncol=2)
-    fig.tight_layout()
+    # Fixed margins (the labels are fixed): tight_layout's layout pass costs
+    # as much again as the drawing's text.
+    fig.subplots_adjust(left=0.095, right=0.985, bottom=0.11, top=0.88 if result.get("warnings") else 0.93)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
