@@ -355,8 +355,12 @@ def test_a_jacobian_that_cannot_be_factored_at_the_start_is_reported(fold_model)
 
 @pytest.mark.parametrize("which", ["before", "after"])
 def test_a_jacobian_that_cannot_be_factored_to_confirm_an_event_ends_in_mx(fold_model, which):
+    # NWTN = 1: a step's factorisation is that of its predictor, so a crossing
+    # is confirmed with both ends refactored (with full Newton it is that of
+    # the converged point already, and nothing is refactored).
+    chord = dict(FIXED, NWTN=1)
     probe = JacobianFault(problem(fold_model))
-    ref = ch.run(probe.prob, ISP=0, **FIXED)[0]
+    ref = ch.run(probe.prob, ISP=0, **chord)[0]
     calls = jacobian_calls(probe)
     lp = list(ref.ty).index(5)
     before = (ref.par[lp - 1, 0], ref.u0[lp - 1, 0])
@@ -365,10 +369,24 @@ def test_a_jacobian_that_cannot_be_factored_to_confirm_an_event_ends_in_mx(fold_
     k = next(i for i in range(2, len(calls)) if calls[i] == before)
     fault = JacobianFault(problem(fold_model), bad=k + 1 + (which == "after"))
     with pytest.warns(NoConvergenceWarning, match="confirm an event.*NaN"):
-        b = ch.run(fault.prob, ISP=0, **FIXED)[0]
+        b = ch.run(fault.prob, ISP=0, **chord)[0]
     assert b.ty[-1] == -9 and 5 not in b.ty and len(b) == lp + 1
     np.testing.assert_array_equal(b.par[:-1], ref.par[:lp])  # the branch so far, unchanged
     np.testing.assert_array_equal(b.par[-1], ref.par[lp - 1])
+
+
+def test_a_crossing_seen_with_factorisations_at_the_points_is_not_refactored(fold_model):
+    """Full Newton (NWTN = 3): the factorisation of a step is that of its
+    converged point (the last correction is roundoff), so the fold's crossing
+    needs no confirmation: no Jacobian at the point before it. The fold is
+    the one the chord run (NWTN = 1, confirmed by refactoring) locates."""
+    probe = JacobianFault(problem(fold_model))
+    ref = ch.run(probe.prob, ISP=0, **FIXED)[0]
+    lp = list(ref.ty).index(5)
+    assert (ref.par[lp - 1, 0], ref.u0[lp - 1, 0]) not in jacobian_calls(probe)
+    chord = ch.run(fold_model, ISP=0, **dict(FIXED, NWTN=1))[0]
+    lp_chord = list(chord.ty).index(5)
+    assert abs(ref.par[lp, 0] - 1.0) < 1e-9 and abs(chord.par[lp_chord, 0] - 1.0) < 1e-9
 
 
 def test_a_jacobian_that_cannot_be_factored_after_mesh_adaption_keeps_the_mesh():

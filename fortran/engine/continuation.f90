@@ -98,12 +98,17 @@ contains
     type(point_t) :: x, xnew, xstar
     type(test_value), allocatable :: tau(:), taunew(:), taustar(:)
     real(dp) :: ds
-    integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty
+    integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty, ie
     integer, allocatable :: nfound(:)
     logical :: ok, stop_now, pinned, confirm, unlocated, reuse_next
+    ! x's (xnew's) tests came from a factorisation at the point itself (an
+    ! exact predictor), bordered with the row of the step to it; the dot
+    ! product of that row's tangent with the point's own (normalised)
+    logical :: x_exact, xnew_exact
+    real(dp) :: x_dot, xnew_dot
     type(point_t) :: xa
     type(test_value), allocatable :: told(:)
-    integer :: last_event
+    integer :: last_event, located
     character(len=256) :: why
     character(len=512) :: why_long
 
@@ -142,6 +147,8 @@ contains
     nfound = 0
     last_event = 0
     reuse_next = .false.
+    x_exact = .false.
+    x_dot = 1.0_dp
 
     select case (mode)
     case (start_fresh, start_fresh_restart)
@@ -239,8 +246,10 @@ contains
           end if
        end do
        istep = istep + 1
+       xnew_exact = ws%factor_at_solution
        call tangent(ws, xnew)
        call normalise(ws, st, xnew)
+       xnew_dot = inner(ws, st, x, xnew)
        call point_spectrum(ws, prob, st, xnew)
        call evaluate_tests(ws, st, xnew, taunew)
        ev = detect(ws, tau, taunew, x, xnew)
@@ -250,30 +259,50 @@ contains
           ! The step's LP and BP tests came from the factorisation Newton last made (at
           ! the predictor with NWTN = 1): confirm the crossing with both ends
           ! refactored at their converged points, the function locate uses.
+          ! An end whose factorisation was at the point itself needs none.
           told = tau
-          call set_arclength_row(ws, st, x, 0.0_dp)
-          call refactor(ws, prob, st, x, ok, why)
-          if (.not. ok) then
-             call end_mx('could not factor the Jacobian to confirm an event, at point ', '')
-             return
+          if (x_exact) then
+             ! Only the border row differs (x's own tangent instead of the
+             ! one before): the determinant is linear in the last row, with
+             ! the cofactors along the null vector of G_X, x's tangent, so it
+             ! scales by (new row . x') / (old row . x') = 1 / x_dot; the
+             ! tangent, hence the LP test, is the same.
+             do ie = 1, ws%nevents
+                if (ws%events(ie)%test == test_det .and. tau(ie)%sgn /= 0.0_dp) then
+                   tau(ie)%logabs = tau(ie)%logabs - log(abs(x_dot))
+                   tau(ie)%sgn = tau(ie)%sgn * sign(1.0_dp, x_dot)
+                end if
+             end do
+          else
+             call set_arclength_row(ws, st, x, 0.0_dp)
+             call refactor(ws, prob, st, x, ok, why)
+             if (.not. ok) then
+                call end_mx('could not factor the Jacobian to confirm an event, at point ', '')
+                return
+             end if
+             call copy_point(x, xa)
+             call tangent(ws, xa)
+             call normalise(ws, st, xa)
+             call evaluate_tests(ws, st, xa, tau)
           end if
-          call copy_point(x, xa)
-          call tangent(ws, xa)
-          call normalise(ws, st, xa)
-          call evaluate_tests(ws, st, xa, tau)
           ! A point just located keeps the side its event was passed to.
           if (last_event > 0) tau(last_event) = told(last_event)
-          call set_arclength_row(ws, st, x, ds)
-          call refactor(ws, prob, st, xnew, ok, why)
-          if (.not. ok) then
-             call end_mx('could not factor the Jacobian after a step to confirm an event, at point ', '')
-             return
+          if (.not. xnew_exact) then
+             call set_arclength_row(ws, st, x, ds)
+             call refactor(ws, prob, st, xnew, ok, why)
+             if (.not. ok) then
+                call end_mx('could not factor the Jacobian after a step to confirm an event, at point ', '')
+                return
+             end if
+             call tangent(ws, xnew)
+             call normalise(ws, st, xnew)
+             call evaluate_tests(ws, st, xnew, taunew)
+             xnew_exact = .true.
+             xnew_dot = inner(ws, st, x, xnew)
           end if
-          call tangent(ws, xnew)
-          call normalise(ws, st, xnew)
-          call evaluate_tests(ws, st, xnew, taunew)
           ev = detect(ws, tau, taunew, x, xnew)
        end if
+       located = last_event
        last_event = 0
 
        stop_now = .false.
@@ -290,7 +319,8 @@ contains
           if (pinned) call locate_value(ws, prob, st, x, ds, tau(ev), taunew(ev), &
                ws%events(ev)%kfree, ws%events(ev)%value, xstar, pinned)
           if (pinned) exit
-          call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), xstar, info, why)
+          ! (at a point just located, its event's value there is the far side's)
+          call locate(ws, prob, st, ev, x, ds, tau(ev), taunew(ev), located /= ev, xstar, info, why)
           if (info /= 2 .and. info /= 3) exit
           if (info == 2) then
              write (why_long, '(a,a,i0,a,i0,a,es12.5,a,es12.5,a)') trim(ws%events(ev)%name), &
@@ -308,6 +338,8 @@ contains
           ! next to it.
           call move_point(xnew, x)
           tau = taunew
+          x_exact = xnew_exact
+          x_dot = xnew_dot
           last_event = 0
           pt = pt + 1
           sty = ty_regular
@@ -333,6 +365,7 @@ contains
           taustar(ev) = taunew(ev)
           call move_point(xstar, x)
           tau = taustar
+          x_exact = .false.
           last_event = ev
           pt = pt + 1
           sty = ws%events(ev)%ty
@@ -358,6 +391,7 @@ contains
             steps_since_adapt = 0
             call adapt(ws, prob, st, x, tau)
             reuse_next = .false.   ! the factors are of the old mesh
+            x_exact = .false.
          end if
       end if
     end subroutine after_step
@@ -891,8 +925,9 @@ contains
   ! iterations ran out with every trial converged (xs the last trial, in the
   ! bracket: taken as located, as a looser location); 2 a trial did not
   ! converge (why says why; xs is then not a point of the branch); 3 a
-  ! spectral test that jumps there, not an event.
-  subroutine locate(ws, prob, st, ev, x, ds, tau_a0, tau_b0, xs, info, why)
+  ! spectral test that jumps there, not an event. own_a: tau_a0 is the
+  ! test's value at x (not a stand-in for its sign).
+  subroutine locate(ws, prob, st, ev, x, ds, tau_a0, tau_b0, own_a, xs, info, why)
     type(workspace_t), intent(inout) :: ws
     type(problem_t), intent(in) :: prob
     type(settings_t), intent(in) :: st
@@ -900,25 +935,54 @@ contains
     type(point_t), intent(in) :: x
     real(dp), intent(in) :: ds
     type(test_value), intent(in) :: tau_a0, tau_b0
+    logical, intent(in) :: own_a
     type(point_t), intent(inout) :: xs
     integer, intent(out) :: info
     character(len=*), intent(out) :: why
     type(test_value) :: ta, tb, tt
     type(test_value), allocatable :: all(:)
-    real(dp) :: sa, sb, s, slast, tol, spec_value(3), last_spec
+    real(dp) :: sa, sb, s, slast, tol, spec_value(3), last_spec, dlast, llast, z
+    ! The determinant test: the bracket's ends and the end last replaced,
+    ! (arclength, log|det|) as evaluated (Illinois scales ta, tb), and
+    ! whether each is a value of the determinant there. From a BP just
+    ! located (not own_a) the determinant also vanishes at x: log|s| is
+    ! taken off, so that the model's form fits again.
+    real(dp) :: pa(2), pb(2), pc(2), w0
+    logical :: pa_own, pb_own, pc_own
     integer :: it, side, nit
-    logical :: ok, spec_defined(3)
+    logical :: ok, spec_defined(3), det_model, modelled, progress
     allocate(all(ws%nevents))
     why = ''
     ok = .true.
     last_spec = 0.0_dp
     sa = 0.0_dp; sb = ds; ta = tau_a0; tb = tau_b0
     slast = sb
+    dlast = huge(1.0_dp)
+    llast = tb%logabs
     side = 0
     tol = ws%events(ev)%rtol * abs(ds)
     info = 1
+    det_model = ws%events(ev)%test == test_det
+    w0 = merge(0.0_dp, 1.0_dp, own_a)
+    pa = [sa, ta%logabs]
+    pb = [sb, tb%logabs - w0 * log(abs(sb))]
+    pc = 0.0_dp
+    pa_own = own_a
+    pb_own = .true.
+    pc_own = .false.
+    progress = .true.
     do it = 1, max(st%itmx, 1) + 20
        s = sa + (sb - sa) / (1.0_dp - ratio(tb, ta))
+       ! With three values of the determinant, the zero of the model
+       ! c (s - s*) exp(b s) through them (its large factor, the other
+       ! eigenvalues, grows exponentially along a step, which slows regula
+       ! falsi down): superlinear, in the bracket by construction.
+       ! Regula falsi again after a model step that did not halve the move.
+       modelled = det_model .and. pa_own .and. pb_own .and. pc_own .and. progress
+       if (modelled) then
+          call det_model_zero(pa, pb, pc, z, modelled)
+          if (modelled) s = z
+       end if
        call copy_point(x, xs)
        xs%u = x%u + s * x%udot
        xs%par(st%icp) = x%par(st%icp) + s * x%pdot
@@ -958,18 +1022,36 @@ contains
           sa = s; ta = tt
           if (side == -1) tb%logabs = tb%logabs - log(2.0_dp)
           side = -1
+          pc = pa
+          pc_own = pa_own
+          pa = [s, tt%logabs - w0 * log(abs(s))]
+          pa_own = .true.
        else
           sb = s; tb = tt
           if (side == 1) ta%logabs = ta%logabs - log(2.0_dp)
           side = 1
+          pc = pb
+          pc_own = pb_own
+          pb = [s, tt%logabs - w0 * log(abs(s))]
+          pb_own = .true.
        end if
        ! Converged when the bracket is within tolerance (Illinois moves
-       ! both ends), or the iterate stalls far below it.
+       ! both ends), or the iterate stalls far below it; a model step
+       ! converging superlinearly errs by much less than its last move.
        if (abs(sb - sa) <= tol .or. abs(s - slast) <= 1.0e-3_dp * tol) then
           info = 0
           exit
        end if
+       ! (and the determinant fell by 10x or more: nearer its zero)
+       if (modelled .and. abs(s - slast) <= tol .and. abs(s - slast) <= 0.1_dp * dlast &
+            .and. tt%logabs <= llast - log(10.0_dp)) then
+          info = 0
+          exit
+       end if
+       progress = .not. modelled .or. abs(s - slast) <= 0.5_dp * dlast
+       dlast = abs(s - slast)
        slast = s
+       llast = tt%logabs
     end do
     ! A spectral test is continuous only while the eigenvalue it reads keeps
     ! its identity; where that changes (two eigenvalues trade places) the
@@ -983,6 +1065,49 @@ contains
        end if
     end if
   end subroutine locate
+
+  ! The zero s* in (a(1), b(1)) of f(s) = c (s - s*) exp(beta s) through
+  ! three points p = (s, log|f(s)|): a, b the bracket's ends (f of opposite
+  ! signs), c outside it on either side. Then log|f| - log|s - s*| is linear
+  ! in s; its collinearity residual is monotone in s* between a and b, from
+  ! -inf to +inf or back: bisection. Not ok when the residual does not
+  ! change sign within the bracket (the model does not fit: data too far
+  ! from its form for the log singularities to win in double precision).
+  subroutine det_model_zero(a, b, c, z, ok)
+    real(dp), intent(in) :: a(2), b(2), c(2)
+    real(dp), intent(out) :: z
+    logical, intent(out) :: ok
+    real(dp) :: lo, hi, sign_lo, margin
+    integer :: k
+    lo = min(a(1), b(1))
+    hi = max(a(1), b(1))
+    ! next to the end at lo its own term, -log|s - lo|, dominates
+    if (lo == a(1)) then
+       sign_lo = sign(1.0_dp, b(1) - c(1))
+    else
+       sign_lo = sign(1.0_dp, c(1) - a(1))
+    end if
+    margin = 1.0e-14_dp * (hi - lo)
+    z = 0.5_dp * (lo + hi)
+    ok = residual(lo + margin) * sign_lo > 0.0_dp .and. residual(hi - margin) * sign_lo < 0.0_dp
+    if (.not. ok) return
+    do k = 1, 200
+       z = 0.5_dp * (lo + hi)
+       if (z <= lo .or. z >= hi) exit
+       if (residual(z) * sign_lo > 0.0_dp) then
+          lo = z
+       else
+          hi = z
+       end if
+    end do
+  contains
+    real(dp) function residual(sz)
+      real(dp), intent(in) :: sz
+      residual = (a(2) - log(abs(a(1) - sz))) * (b(1) - c(1)) &
+           + (b(2) - log(abs(b(1) - sz))) * (c(1) - a(1)) &
+           + (c(2) - log(abs(c(1) - sz))) * (a(1) - b(1))
+    end function residual
+  end subroutine det_model_zero
 
   ! ------------------------------------------------------------ branch switching
 
