@@ -1,8 +1,9 @@
 """fig04 end to end: `coathanger scene fig04` as a user runs it (a fresh
 process, wall clock and the process's CPU time), and the same steps split
 in a fresh process: interpreter start, imports (coathanger, the extension,
-sympy, the scene), the computation, drawing (matplotlib import included),
-writing the JSON.
+the scene), the computation, drawing (matplotlib import included),
+writing the JSON (and whether the scene imported sympy: a built-in
+problem needs none).
 
     python benchmarks/fig04_end_to_end.py [--repeat N]
 
@@ -29,19 +30,18 @@ def mark(name):
     c0, w0 = c, w
 import coathanger, coathanger.core
 mark("import coathanger + extension")
-import coathanger.symbolic
-mark("import sympy (coathanger.symbolic)")
 from coathanger.scenes import fig04, _scene
 mark("import the scene")
 result = fig04.compute({})
 mark("compute")
+sympy_used = "sympy" in sys.modules
 out = sys.argv[1]
 fig04.draw(result, os.path.join(out, "fig04.png"))
 mark("draw (matplotlib import included)")
 with open(os.path.join(out, "fig04.json"), "w") as f:
     json.dump(result, f, default=float)
 mark("write JSON")
-print(json.dumps(t))
+print(json.dumps({"parts": t, "sympy": sympy_used}))
 """
 
 
@@ -68,9 +68,10 @@ def main():
             print(f"run {rep}: `coathanger scene fig04`: wall {wall:.2f} s, CPU {cpu:.2f} s (load {load:.1f})")
             wall, cpu, txt = timed([sys.executable, "-c", SPLIT, out])
             base, _, _ = timed([sys.executable, "-c", "pass"])
-            parts = json.loads(txt.strip().splitlines()[-1])
-            print(f"  split (fresh process: wall {wall:.2f} s, CPU {cpu:.2f} s; bare interpreter {base:.2f} s wall):")
-            for k, (c, w) in parts.items():
+            res = json.loads(txt.strip().splitlines()[-1])
+            print(f"  split (fresh process: wall {wall:.2f} s, CPU {cpu:.2f} s; bare interpreter {base:.2f} s wall; "
+                  f"sympy imported: {res['sympy']}):")
+            for k, (c, w) in res["parts"].items():
                 print(f"    {k:38s} CPU {c:6.2f} s  wall {w:6.2f} s")
 
 

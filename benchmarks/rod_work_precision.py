@@ -38,7 +38,8 @@ Side by side:
     difference Jacobians. f0 = 1.001 ("just above BP1") and 1.05. A naive
     start (straight rod plus a small perturbation) is tried as well.
 
-Timing (OMP_NUM_THREADS=1, best of --repeat): coathanger "engine" = the sum
+Timing (OMP_NUM_THREADS=1, best of --repeat, the two tools' repeats taking
+turns, the load average printed per setting): coathanger "engine" = the sum
 of RunStats.seconds (the Fortran engine calls), "wall" = the Python driver
 calls; AUTO "engine" = the sum of AUTO's own "Total Time" lines (3 digits),
 "wall" = the run() calls inside the AUTO script. Ratios compare engine with
@@ -431,7 +432,26 @@ def print_table(rows, title):
 
 def best_of(fn, repeat, *a, **kw):
     """Run fn repeat times; keep the row of the fastest (engine) run, with all timings listed."""
-    rows = [fn(*a, **kw) for _ in range(max(1, repeat))]
+    return _best([fn(*a, **kw) for _ in range(max(1, repeat))])
+
+
+def best_interleaved(runs, repeat):
+    """runs: [(fn, args, on_error)]; each run ``repeat`` times, taking turns (A B A B ...:
+    on a shared machine both tools see the same load); the best row of each, as best_of.
+    on_error(exc) gives the row of a run that raised (None: raise)."""
+    rows = [[] for _ in runs]
+    for _ in range(max(1, repeat)):
+        for k, (fn, args, on_error) in enumerate(runs):
+            try:
+                rows[k].append(fn(*args))
+            except Exception as exc:
+                if on_error is None:
+                    raise
+                rows[k].append(on_error(exc))
+    return [_best(r) for r in rows]
+
+
+def _best(rows):
     best = min(rows, key=lambda r: (r["engine"] if np.isfinite(r["engine"]) else r["wall"]))
     best = dict(best)
     best["engine_all"] = [r["engine"] for r in rows]
@@ -482,24 +502,34 @@ def main(argv=None):
             print(f"AUTO-07p skipped: {exc}")
             out["auto_skipped"] = str(exc)
 
-    ch_rows, au_rows = [], []
+    ch_rows, au_rows, loads = [], [], []
     for ntst in ntsts:
         for ncol in ncols:
-            ch_rows.append(best_of(coathanger_fig04, a.repeat, ntst, ncol))
+            def auto_failed(exc, ntst=ntst, ncol=ncol):
+                return {"tool": "AUTO-07p", "NTST": ntst, "NCOL": ncol, "engine": float("nan"),
+                        "wall": float("nan"), "max_r_err": None, "max_bp_err": None,
+                        "steps": 0, "nbp": 0, "messages": [f"failed: {exc}"[:300]]}
+            runs = [(coathanger_fig04, (ntst, ncol), None)]
             if auto is not None:
-                try:
-                    au_rows.append(best_of(auto.fig04, a.repeat, ntst, ncol))
-                except Exception as exc:
-                    au_rows.append({"tool": "AUTO-07p", "NTST": ntst, "NCOL": ncol, "engine": float("nan"),
-                                    "wall": float("nan"), "max_r_err": None, "max_bp_err": None,
-                                    "steps": 0, "nbp": 0, "messages": [f"failed: {exc}"[:300]]})
+                runs.append((auto.fig04, (ntst, ncol), auto_failed))
+            load0 = os.getloadavg()[0]
+            best = best_interleaved(runs, a.repeat)
+            loads.append([load0, os.getloadavg()[0]])
+            ch_rows.append(best[0])
+            if auto is not None:
+                au_rows.append(best[1])
             r = ch_rows[-1]
             print(f"  NTST={ntst:>3} NCOL={ncol}: coathanger {r['engine']:.2f} s r {fmt(r['max_r_err'])}"
                   + (f" | AUTO {au_rows[-1]['engine']:.2f} s r {fmt(au_rows[-1]['max_r_err'])}"
-                     if auto is not None else ""), flush=True)
+                     if auto is not None else "")
+                  + f"  (load {loads[-1][0]:.1f} -> {loads[-1][1]:.1f})", flush=True)
     out["coathanger"] = ch_rows
     out["auto"] = au_rows
+    out["load"] = loads
 
+    flat = [x for pair in loads for x in pair]
+    if flat:
+        print(f"\nload average (1 min) over the table: {min(flat):.1f} .. {max(flat):.1f} on {os.cpu_count()} CPUs")
     print_table(ch_rows, "coathanger: whole fig04 (straight branch + 6 BPs + b1..b6)")
     if au_rows:
         print_table(au_rows, "AUTO-07p 0.9.2 (Debian), same equations, constants and strategy")
