@@ -266,11 +266,12 @@ CHAIN_SETTINGS = dict(ICP=["lam"], NTST=20, NCOL=4, IADS=0, DS=0.05, DSMAX=0.05,
 
 def timed_run(source, **kw):
     import coathanger as ch
-    c0 = time.thread_time()
+    # the process's CPU time: run() computes in a worker thread (engine.py)
+    c0 = time.process_time()
     t0 = time.perf_counter()
     d = ch.run(source, **kw)
     wall = time.perf_counter() - t0
-    cpu = time.thread_time() - c0
+    cpu = time.process_time() - c0
     b = d[0]
     return b.stats.seconds, wall, b.stats, b.status, cpu
 
@@ -281,7 +282,7 @@ def per_step(source, settings, n0, k, reps):
     runs2 = [timed_run(source, NMX=n0 + k, **settings) for _ in range(reps)]
     e1, w1, s1, _, _ = min(runs1, key=lambda r: r[0])
     e2, w2, s2, st, _ = min(runs2, key=lambda r: r[0])
-    # the same with the CPU time of this thread (less sensitive to other load on the machine)
+    # the same with the process's CPU time (less sensitive to other load on the machine)
     c1 = min(r[4] for r in runs1)
     c2 = min(r[4] for r in runs2)
     dsteps = s2.steps - s1.steps
@@ -717,7 +718,7 @@ def main(argv=None):
     p.add_argument("--blas", choices=list(BLAS_VARIANTS), default="system",
                    help="run under this BLAS (re-executes with the environment set)")
     p.add_argument("--clock", choices=["cpu", "wall"], default="cpu",
-                   help="clock of the tables: this thread's CPU time (default; robust when other jobs "
+                   help="clock of the tables: the process's CPU time (default; robust when other jobs "
                         "share the machine) or wall time; the JSON has both")
     p.add_argument("--no-numpy", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--nested", action="store_true", help=argparse.SUPPRESS)
@@ -765,7 +766,7 @@ def main(argv=None):
             print(f"# OpenBLAS: {info['openblas_config']}; core: {info['openblas_core']}")
         print(f"# numpy {np.__version__}, its own BLAS: {info['numpy_blas']}")
         print(f"# best of {reps}; time per step = difference of runs NMX=n0 and n0+{k}, over the extra steps;")
-        print(f"# tables use the {args.clock} clock (cpu = this thread's CPU time, wall = perf_counter)\n")
+        print(f"# tables use the {args.clock} clock (cpu = the process's CPU time, wall = perf_counter)\n")
 
     step_times = {}
     if "a" in parts:
