@@ -419,8 +419,8 @@ def test_a_jacobian_that_cannot_be_factored_after_mesh_adaption_keeps_the_mesh()
 LONG = dict(c=C_EXP, NTST=300, NMX=100000, UZR={}, DSMAX=0.05, RL1=1e9, IAD=0, ILP=0)
 
 
-def test_another_thread_runs_during_a_run():
-    ch.run("exp", c=C_EXP, NMX=3)                          # compiled, loaded
+def _run_with_ticker(nmx):
+    """A run of NMX steps with a thread ticking beside it: (run, t0, t1, ticks)."""
     ticks, stop = [], threading.Event()
 
     def ticker():
@@ -431,11 +431,21 @@ def test_another_thread_runs_during_a_run():
     th = threading.Thread(target=ticker)
     t0 = time.perf_counter()
     th.start()
-    r = ch.run("exp", **dict(LONG, NMX=150))
+    r = ch.run("exp", **dict(LONG, NMX=nmx))
     t1 = time.perf_counter()
     stop.set()
     th.join()
-    assert len(r[0]) == 150 and t1 - t0 > 0.5
+    return r, t0, t1, ticks
+
+
+def test_another_thread_runs_during_a_run():
+    ch.run("exp", c=C_EXP, NMX=3)                          # compiled, loaded
+    # a run long enough to see the ticker's gaps, whatever the machine's speed
+    for nmx in (150, 300, 600, 1200, 2400):
+        r, t0, t1, ticks = _run_with_ticker(nmx)
+        if t1 - t0 > 0.5:
+            break
+    assert len(r[0]) == nmx and t1 - t0 > 0.5
     inside = [t for t in ticks if t0 < t < t1]
     gaps = np.diff([t0] + inside + [t1])
     # with the GIL held through the run the ticker would stop for all of it
