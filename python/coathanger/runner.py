@@ -256,6 +256,10 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         # the fold or Hopf point continued in two parameters: its own extended system
         from .equilibria import continue_special
         return continue_special(prob, start_sol, consts, strict=strict)
+    if consts["ISW"] == 2 and start_sol is not None and start_sol.ty_name == "HB":
+        # a Hopf point of a BVP continued in its complex eigen-system (coathanger.hopf_bvp)
+        from .hopf_bvp import continue_hopf_bvp
+        return continue_hopf_bvp(prob, start_sol, consts, strict=strict, linearisation=linearisation)
     if consts["ISW"] == 2 and start_sol is not None and start_sol.ty_name == "BP":
         # a branch point of a BVP continued in two parameters (coathanger.branch_points)
         from .branch_points import continue_bp_bvp
@@ -282,7 +286,7 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
     label0, number, mode = 0, int(consts["IBR"]) or 1, engine.START_FRESH
     if start_sol is None:
         t = np.linspace(0.0, 1.0, ntst + 1)
-        u, par = prob.model.starting_solution(engine.node_coordinates(t, ncol), par=dict(consts["PAR"]))
+        u, par = prob.starting_solution(engine.node_coordinates(t, ncol), par=dict(consts["PAR"]))
         start = engine.Start(t=t, ncol=ncol, u=u, par=par)
     else:
         start = _equilibrium_start(start_sol) if algebraic else engine.Start.from_solution(start_sol)

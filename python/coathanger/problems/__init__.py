@@ -6,6 +6,12 @@ and compiled into the extension.  ``LINEARISATIONS`` maps a problem name to
 a factory ``f(model) -> Linearisation``; its module ``linear_NAME`` is
 generated into the same file and gives the problem a spectrum
 (:func:`coathanger.spectrum`).
+
+Importing this package (and its problem modules) imports no sympy: that
+comes with building a model. Running a built-in problem needs none (its
+dimensions, names and starting solution are compiled with it, module
+``problem_info_NAME``), which saves a scene like fig04 about 0.7 s of
+start-up.
 """
 
 from . import ab, bvp, exp, gyrostring, lin, rod, rod_eigen
@@ -34,6 +40,10 @@ LINEARISATIONS = {
     "rod_int": _rod_linearisation,
     "gyrostring": gyrostring.linearisation,
 }
+
+#: the complex eigen-system (coathanger.symbolic.eigensystem.complex_system) of a
+#: problem's linearisation, in which ISW = 2 at an HB continues the Hopf point
+HOPF_SYSTEMS = {"rod": "rod_eig42"}
 
 _CACHE = {}
 
@@ -65,4 +75,4 @@ def get_linearisation(name):
     return _CACHE[key]
 
 
-__all__ = ["BUILTIN", "LINEARISATIONS", "get_model", "get_linearisation", "names"]
+__all__ = ["BUILTIN", "LINEARISATIONS", "HOPF_SYSTEMS", "get_model", "get_linearisation", "names"]
