@@ -260,6 +260,10 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         # a Hopf point of a BVP continued in its complex eigen-system (coathanger.hopf_bvp)
         from .hopf_bvp import continue_hopf_bvp
         return continue_hopf_bvp(prob, start_sol, consts, strict=strict, linearisation=linearisation)
+    if consts["ISW"] == 2 and start_sol is not None and start_sol.ty_name == "BP":
+        # a branch point of a BVP continued in two parameters (coathanger.branch_points)
+        from .branch_points import continue_bp_bvp
+        return continue_bp_bvp(prob, start_sol, consts, strict=strict)
     if consts["ISW"] == 2:
         # a fold of a BVP continued in two parameters (coathanger.folds)
         from .folds import continue_fold_bvp
