@@ -76,7 +76,7 @@ problem_srcs = custom_target('problem-modules',
 )
 # The rod's eigenvalue systems (issue 7, paper Section 5.3) take minutes to
 # generate: their own target, rebuilt only when the sources they come from change.
-eigen_problem_names = ['rod_eig30', 'rod_eig42']
+eigen_problem_names = ['rod_eig30', 'rod_eig30q', 'rod_eig42']
 eigen_problem_outputs = []
 foreach n : eigen_problem_names
   eigen_problem_outputs += 'problem_' + n + '.f90'

@@ -32,7 +32,7 @@ pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("FC", "gfortran")) i
 ROOT = Path(__file__).resolve().parents[1]
 #: the rod's eigenvalue systems take minutes to generate and compile: checked in
 #: tests/test_eigen_homotopy.py (Jacobians, the compiled extension), not here
-EIGEN = {"rod_eig30", "rod_eig42"}
+EIGEN = {"rod_eig30", "rod_eig30q", "rod_eig42"}
 NAMES = [n for n in BUILTIN if n not in EIGEN]
 
 

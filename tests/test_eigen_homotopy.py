@@ -14,7 +14,7 @@ import pytest
 from coathanger.stability import toys
 from coathanger.stability.homotopy import (EigenHomotopy, HomotopyError, eigenvalue,
                                            zero_crossing)
-from coathanger.symbolic.eigensystem import complex_system, imaginary_system
+from coathanger.symbolic.eigensystem import complex_system, imaginary_system, quadratic_start
 
 _CACHE = {}
 
@@ -96,6 +96,37 @@ def test_steps_2_and_3_grow_the_eigenfunction_at_fixed_eigenvalue():
     mode = np.sin(2 * np.pi * s3.t)
     a = np.dot(w, mode) / np.dot(mode, mode)
     assert np.max(np.abs(w - a * mode)) < 1e-7 * abs(a)
+
+
+def test_the_quadratic_measure_follows_the_exact_eigenvalue():
+    """The imaginary system normalised by int v_i.v_i ds = nu_i, started from a
+    linear-measure step-2 solution rescaled (quadratic_start), follows the
+    beam's second eigenvalue in P: the exact one (numpy roots of the
+    characteristic polynomial) to 1e-9, with int v_i.v_i ds = 1 kept and the
+    linear system's lam_i at the same P."""
+    from coathanger import run
+    from coathanger.results import auto_l2norm
+    h = homotopy("beam", NTST=20, NCOL=6)
+    lin = toys.beam()
+    m_q = imaginary_system(lin, weight=lambda u, p: toys.weight(u, p, 4), measure="quadratic")
+    assert m_q.ic[-1] == sum(m_q.u[n] ** 2 for n in ("w_i", "w1_i", "w2_i", "w3_i")) - m_q.p.nu_i
+    _, bps = h.branch_points(h.base_start(), 40.0)
+    s2 = h.grow_imaginary(bps[1], nu=1.0).solution
+    q = quadratic_start(s2, 1, 4)
+    assert auto_l2norm(q.t, q.u[:, 1:5], q.ncol) == pytest.approx(1.0, rel=1e-14)
+    runs = {}
+    for name, start, prob in (("quadratic", q, m_q), ("linear", s2, h.imaginary)):
+        d = run(start, problem=prob, ICP=["P", "lam_i"], ISW=1, ISP=0, DS=0.002, DSMIN=1e-6, DSMAX=0.01,
+                NMX=200, UZSTOP={"P": [0.05]})
+        runs[name] = d[0].solutions[-1]
+        assert runs[name].ty_name == "UZ" and runs[name].parameter("P") == pytest.approx(0.05, abs=1e-12)
+    end = runs["quadratic"]
+    assert abs(end.parameter("lam_i") - beam_mu(2, P=0.05)) < 1e-9
+    assert end.parameter("lam_i") == pytest.approx(runs["linear"].parameter("lam_i"), abs=1e-11)
+    assert end.parameter("nu_i") == 1.0
+    assert auto_l2norm(end.t, end.u[:, 1:5], end.ncol) == pytest.approx(1.0, rel=1e-6)
+    with pytest.raises(ValueError, match="measure 'cubic'"):
+        imaginary_system(lin, measure="cubic")
 
 
 def test_trace_in_damping_follows_the_exact_complex_eigenvalue():

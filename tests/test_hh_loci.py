@@ -2,17 +2,19 @@
 
 Every check is against something computed another way:
 
-* the ends: on the pitchfork curve B = pi^3 sqrt(R) of (char_coat), to 1e-6;
+* the ends: on the pitchfork curve B = pi^3 sqrt(R) of (char_coat), to 1e-6
+  (not imposed: extrapolated from the locus);
 * at R = 0.55 the loci pass through the HH points located by a secant on the
   direct spectrum of b1 (tests/stability_points.py: D = (lam_a^2 - lam_b^2)^2,
-  the base state continued to each B), to 1e-6;
+  the base state continued to each B), to 1e-6: the ones a locus reaches
+  from another HH point above all;
 * along a locus, the direct spectrum of its base state (the first 18
-  components, as a ``rod`` solution) has two eigenvalues at i lam_i.
+  components, as a ``rod`` solution) has two eigenvalues at i lam_i;
+* rod_eig30q (quadratic measure) and rod_eig30 (the homotopy's linear one)
+  have the same folds where both work.
 
 The loci take minutes (four HH points, each from the homotopy; the 60-dim
-fold system): the module's tests are slow. Only H12's half below R = 0.55 is
-continued to its end here; the whole loci do not end yet (the xfail below:
-the runs stop where the measure normalising v_i crosses 0).
+fold system): the module's tests are slow.
 """
 
 import math
@@ -29,21 +31,27 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def hh_points():
-    """The four LPs of rod_eig30 at R = 0.55 (hh_loci.SEEDS), with their solutions."""
+    """The four LPs of rod_eig30 (the linear measure) at R = 0.55 (hh_loci.SEEDS)."""
     from coathanger.rod.eigen_homotopy import rod_homotopy
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         B1, bases = hh_loci.b1_solutions(hh_loci.R_PAPER, [s.B for s in hh_loci.SEEDS])
         h = rod_homotopy()
-        return [hh_loci.hh_point(h, base, seed, B1 + 1e-4)[0] for seed, base in zip(hh_loci.SEEDS, bases)]
+        return [hh_loci.hh_point(h, base, seed, B1 + 1e-4, system=hh_loci.LINEAR)[0]
+                for seed, base in zip(hh_loci.SEEDS, bases)]
 
 
 @pytest.fixture(scope="module")
-def h12_lower_half(hh_points):
-    """H12 from its HH point at (0.55, 23.19) towards smaller R, to its end."""
+def loci():
+    """All loci through the four HH points at R = 0.55, on rod_eig30q (the scene's run)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return hh_loci.half_locus(hh_points[0], -hh_loci.LOCUS_CONSTANTS["DS"], R_marks=[hh_loci.R_PAPER])
+        return hh_loci.compute_loci(hh_loci.R_PAPER, system=hh_loci.QUADRATIC)
+
+
+def by_name(loci, name):
+    (lo,) = [lo for lo in loci["loci"] if lo.name == name]
+    return lo
 
 
 def direct_hh_points(R):
@@ -61,33 +69,85 @@ def direct_hh_points(R):
     return out
 
 
-def test_the_hh_points_at_R_055_are_the_direct_spectrums(hh_points):
+@pytest.fixture(scope="module")
+def direct():
+    """The four HH points at R = 0.55 from the direct spectrum, in B order."""
+    return direct_hh_points(hh_loci.R_PAPER)
+
+
+def test_the_hh_points_at_R_055_are_the_direct_spectrums(hh_points, direct):
     """The folds of lam_i (the loci's start points at R = 0.55) at the HH
     points of the direct spectrum (an independent discretisation and
     location), to 1e-6 relative (observed ~1e-11)."""
     got = sorted(float(lp.par[0]) for lp in hh_points)       # SEEDS are not in B order
-    for B, want in zip(got, sorted(direct_hh_points(hh_loci.R_PAPER))):
+    for B, want in zip(got, sorted(direct)):
         assert B == pytest.approx(want, rel=1e-6)
     assert all(lp.ty_name == "LP" and lp.parameter("R") == hh_loci.R_PAPER for lp in hh_points)
 
 
-def test_h12_ends_on_the_pitchfork(h12_lower_half):
-    """The end (extrapolated to lam_i = 0 from the pins) is on B = pi^3 sqrt(R) to
-    1e-6, b1's amplitude vanishes there, and the end lies below R = 0.55."""
-    sols, end, points, seconds = h12_lower_half
-    assert end is not None, [s.ty_name for s in sols[-8:]]
-    assert end["B"] / hh_loci.pitchfork_B(end["R"]) - 1 == pytest.approx(0.0, abs=1e-6)
-    assert abs(end["amplitude"]) < 1e-3 * max(p[3] for p in end["pins"])
-    assert end["R"] < hh_loci.R_PAPER and end["R_error"] < 1e-5
+def test_two_loci_each_through_two_hh_points(loci, direct):
+    """H12 from 23.19 passes R = 0.55 again at 54.69, H56 from 23.30 at 23.65
+    (each to 1e-6 of the direct spectrum's HH point, computed independently):
+    two curves, not four. On rod_eig30 H12 stops before (the measure's zero)."""
+    assert [lo.name for lo in loci["loci"]] == ["H12", "H56"]
+    for lo, (start, other) in zip(loci["loci"], ((direct[0], direct[3]), (direct[1], direct[2]))):
+        assert lo.seeds[0][1] == pytest.approx(start, rel=1e-6)
+        assert len(lo.seeds) == 2 and lo.seeds[1][1] == pytest.approx(other, rel=1e-6)
+        crossed = [B for R, B, _ in lo.crossings]
+        assert any(B == pytest.approx(other, rel=1e-6) for B in crossed), (lo.name, crossed)
 
 
-def test_the_base_state_has_a_double_imaginary_eigenvalue_along_h12(h12_lower_half):
-    """Points of the half locus: the two eigenvalues of the direct spectrum of its
-    base state (the first 18 components, as a ``rod`` solution) nearest i lam_i
-    are both at i lam_i (to the square-root sensitivity of a double eigenvalue:
-    1e-3 relative)."""
-    sols = [s for s in h12_lower_half[0] if s.parameter("lam_i") > 0.6]
-    for s in (sols[0], sols[len(sols) // 2], sols[-1]):
+def test_every_pitchfork_end_is_on_the_pitchfork(loci):
+    """H12's first end (the pair at lam -> 0) and H56's two ends (the pair at
+    lam_i -> 61.6: b1's amplitude -> 0 at a finite frequency) lie on
+    B = pi^3 sqrt(R) to 1e-6, their extrapolation errors below that; H56's two
+    ends are one point (its two arcs meet there)."""
+    h12, h56 = by_name(loci, "H12"), by_name(loci, "H56")
+    assert len(h12.ends) == 1 and len(h56.ends) == 2
+    for lo in (h12, h56):
+        for (R, B), e in zip(lo.ends, lo.end_details):
+            assert B / hh_loci.pitchfork_B(R) - 1 == pytest.approx(0.0, abs=1e-6), (lo.name, R, B)
+            assert e["R_error"] < 1e-5, e          # the extrapolation error estimate
+    assert h12.end_details[0]["approach"] == "lam_i" and h12.ends[0][0] < hh_loci.R_PAPER
+    assert abs(h12.end_details[0]["amplitude"]) < 1e-3 * max(p[3] for p in h12.end_details[0]["pins"])
+    (R1, B1), (R2, B2) = h56.ends
+    assert R1 == pytest.approx(R2, abs=1e-6) and B1 == pytest.approx(B2, rel=1e-6)
+    assert all(e["lam_i"] > 60 for e in h56.end_details)
+
+
+def test_h12_second_end_is_the_origin(loci):
+    """H12's other end: R -> 0 with lam_i -> 0 and b1's amplitude growing like
+    1/sqrt(R), along B ~ c pi^3 sqrt(R) with c = 1.354 != 1 (the fits at R = 0
+    of the pins' ratios): it runs into (0, 0), where the pitchfork curve
+    ends too, not onto the pitchfork at a finite R."""
+    (stop,) = by_name(loci, "H12").stops
+    assert stop["kind"] == "origin" and stop["R_fit"] < 1e-6
+    pins = stop["pins"]
+    assert pins[-1][1] < 1e-3 and pins[-1][2] / hh_loci.pitchfork_B(pins[-1][1]) > 1.3
+    assert stop["B_over_pitchfork_at_R0"] == pytest.approx(1.354, abs=2e-3)
+    assert stop["lam_i_over_sqrtR_at_R0"] > 8 and stop["amplitude_sqrtR_at_R0"] > 0.3
+
+
+def test_the_quadratic_measure_has_the_linear_ones_folds(hh_points, loci):
+    """The HH points at R = 0.55 as LPs of rod_eig30 (the homotopy's measure)
+    and of rod_eig30q (its solution rescaled, the LP located again): the
+    same B and lam_i to 1e-9."""
+    for lin, q in zip(hh_points, loci["hh_points"]):
+        assert q["B"] == pytest.approx(float(lin.par[0]), rel=1e-9)
+        assert q["lam_i"] == pytest.approx(lin.parameter("lam_i"), rel=1e-9)
+
+
+def test_the_base_state_has_a_double_imaginary_eigenvalue_along_the_loci(loci):
+    """Points of H12 (one beyond the point where rod_eig30's measure is 0) and
+    of H56: the two eigenvalues of the direct spectrum of its base state (the
+    first 18 components, as a ``rod`` solution) nearest i lam_i are both at
+    i lam_i (to the square-root sensitivity of a double eigenvalue: 1e-3
+    relative)."""
+    h12 = [s for s in by_name(loci, "H12").solutions if s.parameter("lam_i") > 0.6]
+    h56 = by_name(loci, "H56").solutions
+    beyond = [s for s in h12 if s.parameter("R") > 0.6 and s.parameter("B") > 53.0]
+    assert beyond
+    for s in (h12[0], h12[len(h12) // 2], beyond[0], h56[len(h56) // 3], h56[2 * len(h56) // 3]):
         base = sp._solution(s.t, np.asarray(s.u)[:, :18].copy(), np.asarray(s.par)[:10].copy(),
                             s.ntst, s.ncol)
         lam_i = float(s.parameter("lam_i"))
@@ -158,17 +218,3 @@ def test_where_h12_stops_the_pair_is_simple_and_its_measure_crosses_0():
     start = [nu.real for _, nu in _measures_of_the_pair(s1, 2.0j)]
     reverse = [nu.real for _, nu in _measures_of_the_pair(s2, 6.2j)]
     assert start[0] * start[1] > 0 and reverse[0] * reverse[1] > 0 and start[0] * reverse[0] < 0
-
-
-@pytest.mark.xfail(strict=True, reason="H12 from (0.55, 23.19) to larger R stops near (R, B) = "
-                   "(0.6622, 52.764), where the colliding eigenfunction's measure nu (rod_eig30's "
-                   "normalisation, nu_i fixed) crosses 0: a stop, not an end; from (0.55, 54.69) the other way "
-                   "it runs to R -> 0 with b1's amplitude finite (docs/loci.md); H56 not done")
-def test_every_locus_ends_on_the_pitchfork():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        loci = hh_loci.compute_loci(hh_loci.R_PAPER)
-    ends = [e for lo in loci["loci"] for e in lo.ends]
-    assert len(ends) == 2 * len(loci["loci"]), [lo.ends for lo in loci["loci"]]
-    for R, B in ends:
-        assert B / hh_loci.pitchfork_B(R) - 1 == pytest.approx(0.0, abs=1e-6), (R, B)

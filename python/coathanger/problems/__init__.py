@@ -18,6 +18,7 @@ BUILTIN = {
     "rod_int": rod.model_int,
     "gyrostring": gyrostring.model,
     "rod_eig30": rod_eigen.model30,
+    "rod_eig30q": rod_eigen.model30q,
     "rod_eig42": rod_eigen.model42,
     "ab": ab.model,
 }

@@ -10,6 +10,11 @@ nu = int exp(z) (x^t + y^t + alpha_3) ds: every family of the unperturbed rod
 (x^t = sin(n pi s); the y family; torsion alpha_3 = sin(n pi s)) has a
 non-zero one, since int exp(s) sin(n pi s) ds != 0 for every n (a constant
 weight misses every even mode).
+
+``rod_eig30q``: rod_eig30 with the quadratic measure nu_i = int v_i.v_i ds,
+which no eigenfunction has 0 (the linear one passes 0 along the
+Hamiltonian-Hopf locus H12: docs/loci.md); started from a rod_eig30 solution
+rescaled (:func:`coathanger.rod.hh_loci.to_quadratic`).
 """
 
 import sympy
@@ -33,6 +38,11 @@ def model30():
     from ..symbolic.eigensystem import imaginary_system
     lin = linearisation()
     return imaginary_system(lin, weight=lambda u, p: weight(u, p, lin.vnames), name="rod_eig30")
+
+
+def model30q():
+    from ..symbolic.eigensystem import imaginary_system
+    return imaginary_system(linearisation(), measure="quadratic", name="rod_eig30q")
 
 
 def model42():

@@ -13,10 +13,16 @@ Start points: b1 (continued from BP1 with the centring statics) at a load
 beside each HH point at R = 0.55 (:data:`SEEDS`); the 30-dim solution there
 from the homotopy's steps 1-2 (the BP of the imaginary system nearest the
 expected eigenvalue, its eigenfunction grown to nu_i = 1); then the run in B
-to the LP. The locus, continued both ways from there, ends where the HH
-meets the pitchfork B = pi^3 sqrt(R) (b1's amplitude -> 0): there the
-colliding pair reaches lam = 0 and the fold system is singular, so the end is
-extrapolated to lam_i = 0 from points pinned at small lam_i (:func:`half_locus`).
+to the LP. The locus is continued both ways from there on ``rod_eig30q``
+(the same equations, v_i normalised by int v_i.v_i ds = nu_i, which cannot
+vanish: rod_eig30's linear measure passes 0 on H12 and H56, where those runs
+stop; the LP is located again on rod_eig30q from the homotopy's solution
+rescaled). A locus ends where the HH meets the pitchfork B = pi^3 sqrt(R)
+(b1's amplitude -> 0), where the fold system is singular: the end is
+extrapolated, to lam_i = 0 from points pinned at small lam_i where the pair
+goes to 0 (H12), in b1's amplitude^2 where it stays at a finite frequency
+(H56); or it runs into the origin (R, B) -> (0, 0) along B ~ c pi^3 sqrt(R),
+c != 1 (H12's second end) (:func:`half_locus`).
 """
 
 from __future__ import annotations
@@ -32,7 +38,7 @@ from . import driver, stability
 from .eigen_homotopy import rod_homotopy
 from ..runner import run
 
-__all__ = ["SEEDS", "Seed", "hh_point", "locus", "compute_loci", "pitchfork_B", "amplitude"]
+__all__ = ["SEEDS", "SYSTEMS", "Seed", "to_quadratic", "hh_point", "locus", "compute_loci", "pitchfork_B", "amplitude"]
 
 #: R of the paper's Figs 18-20
 R_PAPER = 0.55
@@ -80,9 +86,33 @@ def b1_solutions(R, Bs, constants=None):
     return B1, [sols[round(float(b), 9)] for b in Bs]
 
 
-def hh_point(h, base, seed: Seed, B_min):
-    """The LP of rod_eig30 in B (lam_i free) reached from the b1 solution ``base``
-    at seed.B: the HH point. Returns (LP solution, seconds)."""
+#: the eigen systems a locus can be continued on: the homotopy's rod_eig30 (linear
+#: measure nu_i = int w.v_i ds, which passes 0 on H12) and rod_eig30q (nu_i =
+#: int v_i.v_i ds, no zero: the default)
+LINEAR, QUADRATIC = "rod_eig30", "rod_eig30q"
+SYSTEMS = (LINEAR, QUADRATIC)
+
+#: rod states before v_i (12 components) in the eigen systems
+N_ROD, N_EIGEN = 18, 12
+
+
+def _check_system(system):
+    if system not in SYSTEMS:
+        raise ValueError(f"hh_loci: system {system!r} is not one of {SYSTEMS}")
+
+
+def to_quadratic(sol):
+    """A rod_eig30 solution as one of rod_eig30q (v_i scaled to int v_i.v_i ds = 1)."""
+    from ..symbolic.eigensystem import quadratic_start
+    return quadratic_start(sol, N_ROD, N_EIGEN)
+
+
+def hh_point(h, base, seed: Seed, B_min, system=QUADRATIC):
+    """The LP in B (lam_i free) of the eigen system ``system`` reached from the
+    b1 solution ``base`` at seed.B: the HH point. The eigenfunction comes from
+    the homotopy (rod_eig30), rescaled for rod_eig30q (:func:`to_quadratic`).
+    Returns (LP solution, seconds)."""
+    _check_system(system)
     t0 = time.perf_counter()
     slot = h.slots["lam_i"] - 1
     _, bps = h.branch_points(base, seed.lam_i + 0.6, lam_i_min=max(seed.lam_i - 0.9, 0.0))
@@ -90,8 +120,10 @@ def hh_point(h, base, seed: Seed, B_min):
         raise RuntimeError(f"{seed.name}: no eigenvalue near {seed.lam_i} i at B = {seed.B}")
     bp = min(bps, key=lambda s: abs(s.par[slot] - seed.lam_i))
     grown = h.grow_imaginary(bp).solution
-    d = run(grown, ICP=["B", "lam_i"], ILP=1, ISP=0, DS=0.002 * seed.direction, DSMAX=0.05,
-            DSMIN=1e-6, NMX=400, STOP=["LP1"], RL0=B_min, RL1=2 * seed.B + 10.0)
+    if system == QUADRATIC:
+        grown = to_quadratic(grown)
+    d = run(grown, problem=system, ICP=["B", "lam_i"], ILP=1, ISP=0, DS=0.002 * seed.direction,
+            DSMAX=0.05, DSMIN=1e-6, NMX=400, STOP=["LP1"], RL0=B_min, RL1=2 * seed.B + 10.0)
     lps = [s for s in d[0].solutions if s.ty_name == "LP"]
     if not lps:
         raise RuntimeError(f"{seed.name}: no fold in B from B = {seed.B} ({d.message})")
@@ -108,7 +140,9 @@ def locus(lp, ds, **constants):
 @dataclass
 class Locus:
     """One HH locus: its points (R, B, lam_i, b1's amplitude), its ends on the
-    pitchfork, the HH points at the start R it passes, and the run statistics."""
+    pitchfork (``ends``; their fits in ``end_details``), its other ends
+    (``stops``: the origin, or a stop where rod_eig30's measure crosses 0),
+    the HH points at the start R it passes, and the run statistics."""
     name: str
     R: list = field(default_factory=list)
     B: list = field(default_factory=list)
@@ -131,18 +165,19 @@ class Locus:
 
 
 #: the locus runs go in pieces of PIECE_NMX steps, rescaled in between (_rescaled)
-PIECE_NMX, MAX_PIECES = 150, 8
+PIECE_NMX, MAX_PIECES = 60, 20
 
-
-def _rescaled(sol):
+def _rescaled(sol, system=LINEAR):
     """A locus solution with the eigenfunction v_i scaled to max |v_i| = 1 (nu_i
     with it: the system is linear in v_i) and the null vector's eigen part
-    with it, (v, d_lam_i) renormalised: the same point of the locus."""
+    with it, (v, d_lam_i) renormalised: the same point of the locus. On
+    rod_eig30q v_i keeps its norm (int v_i.v_i ds = nu_i fixed): only the null
+    vector is renormalised."""
     from ..results import Solution, auto_l2norm
     names = {v: k for k, v in sol.parnames.items()}
     u, par = np.array(sol.u, float), np.array(sol.par, float)
-    n = 18                                   # rod states; then v_i (12), then the null vector (30)
-    c = 1.0 / np.max(np.abs(u[:, n:n + 12]))
+    n = N_ROD                                # rod states; then v_i (12), then the null vector (30)
+    c = 1.0 / np.max(np.abs(u[:, n:n + N_EIGEN])) if system == LINEAR else 1.0
     u[:, n:n + 12] *= c
     u[:, n + 12 + n:] *= c                   # the null vector's v_i part
     par[names["nu_i"] - 1] *= c
@@ -166,7 +201,7 @@ END_APPROACH = 0.5
 END_PINS = (0.45, 0.4, 0.35, 0.3, 0.25, 0.2)
 
 
-def half_locus(lp, ds, R_marks=(), **constants):
+def half_locus(lp, ds, R_marks=(), system=LINEAR, **constants):
     """The locus from ``lp`` one way, up to its end on the pitchfork.
 
     Towards the pitchfork the colliding pair moves to lam = 0 (the HH meets
@@ -176,16 +211,21 @@ def half_locus(lp, ds, R_marks=(), **constants):
     pinned at END_PINS (UZ points; Newton with lam_i fixed); B and R are
     smooth in lam_i^2 there, and the end is the polynomial through the pins in
     lam_i^2 at 0 (degree len(pins) - 1; the degree-one-lower fit through the
-    smallest pins gives the extrapolation's error estimate).
+    smallest pins gives the extrapolation's error estimate). A pair that meets
+    the pitchfork at a finite frequency (H56) is stopped where b1's amplitude
+    is small instead, the end fitted in amplitude^2 (:func:`amplitude_end`).
+    Where the pins' fit puts R at 0 with b1's amplitude finite, the end is the
+    origin (kind "origin", :func:`origin_limits`: H12's second end).
 
     The measures nu = int exp(z)(x^t + y^t + alpha_3) of rod_eig30 are a fixed
     functional: where the colliding eigenfunction's measure crosses 0 the fold
     system (nu_i fixed) has no solution and the run is stopped there (below
     MEASURE_FLOOR after a rescaling): end dict with kind "measure_zero", not
-    an end of the locus.
+    an end of the locus. ``system``: the eigen system of ``lp``
+    (rod_eig30q's measure int v_i.v_i ds has no zero: no such stop).
 
-    Returns (solutions in order, end dict (kind "pitchfork" or "measure_zero")
-    or None, points, seconds)."""
+    Returns (solutions in order, end dict (kind "pitchfork", "origin",
+    "lam_i_zero_off_pitchfork" or "measure_zero") or None, points, seconds)."""
     sols, points, seconds = [], 0, 0.0
     start, kw = lp, {"ISW": 2, "ICP": ["B", "R"], "DS": ds}
     for _ in range(MAX_PIECES):
@@ -199,13 +239,21 @@ def half_locus(lp, ds, R_marks=(), **constants):
         last = sols[-1]
         if last.ty_name == "UZ" and abs(last.parameter("lam_i") - END_APPROACH) < 1e-9:
             break
+        k = _first_dip(sols)
+        if k is not None:
+            # b1's amplitude -> 0 with the pair at a finite frequency (H56): the
+            # HH meets the pitchfork (the extended system is singular there; the
+            # large steps step across it onto the locus' other side)
+            approach, n, sec = _approach(sols, k, system, constants)
+            end = amplitude_end(approach) if approach is not None else None
+            return approach or sols[:k + 1], end, points + n, seconds + sec
         if last.ty_name != "EP" or last.pardot is None:
             return sols, None, points, seconds
         # the eigenfunction (its measure nu_i fixed) grows along the locus and with
         # it the eigen part of the null vector, so that the steps shrink: rescale
-        start = _rescaled(last)
+        start = _rescaled(last, system)
         ratio = abs(start.parameter("nu_i"))          # nu(v_i) / max |v_i| there
-        if ratio < MEASURE_FLOOR:
+        if system == LINEAR and ratio < MEASURE_FLOOR:
             # the colliding eigenfunction's measure crosses 0 here: with nu_i fixed
             # the fold system has no solution at that point and the pieces only
             # approach it (docs/loci.md): a stop of this normalisation, not an end
@@ -232,7 +280,7 @@ def half_locus(lp, ds, R_marks=(), **constants):
     if len(pins) < 4:
         return sols, None, points, seconds
     li2 = np.array([x.parameter("lam_i") ** 2 for x in pins])
-    end = {"kind": "pitchfork", "pins": [[float(x.parameter("lam_i")), float(x.parameter("R")), float(x.parameter("B")),
+    end = {"kind": "pitchfork", "approach": "lam_i", "pins": [[float(x.parameter("lam_i")), float(x.parameter("R")), float(x.parameter("B")),
                      amplitude(x)] for x in pins]}
     for name in ("R", "B"):
         y = np.array([x.parameter(name) for x in pins])
@@ -242,14 +290,113 @@ def half_locus(lp, ds, R_marks=(), **constants):
     amp = np.array([amplitude(x) for x in pins])
     end["amplitude"] = float(np.polyval(np.polyfit(li2, amp, len(pins) - 1), 0.0))
     end["kind"] = end_kind(end)
+    if end["kind"] != "pitchfork" and end["R"] < ORIGIN_R:
+        # R ~ lam_i^2 and B ~ lam_i there: the fits in lam_i^2 give R -> 0 and a
+        # meaningless B; the end is the origin, approached along B ~ c pi^3 sqrt(R)
+        end.update(origin_limits(end["pins"]), kind="origin", R_fit=end["R"], B_fit=end["B"],
+                   R=0.0, B=0.0)
     return sols, end, points, seconds
+
+
+#: a pitchfork end at finite frequency: b1's amplitude dips below FIT_AMPLITUDE
+#: with lam_i above FINITE_LAM (_first_dip), the rerun gets below END_AMPLITUDE
+#: (_approach); the end is fitted through the points below FIT_AMPLITUDE (amplitude_end)
+END_AMPLITUDE, FINITE_LAM, FIT_AMPLITUDE = 0.01, 5.0, 0.05
+
+
+def _first_dip(sols):
+    """Index of the first local minimum of b1's amplitude below FIT_AMPLITUDE
+    with the pair at a finite frequency (lam_i > FINITE_LAM), or None."""
+    amps = [amplitude(x) for x in sols]
+    for i in range(1, len(sols)):
+        nxt = amps[i + 1] if i + 1 < len(sols) else np.inf
+        if amps[i] < FIT_AMPLITUDE and amps[i] < amps[i - 1] and amps[i] <= nxt \
+                and sols[i].parameter("lam_i") > FINITE_LAM:
+            return i
+    return None
+
+
+def _approach(sols, k, system, constants):
+    """The half locus ``sols`` up to its pitchfork end (the amplitude's dip at
+    index k), its last stretch rerun in small steps (DSMAX = APPROACH_DSMAX)
+    from the last point with amplitude above FIT_AMPLITUDE, the way the
+    amplitude decreases: the points up to where it stops decreasing, dense
+    enough for the fit (amplitude_end); None if no rerun gets below
+    END_AMPLITUDE. Returns (solutions or None, points, seconds)."""
+    amps = [amplitude(x) for x in sols]
+    j = max([i for i in range(k) if amps[i] > FIT_AMPLITUDE], default=0)
+    start = _rescaled(sols[j], system)
+    points, seconds = 0, 0.0
+    sign = float(np.copysign(1.0, sols[j].pardot[0]))
+    for direction in (sign, -sign):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            d = run(start, **{**LOCUS_CONSTANTS, "ISW": 1, "ICP": list(sols[j].icp),
+                              "NMX": APPROACH_NMX, "DS": 0.1 * APPROACH_DSMAX * direction,
+                              "DSMAX": APPROACH_DSMAX, **constants})
+        points, seconds = points + len(d[0]), seconds + d[0].stats.seconds
+        fine = d[0].solutions
+        fa = [amplitude(x) for x in fine]
+        m = 0
+        while m + 1 < len(fa) and fa[m + 1] < fa[m]:
+            m += 1
+        if fa[m] < END_AMPLITUDE:
+            return sols[:j] + fine[:m + 1], points, seconds
+    return None, points, seconds
+
+
+#: the rerun of the last stretch to a pitchfork end at finite frequency (_approach)
+APPROACH_DSMAX, APPROACH_NMX = 0.1, 40
+
+
+def amplitude_end(sols):
+    """The end on the pitchfork of a half locus whose pair stays at a finite
+    frequency (H56): there b1 meets the straight rod (a BP of the base
+    problem, where the fold system is singular: the small steps only crawl
+    up to it). Near it the HH occurs at b1's amplitude eps ~ |R - R_end|:
+    R, B, lam_i are smooth in the amplitude (B - pi^3 sqrt(R) ~ eps^2: the
+    locus touches the pitchfork), so each is the least-squares polynomial
+    (degree <= 4) in the amplitude through the points below FIT_AMPLITUDE
+    (thinned to 1 % spacing), at 0; the fit one degree lower gives the
+    error estimate. Kind "pitchfork"; whether it lies on B = pi^3 sqrt(R) is
+    the check."""
+    kept = []
+    for x in sorted((x for x in sols if amplitude(x) < FIT_AMPLITUDE), key=amplitude):
+        if not kept or amplitude(x) > 1.01 * amplitude(kept[-1]):
+            kept.append(x)
+    if len(kept) < 4:
+        return None
+    a = np.array([amplitude(x) for x in kept])
+    deg = min(4, len(kept) - 2)
+    end = {"kind": "pitchfork", "approach": "amplitude", "points_fitted": len(kept),
+           "amplitude_range": [float(a[0]), float(a[-1])], "amplitude": 0.0}
+    for name in ("R", "B", "lam_i"):
+        y = np.array([x.parameter(name) for x in kept])
+        full = float(np.polyval(np.polyfit(a, y, deg), 0.0))
+        low = float(np.polyval(np.polyfit(a, y, deg - 1), 0.0))
+        end[name], end[f"{name}_error"] = full, abs(full - low)
+    return end
+
+
+def origin_limits(pins):
+    """At an end with R -> 0 (H12's second): B / (pi^3 sqrt R), lam_i / sqrt R and
+    b1's amplitude * sqrt R at the pins (lam_i fixed), each extrapolated to
+    R = 0 by the polynomial (degree 2) in R through them: the locus runs into
+    (R, B) = (0, 0) along B ~ c pi^3 sqrt(R) (c != 1: not on the pitchfork)."""
+    R = np.array([p[1] for p in pins])
+    out = {}
+    for key, y in (("B_over_pitchfork", [p[2] / pitchfork_B(p[1]) for p in pins]),
+                   ("lam_i_over_sqrtR", [p[0] / math.sqrt(p[1]) for p in pins]),
+                   ("amplitude_sqrtR", [p[3] * math.sqrt(p[1]) for p in pins])):
+        out[f"{key}_at_R0"] = float(np.polyval(np.polyfit(R, np.array(y), 2), 0.0))
+    return out
 
 
 def end_kind(end):
     """'pitchfork' where b1's amplitude, extrapolated to lam_i = 0 like R and B,
     vanishes (below AMPLITUDE_FLOOR times its largest value at the pins); else
-    'lam_i_zero_off_pitchfork': the pair reaches lam = 0 on a finite b1 (seen on
-    H12 from (0.55, 54.69), which runs to R -> 0: not analysed)."""
+    'lam_i_zero_off_pitchfork': the pair reaches lam = 0 on a finite b1 (H12's
+    second half, which runs to R -> 0: half_locus makes it "origin")."""
     top = max(p[3] for p in end["pins"])
     return "pitchfork" if abs(end["amplitude"]) < AMPLITUDE_FLOOR * top else "lam_i_zero_off_pitchfork"
 
@@ -257,19 +404,24 @@ def end_kind(end):
 #: the amplitude at an end on the pitchfork, relative to the pins' (end_kind)
 AMPLITUDE_FLOOR = 1e-3
 
+#: an off-pitchfork end whose R extrapolates below this is at the origin (origin_limits)
+ORIGIN_R = 1e-6
 
-def compute_loci(R=R_PAPER, seeds=SEEDS, constants=None):
-    """Every locus through the HH points of ``seeds`` at R: {'loci': [...], 'hh_points': [...]}.
+
+def compute_loci(R=R_PAPER, seeds=SEEDS, constants=None, system=QUADRATIC):
+    """Every locus through the HH points of ``seeds`` at R: {'loci': [...], 'hh_points': [...]},
+    continued on the eigen system ``system`` (rod_eig30q by default).
 
     A seed whose HH point already lies on a computed locus (the locus passes
     its (R, B) to 1e-6) is not continued again."""
+    _check_system(system)
     B1, bases = b1_solutions(R, [s.B for s in seeds])
     B_min_run = B1 + 1e-4
     h = rod_homotopy(constants)
     slot = h.slots["lam_i"] - 1
     hh = []
     for seed, base in zip(seeds, bases):
-        lp, sec = hh_point(h, base, seed, B_min_run)
+        lp, sec = hh_point(h, base, seed, B_min_run, system)
         hh.append({"name": seed.name, "R": float(lp.par[5]), "B": float(lp.par[0]),
                    "lam_i": float(lp.par[slot]), "seconds": sec, "solution": lp})
     loci = []
@@ -280,11 +432,13 @@ def compute_loci(R=R_PAPER, seeds=SEEDS, constants=None):
             continue
         lo = Locus(p["name"], seeds=[[p["R"], p["B"]]])
         halves = []
-        for ds in (-LOCUS_CONSTANTS["DS"], LOCUS_CONSTANTS["DS"]):
-            sols, end, n, sec = half_locus(p["solution"], ds, R_marks=[R])
+        for at, ds in (("first", -LOCUS_CONSTANTS["DS"]), ("last", LOCUS_CONSTANTS["DS"])):
+            sols, end, n, sec = half_locus(p["solution"], ds, R_marks=[R], system=system)
             halves.append(sols)
             lo.points += n
             lo.seconds += sec
+            if end is not None:
+                end["at"] = at             # the end of the ordered points it closes
             if end is not None and end["kind"] == "pitchfork":
                 lo.ends.append([end["R"], end["B"]])
                 lo.end_details.append(end)

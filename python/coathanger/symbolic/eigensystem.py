@@ -36,8 +36,8 @@ import sympy
 
 from .model import Model, symbols_for
 
-__all__ = ["EIGEN_PARNAMES", "eigen_slots", "imaginary_system", "complex_system",
-           "odd_terms_size", "append_zero_columns"]
+__all__ = ["EIGEN_PARNAMES", "MEASURES", "eigen_slots", "imaginary_system", "complex_system",
+           "odd_terms_size", "append_zero_columns", "quadratic_start"]
 
 #: names of the eigenvalue and measure parameters, in slot order after the base's
 EIGEN_PARNAMES = ("lam_r", "lam_i", "nu_r", "nu_i")
@@ -106,13 +106,26 @@ def _names(lin, suffix):
     return [f"{v}_{suffix}" for v in lin.vnames]
 
 
-def imaginary_system(lin, *, weight=None, name=None):
+#: the measures of v_i that imaginary_system can fix (its ``measure``)
+MEASURES = ("linear", "quadratic")
+
+
+def imaginary_system(lin, *, weight=None, name=None, measure="linear"):
     """The (n + nlin)-dimensional system for lam = i lam_i (module docstring).
 
     States: the base states, then ``V_i`` for every component V of the
     linearisation.  BCs: the base ones, then the linear ones.  Integral
-    conditions: the base ones, the linear ones, then int w.v_i ds - nu_i.
+    conditions: the base ones, the linear ones, then the measure:
+    ``"linear"``: int w.v_i ds - nu_i (the homotopy's: v_i = 0 solves it at
+    nu_i = 0 and the eigenvalues are BPs); ``"quadratic"``: int v_i.v_i ds -
+    nu_i (``weight`` unused), which vanishes only at v_i = 0: a normalisation
+    of an eigenfunction that no family of eigenfunctions crosses, where the
+    linear one fails where w.v_i integrates to 0 (docs/loci.md). Its
+    eigenvalues are no BPs of v_i = 0 (nu_i is quadratic in the amplitude):
+    start it from a linear-measure solution rescaled.
     """
+    if measure not in MEASURES:
+        raise ValueError(f"imaginary_system: measure {measure!r} is not one of {MEASURES}")
     base = lin.model
     slots = eigen_slots(base)
     vnames = _names(lin, "i")
@@ -132,14 +145,18 @@ def imaginary_system(lin, *, weight=None, name=None):
     E, L = even(lin.E), even(lin.L)
     f = list(base.f) + _solve_for_derivative(E, L * v, f"system {name!r}")
     bc = list(base.bc) + list(even(lin.Ba) * v0 + even(lin.Bb) * v1)
-    measure = sum((wk * vk for wk, vk in zip(w, v)), sympy.S.Zero) - p.nu_i
-    ic = list(base.ic) + list(even(lin.Q) * v) + [measure]
+    if measure == "linear":
+        nu = sum((wk * vk for wk, vk in zip(w, v)), sympy.S.Zero) - p.nu_i
+    else:
+        nu = sum((vk ** 2 for vk in v), sympy.S.Zero) - p.nu_i
+    ic = list(base.ic) + list(even(lin.Q) * v) + [nu]
     return Model(name, unames=unames, parnames=parnames, f=f, bc=bc, ic=ic,
                  start=_start(base, lin.nlin), defaults=_defaults(base),
                  npar=base.npar + len(EIGEN_PARNAMES),
                  start_par=base.start_par, numeric_start=base.numeric_start,
                  doc=f"{base.name} + imaginary part of its eigenfunction, lam = i lam_i "
-                     f"(lam-odd terms omitted); eigenvalues are BPs in lam_i")
+                     f"(lam-odd terms omitted); " + ("eigenvalues are BPs in lam_i" if measure == "linear"
+                                                      else "normalised by int v_i.v_i ds = nu_i"))
 
 
 def complex_system(lin, *, weight=None, name=None):
@@ -223,6 +240,26 @@ def odd_terms_size(lin, t, u, par):
             continue
         fn = sympy.lambdify(list(ends) + pars, m, modules="numpy")
         out = max(out, float(np.max(np.abs(np.asarray(fn(*row, *pvals), dtype=float)))))
+    return out
+
+
+def quadratic_start(sol, nbase, nlin):
+    """A solution of the linear-measure imaginary system as one of the
+    quadratic-measure one (same point): v_i (components nbase..nbase+nlin-1)
+    scaled to int v_i.v_i ds = 1 (Newton-Cotes on the stored nodes, as AUTO's
+    L2-norm; the first Newton step of a run absorbs the difference to the
+    engine's Gauss quadrature) and nu_i = 1. No tangent: a run from it starts
+    fresh; its constants are ``sol``'s (same dimensions)."""
+    from ..results import Solution, auto_l2norm
+    slot = {v: k for k, v in sol.parnames.items()}["nu_i"]
+    u, par = np.array(sol.u, float), np.array(sol.par, float)
+    v = u[:, nbase:nbase + nlin]
+    u[:, nbase:nbase + nlin] = v / auto_l2norm(sol.t, v, sol.ncol)
+    par[slot - 1] = 1.0
+    out = Solution(label=sol.label, ty=sol.ty, pt=sol.pt, branch=sol.branch, ntst=sol.ntst,
+                   ncol=sol.ncol, t=sol.t, u=u, par=par, icp=list(sol.icp),
+                   unames=dict(sol.unames), parnames=dict(sol.parnames))
+    out.constants, out.max_label = sol.constants, sol.max_label
     return out
 
 
