@@ -116,7 +116,7 @@ def test_the_quadratic_measure_follows_the_exact_eigenvalue():
     assert auto_l2norm(q.t, q.u[:, 1:5], q.ncol) == pytest.approx(1.0, rel=1e-14)
     runs = {}
     for name, start, prob in (("quadratic", q, m_q), ("linear", s2, h.imaginary)):
-        d = run(start, problem=prob, ICP=["P", "lam_i"], ISW=1, ISP=0, DS=0.002, DSMIN=1e-6, DSMAX=0.01,
+        d = run(start, problem=prob, ICP=["P", "lam_i"], ISW=1, ISP=0, DS=0.01, DSMIN=1e-6, DSMAX=0.5,
                 NMX=200, UZSTOP={"P": [0.05]})
         runs[name] = d[0].solutions[-1]
         assert runs[name].ty_name == "UZ" and runs[name].parameter("P") == pytest.approx(0.05, abs=1e-12)

@@ -99,7 +99,7 @@ def test_two_loci_each_through_two_hh_points(loci, direct):
 
 def test_every_pitchfork_end_is_on_the_pitchfork(loci):
     """H12's first end (the pair at lam -> 0) and H56's two ends (the pair at
-    lam_i -> 61.6: b1's amplitude -> 0 at a finite frequency) lie on
+    lam_i -> 61.61: b1's amplitude -> 0 at a finite frequency) lie on
     B = pi^3 sqrt(R) to 1e-6, their extrapolation errors below that; H56's two
     ends are one point (its two arcs meet there)."""
     h12, h56 = by_name(loci, "H12"), by_name(loci, "H56")
@@ -112,7 +112,17 @@ def test_every_pitchfork_end_is_on_the_pitchfork(loci):
     assert abs(h12.end_details[0]["amplitude"]) < 1e-3 * max(p[3] for p in h12.end_details[0]["pins"])
     (R1, B1), (R2, B2) = h56.ends
     assert R1 == pytest.approx(R2, abs=1e-6) and B1 == pytest.approx(B2, rel=1e-6)
-    assert all(e["lam_i"] > 60 for e in h56.end_details)
+
+
+def test_h56_meets_the_pitchfork_at_the_first_torsion_frequency(loci):
+    """At H56's end the pair's lam_i (extrapolated like R and B) is the straight
+    rod's first torsional frequency pi sqrt(Gamma / (2 P)) (rod.exact, Section
+    5.2: independent of R and B), to 1e-6 relative: there the torsion mode
+    meets a bending mode on the straight rod at the pitchfork."""
+    from coathanger.rod import exact
+    mu = float(exact.torsion_frequencies(1)[0])
+    for e in by_name(loci, "H56").end_details:
+        assert e["lam_i"] == pytest.approx(mu, rel=1e-6), e
 
 
 def test_h12_second_end_is_the_origin(loci):
