@@ -209,8 +209,8 @@ def _measures_of_the_pair(sol, centre):
 
 
 def test_where_h12_stops_the_pair_is_simple_and_its_measure_crosses_0():
-    """At (R, B) ~ (0.66222, 52.764), where the locus run from (0.55, 23.19)
-    stops, the direct spectrum has a simple HH (a quartet just below, two
+    """At (R, B) ~ (0.66222, 52.764), where the locus run on rod_eig30 (the
+    linear measure) from (0.55, 23.19) stops, the direct spectrum has a simple HH (a quartet just below, two
     eigenvalues on the axis just above, nothing else within 10 of 6.3i) whose
     two axis eigenfunctions have measures of opposite sign (merging: 0 at the
     HH point), while at both HH points at R = 0.55 the pair's measures have one
