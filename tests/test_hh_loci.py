@@ -17,7 +17,6 @@ The loci take minutes (four HH points, each from the homotopy; the 60-dim
 fold system): the module's tests are slow.
 """
 
-import math
 import warnings
 
 import numpy as np

@@ -5,8 +5,8 @@
     generate_problems.py --list                print the file names it writes
 
 Without names, every problem of ``coathanger.problems.BUILTIN`` is written
-(exp, bvp, lin, rod, rod_int, gyrostring, rod_eig30, rod_eig42; meson builds
-the last two in a target of their own); a problem with a linearisation
+(exp, bvp, lin, rod, rod_int, gyrostring, ab, rod_eig30, rod_eig30q, rod_eig42; meson builds
+the last three in a target of their own); a problem with a linearisation
 (``coathanger.problems.LINEARISATIONS``) gets its module ``linear_NAME`` in
 the same file.  Each file is written atomically.  The package is
 imported from ../python next to this script unless it is already importable

@@ -20,7 +20,7 @@ stop; the LP is located again on rod_eig30q from the homotopy's solution
 rescaled). A locus ends where the HH meets the pitchfork B = pi^3 sqrt(R)
 (b1's amplitude -> 0), where the fold system is singular: the end is
 extrapolated, to lam_i = 0 from points pinned at small lam_i where the pair
-goes to 0 (H12), in b1's amplitude^2 where it stays at a finite frequency
+goes to 0 (H12), in b1's amplitude where it stays at a finite frequency
 (H56); or it runs into the origin (R, B) -> (0, 0) along B ~ c pi^3 sqrt(R),
 c != 1 (H12's second end) (:func:`half_locus`).
 """
@@ -167,6 +167,7 @@ class Locus:
 #: the locus runs go in pieces of PIECE_NMX steps, rescaled in between (_rescaled)
 PIECE_NMX, MAX_PIECES = 60, 20
 
+
 def _rescaled(sol, system=LINEAR):
     """A locus solution with the eigenfunction v_i scaled to max |v_i| = 1 (nu_i
     with it: the system is linear in v_i) and the null vector's eigen part
@@ -213,7 +214,7 @@ def half_locus(lp, ds, R_marks=(), system=LINEAR, **constants):
     lam_i^2 at 0 (degree len(pins) - 1; the degree-one-lower fit through the
     smallest pins gives the extrapolation's error estimate). A pair that meets
     the pitchfork at a finite frequency (H56) is stopped where b1's amplitude
-    is small instead, the end fitted in amplitude^2 (:func:`amplitude_end`).
+    is small instead, the end fitted in the amplitude (:func:`amplitude_end`).
     Where the pins' fit puts R at 0 with b1's amplitude finite, the end is the
     origin (kind "origin", :func:`origin_limits`: H12's second end).
 
