@@ -227,3 +227,24 @@ def test_where_h12_stops_the_pair_is_simple_and_its_measure_crosses_0():
     start = [nu.real for _, nu in _measures_of_the_pair(s1, 2.0j)]
     reverse = [nu.real for _, nu in _measures_of_the_pair(s2, 6.2j)]
     assert start[0] * start[1] > 0 and reverse[0] * reverse[1] > 0 and start[0] * reverse[0] < 0
+
+
+def test_the_R_B_chart_boundary_lies_on_the_continued_loci(loci, tmp_path):
+    """Issue 9 item 5 on the scenes' own data: the loci as fig20 writes them, read back by
+    the chart scene on its default grid (b1 continued per R, the direct spectrum at each
+    cell): every stable/unstable change lies on a continued locus within one grid spacing;
+    the same loci moved by 0.2 in R are refused (the check can fail)."""
+    import json
+    from coathanger.rod import charts
+    from coathanger.scenes import chart_R_B
+    path = tmp_path / "fig20.json"
+    path.write_text(json.dumps(loci))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out = chart_R_B.compute({"loci": str(path), "executor": "serial"})
+    report = out["check"]
+    assert out["chart"]["failures"] == []
+    assert report["ok"], report["unexplained"]
+    assert {c["axis"] for c in report["changes"]} == {"x", "y"} and len(report["changes"]) >= 4
+    moved = [{**c, "x": [r + 0.2 for r in c["x"]]} for c in charts.read_loci(path, "R_B")]
+    assert not charts.check_boundary(out["chart"], moved)["ok"]
