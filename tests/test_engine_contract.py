@@ -18,6 +18,7 @@
 import copy
 import ctypes
 import math
+import os
 import signal
 import subprocess
 import sys
@@ -492,13 +493,33 @@ def test_ctrl_c_keeps_the_branch_and_raises_keyboard_interrupt(tmp_path):
     assert "Traceback" not in err and "Fatal" not in err and "corrupted" not in err
 
 
+def _wait_for_extension(proc, timeout=180.0):
+    """Until the child has loaded the compiled extension (Linux: /proc/PID/maps), so an
+    interrupt reaches the run and not the imports; elsewhere a fixed 20 s."""
+    maps = f"/proc/{proc.pid}/maps"
+    if not os.path.exists(maps):
+        time.sleep(20.0)
+        return
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout and proc.poll() is None:
+        try:
+            with open(maps) as fh:
+                if "_core" in fh.read():
+                    return
+        except OSError:
+            pass
+        time.sleep(0.2)
+    raise AssertionError(f"the CLI did not load the extension in {timeout:g} s")
+
+
 def test_ctrl_c_in_the_cli_writes_the_points_computed(tmp_path):
     out = tmp_path / "out"
     args = [sys.executable, "-m", "coathanger.cli", "run", "exp", "-c", str(C_EXP), "--out", str(out)]
     args += [f"{k}={v}" for k, v in LONG.items() if k != "c"]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        time.sleep(20.0)        # start-up (slow on a loaded machine), then well into the long run
+        _wait_for_extension(proc)   # start-up (imports) over: slow on a loaded machine
+        time.sleep(5.0)             # then well into the long run
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=120)
     finally:
