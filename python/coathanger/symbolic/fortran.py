@@ -136,6 +136,12 @@ _TOKEN = re.compile(
 _BREAK_AFTER = {",", "+", "-", "*", "/", "**", "==", "/=", "<=", ">=", "<", ">"}
 
 
+def wrap_lines(lines) -> list[str]:
+    """Every statement of ``lines`` longer than MAX_LINE wrapped (comments kept as they are)."""
+    return [x for ln in lines for x in (wrap_line(ln.strip(), ln[:len(ln) - len(ln.lstrip())])
+                                        if len(ln) > MAX_LINE and not ln.lstrip().startswith("!") else [ln])]
+
+
 def wrap_line(line: str, indent: str, width: int = MAX_LINE) -> list[str]:
     """Wrap a free-form Fortran statement at token boundaries with ``&``.
 

@@ -19,8 +19,8 @@ do not get this module: they have their Model.
 from __future__ import annotations
 
 from ..compile import info_routine_names
-from .fortran import (MAX_LINE, _Block, _decls, _float_literal, _printer_for, _sub_header,
-                      module_preamble, wrap_line)
+from .fortran import (_Block, _decls, _float_literal, _printer_for, _sub_header, module_preamble,
+                      wrap_line, wrap_lines)
 from .model import Model
 
 __all__ = ["generate_fortran_info"]
@@ -83,7 +83,6 @@ def generate_fortran_info(model: Model) -> str:
             *[x for ln in block.lines for x in wrap_line(ln, "      ")],
             "    end do",
             f"  end subroutine {r['start']}", ""]
-    out = [x for ln in out for x in (wrap_line(ln.strip(), ln[:len(ln) - len(ln.lstrip())])
-                                     if len(ln) > MAX_LINE and not ln.lstrip().startswith("!") else [ln])]
+    out = wrap_lines(out)
     out += [f"end module problem_info_{n}", ""]
     return "\n".join(out)

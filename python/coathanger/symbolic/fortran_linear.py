@@ -20,7 +20,7 @@ symbols -> ``u(i)``, ``u0(i)``, ``u1(i)``, ``par(k)``).
 
 from __future__ import annotations
 
-from .fortran import MAX_LINE, _Block, _decls, _printer_for, _sub_header, module_preamble, wrap_line
+from .fortran import _Block, _decls, _printer_for, _sub_header, module_preamble, wrap_line, wrap_lines
 from .linear import MAX_DEGREE, Linearisation
 
 __all__ = ["generate_fortran_linear", "routine_names"]
@@ -114,7 +114,6 @@ def generate_fortran_linear(lin: Linearisation) -> str:
         "      name(k) = names(i)(k:k)",
         "    end do",
         f"  end subroutine {vname}", ""]
-    out = [x for ln in out for x in (wrap_line(ln.strip(), ln[:len(ln) - len(ln.lstrip())])
-                                     if len(ln) > MAX_LINE and not ln.lstrip().startswith("!") else [ln])]
+    out = wrap_lines(out)
     out += [f"end module linear_{n}", ""]
     return "\n".join(out)
