@@ -238,7 +238,7 @@ def test_the_R_B_chart_boundary_lies_on_the_continued_loci(loci, tmp_path):
     from coathanger.rod import charts
     from coathanger.scenes import chart_R_B
     path = tmp_path / "fig20.json"
-    path.write_text(json.dumps(loci))
+    path.write_text(json.dumps({"loci": [lo.as_json() for lo in loci["loci"]]}))   # as fig20 writes it
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         out = chart_R_B.compute({"loci": str(path), "executor": "serial"})
