@@ -136,6 +136,23 @@ _TOKEN = re.compile(
 _BREAK_AFTER = {",", "+", "-", "*", "/", "**", "==", "/=", "<=", ">=", "<", ">"}
 
 
+def name_routine(rname, names):
+    """A routine returning names(i) blank padded into name(1:length) (blank when out of range)."""
+    width = max([len(v) for v in names] + [1])
+    return _sub_header(rname, "i, name, length") + [
+        "    integer(c_int), value :: i, length",
+        "    character(kind=c_char), intent(out) :: name(length)",
+        f"    character(len={width}), parameter :: names({len(names)}) = [character(len={width}) :: "
+        + ", ".join(f"'{v}'" for v in names) + "]",
+        "    integer :: k",
+        "    name = ' '",
+        "    if (i < 1 .or. i > size(names)) return",
+        "    do k = 1, min(int(length), len_trim(names(i)))",
+        "      name(k) = names(i)(k:k)",
+        "    end do",
+        f"  end subroutine {rname}", ""]
+
+
 def wrap_lines(lines) -> list[str]:
     """Every statement of ``lines`` longer than MAX_LINE wrapped (comments kept as they are)."""
     return [x for ln in lines for x in (wrap_line(ln.strip(), ln[:len(ln) - len(ln.lstrip())])

@@ -20,27 +20,10 @@ from __future__ import annotations
 
 from ..compile import info_routine_names
 from .fortran import (_Block, _decls, _float_literal, _printer_for, _sub_header, module_preamble,
-                      wrap_line, wrap_lines)
+                      name_routine, wrap_line, wrap_lines)
 from .model import Model
 
 __all__ = ["generate_fortran_info"]
-
-
-def _name_routine(rname, names):
-    """A routine returning names(i) blank padded into name(1:length) (blank when out of range)."""
-    width = max([len(v) for v in names] + [1])
-    return _sub_header(rname, "i, name, length") + [
-        "    integer(c_int), value :: i, length",
-        "    character(kind=c_char), intent(out) :: name(length)",
-        f"    character(len={width}), parameter :: names({len(names)}) = [character(len={width}) :: "
-        + ", ".join(f"'{v}'" for v in names) + "]",
-        "    integer :: k",
-        "    name = ' '",
-        "    if (i < 1 .or. i > size(names)) return",
-        "    do k = 1, min(int(length), len_trim(names(i)))",
-        "      name(k) = names(i)(k:k)",
-        "    end do",
-        f"  end subroutine {rname}", ""]
 
 
 def generate_fortran_info(model: Model) -> str:
@@ -57,8 +40,8 @@ def generate_fortran_info(model: Model) -> str:
         "    integer(c_int), intent(out) :: dims(5)",
         f"    dims = [{model.ndim}, {model.nbc}, {model.nint}, {model.npar}, {int(has_start)}]",
         f"  end subroutine {r['dims']}", ""]
-    out += _name_routine(r["uname"], list(model.unames))
-    out += _name_routine(r["parname"], [model.parnames.get(k, "") for k in range(1, model.npar + 1)])
+    out += name_routine(r["uname"], list(model.unames))
+    out += name_routine(r["parname"], [model.parnames.get(k, "") for k in range(1, model.npar + 1)])
     values = [_float_literal(float(v)) for v in model.start_par_vector()]
     out += _sub_header(r["start_par"], "npar, par") + [
         "    integer(c_int), value :: npar",

@@ -20,7 +20,8 @@ symbols -> ``u(i)``, ``u0(i)``, ``u1(i)``, ``par(k)``).
 
 from __future__ import annotations
 
-from .fortran import _Block, _decls, _printer_for, _sub_header, module_preamble, wrap_line, wrap_lines
+from .fortran import (_Block, _decls, _printer_for, _sub_header, module_preamble, name_routine, wrap_line,
+                      wrap_lines)
 from .linear import MAX_DEGREE, Linearisation
 
 __all__ = ["generate_fortran_linear", "routine_names"]
@@ -102,18 +103,7 @@ def generate_fortran_linear(lin: Linearisation) -> str:
         "    integer(c_int), intent(out) :: dims(5)",
         f"    dims = [{model.ndim}, {model.npar}, {lin.nlin}, {lin.nbc}, {lin.nq}]",
         f"  end subroutine {dims}", ""]
-    out += _sub_header(vname, "i, name, length") + [
-        "    integer(c_int), value :: i, length",
-        "    character(kind=c_char), intent(out) :: name(length)",
-        "    character(len=*), parameter :: names(" + str(lin.nlin) + ") = [character(len="
-        + str(max(len(v) for v in lin.vnames)) + ") :: " + ", ".join(f"'{v}'" for v in lin.vnames) + "]",
-        "    integer :: k",
-        "    name = ' '",
-        "    if (i < 1 .or. i > size(names)) return",
-        "    do k = 1, min(int(length), len_trim(names(i)))",
-        "      name(k) = names(i)(k:k)",
-        "    end do",
-        f"  end subroutine {vname}", ""]
+    out += name_routine(vname, lin.vnames)
     out = wrap_lines(out)
     out += [f"end module linear_{n}", ""]
     return "\n".join(out)
