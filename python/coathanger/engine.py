@@ -265,8 +265,16 @@ def _call_cancellable(function, args, cancel) -> bool:
             done.set()
 
     worker = threading.Thread(target=work, name="coathanger-engine", daemon=True)
-    worker.start()
     interrupted = False
+    try:
+        worker.start()
+    except KeyboardInterrupt:
+        # Ctrl-C inside start(): once the thread exists it runs the engine, which
+        # must be cancelled and waited for (leaving here would leave it running)
+        if worker.ident is None:
+            raise
+        cancel[0] = 1
+        interrupted = True
     # Not Thread.join: interrupted by KeyboardInterrupt it may report a
     # thread that still runs as finished. The engine writes into its
     # arguments until done is set.
