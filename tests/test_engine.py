@@ -251,6 +251,34 @@ def test_solution_near_bp_is_a_multiple_of_sin_n_pi_s(bvp_near, n):
     assert abs(coefs[0]) == pytest.approx(abs(coefs[1]), rel=0.05)
 
 
+# u' = 0 with int (lam u - u^3) ds = 0: u = 0 for every lam, and u^2 = lam
+# beyond the pitchfork at lam = 0. At u = 0, lam = 0 the integral row of the
+# Jacobian is identically zero: the bordered system is singular in floating
+# point on every machine, whatever the roundoff of the steps before it.
+PITCHFORK = Model("pitch_int", unames=["u"], parnames=["lam"], f=lambda u, p: [0],
+                  bc=lambda u0, u1, p: [], ic=lambda u, p: [p["lam"] * u.u - u.u ** 3],
+                  start=lambda s, p: [0], defaults={"lam": -1.0}, start_par={"lam": -1.0})
+PITCHFORK_RUN = dict(ICP=["lam"], NTST=4, NCOL=3, DS=0.25, DSMAX=0.25, NMX=8, ISP=2, ILP=0,
+                     RL1=1.0)
+
+
+def test_a_branch_point_is_located_and_switched_at_when_it_is_exactly_singular():
+    import dataclasses
+    bp = ch.run(PITCHFORK, **PITCHFORK_RUN)("BP1")
+    assert abs(bp.par[0]) < 1e-12 and np.abs(bp.u).max() < 1e-12
+    # the BP put exactly where its Jacobian is singular in floating point
+    exact = dataclasses.replace(bp, par=np.where(np.arange(bp.par.size) == 0, 0.0, bp.par),
+                                u=np.zeros_like(bp.u))
+    for sign in (+1, -1):
+        b = ch.run(exact, ISW=-1, NMX=6, DS=0.05 * sign, DSMAX=0.1)[0]
+        assert b.status == 0, b.message
+        lam, u = b.par[1:, 0], b.u0[1:, 0]
+        assert lam.min() > 0.0                                   # the pitchfork opens to lam > 0
+        assert np.abs(u ** 2 - lam).max() < 1e-12                # on u^2 = lam
+        assert np.all(np.sign(u) == np.sign(u[-1])) and abs(u[-1]) > 0.1
+        assert all(np.ptp(sol.u[:, 0]) < 1e-12 for sol in b.solutions)   # constant in s
+
+
 def test_switching_from_a_non_bp_label_names_the_label(bvp_run):
     with pytest.raises(RunError, match="label 7"):
         ch.run(bvp_run(7), ISW=-1)

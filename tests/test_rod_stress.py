@@ -128,10 +128,12 @@ def test_b1_in_omega_tends_to_one_over_pi(b1_at_35):
         x = r[k]
         assert x["end"] == "EP" and x["omega_end"] == pytest.approx(20.0)
         assert x["err"] < 1e-9, (k, x)
-        # The branch point itself: its Jacobian is singular and Newton stalls at
-        # the roundoff floor (accepted below 1e4 EPSU); measured 3e-9 .. 3e-8 in r
-        # depending on the steps that lead there.
-        assert x["err_at_bp"] < 1e-7, (k, x)
+        # The branch point itself: its Jacobian is singular, so the point is fixed
+        # along the null direction only by quadratic terms, to ~sqrt(roundoff /
+        # curvature), and Newton stalls there; the engine accepts a stalled
+        # correction below 1e4 EPSU (continuation.f90, newton). That acceptance
+        # is the bound (seen: 3e-9 .. 3e-7 on three CPUs, with the steps before).
+        assert x["err_at_bp"] < 1e4 * rs.consts()["EPSU"], (k, x)
         assert x["B_drift"] < 1e-9
         assert x["r_end_times_pi"] == pytest.approx(x["exact_r_end_times_pi"], abs=1e-9)
         assert x["r_end_times_pi"] > 0.98

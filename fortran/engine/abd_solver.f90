@@ -39,9 +39,13 @@ module abd_solver
      logical :: want_det = .true.
      real(dp) :: log_det = 0.0_dp
      integer :: det_sign = 1
+     ! First exactly zero pivot of the final LU (0: none). A branch point hit
+     ! exactly has one: solves then take the solution with that free
+     ! unknown 0 and abd_null_vector gives the null vector.
+     integer :: null_pivot = 0
   end type abd_system
 
-  public :: abd_allocate, abd_factor, abd_solve, abd_reborder
+  public :: abd_allocate, abd_factor, abd_solve, abd_reborder, abd_null_vector
 
   ! Columns per block of the panel LU (eliminate_panel); measured best at
   ! 8-16 for NDIM = 18..42, NCOL = 6 (benchmarks/condensation_panel.f90).
@@ -287,8 +291,10 @@ contains
       call pack_dense(sys, 0, sys%ntst, drest)
       f(ndim + sys%nbc + 1:, :) = drest
       call dgetrf(nf, nf, f, nf, sys%piv_f, info)
+      sys%null_pivot = max(info, 0)
       if (info /= 0) then
-         ! Exactly singular: the determinant is zero; report it as tiny.
+         ! Exactly singular (dgetrf completes the factors): the determinant
+         ! is zero; report it as tiny.
          sys%log_det = -huge(1.0_dp)
          info = -1
          return
@@ -323,11 +329,36 @@ contains
 
   ! Solve with the stored factors. r_coll(ncoll, ntst), r_bc(nbc), r_dense(ndense)
   ! are destroyed. Solution on the nodes x(ndim, ntst*ncol+1) and parameters xp.
+  ! With an exactly singular final system: the solution whose free unknowns
+  ! (zero pivots) are 0, of the consistent part of the right-hand side.
   subroutine abd_solve(sys, r_coll, r_bc, r_dense, x, xp)
     type(abd_system), intent(in) :: sys
     real(dp), intent(inout) :: r_coll(:,:), r_bc(:), r_dense(:)
     real(dp), intent(out) :: x(:,:), xp(:)
-    integer :: j, n, nd, ndim, ny, ncol, nf, info
+    call substitute(sys, r_coll, r_bc, r_dense, x, xp, 0)
+  end subroutine abd_solve
+
+  ! Null vector of an exactly singular system (sys%null_pivot > 0): the
+  ! final unknown at the zero pivot set to 1, the others from U, then the
+  ! nodes by back substitution with zero right-hand sides. Unnormalised.
+  subroutine abd_null_vector(sys, x, xp)
+    type(abd_system), intent(in) :: sys
+    real(dp), intent(out) :: x(:,:), xp(:)
+    real(dp) :: r_coll(sys%ncoll, sys%ntst), r_bc(sys%nbc), r_dense(sys%ndense)
+    r_coll = 0.0_dp
+    r_bc = 0.0_dp
+    r_dense = 0.0_dp
+    call substitute(sys, r_coll, r_bc, r_dense, x, xp, sys%null_pivot)
+  end subroutine abd_null_vector
+
+  ! Forward elimination, final solve, back substitution; unit_at > 0 sets
+  ! that free unknown of the final system to 1 instead of 0.
+  subroutine substitute(sys, r_coll, r_bc, r_dense, x, xp, unit_at)
+    type(abd_system), intent(in) :: sys
+    real(dp), intent(inout) :: r_coll(:,:), r_bc(:), r_dense(:)
+    real(dp), intent(out) :: x(:,:), xp(:)
+    integer, intent(in) :: unit_at
+    integer :: j, n, nd, ndim, ny, ncol, nf
     real(dp), allocatable :: rs(:,:), acc(:), y(:), rhs_f(:,:)
     n = sys%nint_cols; nd = sys%ndense; ndim = sys%ndim; ny = sys%ny
     ncol = sys%ncol; nf = sys%nfinal
@@ -347,7 +378,7 @@ contains
     rhs_f(1:ndim, 1) = acc
     rhs_f(ndim + 1:ndim + sys%nbc, 1) = r_bc
     rhs_f(ndim + sys%nbc + 1:, 1) = r_dense
-    call dgetrs('N', nf, 1, sys%final, nf, sys%piv_f, rhs_f, nf, info)
+    call final_solve(sys, rhs_f(:, 1), unit_at)
     x(:, 1) = rhs_f(1:ndim, 1)
     x(:, sys%ntst * ncol + 1) = rhs_f(ndim + 1:2 * ndim, 1)
     xp = rhs_f(2 * ndim + 1:, 1)
@@ -374,6 +405,29 @@ contains
            r_coll(1:n, jj), xi)
       x(:, (jj - 1) * ncol + 2:jj * ncol) = reshape(xi, [ndim, ncol - 1])
     end subroutine back_interior
-  end subroutine abd_solve
+  end subroutine substitute
+
+  ! b = F^-1 b with F's LU; at zero pivots the equation is dropped and its
+  ! unknown set to 0 (1 at unit_at).
+  subroutine final_solve(sys, b, unit_at)
+    type(abd_system), intent(in) :: sys
+    real(dp), intent(inout) :: b(:)
+    integer, intent(in) :: unit_at
+    integer :: i, nf, info
+    nf = sys%nfinal
+    if (sys%null_pivot == 0) then
+       call dgetrs('N', nf, 1, sys%final, nf, sys%piv_f, b, nf, info)
+       return
+    end if
+    call dlaswp(1, b, nf, 1, nf, sys%piv_f, 1)
+    call dtrsv('L', 'N', 'U', nf, sys%final, nf, b, 1)
+    do i = nf, 1, -1
+       if (sys%final(i, i) == 0.0_dp) then
+          b(i) = merge(1.0_dp, 0.0_dp, i == unit_at)
+       else
+          b(i) = (b(i) - dot_product(sys%final(i, i + 1:nf), b(i + 1:nf))) / sys%final(i, i)
+       end if
+    end do
+  end subroutine final_solve
 
 end module abd_solver

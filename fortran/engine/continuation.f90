@@ -5,7 +5,8 @@
 module continuation
   use coathanger_kinds, only: dp
   use problem_interface, only: problem_t
-  use abd_solver, only: abd_system, abd_allocate, abd_factor, abd_solve, abd_reborder
+  use abd_solver, only: abd_system, abd_allocate, abd_factor, abd_solve, abd_reborder, &
+       abd_null_vector
   use collocation, only: collocation_t, collocation_setup, collocation_set_mesh, &
        collocation_evaluate, node_block
   use mesh, only: adapt_and_interpolate, interpolate_solution, uniform_mesh
@@ -627,7 +628,9 @@ contains
           why = 'NaN in the Jacobian'
           return
        end if
-       if (info /= 0) then
+       ! An exactly singular final system (a branch point hit exactly) is
+       ! solved with its free unknown fixed: Newton converges in the others.
+       if (info /= 0 .and. info /= -1) then
           why = 'singular Jacobian'
           return
        end if
@@ -1134,20 +1137,21 @@ contains
        return
     end if
     if (info == -1) then
-       why = 'the Jacobian at the branch point is exactly singular'
-       return
-    end if
-    ! Inverse iteration from a fixed pseudo-random right-hand side.
-    do j = 1, size(ws%r_coll, 2)
-       do i = 1, size(ws%r_coll, 1)
-          ws%r_coll(i, j) = 1.0_dp + 0.5_dp * sin(real(i + 7 * j, dp))
+       ! Singular in floating point: its null vector from the factors.
+       call abd_null_vector(ws%sys, x%udot, x%pdot)
+    else
+       ! Inverse iteration from a fixed pseudo-random right-hand side.
+       do j = 1, size(ws%r_coll, 2)
+          do i = 1, size(ws%r_coll, 1)
+             ws%r_coll(i, j) = 1.0_dp + 0.5_dp * sin(real(i + 7 * j, dp))
+          end do
        end do
-    end do
-    do i = 1, size(ws%r_bc)
-       ws%r_bc(i) = 1.0_dp + 0.5_dp * cos(real(3 * i, dp))
-    end do
-    ws%r_dense = 0.0_dp
-    call abd_solve(ws%sys, ws%r_coll, ws%r_bc, ws%r_dense, x%udot, x%pdot)
+       do i = 1, size(ws%r_bc)
+          ws%r_bc(i) = 1.0_dp + 0.5_dp * cos(real(3 * i, dp))
+       end do
+       ws%r_dense = 0.0_dp
+       call abd_solve(ws%sys, ws%r_coll, ws%r_bc, ws%r_dense, x%udot, x%pdot)
+    end if
     ! Remove any component along the old tangent, then normalise.
     overlap = inner(ws, st, x, old)
     x%udot = x%udot - overlap * old%udot
