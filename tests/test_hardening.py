@@ -468,3 +468,105 @@ def test_no_late_attributes_or_getattr_defaults_on_results():
         text = (ROOT / rel).read_text()
         assert not re.search(r"getattr\([^)]*,\s*\"(problem|constants|max_label|stats|status|message|"
                              r"start_solution)\"", text), rel
+
+
+# ------------------------------------------------- files read strictly
+def _cut_last_number(text, keep):
+    """The file cut inside its last number, keeping ``keep`` of its characters."""
+    body = text.rstrip("\n")
+    last = body.split()[-1]
+    return body[:len(body) - len(last) + keep]
+
+
+@pytest.mark.parametrize("keep, newline", [(9, True), (16, True), (11, False)],
+                         ids=["exponent-lost", "exponent-digit-lost", "no-final-newline"])
+def test_a_truncated_s_file_is_refused_naming_file_and_line(capsys, tmp_path, exp_s_file, keep, newline):
+    """'8.7720476996E-001' (the last PAR) cut to '8.7720476', to '...E-00' (read
+    as ten times the value) or mid-number at the end of the file."""
+    text = (exp_s_file / "s.exp").read_text()
+    last_line = len(text.splitlines())
+    bad = tmp_path / "s.cut"
+    bad.write_text(_cut_last_number(text, keep) + ("\n" if newline else ""))
+    with pytest.raises(AutoFileError, match=rf"s\.cut, line {last_line}: .*truncated or damaged"):
+        read_s(bad)
+    code, _, err = run_cli(capsys, "run", "exp", "-c", C_EXP, "-s", bad, "IRS=3", "--out", tmp_path / "o")
+    assert code == 2 and f"{bad}, line {last_line}" in error_of(err)
+
+
+def test_an_s_file_without_its_final_newline_still_reads(tmp_path, exp_s_file):
+    whole = read_s(exp_s_file / "s.exp")
+    p = tmp_path / "s.nonl"
+    p.write_text((exp_s_file / "s.exp").read_text().rstrip("\n"))
+    assert [s.par[0] for s in read_s(p)] == [s.par[0] for s in whole]
+
+
+def _damage_b(text, how):
+    lines = text.splitlines()
+    rows = [i for i, ln in enumerate(lines) if not ln.split()[0] == "0"]
+    r = rows[-3]          # an unlabelled row (labels are checked against the s-file)
+    if how == "nan":
+        lines[r] = lines[r][:-19] + "NaN".rjust(19)
+    elif how == "cut-field":
+        lines[r] = lines[r][:-10]
+    elif how == "short-row":
+        lines[r] = lines[r][:19 + 19]
+    elif how == "three-fields":
+        lines = lines[:rows[0]] + [lines[rows[0]][:14]]
+    elif how == "empty":
+        lines = []
+    elif how == "header-only":
+        lines = lines[:rows[0]]
+    elif how == "bad-ndim":
+        lines = [ln.replace("NDIM=   2", "NDIM=  2x") for ln in lines]
+    elif how == "no-icp-line":
+        lines = [ln for ln in lines if "User-specified" not in ln]
+    elif how == "bad-icp":
+        lines = [ln.replace("parameter:          1", "parameter:   +      1") for ln in lines]
+    elif how == "no-column-line":
+        lines = [ln for ln in lines if "PT  TY  LAB" not in ln]
+    elif how == "damaged-column-line":
+        lines = [ln.replace("L2-NORM", "92-NORM") for ln in lines]
+    else:
+        raise AssertionError(how)
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("how, message", [
+    ("nan", r"b\.x, line \d+: branch row: value nan is not a finite number"),
+    ("cut-field", r"b\.x, line \d+: branch row: '[\d.]+' is not a whole number"),
+    ("short-row", r"b\.x, line \d+: 5 fields, the row at line \d+ 8"),
+    ("three-fields", r"b\.x, line \d+: a b-file row needs BR, PT, TY, LAB and at least one number"),
+    ("empty", r"not from the same run: the b-file has no points, the s-file 3 solutions"),
+    ("header-only", r"not from the same run: the b-file has no points, the s-file 3 solutions"),
+    ("bad-ndim", r"b\.x, line 4: bad value for NDIM"),
+    ("no-icp-line", r"b\.x, lines 1-\d+: the header has no 'User-specified parameter' line"),
+    ("bad-icp", r"b\.x, line \d+: ICP entry '\+'"),
+    ("no-column-line", r"b\.x, lines 1-\d+: the header has no column line"),
+    ("damaged-column-line", r"b\.x, line 16: the column line does not name"),
+], ids=lambda x: x if "\\" not in x and " " not in x else "")
+def test_a_damaged_b_file_beside_a_good_s_file_is_refused(tmp_path, exp_s_file, how, message):
+    """Each was an IndexError or ValueError from numpy, or loaded with NaN or empty."""
+    (tmp_path / "b.x").write_text(_damage_b((exp_s_file / "b.exp").read_text(), how))
+    (tmp_path / "s.x").write_text((exp_s_file / "s.exp").read_text())
+    with pytest.raises((AutoFileError, ConstantsError), match=message):
+        load("x", directory=tmp_path)
+
+
+def test_label_counts_start_at_1_as_in_auto(exp_s_file):
+    r = load("exp", directory=exp_s_file)
+    assert r("UZ1").label == 2 and r("EP2").label == 3
+    for spec in ("UZ0", "EP0"):
+        with pytest.raises(ValueError, match=rf"'{spec}': counts start at 1 as in AUTO \({spec[:2]}1 is the first\)"):
+            r(spec)
+        with pytest.raises(ValueError, match="counts start at 1"):
+            r[0].solution(spec)
+
+
+@pytest.mark.parametrize("label", [2.5, 2.0, None, b"UZ1"], ids=repr)
+def test_a_label_that_is_neither_a_number_nor_a_string_is_a_type_error(exp_s_file, label):
+    r = load("exp", directory=exp_s_file)
+    with pytest.raises(TypeError, match="a label is a number such as 3 or a string such as 'BP1'"):
+        r.solution(label)
+    if label is not None:      # r() is every solution
+        with pytest.raises(TypeError, match="a label is a number"):
+            r(label)

@@ -59,6 +59,57 @@ class AutoFileError(ValueError):
 
 
 # --------------------------------------------------------------------------
+# Numbers read whole
+# --------------------------------------------------------------------------
+
+#: A real as a Fortran E/ES/D edit descriptor writes it: mantissa with a
+#: point, then an exponent (E or D with a sign, or a sign and 3 digits when
+#: Fortran drops the E), or a non-finite word (refused later, by line). A
+#: field cut short loses its exponent first, so this refuses it.
+_WHOLE_REAL = re.compile(r"[+-]?(?:\d+\.\d*|\.\d+)(?:[EeDd]([+-]?\d+)|[+-]\d{3})"
+                         r"|[+-]?(?:NaN|Inf|Infinity)", re.IGNORECASE)
+
+
+def _parse_reals(tokens: Sequence[str], lines: Sequence[int], source: str,
+                 what: str) -> np.ndarray:
+    """The numbers of a b./s. file's data fields, every one parsed whole.
+
+    ``lines`` gives each token's line number. A token that is not a whole
+    Fortran real (no exponent: '1.4890752' cut from '1.4890752858E-001'), or
+    whose exponent has fewer digits than the file's other numbers (an 'E-00'
+    cut from 'E-001'), raises AutoFileError naming the file, the line and
+    the field."""
+    digits: list[int] = []
+    for k, tok in enumerate(tokens):
+        m = _WHOLE_REAL.fullmatch(tok)
+        if m is None:
+            raise AutoFileError(
+                f"{source}, line {lines[k]}: {what}: {tok!r} is not a whole "
+                "number as AUTO writes it (mantissa and exponent, e.g. "
+                "1.4890752858E-001): is the file truncated or damaged?")
+        digits.append(len(m.group(1).lstrip("+-")) if m.group(1) else 0)
+    written = [d for d in digits if d]
+    if written:
+        usual = max(set(written), key=written.count)
+        for k, d in enumerate(digits):
+            if d and d != usual:
+                raise AutoFileError(
+                    f"{source}, line {lines[k]}: {what}: {tokens[k]!r} has a "
+                    f"{d}-digit exponent, the file's other numbers {usual}: "
+                    "is the file truncated or damaged?")
+    return np.array([auto_float(t) for t in tokens], dtype=float)
+
+
+def _refuse_nonfinite(data: np.ndarray, lines: Sequence[int], source: str,
+                      what: str) -> None:
+    bad = np.flatnonzero(~np.isfinite(data))
+    if bad.size:
+        k = int(bad[0])
+        raise AutoFileError(f"{source}, line {lines[k]}: {what}: value "
+                            f"{float(data[k])!r} is not a finite number")
+
+
+# --------------------------------------------------------------------------
 # Fortran number formatting
 # --------------------------------------------------------------------------
 
@@ -468,17 +519,19 @@ def _is_int_token(s: str) -> bool:
     return re.fullmatch(r"[+-]?\d+", s) is not None
 
 
-def _parse_b_header(header: list[str], source: str) -> dict:
-    """Constants, ICP, active ICP and RL0.. from a b-file header block."""
+def _parse_b_header(header: list[tuple[int, str]], source: str) -> dict:
+    """Constants, ICP, active ICP and RL0.. from a b-file header block
+    ((line number, line) pairs)."""
     info: dict[str, Any] = {"icp": None, "active": None}
-    body = []
+    body: dict[int, str] = {}
     skipping = False
     colheads = None
-    for raw in header:
+    for ln, raw in header:
         s = raw.rstrip("\n")
         rest = s.split(None, 1)[1] if len(s.split(None, 1)) > 1 else ""
-        if " PT " in s and "TY" in s and "LAB" in s:
+        if re.match(r"\s*0\s+PT\s+TY\s+LAB\s", s):
             colheads = s
+            info["colheads_line"] = ln
             continue
         words = rest.split()
         if not words:
@@ -486,10 +539,8 @@ def _parse_b_header(header: list[str], source: str) -> dict:
         if len(words) == 4 and not body and all(
                 re.fullmatch(r"[+-]?[\d.]+(?:[EeDd]?[+-]?\d+)?", w)
                 for w in words):
-            try:
-                info["limits"] = [auto_float(w) for w in words]
-            except ValueError:
-                pass
+            info["limits"] = list(_parse_reals(words, [ln] * 4, source,
+                                               "RL0, RL1, A0, A1"))
             continue
         if words[-1] in ("constants:", "above:"):
             skipping = True
@@ -507,11 +558,23 @@ def _parse_b_header(header: list[str], source: str) -> dict:
                 else:
                     vals.append(w.strip("'\""))
             info["icp" if words[0] == "User-specified" else "active"] = vals
+            info["icp_line" if words[0] == "User-specified" else "active_line"] = ln
             continue
         if skipping:
             continue
-        body.append(rest)
-    c = parse_header_constants("\n".join(body), source=source)
+        body[ln] = rest
+    first = min(body, default=1)
+    text = "\n".join(body.get(k, "") for k in range(first, max(body, default=0) + 1))
+    c = parse_header_constants(text, source=source, first_line=first)
+    # AUTO-07p and coathanger write both lines in every header with constants
+    if body and info["icp"] is None:
+        raise AutoFileError(f"{source}, lines {header[0][0]}-{header[-1][0]}: "
+                            "the header has no 'User-specified parameter' "
+                            "line: is the file damaged?")
+    if body and colheads is None:
+        raise AutoFileError(f"{source}, lines {header[0][0]}-{header[-1][0]}: "
+                            "the header has no column line '0 PT TY LAB ...': "
+                            "is the file damaged?")
     if "limits" in info:
         for k, v in zip(("RL0", "RL1", "A0", "A1"), info["limits"]):
             c[k] = v
@@ -520,6 +583,10 @@ def _parse_b_header(header: list[str], source: str) -> dict:
     info["constants"] = c
     info["colheads"] = colheads
     return info
+
+
+#: The b-file's second column: AUTO's IPLT measure (HEADNG's names).
+_MEASURE_NAME = re.compile(r"L2-NORM|(?:MAX|MIN|INTEGRAL|L2-NORM) ?\S.*")
 
 
 def _column_names(colheads: Optional[str], row: str, ncols: int) -> list[str]:
@@ -545,24 +612,43 @@ def _column_names(colheads: Optional[str], row: str, ncols: int) -> list[str]:
     return out
 
 
-def _make_branch(rows: list[str], info: Optional[dict], source: str,
-                 first_line: int) -> Branch:
-    try:
-        table = [r.split() for r in rows]
-        ints = np.array([[int(t) for t in w[:4]] for w in table], dtype=int)
-        vals = np.array([[auto_float(t) for t in w[4:]] for w in table],
-                        dtype=float)
-    except ValueError as exc:
-        raise AutoFileError(f"{source}: bad data row near line {first_line}: "
-                            f"{exc}") from None
-    if vals.ndim != 2 or (len(rows) and vals.shape[1] != len(table[0]) - 4):
-        raise AutoFileError(f"{source}: rows near line {first_line} have "
-                            "different numbers of columns")
-    ncols = vals.shape[1]
+def _make_branch(rows: list[tuple[int, str]], info: Optional[dict],
+                 source: str) -> Branch:
+    """A branch from its data rows ((line number, line) pairs), every
+    number parsed whole."""
+    table = [ln_row[1].split() for ln_row in rows]
+    lines = [ln for ln, _ in rows]
+    if len(table[0]) < 5:
+        raise AutoFileError(f"{source}, line {lines[0]}: a b-file row needs "
+                            "BR, PT, TY, LAB and at least one number, found "
+                            f"{len(table[0])} fields")
+    for ln, w in zip(lines, table):
+        if len(w) != len(table[0]):
+            raise AutoFileError(f"{source}, line {ln}: {len(w)} fields, the "
+                                f"row at line {lines[0]} {len(table[0])}: is "
+                                "the file truncated or damaged?")
+        bad = next((t for t in w[:4] if not _is_int_token(t)), None)
+        if bad is not None:
+            raise AutoFileError(f"{source}, line {ln}: {bad!r} is not an "
+                                "integer (BR, PT, TY, LAB)")
+    ints = np.array([[int(t) for t in w[:4]] for w in table], dtype=int)
+    ncols = len(table[0]) - 4
+    flat_lines = np.repeat(lines, ncols)
+    flat = _parse_reals([t for w in table for t in w[4:]], flat_lines, source,
+                        "branch row")
+    _refuse_nonfinite(flat, flat_lines, source, "branch row")
+    vals = flat.reshape(len(rows), ncols)
+    rows = [r for _, r in rows]
     info = info or {"constants": Constants(source=source), "icp": None,
                     "active": None, "colheads": None}
     c: Constants = info["constants"]
     names = _column_names(info.get("colheads"), rows[0], ncols)
+    if info.get("colheads") is not None and (
+            names[0] == "COLUMN(1)" or (ncols > 1 and not _MEASURE_NAME.fullmatch(names[1].strip()))):
+        raise AutoFileError(f"{source}, line {info['colheads_line']}: the column "
+                            f"line does not name the {ncols} columns of the "
+                            f"rows below it (the second must be the IPLT "
+                            f"measure, such as L2-NORM): is the file damaged?")
     parnames = c["parnames"]
     unames = c["unames"]
     columns = {n: vals[:, j] for j, n in enumerate(names)}
@@ -571,8 +657,9 @@ def _make_branch(rows: list[str], info: Optional[dict], source: str,
     if icp_raw:
         try:
             icp_idx = _icp_indices(icp_raw, parnames)
-        except ValueError:
-            icp_idx = None
+        except ValueError as exc:
+            raise AutoFileError(f"{source}, line {info['icp_line']}: {exc}: is "
+                                "the file damaged?") from None
     n = len(rows)
     ndim = c["NDIM"] if c.is_set("NDIM") else None
     nicp = len(icp_idx) if icp_idx else 1
@@ -621,17 +708,16 @@ def read_b(path: PathLike) -> list[Branch]:
     with open(source, "r", encoding="ascii", errors="replace") as f:
         lines = f.readlines()
     branches: list[Branch] = []
-    header: list[str] = []
+    header: list[tuple[int, str]] = []
     info: Optional[dict] = None
     last_info: Optional[dict] = None
-    rows: list[str] = []
-    first = 0
+    rows: list[tuple[int, str]] = []
 
     def flush():
         nonlocal rows
         if rows:
             branches.append(_make_branch(rows, info if info else last_info,
-                                         source, first))
+                                         source))
         rows = []
 
     for ln, line in enumerate(lines, 1):
@@ -642,7 +728,7 @@ def read_b(path: PathLike) -> list[Branch]:
             if rows:
                 flush()
                 info = None
-            header.append(line)
+            header.append((ln, line))
             continue
         if header:
             info = _parse_b_header(header, source)
@@ -651,13 +737,11 @@ def read_b(path: PathLike) -> list[Branch]:
         if len(words) < 3:
             raise AutoFileError(f"{source}, line {ln}: not a b-file row")
         if rows and words[1] in ("1", "-1"):
-            prev = rows[-1].split(None, 2)[1]
+            prev = rows[-1][1].split(None, 2)[1]
             if prev not in ("9999", "-9999"):
                 flush()
                 info = None
-        if not rows:
-            first = ln
-        rows.append(line)
+        rows.append((ln, line))
     flush()
     return branches
 
@@ -792,24 +876,29 @@ def read_s(path: PathLike, unames: Any = None, parnames: Any = None
                                 f"NTST={ntst}, NCOL={ncol} need "
                                 f"NTST*NCOL+1 = {ntst * ncol + 1} mesh nodes, "
                                 f"the header says NTPL = {ntpl}")
-        try:
-            words_per_line = [ln.split() for ln in block]
-            data = np.array([auto_float(t) for w in words_per_line for t in w])
-        except ValueError as exc:
-            raise AutoFileError(f"{source}: bad number in solution {lab} "
-                                f"(lines {start + 1}-{start + nrowpr}): {exc}"
-                                ) from None
-        line_of = np.repeat(np.arange(start + 1, start + 1 + len(block)),
-                            [len(w) for w in words_per_line])
-        bad = np.flatnonzero(~np.isfinite(data))
-        if bad.size:
-            k = int(bad[0])
-            raise AutoFileError(f"{source}, line {line_of[k]}: solution {lab}:"
-                                f" value {float(data[k])!r} is not a finite number")
         n = nar
         ndim = n - 1
         small = (ndim // 7 + 1) * ntpl + (npar + 6) // 7
         direction = ntst != 0 and nrowpr > small
+        words_per_line = [ln.split() for ln in block]
+        line_of = np.repeat(np.arange(start + 1, start + 1 + len(block)),
+                            [len(w) for w in words_per_line])
+        # the direction's free parameter indices are integers (20I5)
+        icp_lines = range((ndim // 7 + 1) * ntpl,
+                          (ndim // 7 + 1) * ntpl + ((nfpr + 19) // 20 if direction else 0))
+        is_int = np.repeat([k in icp_lines for k in range(len(block))],
+                           [len(w) for w in words_per_line])
+        tokens = [t for w in words_per_line for t in w]
+        data = np.empty(len(tokens))
+        for k in np.flatnonzero(is_int):
+            if not _is_int_token(tokens[k]):
+                raise AutoFileError(f"{source}, line {line_of[k]}: solution {lab}: "
+                                    f"{tokens[k]!r} is not a parameter index")
+            data[k] = int(tokens[k])
+        reals = np.flatnonzero(~is_int)
+        data[reals] = _parse_reals([tokens[k] for k in reals], line_of[reals],
+                                   source, f"solution {lab}")
+        _refuse_nonfinite(data, line_of, source, f"solution {lab}")
         total = n * ntpl + npar + ((2 * nfpr + ndim * ntpl) if direction else 0)
         if len(data) != total:
             raise AutoFileError(f"{source}, line {i - nrowpr}: solution {lab} "
@@ -1023,6 +1112,9 @@ def read_diagram(b_path: PathLike, s_path: Optional[PathLike] = None
         raise AutoFileError(f"{pair} are not from the same run: {what} "
                             "(a save interrupted between the files, or files "
                             "of two runs side by side?)")
+    if sols and not any(b.npoints for b in branches):
+        mismatch(f"the b-file has no points, the s-file {len(sols)} "
+                 "solutions")
     used: set[tuple[int, int]] = set()
     cur = 0
     for s in sols:

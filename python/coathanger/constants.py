@@ -706,19 +706,11 @@ def _parse_pairs(text: str, consts: Constants, lenient: bool,
         try:
             value = _parse_value_text(raw)
         except ValueError as exc:
-            if lenient:
-                continue
             raise ConstantsError(
                 f"{_where(src, ln + first_line)}: bad value for {key}: "
                 f"{raw.strip()!r} ({exc})", key=key, value=raw.strip(),
                 source=src, line=ln + first_line) from None
-        if lenient:
-            try:
-                consts._set(key, value, ln + first_line)
-            except ConstantsError:
-                pass
-        else:
-            consts._set(key, value, ln + first_line)
+        consts._set(key, value, ln + first_line)
     return None
 
 
@@ -823,12 +815,14 @@ def read_constants(path: Union[str, os.PathLike]) -> Constants:
     return parse_constants(text, source=p)
 
 
-def parse_header_constants(text: str, source: str = "<b-file header>"
-                           ) -> Constants:
+def parse_header_constants(text: str, source: str = "<b-file header>",
+                           first_line: int = 1) -> Constants:
     """Lenient parse of 'KEY = value' text (b-file headers): keys AUTO writes
-    there that are not constants (NUZR) and unparsable bits are skipped."""
+    there that are not constants (NUZR) and other text are skipped; a
+    constant whose value does not parse is a damaged header, refused naming
+    the line (``first_line`` is the line number of the text's first line)."""
     consts = Constants(source=source)
-    _parse_pairs(text, consts, lenient=True)
+    _parse_pairs(text, consts, lenient=True, first_line=first_line)
     return consts
 
 

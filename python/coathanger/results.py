@@ -122,7 +122,22 @@ def parse_label_spec(spec: str) -> tuple[str, Optional[int]]:
             f"{spec!r} is not an AUTO label: use a number, a type name "
             f"({', '.join(sorted(_ALL_TY_NAMES))}) or a type name with a "
             f"count such as 'BP1'")
-    return m.group(1).upper(), (int(m.group(2)) if m.group(2) else None)
+    count = int(m.group(2)) if m.group(2) else None
+    if count == 0:
+        raise ValueError(f"{spec!r}: counts start at 1 as in AUTO "
+                         f"({m.group(1).upper()}1 is the first)")
+    return m.group(1).upper(), count
+
+
+def _label_of(label: Any) -> Union[int, str]:
+    """A label as given to ``solution``/``__call__``: an int (or a string of
+    digits), or an AUTO label string; anything else is a TypeError."""
+    if isinstance(label, (int, np.integer)) and not isinstance(label, bool):
+        return int(label)
+    if isinstance(label, str):
+        return int(label) if label.strip().lstrip("-").isdigit() else label
+    raise TypeError(f"a label is a number such as 3 or a string such as "
+                    f"'BP1', not {label!r} ({type(label).__name__})")
 
 
 def normalize_names(names: Any) -> dict[int, str]:
@@ -765,7 +780,8 @@ class Branch:
     def solution(self, label: Union[int, str]) -> Solution:
         """The stored solution by label number or AUTO label string ('BP1' =
         first BP of this branch)."""
-        if isinstance(label, str) and not label.strip().lstrip("-").isdigit():
+        label = _label_of(label)
+        if isinstance(label, str):
             name, count = parse_label_spec(label)
             if count is None:
                 raise KeyError(f"{label!r} names a type, not one solution; "
@@ -919,9 +935,8 @@ class BifurcationDiagram:
     def solution(self, label: Union[int, str]) -> Solution:
         """A solution by label number (first match in branch order) or AUTO
         label string ('BP1' = first BP across the diagram, 'UZ3' third UZ)."""
-        if isinstance(label, (int, np.integer)) or (
-                isinstance(label, str) and label.strip().lstrip("-").isdigit()):
-            label = int(label)
+        label = _label_of(label)
+        if isinstance(label, int):
             for b in self.branches:
                 s = b._solution_by_label(label)
                 if s is not None:
@@ -969,10 +984,10 @@ class BifurcationDiagram:
                 r = self(item)
                 out.extend(r if isinstance(r, list) else [r])
             return out
+        label = _label_of(label)
         if isinstance(label, str):
-            name, count = parse_label_spec(label) if not \
-                label.strip().lstrip("-").isdigit() else (None, None)
-            if name is not None and count is None:
+            name, count = parse_label_spec(label)
+            if count is None:
                 return self.solutions_of_type(name)
         return self.solution(label)
 
