@@ -31,6 +31,8 @@ d-file: free-form diagnostics; coathanger writes a per-step log (see
 
 from __future__ import annotations
 
+import codecs
+import errno
 import math
 import os
 import re
@@ -40,7 +42,7 @@ from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from .constants import (Constants, ConstantsError, KEY_KINDS, auto_float,
-                        parse_header_constants, resolve_parameter)
+                        bom_message, parse_header_constants, resolve_parameter)
 from .results import (BifurcationDiagram, Branch, Solution, normalize_names,
                       ty_name)
 
@@ -98,6 +100,16 @@ def _parse_reals(tokens: Sequence[str], lines: Sequence[int], source: str,
                     f"{d}-digit exponent, the file's other numbers {usual}: "
                     "is the file truncated or damaged?")
     return np.array([auto_float(t) for t in tokens], dtype=float)
+
+
+def _read_lines(source: str) -> list[str]:
+    """The lines of a b- or s-file (ASCII; a byte-order mark is refused by name)."""
+    with open(source, "r", encoding="ascii", errors="replace", newline=None) as f:
+        lines = f.readlines()
+    with open(source, "rb") as f:
+        if f.read(len(codecs.BOM_UTF8)) == codecs.BOM_UTF8:
+            raise AutoFileError(bom_message(source))
+    return lines
 
 
 def _refuse_nonfinite(data: np.ndarray, lines: Sequence[int], source: str,
@@ -448,22 +460,55 @@ def _replace_all(items: Sequence[tuple[str, str, str]]) -> None:
     temps: list[str] = []
     try:
         for path, text, encoding in items:
-            tmp = _temporary_beside(path)
-            temps.append(tmp)
-            with open(tmp, "w", encoding=encoding) as f:
-                f.write(text)
-                f.flush()
-                os.fsync(f.fileno())
-            # mkstemp makes 0600 files; an output file gets the usual mode
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
+            try:
+                tmp = _temporary_beside(path)
+                temps.append(tmp)
+                with open(tmp, "w", encoding=encoding) as f:
+                    f.write(text)
+                    f.flush()
+                    os.fsync(f.fileno())
+                # mkstemp makes 0600 files; an output file gets the usual mode
+                umask = os.umask(0)
+                os.umask(umask)
+                os.chmod(tmp, 0o666 & ~umask)
+            except OSError as exc:
+                raise _naming_target(exc, path) from None
         for (path, _, _), tmp in zip(items, temps):
-            os.replace(tmp, path)
+            try:
+                os.replace(tmp, path)
+            except OSError as exc:
+                raise _naming_target(exc, path) from None
     finally:
         for tmp in temps:
             if os.path.exists(tmp):
                 os.unlink(tmp)
+
+
+def _naming_target(exc: OSError, path: str) -> OSError:
+    """``exc`` (about a temporary file beside ``path``) as an error naming
+    ``path``, the file the user asked for."""
+    d = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(d):
+        return FileNotFoundError(errno.ENOENT, f"no directory {d!r} to write "
+                                 "the file in", path)
+    if os.path.isdir(path):
+        return IsADirectoryError(errno.EISDIR, "cannot write the file: a "
+                                 "directory has its name", path)
+    return type(exc)(exc.errno, f"cannot write the file: {exc.strerror}", path)
+
+
+def _check_name(name: Any) -> str:
+    """A run name as save/load use it: the suffix of b.NAME, s.NAME, d.NAME
+    in ``directory``, so neither empty nor a path that leaves it."""
+    if not isinstance(name, str):
+        raise TypeError(f"a run name is a string such as 'exp', not "
+                        f"{name!r} ({type(name).__name__})")
+    seps = {os.sep, os.altsep, "\0"} - {None}
+    if not name.strip() or any(c in name for c in seps):
+        raise ValueError(f"run name {name!r}: give a non-empty name without "
+                         f"'{os.sep}' (the files are b.NAME, s.NAME and d.NAME "
+                         "in directory=)")
+    return name
 
 
 def check_output_directory(directory: PathLike) -> str:
@@ -705,8 +750,7 @@ def read_b(path: PathLike) -> list[Branch]:
     and fills ``par`` for the ICP columns, ``l2norm`` and ``umax``/``umin``
     from 'L2-NORM' and 'MAX x' columns; everything else is NaN."""
     source = os.fspath(path)
-    with open(source, "r", encoding="ascii", errors="replace") as f:
-        lines = f.readlines()
+    lines = _read_lines(source)
     branches: list[Branch] = []
     header: list[tuple[int, str]] = []
     info: Optional[dict] = None
@@ -835,8 +879,7 @@ def read_s(path: PathLike, unames: Any = None, parnames: Any = None
     label) are skipped.  ``unames``/``parnames`` are attached to every
     solution (s-files carry no names)."""
     source = os.fspath(path)
-    with open(source, "r", encoding="ascii", errors="replace") as f:
-        lines = f.readlines()
+    lines = _read_lines(source)
     unames = normalize_names(unames)
     parnames = normalize_names(parnames)
     out: list[Solution] = []
@@ -1187,7 +1230,7 @@ def save(diagram, name: str, constants: Any = None, *,
     """AUTO's ``save(r, 'name')``: write b.name, s.name and d.name.  Returns
     the three paths."""
     d = os.fspath(directory)
-    paths = tuple(os.path.join(d, f"{p}.{name}") for p in "bsd")
+    paths = tuple(os.path.join(d, f"{p}.{_check_name(name)}") for p in "bsd")
     # All three texts first (an error formatting one touches no file), then
     # all three files as one unit (see _replace_all).
     if log is None:
@@ -1201,6 +1244,6 @@ def save(diagram, name: str, constants: Any = None, *,
 def load(name: str, *, directory: PathLike = ".") -> BifurcationDiagram:
     """AUTO's ``loadbd('name')``: read b.name and s.name (if present)."""
     d = os.fspath(directory)
-    b = os.path.join(d, f"b.{name}")
+    b = os.path.join(d, f"b.{_check_name(name)}")
     s = os.path.join(d, f"s.{name}")
     return read_diagram(b, s if os.path.exists(s) else None)

@@ -15,6 +15,7 @@ import importlib
 import importlib.util
 import os
 import pkgutil
+import re
 import sys
 import time
 import warnings
@@ -37,7 +38,10 @@ def _load_problem(name: str):
             raise FileNotFoundError(errno.ENOENT, "no such problem file", name)
         spec = importlib.util.spec_from_file_location("user_problem", name)
         mod = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(mod)
+        try:
+            spec.loader.exec_module(mod)
+        except SyntaxError as exc:
+            raise CLIError(f"{name}, line {exc.lineno}: {exc.msg}") from None
         if not hasattr(mod, "model"):
             raise CLIError(f"{name} defines no model() function")
         return mod.model()
@@ -123,36 +127,46 @@ def cmd_scene(args) -> int:
 SPECTRUM_ALIASES = {"gamma": "damping"}
 
 
+def linbc_values() -> dict:
+    """{LINBC: what it means}: the linearisation's last condition at s = 1."""
+    from .rod import linearisation as lin
+    return {lin.LINBC_AS_ENDBC: "as ENDBC", lin.LINBC_PIN: "pinned", lin.LINBC_CENTRE: "centred",
+            lin.LINBC_SLIDE: "sliding", lin.LINBC_CENTRE_M1: "centred, M1 perturbed"}
+
+
+def linbc_centring() -> tuple:
+    """The LINBC values whose condition vanishes identically on the straight rod."""
+    from .rod import linearisation as lin
+    return lin.LINBC_CENTRE, lin.LINBC_CENTRE_M1
+
+
 def parse_spectrum_settings(items):
     """(rod parameters, constants) from --set KEY=VALUE: the scenes' keys, damping (or
-    gamma) and LINBC."""
+    gamma) and LINBC. An error names the key as typed."""
     import ast
-    from .rod.stability import BRANCH_PARAMS
     from .scenes import _scene
-    own, rest = {}, []
+    typed, rest = {}, []
     for item in items:
         given, eq, text = item.partition("=")
         key = SPECTRUM_ALIASES.get(given.strip(), given.strip())
-        if key in BRANCH_PARAMS and key not in _scene.ROD_PARAMS:
-            if not eq:
-                raise CLIError(f"spectrum: --set {item!r}: expected KEY=VALUE")
-            try:
-                own[key] = ast.literal_eval(text.strip())
+        typed[key] = f"--set {given.strip()}={text.strip()}"
+        if eq and key != given.strip():
+            try:        # an alias: its error names the key as typed
+                ast.literal_eval(text.strip())
             except (ValueError, SyntaxError):
-                raise CLIError(f"spectrum: --set {given.strip()}={text.strip()}: not a number") from None
-        else:
-            if eq and key != given.strip():
-                try:        # an alias: its error names the key as typed
-                    ast.literal_eval(text.strip())
-                except (ValueError, SyntaxError):
-                    raise CLIError(f"spectrum: --set {given.strip()}={text.strip()}: not a number") from None
-            rest.append(f"{key}={text}" if eq else item)   # the alias resolved
+                raise CLIError(f"spectrum: {typed[key]}: not a number") from None
+        rest.append(f"{key}={text}" if eq else item)   # the alias resolved
     try:
         settings = _scene.parse_settings(rest)
     except ValueError as exc:
         raise CLIError(f"spectrum: {exc}") from None
     params = {k: v for k, v in settings.items() if k in _scene.ROD_PARAMS}
-    params.update(own)
+    for key, value in params.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+            raise CLIError(f"spectrum: {typed[key]}: not a finite number")
+    if "LINBC" in params and params["LINBC"] not in linbc_values():
+        raise CLIError(f"spectrum: {typed['LINBC']}: LINBC must be one of "
+                       + ", ".join(f"{v} ({what})" for v, what in linbc_values().items()))
     constants = {k: v for k, v in settings.items() if k not in _scene.ROD_PARAMS}
     return params, constants
 
@@ -169,9 +183,21 @@ def cmd_spectrum(args) -> int:
     except ValueError as exc:
         raise CLIError(f"spectrum: {exc}") from None
     params, constants = parse_spectrum_settings(args.set or [])
+    if args.branch == "straight" and params.get("LINBC") in linbc_centring():
+        raise CLIError(f"spectrum: --set LINBC={params['LINBC']}: the centring condition "
+                       "vanishes identically on the straight rod; use LINBC = -1, 0 or 2 there")
     check_output_directory(args.out)
     t0 = time.perf_counter()
-    result = stability.spectrum_on_branch(args.branch, params, args.count, constants)
+    from .spectral import SpectrumError
+    try:
+        result = stability.spectrum_on_branch(args.branch, params, args.count, constants)
+    except SpectrumError as exc:
+        order = re.search(r"exceeds the order of the problem, (\d+)", str(exc))
+        if order is None:
+            raise
+        raise CLIError(f"spectrum: --count {args.count} is too large for this mesh: the "
+                       f"problem has {order.group(1)} eigenvalues in all ({exc}); lower --count "
+                       "or raise NTST") from None
     result["seconds"] = time.perf_counter() - t0
     png, js = (os.path.join(args.out, f"spectrum.{e}") for e in ("png", "json"))
     tmp_png, tmp_js = _scene._temporary(png), _scene._temporary(js)
@@ -200,7 +226,9 @@ def cmd_problems(args) -> int:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="coathanger", description=__doc__.splitlines()[0])
+    from . import __version__
+    p = argparse.ArgumentParser(prog="coathanger", description=__doc__.splitlines()[0].replace("``", ""))
+    p.add_argument("--version", action="version", version=f"coathanger {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a problem with AUTO-style constants")
     r.add_argument("problem", help="built-in problem name, or a .py file defining model()")
@@ -263,6 +291,7 @@ def error_line(exc: BaseException) -> tuple[str, int]:
     from .constants import ConstantsError
     from .engine import EngineError
     from .runner import NoConvergence, RunError
+    from .spectral import _STATUS_INPUT as SPECTRUM_INPUT, SpectrumError
     text = " ".join(str(exc).split()) or type(exc).__name__
     if isinstance(exc, CLIError):
         return text, exc.code
@@ -270,6 +299,8 @@ def error_line(exc: BaseException) -> tuple[str, int]:
         return text, 2
     if isinstance(exc, NoConvergence):
         return f"no convergence: {text}", 1
+    if isinstance(exc, SpectrumError) and exc.status == SPECTRUM_INPUT:
+        return text, 2
     if isinstance(exc, (RunError, EngineError)):
         return text, 1
     if isinstance(exc, OSError):

@@ -13,16 +13,19 @@ compiled into the extension ``coathanger._core``.
 from __future__ import annotations
 
 import ctypes
+import errno
 import hashlib
 import os
 import shutil
 import subprocess
 import tempfile
+import warnings
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
-__all__ = ["CompiledProblem", "CompileError", "compile_problem", "builtin_problem", "cache_dir",
+__all__ = ["CompiledProblem", "CompileError", "compile_problem", "builtin_problem", "cache_dir", "CacheWarning",
            "FFLAGS", "CompiledLinearisation", "compile_linearisation", "builtin_linearisation",
            "info_routine_names"]
 
@@ -45,13 +48,66 @@ class CompileError(RuntimeError):
     """gfortran is missing, or compiling a generated problem failed."""
 
 
+class CacheWarning(UserWarning):
+    """The default compile cache cannot be written; another directory is used."""
+
+
+def _cannot_write(path: Path) -> Optional[OSError]:
+    """None when ``path`` is (made) a directory a file can be created in, else the error."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".coathanger-write-test.", dir=path)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        return exc
+    return None
+
+
+def _private_temporary_cache() -> Path:
+    """A cache under the system's temporary directory that only this user can write
+    (shared objects are loaded from it: another user's directory is never used)."""
+    path = Path(tempfile.gettempdir()) / f"coathanger-{os.getuid()}" / "problems"
+    path.parent.mkdir(mode=0o700, exist_ok=True)
+    st = path.parent.stat()
+    if st.st_uid != os.getuid() or st.st_mode & 0o022:
+        raise PermissionError(errno.EACCES, "not a private directory of this user", str(path.parent))
+    return path
+
+
 def cache_dir() -> Path:
-    """Where compiled problems are kept: $COATHANGER_CACHE, else $XDG_CACHE_HOME/coathanger/problems."""
+    """Where compiled problems are kept (made if needed): $COATHANGER_CACHE, else
+    $XDG_CACHE_HOME/coathanger/problems (default ~/.cache/coathanger/problems).
+
+    When the default cannot be written (a read-only HOME), a private directory under
+    the system's temporary directory is used, with a :class:`CacheWarning`. A
+    COATHANGER_CACHE that cannot be written raises OSError naming it."""
     env = os.environ.get("COATHANGER_CACHE")
     if env:
+        exc = _cannot_write(Path(env))
+        if exc is not None:
+            raise type(exc)(exc.errno, f"COATHANGER_CACHE: cannot keep compiled problems "
+                            f"there ({exc.strerror}); set COATHANGER_CACHE to a writable "
+                            "directory", env)
         return Path(env)
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "coathanger" / "problems"
+    path = Path(base) / "coathanger" / "problems"
+    exc = _cannot_write(path)
+    if exc is None:
+        return path
+    try:
+        fallback = _private_temporary_cache()
+        again = _cannot_write(fallback)
+    except OSError as err:
+        again = err
+    if again is not None:
+        raise type(exc)(exc.errno, f"the compile cache cannot be written ({exc.strerror}), "
+                        f"nor a temporary one ({again.strerror}: {again.filename}); set "
+                        "COATHANGER_CACHE to a writable directory", str(path))
+    warnings.warn(f"the compile cache {path} cannot be written ({exc.strerror}); using "
+                  f"{fallback} (set COATHANGER_CACHE to choose the directory)", CacheWarning,
+                  stacklevel=2)
+    return fallback
 
 
 class CompiledProblem:

@@ -792,8 +792,20 @@ def _parse_old(lines: Sequence[str], start: int, consts: Constants) -> None:
         consts._set(key, items, ln)
 
 
+#: the UTF-8 byte-order mark some editors put first in a text file
+BOM = "\ufeff"
+
+
+def bom_message(source: str) -> str:
+    """The error for a file (or text) that starts with a byte-order mark."""
+    return (f"{source}, line 1: the file starts with a UTF-8 byte-order mark (BOM), "
+            "which AUTO's files do not have: save it without the BOM")
+
+
 def parse_constants(text: str, source: str = "<string>") -> Constants:
     """Parse the text of an AUTO constants file (new or old format)."""
+    if text.startswith(BOM):
+        raise ConstantsError(bom_message(source), source=source, line=1)
     consts = Constants(source=source)
     old = _parse_pairs(text, consts, lenient=False)
     if old is not None:

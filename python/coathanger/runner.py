@@ -289,6 +289,11 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         u, par = prob.starting_solution(engine.node_coordinates(t, ncol), par=dict(consts["PAR"]))
         start = engine.Start(t=t, ncol=ncol, u=u, par=par)
     else:
+        if start_sol.ndim != prob.ndim:
+            where = os.fspath(s) if isinstance(s, (str, os.PathLike)) else "the starting solution"
+            raise ConstantsError(f"{where}: solution {start_sol.label} has NDIM = {start_sol.ndim}, "
+                                 f"problem {prob.name!r} has NDIM = {prob.ndim}: a solution of "
+                                 "another problem?", key="IRS", value=consts["IRS"])
         start = _equilibrium_start(start_sol) if algebraic else engine.Start.from_solution(start_sol)
         # Labels go on after the largest of the run or file the start came from.
         label0 = next(x for x in (store_max_label, start_sol.max_label, start_sol.label)

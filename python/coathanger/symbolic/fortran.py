@@ -291,7 +291,8 @@ def module_preamble(comments, module, iso_c_names, public):
         f"  use iso_c_binding, only: {iso_c_names}",
         "  implicit none",
         "  private",
-        "  public :: " + ", ".join(public),
+        # one statement per name: a list of long names would pass the line limit
+        *(f"  public :: {name}" for name in public),
         "",
         "contains",
         "",
@@ -374,7 +375,11 @@ def _sub_header(rname, args):
     line = f"  subroutine {rname}({args}) bind(c, name=\"{rname}\")"
     if len(line) <= MAX_LINE:
         return [line]
-    return [f"  subroutine {rname}({args}) &", f"      bind(c, name=\"{rname}\")"]
+    bind = f"      bind(c, name=\"{rname}\")"
+    head = f"  subroutine {rname}({args}) &"
+    if len(head) <= MAX_LINE:
+        return [head, bind]
+    return [f"  subroutine {rname}( &", f"      {args}) &", bind]
 
 
 def _wrap_comment(line, width=MAX_LINE):

@@ -36,6 +36,11 @@ S_NAME = "s"
 
 _FORTRAN_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _MAX_NAME = 63
+#: the longest affix the generated modules put around a model's name: the
+#: linearisation's NAME_lin_vname (problem_NAME, NAME_func, linear_NAME are shorter)
+_NAME_AFFIX = "_lin_vname"
+#: a model name whose every generated Fortran name fits the 63 characters
+MAX_MODEL_NAME = _MAX_NAME - len(_NAME_AFFIX)
 
 
 def _state_symbol(name):
@@ -281,8 +286,10 @@ class Model:
         if not isinstance(name, str) or not _FORTRAN_NAME.match(name):
             raise ValueError(f"model name {name!r} is not a valid Fortran identifier "
                              "(letter first, then letters, digits or _)")
-        if len("problem_" + name) > _MAX_NAME:
-            raise ValueError(f"model name {name!r} is too long (module problem_{name} exceeds {_MAX_NAME} chars)")
+        if len(name) > MAX_MODEL_NAME:
+            raise ValueError(f"model name {name!r} is too long: {len(name)} characters, at most "
+                             f"{MAX_MODEL_NAME} (the generated Fortran name {name}{_NAME_AFFIX} "
+                             f"must fit in {_MAX_NAME})")
         if isinstance(unames, str):
             raise ValueError(f"model {name!r}: unames must be a list of names, not a string")
         self.unames = tuple(unames)
