@@ -221,4 +221,60 @@ CASES = [
          T + "test_validate_refuses"),
     Case("scenes", "a branch stopped by NMX before its stop", "helical_branch(..., nmx=5)",
          "reported (warning, 'stop_reached': false in the JSON)", T + "test_branch_stopped_by_nmx_is_reported"),
+    # ------------------------------------------------- files read strictly
+    Case("files", "an s-file cut inside its last number (the exponent lost, one exponent digit lost, or no "
+         "final newline mid-number)", "head -c -9 s.exp > s.cut; coathanger run exp -s s.cut IRS=3",
+         "AutoFileError naming file and line, 'truncated or damaged', exit 2 (was read as PAR = 8.77 for 0.877)",
+         H + "test_a_truncated_s_file_is_refused_naming_file_and_line"),
+    Case("files", "an s-file whose last number is whole but has no final newline", "ch.autofiles.read_s('s.nonl')",
+         "read as the whole file", H + "test_an_s_file_without_its_final_newline_still_reads"),
+    Case("files", "a damaged b-file beside a good s-file: NaN, a cut field, a short or 3-field row, empty, "
+         "header only, a bad NDIM, no ICP line, a bad ICP entry, no or a damaged column line",
+         "ch.load('x')", "AutoFileError or ConstantsError naming file and line (were IndexError/numpy errors, "
+         "or loaded with NaN or empty)", H + "test_a_damaged_b_file_beside_a_good_s_file_is_refused"),
+    Case("results", "label count 0", "r('UZ0')",
+         "ValueError 'counts start at 1 as in AUTO (UZ1 is the first)' (was the last UZ point)",
+         H + "test_label_counts_start_at_1_as_in_auto"),
+    Case("results", "a label that is neither a number nor a string", "r(2.5); r.solution(None)",
+         "TypeError 'a label is a number such as 3 or a string such as 'BP1'' (was AttributeError)",
+         H + "test_a_label_that_is_neither_a_number_nor_a_string_is_a_type_error"),
+    # --------------------------------------- errors that name the user's thing
+    Case("CLI", "restart from another problem's s-file", "coathanger run rod -s s.exp IRS=1",
+         "one line naming the s-file, NDIM = 2 and rod's NDIM = 18, exit 2 (was exit 1, a shape message)",
+         H + "test_a_restart_from_another_problems_s_file_names_the_file_and_ndim"),
+    Case("files", "save names that are empty or leave directory=", "ch.save(r, '../x', directory='d')",
+         "ValueError naming the name, no file made anywhere (a temporary file was made outside d)",
+         H + "test_save_refuses_names_that_are_empty_or_leave_the_directory"),
+    Case("files", "a missing directory=, or an output path that is a directory",
+         "ch.save(r, 'exp', directory='no/such'); mkdir out/b.exp; coathanger run exp --out out",
+         "OSError naming the user's path (b.exp), not the temporary file; exit 2; no temporary left",
+         H + "test_save_errors_name_the_users_path_not_a_temporary_file"),
+    Case("settings", "a read-only HOME (no compile cache)", "HOME=/read-only python -c 'ch.run(model, ...)'",
+         "CacheWarning and a private cache under the temporary directory (one another user can write is "
+         "refused); was a raw OSError", H + "test_a_read_only_home_falls_back_to_a_private_temporary_cache"),
+    Case("settings", "an unwritable COATHANGER_CACHE", "COATHANGER_CACHE=/file/x python ...",
+         "OSError naming COATHANGER_CACHE and its value", H + "test_an_unwritable_coathanger_cache_is_named"),
+    Case("expressions", "the longest model name validation accepts", "Model('m' * 53, ...)",
+         "compiles and runs; 54 characters refused naming the limit (55 were accepted and failed in gfortran: "
+         "a line past 132 columns)", H + "test_the_longest_model_name_validation_accepts_compiles_and_runs"),
+    Case("files", "a UTF-8 byte-order mark at the start of a c., s. or b. file", "coathanger run exp -c c.bom",
+         "one line naming the file, line 1 and 'BOM', exit 2", H + "test_a_byte_order_mark_is_named"),
+    Case("CLI", "a problem file with a syntax error", "coathanger run prob.py",
+         "one line naming the file and line, exit 2 (was 'internal error', exit 3)",
+         H + "test_a_problem_file_with_a_syntax_error_is_bad_input"),
+    Case("CLI", "spectrum settings out of range: gamma=1e400, B=1e400, LINBC=12, 2.5; LINBC = 1 or 3 on the "
+         "straight rod", "coathanger spectrum --branch straight --set gamma=1e400",
+         "one line naming the key as typed and its value, exit 2, nothing computed (were 'damping', and "
+         "'boundary row 12 ... identically zero', exit 1)",
+         H + "test_spectrum_settings_are_refused_naming_the_key_as_typed"),
+    Case("CLI", "a spectrum count larger than the problem", "coathanger spectrum --branch straight --count 100000",
+         "one line naming --count 100000 and the problem's order, exit 2 (was 'count = 200004', exit 1)",
+         H + "test_a_spectrum_count_too_large_is_reported_as_given"),
+    # ------------------------------------------------------------ conventions
+    Case("conventions", "completion of the package's names", "dir(coathanger)",
+         "lists the public API (was empty: the names are imported lazily)", H + "test_dir_lists_the_public_api"),
+    Case("conventions", "the version", "coathanger --version", "'coathanger 0.1.0', exit 0 (was refused)",
+         H + "test_version"),
+    Case("conventions", "the CLI's help", "coathanger [run|scene|spectrum|problems] --help",
+         "plain text (the top-level help showed RST backticks)", H + "test_help_is_plain_text"),
 ]

@@ -570,3 +570,154 @@ def test_a_label_that_is_neither_a_number_nor_a_string_is_a_type_error(exp_s_fil
     if label is not None:      # r() is every solution
         with pytest.raises(TypeError, match="a label is a number"):
             r(label)
+
+
+# --------------------------------------------- errors that name the user's thing
+def test_a_restart_from_another_problems_s_file_names_the_file_and_ndim(capsys, tmp_path, exp_s_file):
+    """rod (NDIM = 18) from exp's s-file: was exit 1, 'starting solution has shape (41, 2)'."""
+    s = exp_s_file / "s.exp"
+    code, _, err = run_cli(capsys, "run", "rod", "-s", s, "IRS=1", "--out", tmp_path / "o")
+    line = error_of(err)
+    assert code == 2
+    assert f"{s}: solution 1 has NDIM = 2, problem 'rod' has NDIM = 18" in line, line
+
+
+@pytest.mark.parametrize("name", ["", " ", "../x", "a/b", "/abs/x", "sub/../../x"])
+def test_save_refuses_names_that_are_empty_or_leave_the_directory(tmp_path, exp_s_file, name):
+    r = load("exp", directory=exp_s_file)
+    inside = tmp_path / "d"
+    inside.mkdir()
+    (inside / "b.sub").mkdir()      # so that 'sub/../../x' would resolve
+    before = sorted(p.name for p in tmp_path.rglob("*"))
+    with pytest.raises(ValueError, match="run name .*: give a non-empty name without '/'"):
+        save(r, name, directory=inside)
+    assert sorted(p.name for p in tmp_path.rglob("*")) == before, "no file made anywhere"
+    with pytest.raises(ValueError, match="run name"):
+        load(name, directory=inside)
+
+
+def test_save_errors_name_the_users_path_not_a_temporary_file(capsys, tmp_path, exp_s_file):
+    r = load("exp", directory=exp_s_file)
+    missing = tmp_path / "no" / "such"
+    with pytest.raises(FileNotFoundError, match=f"no directory '{missing}'") as info:
+        save(r, "exp", directory=missing)
+    assert info.value.filename == str(missing / "b.exp")
+    out = tmp_path / "out"
+    (out / "b.exp").mkdir(parents=True)
+    with pytest.raises(IsADirectoryError) as info:
+        save(r, "exp", directory=out)
+    assert info.value.filename == str(out / "b.exp") and ".tmp" not in str(info.value)
+    code, _, err = run_cli(capsys, "run", "exp", "-c", C_EXP, "NMX=5", "--out", out)
+    line = error_of(err)
+    assert code == 2 and f"'{out / 'b.exp'}'" in line and ".tmp" not in line, line
+    assert sorted(p.name for p in out.iterdir()) == ["b.exp"], "no temporary file left"
+
+
+def test_a_read_only_home_falls_back_to_a_private_temporary_cache(tmp_path, monkeypatch):
+    import tempfile
+    from coathanger.compile import CacheWarning, cache_dir
+    monkeypatch.delenv("COATHANGER_CACHE", raising=False)
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    monkeypatch.setenv("HOME", str(unwritable(tmp_path)))     # mkdir fails, even as root
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    with pytest.warns(CacheWarning, match="cannot be written .*set COATHANGER_CACHE"):
+        d = cache_dir()
+    assert d == tmp_path / "tmp" / f"coathanger-{os.getuid()}" / "problems" and d.is_dir()
+    # a temporary directory another user could write is never used (shared objects load from it)
+    os.chmod(d.parent, 0o777)
+    with pytest.raises(OSError, match="set COATHANGER_CACHE to a writable directory"):
+        cache_dir()
+
+
+def test_an_unwritable_coathanger_cache_is_named(tmp_path, monkeypatch):
+    from coathanger.compile import cache_dir
+    bad = unwritable(tmp_path)
+    monkeypatch.setenv("COATHANGER_CACHE", str(bad))
+    with pytest.raises(OSError, match="COATHANGER_CACHE: cannot keep compiled problems there") as info:
+        cache_dir()
+    assert info.value.filename == str(bad)
+
+
+def test_the_longest_model_name_validation_accepts_compiles_and_runs():
+    """A 55-character name was accepted and failed in gfortran (a line past 132 columns)."""
+    from coathanger.symbolic.fortran_linear import info_routine_names, routine_names
+    from coathanger.symbolic.model import MAX_MODEL_NAME
+    name = "m" * MAX_MODEL_NAME
+    assert max(len(n) for n in (*routine_names(name), *info_routine_names(name), f"linear_{name}")) <= 63
+    m = Model(name, unames=["u", "v"], parnames=["lam"], f=["v", "-lam*exp(u)"],
+              bc=lambda u0, u1, p: [u0.u, u1.u], start=[0, 0])
+    r = ch.run(m, ICP=["lam"], NMX=3, NTST=5, NCOL=3)
+    assert len(r[0]) == 3
+    with pytest.raises(ValueError, match=f"is too long: {MAX_MODEL_NAME + 1} characters, at most {MAX_MODEL_NAME}"):
+        Model(name + "m", unames=["u", "v"], parnames=["lam"], f=["v", "-lam"], bc=lambda u0, u1, p: [u0.u, u1.u])
+
+
+@pytest.mark.parametrize("kind", ["c", "s", "b"])
+def test_a_byte_order_mark_is_named(capsys, tmp_path, exp_s_file, kind):
+    src = {"c": Path(C_EXP), "s": exp_s_file / "s.exp", "b": exp_s_file / "b.exp"}[kind]
+    bad = tmp_path / f"{kind}.bom"
+    bad.write_bytes(b"\xef\xbb\xbf" + src.read_bytes())
+    if kind == "b":
+        (tmp_path / "s.bom").write_bytes((exp_s_file / "s.exp").read_bytes())
+        with pytest.raises(AutoFileError, match=r"b\.bom, line 1: the file starts with a UTF-8 byte-order mark \(BOM\)"):
+            load("bom", directory=tmp_path)
+        return
+    args = ["-c", bad] if kind == "c" else ["-c", C_EXP, "-s", bad, "IRS=1"]
+    code, _, err = run_cli(capsys, "run", "exp", *args, "--out", tmp_path / "o")
+    line = error_of(err)
+    assert code == 2 and f"{bad}, line 1: the file starts with a UTF-8 byte-order mark (BOM)" in line, line
+
+
+def test_a_problem_file_with_a_syntax_error_is_bad_input(capsys, tmp_path):
+    bad = tmp_path / "prob.py"
+    bad.write_text("def model(:\n")
+    code, _, err = run_cli(capsys, "run", bad, "--out", tmp_path / "o")
+    assert code == 2 and f"{bad}, line 1: " in error_of(err)
+
+
+@pytest.mark.parametrize("setting, text", [
+    ("gamma=1e400", "--set gamma=1e400: not a finite number"),
+    ("B=1e400", "--set B=1e400: not a finite number"),
+    ("LINBC=12", "--set LINBC=12: LINBC must be one of -1 (as ENDBC), 0 (pinned), 1 (centred), 2 (sliding)"),
+    ("LINBC=2.5", "--set LINBC=2.5: LINBC must be one of"),
+    ("LINBC=1", "--set LINBC=1: the centring condition vanishes identically on the straight rod"),
+    ("LINBC=3", "--set LINBC=3: the centring condition vanishes identically on the straight rod"),
+])
+def test_spectrum_settings_are_refused_naming_the_key_as_typed(capsys, tmp_path, monkeypatch, setting, text):
+    """gamma=1e400 was reported as 'damping'; LINBC=12 as 'boundary row 12 ... identically zero', exit 1."""
+    from coathanger.rod import stability
+    monkeypatch.setattr(stability, "spectrum_on_branch", _raise(AssertionError("computed")))
+    code, _, err = run_cli(capsys, "spectrum", "--branch", "straight", "--out", tmp_path, "--set", setting)
+    line = error_of(err)
+    assert code == 2 and text in line, line
+
+
+def test_a_spectrum_count_too_large_is_reported_as_given(capsys, tmp_path):
+    """Was 'count = 200004 exceeds the order of the problem', exit 1 (the engine's 2K+4)."""
+    code, _, err = run_cli(capsys, "spectrum", "--branch", "straight", "--out", tmp_path, "--count", 100000)
+    line = error_of(err)
+    assert code == 2 and "--count 100000 is too large for this mesh: the problem has 2328 eigenvalues" in line, line
+
+
+# ------------------------------------------------------------ conventions
+def test_dir_lists_the_public_api():
+    names = dir(ch)
+    for name in ch.__all__ + ["NoConvergence", "RunError", "SpectrumError", "__version__"]:
+        assert name in names, name
+        assert getattr(ch, name) is not None
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"coathanger {ch.__version__}"
+
+
+@pytest.mark.parametrize("command", [[], ["run"], ["scene"], ["spectrum"], ["problems"]], ids=str)
+def test_help_is_plain_text(capsys, command):
+    with pytest.raises(SystemExit):
+        cli.main(command + ["--help"])
+    out = capsys.readouterr().out
+    assert out.startswith("usage: coathanger") and "`" not in out

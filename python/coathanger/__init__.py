@@ -12,26 +12,25 @@ __all__ = ["run", "run_many", "save", "load", "problem", "Model", "compile_probl
            "read_constants", "BifurcationDiagram", "Branch", "Solution"]
 
 
+#: the public names imported on first use, and the module that defines each
+_LAZY = {
+    **dict.fromkeys(("run", "run_many", "problem", "NoConvergence", "RunError"), "runner"),
+    **dict.fromkeys(("save", "load"), "autofiles"),
+    **dict.fromkeys(("spectrum", "Spectrum", "SpectrumError", "SingularShiftError"), "spectral"),
+    "Model": "symbolic",
+    "compile_problem": "compile",
+    "read_constants": "constants",
+    **dict.fromkeys(("BifurcationDiagram", "Branch", "Solution"), "results"),
+}
+
+
 def __getattr__(name):
-    if name in ("run", "run_many", "problem", "NoConvergence", "RunError"):
-        from . import runner
-        return getattr(runner, name)
-    if name in ("save", "load"):
-        from . import autofiles
-        return getattr(autofiles, name)
-    if name in ("spectrum", "Spectrum", "SpectrumError", "SingularShiftError"):
-        from . import spectral
-        return getattr(spectral, name)
-    if name == "Model":
-        from .symbolic import Model
-        return Model
-    if name == "compile_problem":
-        from .compile import compile_problem
-        return compile_problem
-    if name == "read_constants":
-        from .constants import read_constants
-        return read_constants
-    if name in ("BifurcationDiagram", "Branch", "Solution"):
-        from . import results
-        return getattr(results, name)
+    if name in _LAZY:
+        import importlib
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     raise AttributeError(f"module 'coathanger' has no attribute {name!r}")
+
+
+def __dir__():
+    # the lazy names too, for completion (IPython, Jupyter)
+    return sorted(set(globals()) | set(_LAZY))
