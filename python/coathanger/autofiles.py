@@ -32,7 +32,9 @@ d-file: free-form diagnostics; coathanger writes a per-step log (see
 from __future__ import annotations
 
 import codecs
+import collections
 import errno
+import functools
 import math
 import os
 import re
@@ -68,8 +70,17 @@ class AutoFileError(ValueError):
 #: point, then an exponent (E or D with a sign, or a sign and 3 digits when
 #: Fortran drops the E), or a non-finite word (refused later, by line). A
 #: field cut short loses its exponent first, so this refuses it.
-_WHOLE_REAL = re.compile(r"[+-]?(?:\d+\.\d*|\.\d+)(?:[EeDd]([+-]?\d+)|[+-]\d{3})"
-                         r"|[+-]?(?:NaN|Inf|Infinity)", re.IGNORECASE)
+_REAL = r"[+-]?(?:\d+\.\d*|\.\d+)(?:[EeDd]{}|[+-]\d{{3}})|[+-]?(?:NaN|Inf|Infinity)"
+_WHOLE_REAL = re.compile(_REAL.format(r"([+-]?\d+)"), re.IGNORECASE)
+_FIRST_EXPONENT = re.compile(r"(?<=[0-9.])[EeDd][+-]?(\d+)")
+
+
+@functools.lru_cache(maxsize=8)
+def _whole_reals(digits: int) -> re.Pattern:
+    """Tokens joined by single blanks, each a whole real whose E exponent has
+    ``digits`` digits: the check of a whole block in one match."""
+    one = _REAL.format(rf"[+-]?\d{{{digits}}}")
+    return re.compile(rf"(?:{one})(?: (?:{one}))*", re.IGNORECASE)
 
 
 def _parse_reals(tokens: Sequence[str], lines: Sequence[int], source: str,
@@ -81,6 +92,13 @@ def _parse_reals(tokens: Sequence[str], lines: Sequence[int], source: str,
     whose exponent has fewer digits than the file's other numbers (an 'E-00'
     cut from 'E-001'), raises AutoFileError naming the file, the line and
     the field."""
+    joined = " ".join(tokens)
+    first = _FIRST_EXPONENT.search(joined)
+    if not tokens or _whole_reals(len(first.group(1)) if first else 3).fullmatch(joined):
+        try:
+            return np.array(tokens, dtype=float)
+        except ValueError:      # Fortran's D exponent or a dropped E
+            return np.array([auto_float(t) for t in tokens], dtype=float)
     digits: list[int] = []
     for k, tok in enumerate(tokens):
         m = _WHOLE_REAL.fullmatch(tok)
@@ -90,9 +108,9 @@ def _parse_reals(tokens: Sequence[str], lines: Sequence[int], source: str,
                 "number as AUTO writes it (mantissa and exponent, e.g. "
                 "1.4890752858E-001): is the file truncated or damaged?")
         digits.append(len(m.group(1).lstrip("+-")) if m.group(1) else 0)
-    written = [d for d in digits if d]
+    written = collections.Counter(d for d in digits if d)
     if written:
-        usual = max(set(written), key=written.count)
+        usual = written.most_common(1)[0][0]      # a tie: the first number's
         for k, d in enumerate(digits):
             if d and d != usual:
                 raise AutoFileError(
