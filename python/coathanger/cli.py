@@ -1,4 +1,4 @@
-"""Command line: ``coathanger run`` (AUTO-style runs) and ``coathanger scene``.
+"""Command line: coathanger run (AUTO-style runs), scene, spectrum and problems.
 
     coathanger run PROBLEM [-c CONSTANTS] [-s SOLUTIONS] [--out DIR] [KEY=VALUE ...]
     coathanger scene NAME --out DIR [--set KEY=VALUE ...]
@@ -227,7 +227,7 @@ def cmd_problems(args) -> int:
 
 def main(argv=None) -> int:
     from . import __version__
-    p = argparse.ArgumentParser(prog="coathanger", description=__doc__.splitlines()[0].replace("``", ""))
+    p = argparse.ArgumentParser(prog="coathanger", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"coathanger {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a problem with AUTO-style constants")
