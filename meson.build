@@ -36,7 +36,9 @@ engine_dir = 'fortran/engine'
 engine_srcs = files(
   engine_dir / 'kinds.f90',
   engine_dir / 'problem.f90',
+  engine_dir / 'periodic.f90',
   engine_dir / 'collocation.f90',
+  engine_dir / 'floquet.f90',
   engine_dir / 'abd_solver.f90',
   engine_dir / 'mesh.f90',
   engine_dir / 'settings.f90',

@@ -84,7 +84,7 @@ def call_engine(int_names, ivalues, real_names, rvalues):
     run = core.coathanger_api.continuation_run()
     u0 = np.asfortranarray(start.u.T)
     core.coathanger_api.run_continuation(
-        run, prob.func_addr, prob.bcnd_addr, prob.icnd_addr, 2, 2, 0, prob.npar, 1,
+        run, prob.func_addr, prob.bcnd_addr, prob.icnd_addr, 2, 2, 0, prob.npar, prob.npar, 1,
         np.array([1], np.int32), int_names, np.array(ivalues, np.int32), real_names,
         np.array(rvalues, float), np.ones(prob.npar), np.ones(2), 0, np.zeros(1, np.int32),
         np.zeros(1), np.zeros(1, np.int32), 0, 10, 4, u0.shape[1], start.t, u0,

@@ -3,7 +3,7 @@
 module coathanger_api
   use coathanger_kinds, only: dp
   use iso_c_binding, only: c_intptr_t
-  use problem_interface, only: problem_t, problem_from_addresses
+  use problem_interface, only: problem_t, problem_from_addresses, period_index
   use settings, only: settings_t, settings_from_names, workspace_bytes, max_workspace_bytes
   use branch_record, only: branch_record_t, status_input
   use continuation, only: run_branch
@@ -49,13 +49,15 @@ contains
 
   ! The integer settings by name: int_names lists ivalues' names, blank
   ! separated (NTST NCOL ...); real_names those of rvalues (settings.f90).
+  ! npar: the parameters of the run (for IPS=2 at least 11, PAR(11) the
+  ! period); model_npar: those the problem's routines take (<= npar).
   subroutine run_continuation(run, func_addr, bcnd_addr, icnd_addr, ndim, nbc, nint, npar, &
-       nfpar, icp, int_names, ivalues, real_names, rvalues, thl, thu, nuzr, uzr_index, uzr_value, &
+       model_npar, nfpar, icp, int_names, ivalues, real_names, rvalues, thl, thu, nuzr, uzr_index, uzr_value, &
        uzr_stop, start_mode, ntst0, ncol0, nnodes0, t0, u0, par0, udot0, pardot0, label0, cancel, &
        lin_ode_addr, lin_bc_addr, lin_ic_addr, lin_npar, nlin, lin_nbc, lin_nq)
     type(continuation_run), intent(inout) :: run
     integer(kind=8), intent(in) :: func_addr, bcnd_addr, icnd_addr
-    integer, intent(in) :: ndim, nbc, nint, npar, nfpar
+    integer, intent(in) :: ndim, nbc, nint, npar, model_npar, nfpar
     integer, intent(in) :: icp(nfpar)
     character(len=*), intent(in) :: int_names, real_names
     integer, intent(in) :: ivalues(:)
@@ -91,8 +93,14 @@ contains
        run%message = 'a problem routine address is null'
        return
     end if
+    if (model_npar < 1 .or. model_npar > npar) then
+       run%status = status_input
+       run%message = 'the problem''s parameter count must be between 1 and NPAR'
+       return
+    end if
     call problem_from_addresses(prob, int(func_addr, c_intptr_t), int(bcnd_addr, c_intptr_t), &
          int(icnd_addr, c_intptr_t), ndim, nbc, nint, npar)
+    prob%npar_model = model_npar
     call settings_from_names(st, int_names, ivalues, real_names, rvalues, ok, run%message)
     if (.not. ok) then
        run%status = status_input
@@ -108,6 +116,26 @@ contains
        ! Equilibria: the exact embedding as a BVP (problem.f90), NBC = NDIM.
        prob%algebraic = .true.
        prob%nbc = ndim
+    else if (st%ips == 2) then
+       ! Periodic orbits of u' = f (periodic.f90): NBC = NDIM, NINT = 1.
+       if (nbc /= 0 .or. nint /= 0) then
+          run%status = status_input
+          run%message = 'periodic orbits (IPS=2) are of a problem u'' = f(u, p) without boundary or '// &
+               'integral conditions (NBC = NINT = 0)'
+          return
+       end if
+       if (npar < period_index) then
+          run%status = status_input
+          run%message = 'periodic orbits (IPS=2) need NPAR >= 11: PAR(11) is the period'
+          return
+       end if
+       prob%periodic = .true.
+       prob%nbc = ndim
+       prob%nint = 1
+    else if (st%ips /= 4) then
+       run%status = status_input
+       write (run%message, '(a,i0,a)') 'IPS = ', st%ips, ' is not a problem type of the engine (1, 2 or 4)'
+       return
     end if
 
     has_lin = lin_ode_addr /= 0 .and. lin_bc_addr /= 0 .and. lin_ic_addr /= 0

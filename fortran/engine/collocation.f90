@@ -9,6 +9,7 @@ module collocation
   use problem_interface, only: problem_t, eval_func, eval_bcnd
   use abd_solver, only: abd_system
   use mesh, only: gauss_legendre, lagrange_basis, node_quadrature_weights
+  use periodic, only: phase_t
   implicit none
   private
 
@@ -21,7 +22,7 @@ module collocation
      real(dp), allocatable :: wnode(:)      ! (nnodes) quadrature weights on [0,1]
   end type collocation_t
 
-  public :: collocation_setup, collocation_set_mesh, collocation_evaluate, node_block
+  public :: collocation_setup, collocation_set_mesh, collocation_evaluate, node_block, interval_block
 
 contains
 
@@ -76,9 +77,58 @@ contains
     end if
   end subroutine node_block
 
+  ! Interval j's collocation residual r (ncol*ndim) and, with jacobian, its
+  ! block blk (ncol*ndim rows; columns [interior nodes | left | right |
+  ! free parameters], the layout of abd_system%coll).
+  subroutine interval_block(col, prob, u, par, icp, j, jacobian, r, blk)
+    type(collocation_t), intent(in) :: col
+    type(problem_t), intent(in) :: prob
+    real(dp), intent(in) :: u(:,:), par(:)
+    integer, intent(in) :: icp(:), j
+    logical, intent(in) :: jacobian
+    real(dp), intent(out) :: r(:)
+    real(dp), intent(inout) :: blk(:,:)
+    integer :: ndim, ncol, n, i, k, m, base, c, ijac
+    real(dp) :: h, uc(prob%ndim), du(prob%ndim), f(prob%ndim)
+    real(dp) :: dfdu(prob%ndim, prob%ndim), dfdp(prob%ndim, prob%npar)
+    ndim = prob%ndim; ncol = col%ncol
+    n = (ncol - 1) * ndim
+    ijac = merge(2, 0, jacobian)
+    dfdu = 0.0_dp; dfdp = 0.0_dp
+    h = col%t(j + 1) - col%t(j)
+    base = (j - 1) * ncol
+    do i = 1, ncol
+       uc = matmul(u(:, base + 1:base + ncol + 1), col%phi(:, i))
+       du = matmul(u(:, base + 1:base + ncol + 1), col%dphi(:, i))
+       call eval_func(prob, uc, par, ijac, f, dfdu, dfdp)
+       r((i - 1) * ndim + 1:i * ndim) = du - h * f
+       if (.not. jacobian) cycle
+       do k = 0, ncol
+          if (k == 0) then
+             c = n
+          else if (k == ncol) then
+             c = n + ndim
+          else
+             c = (k - 1) * ndim
+          end if
+          associate (b => blk((i - 1) * ndim + 1:i * ndim, c + 1:c + ndim))
+            b = -h * col%phi(k, i) * dfdu
+            do m = 1, ndim
+               b(m, m) = b(m, m) + col%dphi(k, i)
+            end do
+          end associate
+       end do
+       do m = 1, size(icp)
+          blk((i - 1) * ndim + 1:i * ndim, n + 2 * ndim + m) = -h * dfdp(:, icp(m))
+       end do
+    end do
+  end subroutine interval_block
+
   ! Residuals r_coll, r_bc, r_dense(1:nint) at (u, par); with jacobian the
   ! blocks of sys as well (its dense rows 1:nint; the caller owns the last row).
-  subroutine collocation_evaluate(col, prob, u, par, icp, jacobian, sys, r_coll, r_bc, r_dense)
+  ! A periodic problem's one integral condition is the phase condition
+  ! against phase (periodic.f90), which it then needs.
+  subroutine collocation_evaluate(col, prob, u, par, icp, jacobian, sys, r_coll, r_bc, r_dense, phase)
     type(collocation_t), intent(in) :: col
     type(problem_t), intent(in) :: prob
     real(dp), intent(in) :: u(:,:), par(:)
@@ -86,14 +136,12 @@ contains
     logical, intent(in) :: jacobian
     type(abd_system), intent(inout) :: sys
     real(dp), intent(out) :: r_coll(:,:), r_bc(:), r_dense(:)
-    integer :: ndim, npar, ncol, n, j, i, k, m, base, c, ijac, nfpar, kind, jj, nint
-    real(dp) :: h, uc(prob%ndim), du(prob%ndim), f(prob%ndim)
-    real(dp) :: dfdu(prob%ndim, prob%ndim), dfdp(prob%ndim, prob%npar)
+    type(phase_t), intent(in), optional :: phase
+    integer :: ndim, npar, j, i, m, c, ijac, nfpar, kind, jj, nint
     real(dp) :: fb(prob%nbc), db0(prob%nbc, prob%ndim), db1(prob%nbc, prob%ndim), dbp(prob%nbc, prob%npar)
     real(dp) :: fi(max(1, prob%nint)), didu(max(1, prob%nint), prob%ndim), didp(max(1, prob%nint), prob%npar)
-    ndim = prob%ndim; npar = prob%npar; ncol = col%ncol; nint = prob%nint
+    ndim = prob%ndim; npar = prob%npar; nint = prob%nint
     nfpar = size(icp)
-    n = (ncol - 1) * ndim
     ijac = merge(2, 0, jacobian)
     ! Every collocation block is written below; only the dense rows accumulate.
     if (jacobian) then
@@ -101,35 +149,8 @@ contains
        sys%dense_mesh(1:nint, :, :) = 0.0_dp
        sys%dense_p(1:nint, :) = 0.0_dp
     end if
-    dfdu = 0.0_dp; dfdp = 0.0_dp
     do j = 1, col%ntst
-       h = col%t(j + 1) - col%t(j)
-       base = (j - 1) * ncol
-       do i = 1, ncol
-          uc = matmul(u(:, base + 1:base + ncol + 1), col%phi(:, i))
-          du = matmul(u(:, base + 1:base + ncol + 1), col%dphi(:, i))
-          call eval_func(prob, uc, par, ijac, f, dfdu, dfdp)
-          r_coll((i - 1) * ndim + 1:i * ndim, j) = du - h * f
-          if (.not. jacobian) cycle
-          do k = 0, ncol
-             if (k == 0) then
-                c = n
-             else if (k == ncol) then
-                c = n + ndim
-             else
-                c = (k - 1) * ndim
-             end if
-             associate (blk => sys%coll((i - 1) * ndim + 1:i * ndim, c + 1:c + ndim, j))
-               blk = -h * col%phi(k, i) * dfdu
-               do m = 1, ndim
-                  blk(m, m) = blk(m, m) + col%dphi(k, i)
-               end do
-             end associate
-          end do
-          do m = 1, nfpar
-             sys%coll((i - 1) * ndim + 1:i * ndim, n + 2 * ndim + m, j) = -h * dfdp(:, icp(m))
-          end do
-       end do
+       call interval_block(col, prob, u, par, icp, j, jacobian, r_coll(:, j), sys%coll(:, :, j))
     end do
     db0 = 0.0_dp; db1 = 0.0_dp; dbp = 0.0_dp
     call eval_bcnd(prob, u(:, 1), u(:, col%nnodes), par, ijac, fb, db0, db1, dbp)
@@ -145,7 +166,13 @@ contains
     r_dense(1:nint) = 0.0_dp
     didu = 0.0_dp; didp = 0.0_dp
     do i = 1, col%nnodes
-       call prob%icnd(ndim, u(:, i), npar, par, nint, ijac, fi, didu, didp)
+       if (prob%periodic) then
+          ! int (u - u_old) . u_old' dt
+          fi(1) = sum((u(:, i) - phase%uold(:, i)) * phase%upold(:, i))
+          didu(1, :) = phase%upold(:, i)
+       else
+          call prob%icnd(ndim, u(:, i), npar, par, nint, ijac, fi, didu, didp)
+       end if
        r_dense(1:nint) = r_dense(1:nint) + col%wnode(i) * fi(1:nint)
        if (.not. jacobian) cycle
        call node_block(col, i, kind, jj, c)

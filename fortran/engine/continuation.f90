@@ -18,13 +18,20 @@ module continuation
        singular_at_zero, test_det, spectral, spectrum_tests, count_unstable
   use spectrum, only: linear_problem_t, pencil_t, eigen_result_t, assemble_pencil, &
        eigs_shift_invert, spec_ok, spec_singular
+  use periodic, only: phase_t, phase_from_orbit, phase_from_tangent
+  use floquet, only: floquet_multipliers, unstable_multipliers
+  use problem_interface, only: period_index
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan, ieee_is_finite
   implicit none
   private
 
-  ! Start modes (engine.py START_*).
+  ! Start modes (engine.py START_*). start_hopf: a periodic run (IPS=2) from
+  ! a Hopf point, the stationary orbit there with the tangent along the
+  ! Hopf eigenvector (AUTO's start from an HB): the start is not corrected
+  ! (the periodic BVP is singular at a stationary orbit, where the period
+  ! is arbitrary) and the first step goes along the tangent.
   integer, parameter, public :: start_fresh = 0, start_with_tangent = 1, start_switch = 2, &
-       start_fresh_restart = 3
+       start_fresh_restart = 3, start_hopf = 4
 
   ! A point on the branch with its unit tangent and its spectrum
   ! eig(1:nfound) (point_spectrum; nfound = -1: not computed, or failed).
@@ -61,6 +68,9 @@ module continuation
      type(linear_problem_t) :: lp
      integer :: neig = 0, nspecfail = 0
      character(len=256) :: specwhy = ''
+     ! Periodic orbits (IPS=2): the phase condition's reference orbit.
+     logical :: periodic = .false.
+     type(phase_t) :: phase
   end type workspace_t
 
   public :: run_branch
@@ -100,7 +110,7 @@ contains
     real(dp) :: ds
     integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty, ie
     integer, allocatable :: nfound(:)
-    logical :: ok, stop_now, pinned, confirm, unlocated, reuse_next
+    logical :: ok, stop_now, pinned, confirm, unlocated, reuse_next, no_reference
     ! x's (xnew's) tests came from a factorisation at the point itself (an
     ! exact predictor), bordered with the row of the step to it; the dot
     ! product of that row's tangent with the point's own (normalised)
@@ -134,9 +144,28 @@ contains
           return
        end if
     end if
+    if (prob%periodic) then
+       if (st%neig > 0) then
+          call record_fail(rec, status_input, 'NEIG > 0 asks for the spectrum of a linearisation, but '// &
+               'periodic orbits (IPS=2) have their Floquet multipliers: NEIG applies to BVPs')
+          return
+       end if
+       if (.not. (par0(period_index) > 0.0_dp)) then
+          write (why_long, '(a,es12.5,a)') 'the period PAR(11) = ', par0(period_index), &
+               ' of the starting orbit must be > 0'
+          call record_fail(rec, status_input, why_long)
+          return
+       end if
+    end if
+    if (mode == start_hopf .and. .not. prob%periodic) then
+       call record_fail(rec, status_input, 'the start from a Hopf point is for periodic orbits (IPS=2)')
+       return
+    end if
     ws%lp = lp
-    ! Eigenvalues per point: all NDIM of F_u for equilibria, else NEIG.
-    ws%neig = merge(prob%ndim, st%neig, prob%algebraic)
+    ws%periodic = prob%periodic
+    ! Eigenvalues per point: all NDIM of F_u for equilibria, the NDIM
+    ! Floquet multipliers for periodic orbits, else NEIG.
+    ws%neig = merge(prob%ndim, st%neig, prob%algebraic .or. prob%periodic)
     call workspace_setup(ws, prob, st)
     call start_point(ws, prob, st, ntst0, ncol0, t0, u0, par0, udot0, pdot0, x)
     lab = label0
@@ -149,8 +178,20 @@ contains
     reuse_next = .false.
     x_exact = .false.
     x_dot = 1.0_dp
+    ! From a Hopf point the first step gives the reference test values.
+    no_reference = mode == start_hopf
+    if (ws%periodic) then
+       if (mode == start_hopf) then
+          call phase_from_tangent(prob, x%u, x%par, x%udot, ws%phase)
+       else
+          call phase_from_orbit(prob, x%u, x%par, ws%phase)
+       end if
+    end if
 
     select case (mode)
+    case (start_hopf)
+       ! The stationary orbit with its tangent, as given (pdot = 0).
+       continue
     case (start_fresh, start_fresh_restart)
        call set_parameter_row(ws, st, x, 1)
        call newton(ws, prob, st, x, nit, ok, why, refactor=.true.)
@@ -182,17 +223,19 @@ contains
        return
     end select
     call normalise(ws, st, x)
-    ! Reference test values with the continuation row the steps will use:
-    ! the Jacobian at x is factored, only the border row is new.
-    call set_arclength_row(ws, st, x, 0.0_dp)
-    call reborder(ws, ok, why)
-    if (.not. ok) then
-       call record_fail(rec, merge(status_nan, status_singular, index(why, 'NaN') > 0), &
-            'could not factor the Jacobian at the starting point: '//trim(why))
-       return
+    if (.not. no_reference) then
+       ! Reference test values with the continuation row the steps will use:
+       ! the Jacobian at x is factored, only the border row is new.
+       call set_arclength_row(ws, st, x, 0.0_dp)
+       call reborder(ws, ok, why)
+       if (.not. ok) then
+          call record_fail(rec, merge(status_nan, status_singular, index(why, 'NaN') > 0), &
+               'could not factor the Jacobian at the starting point: '//trim(why))
+          return
+       end if
     end if
     call point_spectrum(ws, prob, st, x)
-    call evaluate_tests(ws, st, x, tau)
+    if (.not. no_reference) call evaluate_tests(ws, st, x, tau)
     ! As in AUTO-07p: a fresh start is EP with the first label; a restart's
     ! first point repeats a stored solution and is not labelled again.
     if (mode == start_fresh) then
@@ -215,6 +258,10 @@ contains
           rec%status = status_cancelled
           exit
        end if
+       ! The phase condition against the last accepted orbit (from a Hopf
+       ! point, the first step keeps the tangent's reference).
+       if (ws%periodic .and. .not. (no_reference .and. istep == 0)) &
+            call phase_from_orbit(prob, x%u, x%par, ws%phase)
        ! Predictor-corrector step, halving the step on failure.
        do
           call copy_point(x, xnew)
@@ -253,6 +300,11 @@ contains
        call point_spectrum(ws, prob, st, xnew)
        call evaluate_tests(ws, st, xnew, taunew)
        ev = detect(ws, tau, taunew, x, xnew)
+       if (no_reference) then
+          ! No test values at the start: the first point gives them.
+          ev = 0
+          no_reference = .false.
+       end if
        confirm = .false.
        if (ev /= 0) confirm = uses_factorisation(ws%events(ev))
        if (confirm) then
@@ -501,8 +553,13 @@ contains
     integer, intent(out) :: info
     integer :: nd
     nd = ws%ndense
-    call collocation_evaluate(ws%col, prob, x%u, x%par, st%icp, jacobian, ws%sys, &
-         ws%r_coll, ws%r_bc, ws%r_dense)
+    if (ws%periodic) then
+       call collocation_evaluate(ws%col, prob, x%u, x%par, st%icp, jacobian, ws%sys, &
+            ws%r_coll, ws%r_bc, ws%r_dense, ws%phase)
+    else
+       call collocation_evaluate(ws%col, prob, x%u, x%par, st%icp, jacobian, ws%sys, &
+            ws%r_coll, ws%r_bc, ws%r_dense)
+    end if
     ws%r_dense(nd) = sum(ws%cu * x%u) + sum(ws%cp * x%par(st%icp)) - ws%beta
     info = 0
     if (.not. jacobian) return
@@ -804,6 +861,10 @@ contains
        call jacobian_eigenvalues(ws, prob, x)
        return
     end if
+    if (ws%periodic) then
+       call orbit_multipliers(ws, prob, st, x)
+       return
+    end if
     if (ws%neig <= 0) return
     message = ''
     call assemble_pencil(ws%lp, st%ntst, st%ncol, ws%col%t, x%u, x%par(1:ws%lp%npar), pen, status, message)
@@ -825,6 +886,31 @@ contains
     x%eig = res%lambda(1:res%nfound)
     x%nfound = res%nfound
   end subroutine point_spectrum
+
+  ! The Floquet multipliers of a periodic orbit x (floquet.f90), from the
+  ! collocation Jacobian at x; x%nfound = -1 if they cannot be computed.
+  subroutine orbit_multipliers(ws, prob, st, x)
+    type(workspace_t), intent(inout) :: ws
+    type(problem_t), intent(in) :: prob
+    type(settings_t), intent(in) :: st
+    type(point_t), intent(inout) :: x
+    complex(dp) :: mu(prob%ndim)
+    integer :: info
+    call floquet_multipliers(ws%col, prob, x%u, x%par, st%icp, mu, info)
+    if (info /= 0 .or. .not. all(ieee_is_finite(real(mu))) .or. .not. all(ieee_is_finite(aimag(mu)))) then
+       ws%nspecfail = ws%nspecfail + 1
+       if (ws%nspecfail == 1) then
+          if (info > 0) then
+             write (ws%specwhy, '(a,i0)') 'the Floquet multipliers: singular collocation block on interval ', info
+          else
+             ws%specwhy = 'the Floquet multipliers: not finite, or dgeev failed'
+          end if
+       end if
+       return
+    end if
+    x%eig = mu
+    x%nfound = prob%ndim
+  end subroutine orbit_multipliers
 
   ! The eigenvalues of F_u at an equilibrium x (LAPACK dgeev of the
   ! problem's Jacobian at u(0)); x%nfound = -1 if F_u is not finite or
@@ -1225,6 +1311,7 @@ contains
     if (all(t == ws%col%t)) return
     call collocation_set_mesh(ws%col, t)
     call normalise(ws, st, x)
+    if (ws%periodic) call phase_from_orbit(prob, x%u, x%par, ws%phase)
     if (any(mesh_dependent(ws%events))) then
        allocate(fresh(size(tau)))
        call set_arclength_row(ws, st, x, 0.0_dp)
@@ -1256,7 +1343,11 @@ contains
     nunstable = -1
     eig = (0.0_dp, 0.0_dp)
     if (x%nfound > 0) then
-       nunstable = count_unstable(x%eig(1:x%nfound))
+       if (ws%periodic) then
+          nunstable = unstable_multipliers(x%eig(1:x%nfound))
+       else
+          nunstable = count_unstable(x%eig(1:x%nfound))
+       end if
        eig(1:x%nfound) = x%eig(1:x%nfound)
     end if
     call record_point(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ws%col%wnode, pt, ty, lab, nit, &

@@ -32,10 +32,19 @@ module problem_interface
      ! AUTO's IPS=1: equilibria F(u,p) = 0 of func, solved exactly as the BVP
      ! u' = 0 on [0,1] with the NBC = NDIM conditions F(u(0),p) = 0.
      logical :: algebraic = .false.
+     ! AUTO's IPS=2: periodic orbits of u' = f(u,p) (periodic.f90), the BVP
+     ! u' = T f(u,p), u(0) = u(1) with T = PAR(period_index), NBC = NDIM,
+     ! NINT = 1 (the phase condition); npar_model: the parameters func takes
+     ! (npar, the engine's, includes the period slot).
+     logical :: periodic = .false.
+     integer :: npar_model = 0
      procedure(func_routine), pointer, nopass :: func => null()
      procedure(bcnd_routine), pointer, nopass :: bcnd => null()
      procedure(icnd_routine), pointer, nopass :: icnd => null()
   end type problem_t
+
+  ! AUTO's PAR(11): the period of a periodic orbit.
+  integer, parameter, public :: period_index = 11
 
   public :: problem_from_addresses, eval_func, eval_bcnd
 
@@ -50,6 +59,7 @@ contains
     prob%nbc = nbc
     prob%nint = nint
     prob%npar = npar
+    prob%npar_model = npar
     fp = transfer(func_addr, fp)
     call c_f_procpointer(fp, prob%func)
     fp = transfer(bcnd_addr, fp)
@@ -58,28 +68,53 @@ contains
     call c_f_procpointer(fp, prob%icnd)
   end subroutine problem_from_addresses
 
-  ! The right-hand side the collocation sees (zero for an algebraic problem).
+  ! The right-hand side the collocation sees (zero for an algebraic problem,
+  ! T f for a periodic one, with d/dT = f).
   subroutine eval_func(prob, u, par, ijac, f, dfdu, dfdp)
     type(problem_t), intent(in) :: prob
     real(dp), intent(in) :: u(:), par(:)
     integer, intent(in) :: ijac
     real(dp), intent(inout) :: f(:), dfdu(:,:), dfdp(:,:)
+    integer :: m
+    real(dp) :: period
     if (prob%algebraic) then
        f = 0.0_dp
        dfdu = 0.0_dp
        dfdp = 0.0_dp
+    else if (prob%periodic) then
+       m = prob%npar_model
+       period = par(period_index)
+       call prob%func(prob%ndim, u, m, par(1:m), ijac, f, dfdu, dfdp(:, 1:m))
+       if (ijac /= 0) then
+          dfdu = period * dfdu
+          dfdp(:, 1:m) = period * dfdp(:, 1:m)
+          dfdp(:, m + 1:) = 0.0_dp
+          dfdp(:, period_index) = f
+       end if
+       f = period * f
     else
        call prob%func(prob%ndim, u, prob%npar, par, ijac, f, dfdu, dfdp)
     end if
   end subroutine eval_func
 
-  ! The boundary conditions (F(u(0),p) for an algebraic problem).
+  ! The boundary conditions (F(u(0),p) for an algebraic problem, u(0) - u(1)
+  ! for a periodic one).
   subroutine eval_bcnd(prob, u0, u1, par, ijac, fb, dbdu0, dbdu1, dbdp)
     type(problem_t), intent(in) :: prob
     real(dp), intent(in) :: u0(:), u1(:), par(:)
     integer, intent(in) :: ijac
     real(dp), intent(inout) :: fb(:), dbdu0(:,:), dbdu1(:,:), dbdp(:,:)
-    if (prob%algebraic) then
+    integer :: i
+    if (prob%periodic) then
+       fb = u0 - u1
+       dbdu0 = 0.0_dp
+       dbdu1 = 0.0_dp
+       dbdp = 0.0_dp
+       do i = 1, prob%ndim
+          dbdu0(i, i) = 1.0_dp
+          dbdu1(i, i) = -1.0_dp
+       end do
+    else if (prob%algebraic) then
        call prob%func(prob%ndim, u0, prob%npar, par, ijac, fb, dbdu0, dbdp)
        dbdu1 = 0.0_dp
     else

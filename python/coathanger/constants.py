@@ -935,6 +935,9 @@ def free_parameter_count(ips: int, ndim: int, nbc: int, nint: int, isw: int = 1)
     a fold or a Hopf point is continued (ISW=2); NBC + NINT - NDIM + 1 for a BVP (IPS=4)."""
     if ips == 1:
         return 2 if isw == 2 else 1
+    if ips == 2:
+        # the periodic BVP: NBC = NDIM periodicity conditions, NINT = 1 phase condition
+        return 2
     return nbc + nint - ndim + 1
 
 
@@ -985,8 +988,8 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
                       actual)
         c[key] = actual
     if c.is_set("IPS") and c["IPS"] not in supported_ips:
-        kind = "equilibria of a problem without boundary or integral conditions" \
-            if tuple(supported_ips) == (1,) else "boundary value problems"
+        kind = "equilibria and periodic orbits of a problem without boundary or integral " \
+            "conditions" if 1 in supported_ips else "boundary value problems"
         raise err(f"IPS = {c['IPS']} is not supported (expected IPS = "
                   f"{' or '.join(map(str, supported_ips))}: {kind})", "IPS",
                   c["IPS"], tuple(supported_ips))
@@ -997,6 +1000,15 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
                   f"parameters (expected NPAR >= {npar})", "NPAR", c["NPAR"],
                   npar)
     c["NPAR"] = max(npar, c["NPAR"]) if c.is_set("NPAR") else npar
+    if c["IPS"] == 2:
+        # periodic orbits: PAR(11) is the period (AUTO's slot), also named PERIOD
+        if npar >= AUTO_PERIOD_SLOT:
+            raise err(f"IPS = 2 keeps the period in PAR({AUTO_PERIOD_SLOT}), but the problem has "
+                      f"{npar} parameters (expected at most {AUTO_PERIOD_SLOT - 1})", "IPS", 2,
+                      f"NPAR <= {AUTO_PERIOD_SLOT - 1}")
+        npar = AUTO_PERIOD_SLOT
+        c["NPAR"] = max(c["NPAR"], npar)
+        pnames = {AUTO_PERIOD_SLOT: "PERIOD", **pnames}
     _check_ranges(c, err)
 
     def known_par():

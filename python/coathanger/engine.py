@@ -43,12 +43,22 @@ INT_KEYS = ("NTST", "NCOL", "IAD", "ISP", "ILP", "NMX", "NPR", "ITNW", "NWTN", "
 REAL_KEYS = ("DS", "DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS", "RL0", "RL1", "A0", "A1")
 _DERIVED_DEFAULTS = {"STOP_BP": 0, "STOP_LP": 0, "IPS": 4}
 
-#: Start modes of api.f90; FRESH_RESTART recomputes the tangent of a restart.
-START_FRESH, START_WITH_TANGENT, START_SWITCH, START_FRESH_RESTART = 0, 1, 2, 3
+#: Start modes of api.f90; FRESH_RESTART recomputes the tangent of a restart;
+#: HOPF starts periodic orbits (IPS=2) at a Hopf point (continuation.f90 start_hopf).
+START_FRESH, START_WITH_TANGENT, START_SWITCH, START_FRESH_RESTART, START_HOPF = 0, 1, 2, 3, 4
 #: How a run ended (branch_record.f90 status_*).
 STATUS_OK, STATUS_MX, STATUS_NAN, STATUS_INPUT, STATUS_SINGULAR, STATUS_CANCELLED = 0, 1, 2, 3, 4, 5
 
 _INT32 = np.iinfo(np.int32)
+
+#: AUTO's PAR(11), the period of a periodic orbit (IPS=2), and its name.
+PERIOD_SLOT, PERIOD_NAME = 11, "PERIOD"
+
+
+def run_npar(problem, ips: int) -> int:
+    """The parameters of a run: the problem's, and for periodic orbits
+    (IPS=2) at least PAR(1..11), PAR(11) the period."""
+    return max(problem.npar, PERIOD_SLOT) if ips == 2 else problem.npar
 
 
 class EngineError(RuntimeError):
@@ -157,9 +167,11 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
     ``linearisation``: the problem's CompiledLinearisation, read with NEIG > 0
     (the spectrum at every point; the engine refuses NEIG > 0 without one)."""
     core = _core_api()
-    ndim, npar = problem.ndim, problem.npar
-    nfpar = len(icp)
     ints = {key: int(_setting(settings, key)) for key in INT_KEYS}
+    ndim = problem.ndim
+    # Periodic orbits (IPS=2) have the period in PAR(11), beside the problem's own.
+    npar = run_npar(problem, ints["IPS"])
+    nfpar = len(icp)
     for key, value in ints.items():
         if not _INT32.min <= value <= _INT32.max:
             raise _settings_error(f"{key} = {value} does not fit the engine's 32-bit integers",
@@ -190,7 +202,7 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
     # (int32, contiguous: f2py passes it without a copy).
     cancel = np.zeros(1, np.int32)
     args = (run, int(problem.func_addr), int(problem.bcnd_addr), int(problem.icnd_addr),
-            ndim, problem.nbc, problem.nint, npar, nfpar, _int_array(icp),
+            ndim, problem.nbc, problem.nint, npar, problem.npar, nfpar, _int_array(icp),
             " ".join(INT_KEYS), _int_array(ivalues), " ".join(REAL_KEYS), rvalues, thl_arr, thu_arr,
             len(uzr), _int_array([int(z[0]) for z in uzr]),
             np.asarray([float(z[1]) for z in uzr] or [0.0]), _int_array([int(bool(z[2])) for z in uzr]),
@@ -201,7 +213,7 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
     with engine_calls():
         interrupted = _call_cancellable(core.coathanger_api.run_continuation, args, cancel)
     seconds = time.perf_counter() - t_start
-    result = _branch_from_run(run, problem, icp, branch, settings, names)
+    result = _branch_from_run(run, problem, icp, branch, settings, names, periodic=ints["IPS"] == 2)
     stats = RunStats(seconds=seconds, steps=int(run.nsteps), newton=int(run.nnewton),
                      factorisations=int(run.nfactor))
     status, message = int(run.status), str(_text(run.message)).strip()
@@ -337,11 +349,13 @@ def _text(value):
     return value
 
 
-def _branch_from_run(run, problem, icp, number, settings, names):
+def _branch_from_run(run, problem, icp, number, settings, names, periodic=False):
     """Copy every array out of the Fortran-owned run (views die with it)."""
     n = int(run.npoints)
     unames = dict(enumerate(problem.unames, start=1))
     parnames = dict(problem.parnames)
+    if periodic:
+        parnames.setdefault(PERIOD_SLOT, PERIOD_NAME)
     if n == 0:
         return Branch(number=number, icp=list(icp), parnames=parnames, unames=unames,
                       constants=dict(settings))

@@ -35,9 +35,9 @@ ALGEBRAIC_NTST, ALGEBRAIC_NCOL = 1, 2
 
 def supported_ips(prob) -> tuple:
     """The problem types a problem can be run as: IPS=1 (equilibria of
-    u' = f(u, p)) for one without boundary or integral conditions, else
-    IPS=4 (a BVP)."""
-    return (1,) if prob.nbc == 0 and prob.nint == 0 else (4,)
+    u' = f(u, p)) and IPS=2 (its periodic orbits) for one without boundary
+    or integral conditions, else IPS=4 (a BVP)."""
+    return (1, 2) if prob.nbc == 0 and prob.nint == 0 else (4,)
 
 
 def _as_equilibrium(sol: Solution) -> Solution:
@@ -252,6 +252,11 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         start_sol, store_max_label = _find_solution(s, consts["IRS"], consts.source)
 
     algebraic = consts["IPS"] == 1
+    periodic = consts["IPS"] == 2
+    if periodic and start_sol is None:
+        raise ConstantsError(f"{consts.source}: IPS = 2 (periodic orbits) starts from a labelled "
+                             "solution: an HB of an IPS=1 run or a periodic orbit (expected IRS = "
+                             "its label)", key="IRS", value=consts["IRS"])
     if algebraic and consts["ISW"] == 2:
         # the fold or Hopf point continued in two parameters: its own extended system
         from .equilibria import continue_special
@@ -282,6 +287,7 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
     if abs(consts["DS"]) > consts["DSMAX"]:
         settings["DS"] = float(np.copysign(consts["DSMAX"], consts["DS"]))
     settings.update(_stop_counts(consts))
+    npar = engine.run_npar(prob, consts["IPS"])
 
     label0, number, mode = 0, int(consts["IBR"]) or 1, engine.START_FRESH
     if start_sol is None:
@@ -289,12 +295,29 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         u, par = prob.starting_solution(engine.node_coordinates(t, ncol), par=dict(consts["PAR"]))
         start = engine.Start(t=t, ncol=ncol, u=u, par=par)
     else:
-        start = _equilibrium_start(start_sol) if algebraic else engine.Start.from_solution(start_sol)
+        if algebraic:
+            start = _equilibrium_start(start_sol)
+        elif periodic and start_sol.ips == 1:
+            if start_sol.ty_name != "HB":
+                raise RunError(f"IPS = 2 starts periodic orbits at a Hopf point (or restarts a periodic "
+                               f"orbit), but label {start_sol.label} is "
+                               f"{start_sol.ty_name or 'a regular point'} of equilibria")
+            from .periodic import hopf_start
+            start = hopf_start(prob, start_sol, ntst, ncol, npar)
+        elif periodic and start_sol.ips != 2:
+            raise RunError(f"IPS = 2 starts from an HB of equilibria (IPS=1) or a periodic orbit "
+                           f"(IPS=2), but label {start_sol.label} is a solution of IPS = {start_sol.ips}")
+        else:
+            start = engine.Start.from_solution(start_sol)
         # Labels go on after the largest of the run or file the start came from.
         label0 = next(x for x in (store_max_label, start_sol.max_label, start_sol.label)
                       if x is not None)
         same_free = list(start_sol.icp[:nfree]) == icp and start_sol.udot is not None
-        if consts["ISW"] == -1:
+        if periodic and start_sol.ips == 1:
+            # the periodic family is a new branch, as AUTO numbers it
+            mode = engine.START_HOPF
+            number = int(consts["IBR"]) or start_sol.branch + 1
+        elif consts["ISW"] == -1:
             if start_sol.ty_name != "BP":
                 raise RunError(f"ISW = -1 switches branches at a BP, but label {start_sol.label} "
                                f"is {start_sol.ty_name or 'a regular point'}")
@@ -306,11 +329,14 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
             mode = engine.START_FRESH_RESTART if fresh else engine.START_WITH_TANGENT
             number = int(consts["IBR"]) or start_sol.branch
     par = np.array(start.par, float)
-    if len(par) < prob.npar:
-        par = np.concatenate([par, np.zeros(prob.npar - len(par))])
+    if len(par) < npar:
+        par = np.concatenate([par, np.zeros(npar - len(par))])
     for i, v in consts["PAR"].items():
         par[int(i) - 1] = float(v)
     start.par = par
+    if periodic:
+        from .periodic import check_period
+        check_period(par, consts)
     for i, v in consts["U"].items():
         start.u = np.array(start.u, float)
         start.u[:, int(i) - 1] = float(v)
@@ -325,6 +351,8 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         if algebraic:
             branch.solutions = [_as_equilibrium(sol) for sol in branch.solutions]
         for sol in branch.solutions:
+            if periodic:
+                sol.ips = 2
             sol.problem = prob
             sol.constants = consts
             sol.max_label = max_label
