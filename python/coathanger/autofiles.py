@@ -933,6 +933,15 @@ def format_d_record(rec: Mapping[str, Any]) -> list[str]:
             br, pt, fortran_es(rec["next_ds"], 13, 5)))
     if rec.get("message"):
         L.append("%4d%6d         %s" % (br, pt, rec["message"]))
+    mult = rec.get("multipliers")
+    if mult is not None:
+        # AUTO's layout for Floquet multipliers (periodic.f90 PVSPBV):
+        # Stable = the trivial one and those with |mu| <= 1 + 1e-5.
+        L.append("%4d%6d         Multipliers:     Stable:%4d" % (br, pt, int(rec.get("stable", 0))))
+        for i, x in enumerate((complex(v) for v in mult), start=1):
+            L.append("%4d%6d         Multiplier%3d %s%s  Abs. Val.%s" % (
+                br, pt, i, fortran_es(x.real, 14, 5), fortran_es(x.imag, 14, 5),
+                fortran_es(abs(x), 14, 5)))
     eig = rec.get("eigenvalues")
     if eig is not None:
         # AUTO's layout for an equilibrium's eigenvalues (ae.f90 PRINTEIG):
@@ -960,7 +969,8 @@ def eigenvalue_records(diagram) -> list[dict]:
             if not len(lam):
                 continue
             nun = int(b.nunstable[r]) if b.nunstable is not None else 0
-            out.append({"branch": b.number, "pt": abs(int(b.pt[r])), "eigenvalues": lam,
+            kind = "multipliers" if b.periodic else "eigenvalues"
+            out.append({"branch": b.number, "pt": abs(int(b.pt[r])), kind: lam,
                         "stable": len(lam) - max(nun, 0)})
     return out
 

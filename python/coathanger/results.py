@@ -318,7 +318,8 @@ class Solution:
     max_label: Optional[int] = None
     #: The eigenvalues at this solution (complex; None if not computed or
     #: failed): with NEIG > 0 the NEIG nearest 0 of the linearisation, for
-    #: equilibria (IPS=1) all NDIM of F_u. Its stability is the sign of its
+    #: equilibria (IPS=1) all NDIM of F_u, for periodic orbits (IPS=2) the
+    #: NDIM Floquet multipliers. Its stability is the sign of its
     #: row's PT in the branch (< 0 stable); ``pt`` here stays positive, as in
     #: AUTO's s-file.
     eigenvalues: Optional[np.ndarray] = None
@@ -371,6 +372,13 @@ class Solution:
     @property
     def ty_name(self) -> str:
         return ty_name(self.ty)
+
+    @property
+    def multipliers(self) -> Optional[np.ndarray]:
+        """A periodic orbit's (IPS=2) Floquet multipliers (NDIM,) complex,
+        the trivial one first, the others by the distance of |mu| from 1
+        (AUTO's order); None for other solutions."""
+        return self.eigenvalues if self.ips == 2 else None
 
     @property
     def has_direction(self) -> bool:
@@ -580,6 +588,8 @@ class Branch:
     #: eigenvalues at every point (NaN where fewer were found or the spectrum
     #: failed) and ``nunstable``
     #: (npoints,) the count with Re > tolerance (-1: unknown); pt < 0 = stable.
+    #: For periodic orbits (IPS=2) the NDIM Floquet multipliers (also
+    #: ``multipliers``), nunstable those outside the unit circle.
     eigenvalues: Optional[np.ndarray] = None
     nunstable: Optional[np.ndarray] = None
 
@@ -650,6 +660,22 @@ class Branch:
     @property
     def ndim(self) -> int:
         return self.umax.shape[1]
+
+    @property
+    def periodic(self) -> bool:
+        """Whether this is a branch of periodic orbits (IPS=2)."""
+        try:
+            return int((self.constants or {}).get("IPS", 0)) == 2
+        except (TypeError, ValueError):
+            return False
+
+    @property
+    def multipliers(self) -> Optional[np.ndarray]:
+        """Periodic orbits (IPS=2): (npoints, NDIM) complex Floquet multipliers
+        of every point, the trivial one first (its distance from 1 is an
+        accuracy check), the others by the distance of |mu| from 1 (AUTO's
+        order); None for other branches."""
+        return self.eigenvalues if self.periodic else None
 
     @property
     def ty_names(self) -> list[str]:

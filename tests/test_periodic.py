@@ -1,0 +1,232 @@
+"""Periodic orbits (IPS=2): the periodic BVP the engine builds from a problem's
+own f, the start at a Hopf point of an IPS=1 run, and the Floquet multipliers.
+
+Checks, each independent of the engine:
+* the Hopf normal form x' = mu x - w y - x r^2, y' = w x + mu y - y r^2, whose
+  orbits are the circles r = sqrt(mu) with period 2 pi / w exactly and the
+  nontrivial multiplier exp(-2 mu T) (the radial rate d/dr (mu r - r^3) = -2 mu);
+  the errors shrink with NTST at the collocation order 2 NCOL;
+* AUTO's demo ``ab`` (c.ab.3, AUTO's own constants file for its cycles): the
+  trivial multiplier is 1 to the discretisation error, and the product of the
+  multipliers is Liouville's exp(T int_0^1 div f dt), the integral computed
+  here from the orbit's node values, while the other multiplier grows to 1e9.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import coathanger as ch
+from coathanger.autofiles import read_diagram, save
+from coathanger.constants import ConstantsError
+from coathanger.results import newton_cotes_weights
+from coathanger.symbolic import Model
+
+DEMOS = Path(__file__).resolve().parents[1] / "demos"
+OMEGA = 2.0
+MU = 0.5          # the orbit checked: a UZ point of PAR(1)
+EPS = np.finfo(float).eps
+
+
+def hopf_normal_form():
+    return Model("hopf_nf", unames=["x", "y"], parnames=["mu", "omega"],
+                 f=lambda u, p: [p.mu * u.x - p.omega * u.y - u.x * (u.x ** 2 + u.y ** 2),
+                                 p.omega * u.x + p.mu * u.y - u.y * (u.x ** 2 + u.y ** 2)],
+                 start=[0, 0], defaults={"mu": -0.5, "omega": OMEGA},
+                 doc="the Hopf normal form (supercritical)")
+
+
+@pytest.fixture(scope="module")
+def nf_hb():
+    eq = ch.run(hopf_normal_form(), IPS=1, ICP=["mu"], DS=0.05, DSMAX=0.1, NMX=40,
+                UZSTOP={"mu": 0.5}, ISP=1, EPSS=1e-8)
+    return eq("HB")[0]
+
+
+def nf_orbit(hb, ntst, ncol):
+    """The IPS=2 family from the normal form's HB up to mu = MU (a UZ point
+    there, pinned): (branch, the UZ solution, its multipliers)."""
+    r = ch.run(hb, IPS=2, ICP=["mu", 11], NTST=ntst, NCOL=ncol, IAD=0, DS=0.05, DSMAX=0.2,
+               NMX=100, THL={11: 0.0}, EPSL=1e-12, EPSU=1e-12, UZSTOP={"mu": MU})
+    b = r.branches[0]
+    s = r("UZ")[0]
+    row = int(np.flatnonzero(b.lab == s.label)[0])
+    return b, s, b.multipliers[row]
+
+
+def nf_errors(hb, ntst, ncol):
+    """(period, radius at the mesh points, nontrivial multiplier) errors at mu = MU."""
+    _, s, mult = nf_orbit(hb, ntst, ncol)
+    assert s.par[0] == pytest.approx(MU, abs=1e-12)
+    period = 2 * np.pi / OMEGA
+    mesh_points = s.u[::s.ncol]
+    radius = np.sqrt((mesh_points ** 2).sum(axis=1))
+    return (abs(s.par[10] - period), abs(radius - np.sqrt(MU)).max(),
+            abs(mult[1] - np.exp(-2 * MU * period)))
+
+
+def test_normal_form_hb_and_the_start(nf_hb):
+    """The HB at mu = 0; the cycles start there with period 2 pi / w."""
+    assert nf_hb.ty_name == "HB" and abs(nf_hb.par[0]) < 1e-8
+    b, s, _ = nf_orbit(nf_hb, 8, 4)
+    assert b.ty[0] == 0 and b.lab[0] == 0          # AUTO: a restart's first point is not labelled
+    np.testing.assert_allclose(b["PERIOD"][0], 2 * np.pi / OMEGA, rtol=1e-13)
+    np.testing.assert_allclose(b.u0[0], nf_hb.u[0], atol=0)   # the stationary orbit at the HB
+    assert b.number == nf_hb.branch + 1
+    assert s.ips == 2 and s.npar >= 11
+
+
+@pytest.mark.parametrize("ncol", [2, 3])
+def test_normal_form_orders_in_ntst(nf_hb, ncol):
+    """Period and radius converge at the order 2 NCOL of the mesh points, the
+    nontrivial multiplier at least that fast (each halving of h divides its
+    error by at least 2^(2 NCOL) / 4)."""
+    errs = np.array([nf_errors(nf_hb, ntst, ncol) for ntst in (8, 16, 32)])
+    orders = np.log2(errs[:-1] / errs[1:])
+    assert np.all(orders[:, :2] > 2 * ncol - 0.3) and np.all(orders[:, :2] < 2 * ncol + 0.5), orders
+    assert np.all(errs[:-1, 2] / errs[1:, 2] > 2 ** (2 * ncol) / 4), errs[:, 2]
+
+
+def test_normal_form_multipliers_and_stability(nf_hb):
+    """At NCOL = 4, NTST = 16 the multiplier is exp(-2 mu T) to the error the
+    order predicts from NTST = 8; the trivial multiplier is 1 to roundoff (the
+    rotation symmetry keeps the discrete orbit's phase shifts collocation
+    solutions: N pivots' rounding) past the first point, the stationary orbit
+    at the HB, where 1 is double (exp(+-i w T)) and splits by the square root
+    of the discretisation error; every orbit is stable (PT < 0)."""
+    e8 = nf_errors(nf_hb, 8, 4)
+    e16 = nf_errors(nf_hb, 16, 4)
+    assert e16[2] <= 4 * e8[2] / 2 ** 8
+    assert e16[2] < 1e-10
+    b, _, _ = nf_orbit(nf_hb, 16, 4)
+    mult = b.multipliers
+    assert mult.shape == (len(b), 2)
+    assert np.all(abs(mult[1:, 0] - 1) <= 10 * 16 * 2 * EPS)
+    assert np.all(abs(mult[0] - 1) < 1e-6)
+    assert np.all(b.pt < 0)
+    # the nontrivial multiplier along the family: exp(-2 mu T) at each point
+    mu, period = b.par[:, 0], b["PERIOD"]
+    np.testing.assert_allclose(mult[1:, 1].real, np.exp(-2 * mu[1:] * period[1:]), rtol=0, atol=1e-9)
+
+
+# ----------------------------------------------------------------- demo ab
+
+@pytest.fixture(scope="module")
+def ab_hb():
+    start = ch.run("ab", c=str(DEMOS / "c.ab.1"))
+    return ch.run(start.solutions[5], c=str(DEMOS / "c.ab.2"))("HB")[0]
+
+
+def ab_cycles(hb, ntst):
+    """c.ab.3 (AUTO's file, NTST overridden) from the HB to the period 30."""
+    return ch.run(hb, c=str(DEMOS / "c.ab.3"), NTST=ntst, NMX=200, UZR={11: [15.0]},
+                  UZSTOP={11: 30.0})
+
+
+def liouville_log(sol):
+    """T int_0^1 div f(u(t)) dt for ab, by the node (Newton-Cotes) quadrature
+    of the orbit's node values: log |mu_1 mu_2| of the exact orbit."""
+    da, b, beta = sol.par[:3]
+    u1, u2 = sol.u[:, 0], sol.u[:, 1]
+    div = (-1 - da * np.exp(u2)) + (-1 + da * b * (1 - u1) * np.exp(u2) - beta)
+    w, k, t = newton_cotes_weights(sol.ncol), sol.ncol, sol.mesh
+    return sol.par[10] * sum((t[j + 1] - t[j]) * np.dot(w, div[j * k:(j + 1) * k + 1])
+                             for j in range(sol.ntst))
+
+
+def ab_checks(diagram):
+    b = diagram.branches[0]
+    out = []
+    for s in diagram("UZ"):
+        m = b.multipliers[int(np.flatnonzero(b.lab == s.label)[0])]
+        out.append((s.par[10], abs(m[0] - 1), abs(np.log(abs(m[0] * m[1])) - liouville_log(s)), abs(m[1])))
+    return np.array(out)
+
+
+def test_ab_cycles_trivial_multiplier_and_liouville(ab_hb):
+    """From ab's HB (c.ab.3) to the period 30, where the other multiplier is
+    ~4e9: the trivial multiplier is 1 and log|mu_1 mu_2| is Liouville's to the
+    discretisation error, which falls at the order 2 NCOL = 8 from NTST 70
+    (c.ab.3's) to 140 (at least 2^8 / 4 per halving of h). A product of the
+    interval maps formed explicitly would leave the trivial multiplier with an
+    error ~ eps * 4e9 * (non-normality), O(1) here."""
+    coarse, fine = ab_checks(ab_cycles(ab_hb, 70)), ab_checks(ab_cycles(ab_hb, 140))
+    np.testing.assert_allclose(coarse[:, 0], [15.0, 30.0], rtol=1e-12)
+    assert fine[-1, 3] > 1e9
+    assert np.all(fine[:, 1] < 1e-9) and np.all(fine[:, 2] < 1e-6), fine
+    # at T = 30 the errors are well above roundoff: their convergence
+    assert coarse[1, 1] / fine[1, 1] > 2 ** 8 / 4 and coarse[1, 2] / fine[1, 2] > 2 ** 8 / 4, (coarse, fine)
+
+
+def test_ab_cycles_are_unstable_with_pt_sign(ab_hb):
+    """ab's HB is subcritical here: its cycles are unstable (PT > 0), as a
+    nontrivial multiplier outside the unit circle says."""
+    b = ab_cycles(ab_hb, 70).branches[0]
+    outside = abs(b.multipliers[:, 1]) > 1 + 1e-5
+    assert outside[1:].all()
+    np.testing.assert_array_equal(b.pt[1:] > 0, outside[1:])
+
+
+def test_ab_files_have_the_period_and_multipliers(ab_hb, tmp_path):
+    """The b-file's PERIOD column (AUTO's name for PAR(11)); the d-file's
+    multipliers in AUTO's layout."""
+    r = ab_cycles(ab_hb, 70)
+    save(r, "ab", directory=tmp_path)
+    back = read_diagram(tmp_path / "b.ab", tmp_path / "s.ab")
+    b, b0 = back.branches[0], r.branches[0]
+    np.testing.assert_allclose(b["PERIOD"], b0["PERIOD"], rtol=1e-9)
+    text = (tmp_path / "d.ab").read_text()
+    assert "Multipliers:     Stable:" in text
+    mult = b0.multipliers[-1]
+    line = [ln for ln in text.splitlines() if f"{abs(b0.pt[-1]):6d}" in ln[:10] and "Multiplier  2" in ln][-1]
+    assert float(line.split()[-1]) == pytest.approx(abs(mult[1]), rel=1e-4)
+
+
+# ----------------------------------------------------------------- bad input
+
+def test_ips2_needs_a_start(nf_hb):
+    with pytest.raises(ConstantsError, match="IRS"):
+        ch.run(hopf_normal_form(), IPS=2, ICP=["mu", 11])
+
+
+def test_ips2_from_a_point_that_is_no_hb():
+    eq = ch.run(hopf_normal_form(), IPS=1, ICP=["mu"], DS=0.05, DSMAX=0.1, NMX=10, NPR=3)
+    regular = next(s for s in eq.solutions if s.ty_name != "HB")
+    with pytest.raises(ch.RunError, match="Hopf point"):
+        ch.run(regular, IPS=2, ICP=["mu", 11])
+
+
+def test_ips2_of_a_bvp_is_refused():
+    with pytest.raises(ConstantsError, match="IPS = 2 is not supported"):
+        ch.run("bvp", c=str(DEMOS / "c.bvp"), IPS=2)
+
+
+def test_ips2_with_a_period_not_positive(nf_hb):
+    with pytest.raises(ConstantsError, match="period PAR\\(11\\)"):
+        ch.run(nf_hb, IPS=2, ICP=["mu", 11], PAR={11: 0.0})
+
+
+_AUTO_READ = """
+    from auto import parseB, parseS
+    b, s = sys.argv[1], sys.argv[2]
+    br = parseB.parseBR(b)[0]
+    sols = [{'IPS': x['IPS'], 'NTST': x['NTST'], 'LAB': x['LAB'],
+             'PAR11': float(x.PAR.toarray()[10])} for x in parseS.parseS(s)]
+    result({'names': list(br.coordnames), 'period': [float(v) for v in br['PERIOD']],
+            'sols': sols})
+"""
+
+
+def test_ab_files_read_by_autos_parsers(ab_hb, tmp_path, auto07p_python):
+    """AUTO-07p's own parseB/parseS read the periodic b- and s-files: the
+    PERIOD column, IPS = 2, PAR(11) of each stored orbit."""
+    r = ab_cycles(ab_hb, 70)
+    save(r, "ab", directory=tmp_path)
+    got = auto07p_python.run_python(_AUTO_READ, tmp_path / "b.ab", tmp_path / "s.ab")
+    assert "PERIOD" in got["names"]
+    np.testing.assert_allclose(got["period"], r.branches[0]["PERIOD"], rtol=1e-9)
+    assert [s["IPS"] for s in got["sols"]] == [2] * len(r.solutions)
+    assert [s["NTST"] for s in got["sols"]] == [70] * len(r.solutions)
+    np.testing.assert_allclose([s["PAR11"] for s in got["sols"]], [s.par[10] for s in r.solutions],
+                               rtol=1e-9)
