@@ -20,7 +20,7 @@ import pytest
 import coathanger as ch
 from coathanger.autofiles import read_diagram, save
 from coathanger.constants import ConstantsError
-from coathanger.results import newton_cotes_weights
+from coathanger.results import newton_cotes_weights, ty_name
 from coathanger.symbolic import Model
 
 DEMOS = Path(__file__).resolve().parents[1] / "demos"
@@ -110,6 +110,23 @@ def test_normal_form_multipliers_and_stability(nf_hb):
     np.testing.assert_allclose(mult[1:, 1].real, np.exp(-2 * mu[1:] * period[1:]), rtol=0, atol=1e-9)
 
 
+def test_restart_from_a_periodic_orbit(nf_hb):
+    """IRS = a cycle's label (IPS = 2 inherited): the family goes on from it,
+    on the circles r = sqrt(mu), with labels after the run's."""
+    r = ch.run(nf_hb, IPS=2, ICP=["mu", 11], NTST=16, NCOL=4, IAD=0, DS=0.05, DSMAX=0.2, NMX=100,
+               THL={11: 0.0}, EPSL=1e-12, EPSU=1e-12, UZSTOP={"mu": MU})
+    uz = r("UZ")[0]
+    more = ch.run(uz, NMX=6, UZSTOP={})
+    b = more.branches[0]
+    assert b.number == r.branches[0].number and b.ty[0] == 0
+    assert b.par[-1, 0] > MU + 0.1
+    s = more.solutions[-1]
+    assert s.label > uz.label and s.ips == 2
+    radius = np.sqrt((s.u[::s.ncol] ** 2).sum(axis=1))
+    np.testing.assert_allclose(radius, np.sqrt(s.par[0]), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(s.par[10], 2 * np.pi / OMEGA, rtol=1e-10)
+
+
 # ----------------------------------------------------------------- demo ab
 
 @pytest.fixture(scope="module")
@@ -181,6 +198,83 @@ def test_ab_files_have_the_period_and_multipliers(ab_hb, tmp_path):
     mult = b0.multipliers[-1]
     line = [ln for ln in text.splitlines() if f"{abs(b0.pt[-1]):6d}" in ln[:10] and "Multiplier  2" in ln][-1]
     assert float(line.split()[-1]) == pytest.approx(abs(mult[1]), rel=1e-4)
+
+
+# ------------------------------------------------- PD and TR of cycles
+
+def _planar(u, p):
+    r2 = u.x ** 2 + u.y ** 2
+    return [p.mu * u.x - p.omega * u.y - u.x * r2, p.omega * u.x + p.mu * u.y - u.y * r2]
+
+
+def twisted_model():
+    """The normal form's cycle with a plane (z, w) that turns half a
+    revolution per cycle: in the frame turning at w/2 its linearisation is
+    diag(nu + r, nu - r), so the multipliers are 1, exp(-2 mu T) and
+    -exp((nu +- sqrt(mu)) T): a period doubling where sqrt(mu) = -nu."""
+    return Model("pd_twist", unames=["x", "y", "z", "w"], parnames=["mu", "omega", "nu"],
+                 f=lambda u, p: _planar(u, p) + [
+                     p.nu * u.z + (u.x * u.z + u.y * u.w) - p.omega / 2 * u.w,
+                     p.nu * u.w + (u.y * u.z - u.x * u.w) + p.omega / 2 * u.z],
+                 start=[0, 0, 0, 0], defaults={"mu": -0.5, "omega": OMEGA, "nu": -0.6})
+
+
+def focus_model():
+    """The normal form's cycle beside a linear focus (z, w) with the rate
+    mu - nu and the frequency w2: multipliers exp((mu - nu +- i w2) T), a
+    torus bifurcation at mu = nu."""
+    return Model("tr_focus", unames=["x", "y", "z", "w"], parnames=["mu", "omega", "nu", "w2"],
+                 f=lambda u, p: _planar(u, p) + [(p.mu - p.nu) * u.z - p.w2 * u.w,
+                                                 p.w2 * u.z + (p.mu - p.nu) * u.w],
+                 start=[0, 0, 0, 0], defaults={"mu": -0.5, "omega": OMEGA, "nu": 0.3, "w2": 1.3})
+
+
+def cycles_with_events(model):
+    eq = ch.run(model, IPS=1, ICP=["mu"], DS=0.05, DSMAX=0.1, NMX=40, UZSTOP={"mu": 0.2}, ISP=1,
+                EPSS=1e-8)
+    return ch.run(eq("HB")[0], IPS=2, ICP=["mu", 11], NTST=10, NCOL=4, IAD=0, DS=0.05, DSMAX=0.1,
+                  NMX=200, THL={11: 0.0}, UZSTOP={"mu": 0.6}, ISP=2, EPSS=1e-9, EPSL=1e-12,
+                  EPSU=1e-12)
+
+
+def test_period_doubling_located_where_a_multiplier_is_minus_one():
+    r = cycles_with_events(twisted_model())
+    b = r.branches[0]
+    (pd,) = r("PD")
+    mu, period = pd.par[0], 2 * np.pi / OMEGA
+    assert mu == pytest.approx(0.36, abs=1e-9)
+    want = [1, -1, np.exp(-2 * mu * period), -np.exp((-0.6 - np.sqrt(mu)) * period)]
+    np.testing.assert_allclose(pd.multipliers, want, rtol=0, atol=1e-8)
+    # stable before (PT < 0), one multiplier outside after
+    k = int(np.flatnonzero(b.lab == pd.label)[0])
+    assert np.all(b.pt[1:k] < 0) and np.all(b.pt[k + 1:] > 0)
+    assert list(b.ty).count(7) == 1 and ty_name(7) == "PD" and 8 not in b.ty
+
+
+def test_torus_bifurcation_located_where_a_pair_crosses_the_circle():
+    r = cycles_with_events(focus_model())
+    b = r.branches[0]
+    (tr,) = r("TR")
+    assert tr.par[0] == pytest.approx(0.3, abs=1e-9)
+    period = 2 * np.pi / OMEGA
+    pair = np.exp(1.3j * period)
+    mult = tr.multipliers
+    np.testing.assert_allclose(mult[0], 1, atol=1e-12)
+    np.testing.assert_allclose(sorted(mult[1:3], key=np.imag), sorted([pair, pair.conjugate()], key=np.imag),
+                               rtol=0, atol=1e-8)
+    k = int(np.flatnonzero(b.lab == tr.label)[0])
+    assert np.all(b.pt[1:k] < 0) and np.all(b.pt[k + 1:] > 0)
+    assert list(b.ty).count(8) == 1 and ty_name(8) == "TR" and 7 not in b.ty
+
+
+def test_isp1_computes_multipliers_without_pd_tr():
+    """ISP = 1 (c.ab.3's): multipliers and stability, no PD/TR tests (AUTO's)."""
+    eq = ch.run(twisted_model(), IPS=1, ICP=["mu"], DS=0.05, DSMAX=0.1, NMX=40, UZSTOP={"mu": 0.2},
+                ISP=1, EPSS=1e-8)
+    r = ch.run(eq("HB")[0], IPS=2, ICP=["mu", 11], NTST=10, NCOL=4, IAD=0, DS=0.05, DSMAX=0.1,
+               NMX=200, THL={11: 0.0}, UZSTOP={"mu": 0.6}, ISP=1)
+    b = r.branches[0]
+    assert 7 not in b.ty and b.pt[-1] > 0 and b.pt[2] < 0
 
 
 # ----------------------------------------------------------------- bad input

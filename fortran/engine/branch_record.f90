@@ -8,7 +8,7 @@ module branch_record
 
   ! AUTO-07p type codes for BVPs.
   integer, parameter, public :: ty_regular = 0, ty_labelled = 4, ty_lp = 5, ty_bp = 6, &
-       ty_uz = -4, ty_ep = 9, ty_mx = -9, ty_hb = 3
+       ty_uz = -4, ty_ep = 9, ty_mx = -9, ty_hb = 3, ty_pd = 7, ty_tr = 8
   ! Equilibria (IPS=1) in AUTO's codes: BP 1, LP 2 (HB is 3 for both).
   integer, parameter, public :: ty_bp_ae = 1, ty_lp_ae = 2
   ! Hamiltonian-Hopf: AUTO has no code; coathanger's is 13, named 'HH' by

@@ -15,11 +15,12 @@ module continuation
        status_mx, status_nan, status_input, status_singular, status_cancelled
   use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
        events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
-       singular_at_zero, test_det, spectral, spectrum_tests, count_unstable
+       singular_at_zero, test_det, spectral, spectrum_tests, count_unstable, multiplier_tests, &
+       unstable_multipliers, nspectral
   use spectrum, only: linear_problem_t, pencil_t, eigen_result_t, assemble_pencil, &
        eigs_shift_invert, spec_ok, spec_singular
   use periodic, only: phase_t, phase_from_orbit, phase_from_tangent
-  use floquet, only: floquet_multipliers, unstable_multipliers
+  use floquet, only: floquet_multipliers
   use problem_interface, only: period_index
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan, ieee_is_finite
   implicit none
@@ -960,9 +961,39 @@ contains
     at%det_sign = real(ws%sys%det_sign, dp)
     at%log_det = ws%sys%log_det
     at%l2norm = l2norm(x%u, ws%col%wnode)
-    if (x%nfound > 0) call spectrum_tests(x%eig(1:x%nfound), cl, at%spec, at%spec_defined)
+    call spectral_values(ws, x, cl, at%spec, at%spec_defined)
     call events_evaluate(ws%events, x%par, at, tau)
   end subroutine evaluate_tests
+
+  ! The spectral test values at x (events.f90 test_point_t%spec): its
+  ! eigenvalues' (HB, HH, eigenvalue BP) or a periodic orbit's multipliers'
+  ! (PD, TR); none defined where x has no spectrum.
+  subroutine spectral_values(ws, x, clamp, value, defined)
+    type(workspace_t), intent(in) :: ws
+    type(point_t), intent(in) :: x
+    logical, intent(in) :: clamp
+    real(dp), intent(out) :: value(nspectral)
+    logical, intent(out) :: defined(nspectral)
+    value = 0.0_dp
+    defined = .false.
+    if (x%nfound <= 0) return
+    if (ws%periodic) then
+       call multiplier_tests(x%eig(1:x%nfound), clamp, value(4:5), defined(4:5))
+    else
+       call spectrum_tests(x%eig(1:x%nfound), clamp, value(1:3), defined(1:3))
+    end if
+  end subroutine spectral_values
+
+  ! How many of x's eigenvalues (multipliers) are unstable (x has them).
+  integer function unstable_count(ws, x)
+    type(workspace_t), intent(in) :: ws
+    type(point_t), intent(in) :: x
+    if (ws%periodic) then
+       unstable_count = unstable_multipliers(x%eig(1:x%nfound))
+    else
+       unstable_count = count_unstable(x%eig(1:x%nfound))
+    end if
+  end function unstable_count
 
   ! The first event between x and xnew. A spectral test changes sign at a
   ! real event only if the number of unstable eigenvalues changes too: its
@@ -975,7 +1006,7 @@ contains
     type(test_value) :: seen(size(taunew))
     seen = taunew
     if (x%nfound > 0 .and. xnew%nfound > 0) then
-       if (count_unstable(x%eig(1:x%nfound)) == count_unstable(xnew%eig(1:xnew%nfound))) then
+       if (unstable_count(ws, x) == unstable_count(ws, xnew)) then
           where (spectral(ws%events)) seen%sgn = tau%sgn
        end if
     end if
@@ -1027,7 +1058,7 @@ contains
     character(len=*), intent(out) :: why
     type(test_value) :: ta, tb, tt
     type(test_value), allocatable :: all(:)
-    real(dp) :: sa, sb, s, slast, tol, spec_value(3), last_spec, dlast, llast, z
+    real(dp) :: sa, sb, s, slast, tol, spec_value(nspectral), last_spec, dlast, llast, z
     ! The determinant test: the bracket's ends and the end last replaced,
     ! (arclength, log|det|) as evaluated (Illinois scales ta, tb), and
     ! whether each is a value of the determinant there. From a BP just
@@ -1036,7 +1067,7 @@ contains
     real(dp) :: pa(2), pb(2), pc(2), w0
     logical :: pa_own, pb_own, pc_own
     integer :: it, side, nit
-    logical :: ok, spec_defined(3), det_model, modelled, progress
+    logical :: ok, spec_defined(nspectral), det_model, modelled, progress
     allocate(all(ws%nevents))
     why = ''
     ok = .true.
@@ -1090,7 +1121,7 @@ contains
              info = 2
              exit
           end if
-          call spectrum_tests(xs%eig(1:xs%nfound), .false., spec_value, spec_defined)
+          call spectral_values(ws, xs, .false., spec_value, spec_defined)
           if (.not. spec_defined(ws%events(ev)%test - 4)) then
              why = 'no eigenvalue for the test at a trial point (an eigenvalue left the NEIG computed)'
              info = 2
@@ -1343,11 +1374,7 @@ contains
     nunstable = -1
     eig = (0.0_dp, 0.0_dp)
     if (x%nfound > 0) then
-       if (ws%periodic) then
-          nunstable = unstable_multipliers(x%eig(1:x%nfound))
-       else
-          nunstable = count_unstable(x%eig(1:x%nfound))
-       end if
+       nunstable = unstable_count(ws, x)
        eig(1:x%nfound) = x%eig(1:x%nfound)
     end if
     call record_point(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ws%col%wnode, pt, ty, lab, nit, &

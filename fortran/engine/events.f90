@@ -6,7 +6,7 @@
 module events
   use coathanger_kinds, only: dp
   use settings, only: settings_t
-  use branch_record, only: ty_lp, ty_bp, ty_uz, ty_ep, ty_hb, ty_hh, ty_lp_ae, ty_bp_ae
+  use branch_record, only: ty_lp, ty_bp, ty_uz, ty_ep, ty_hb, ty_hh, ty_lp_ae, ty_bp_ae, ty_pd, ty_tr
   implicit none
   private
 
@@ -17,7 +17,11 @@ module events
        test_norm = 4, &                          ! sense * (L2 norm - value)
        test_hopf = 5, &                          ! Re lam of the complex eigenvalue nearest the axis
        test_hh = 6, &                            ! Re (lam_a - lam_b)^2, closest pair on/near the axis
-       test_eigzero = 7                          ! Re lam0^2, lam0 the eigenvalue nearest 0
+       test_eigzero = 7, &                       ! Re lam0^2, lam0 the eigenvalue nearest 0
+       test_pd = 8, &                            ! |mu| - 1, mu the negative real multiplier nearest -1
+       test_tr = 9                               ! |mu| - 1, mu the complex multiplier nearest |mu| = 1
+  ! The spectral tests, test_hopf .. test_tr (test_point_t%spec).
+  integer, parameter, public :: nspectral = 5
   ! Location methods.
   integer, parameter, public :: locate_falsi = 1, & ! Illinois regula falsi in arclength
        locate_pinned = 2                            ! one Newton solve, ICP(kfree) = value
@@ -49,17 +53,21 @@ module events
   ! within the stability tolerance of 0), and a crossing is never seen there.
   type, public :: test_point_t
      real(dp) :: pdot1 = 0.0_dp, det_sign = 0.0_dp, log_det = 0.0_dp, l2norm = 0.0_dp
-     real(dp) :: spec(3) = 0.0_dp            ! test_hopf, test_hh, test_eigzero values
-     logical :: spec_defined(3) = .false.
+     ! test_hopf, test_hh, test_eigzero values (eigenvalues), test_pd, test_tr (multipliers)
+     real(dp) :: spec(nspectral) = 0.0_dp
+     logical :: spec_defined(nspectral) = .false.
   end type test_point_t
 
   ! An eigenvalue counts as off the imaginary axis (unstable if Re > 0) when
   ! |Re lam| > stab_rtol * max(1, |lam|); docs/engine.md says why 1e-6.
   real(dp), parameter, public :: stab_rtol = 1.0e-6_dp
+  ! AUTO's tolerance for Floquet multipliers: |mu| > 1 + multiplier_tol is
+  ! outside the unit circle (unstable).
+  real(dp), parameter, public :: multiplier_tol = 1.0e-5_dp
 
   public :: event_table, evaluate_tests, first_event, ratio
   public :: uses_factorisation, mesh_dependent, singular_at_zero, spectral
-  public :: spectrum_tests, count_unstable, stab_tol
+  public :: spectrum_tests, count_unstable, stab_tol, multiplier_tests, unstable_multipliers
 
 contains
 
@@ -68,7 +76,7 @@ contains
   subroutine event_table(st, table)
     type(settings_t), intent(in) :: st
     type(event_t), allocatable, intent(out) :: table(:)
-    type(event_t) :: rows(9 + size(st%uzr_index))   ! LP, BP, HB, HH, eigenvalue BP, RL0, RL1, A0, A1, UZRs
+    type(event_t) :: rows(9 + size(st%uzr_index))   ! LP, BP, HB, HH, eigenvalue BP (or PD, TR), RL0, RL1, A0, A1, UZRs
     logical :: det_bp, ae
     integer :: n, j, m
     n = 0
@@ -84,7 +92,14 @@ contains
     ! The spectral events read each point's eigenvalues (continuation.f90
     ! point_spectrum): all those of F_u for equilibria, the NEIG nearest 0 of
     ! the declared linearisation for a BVP.
-    if (ae) then
+    if (st%ips == 2) then
+       ! Periodic orbits: as AUTO with ISP = 2 (and 4), period doublings and
+       ! tori from the Floquet multipliers (ISP = 1: computed, not tested).
+       if (st%isp == 2 .or. st%isp == 4) then
+          call add(event_t('PD', ty_pd, test_pd, locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, 0))
+          call add(event_t('TR', ty_tr, test_tr, locate_falsi, 0, 0, 0.0_dp, 1.0_dp, st%epss, 0))
+       end if
+    else if (ae) then
        ! Equilibria: AUTO's Hopf points (ISP /= 0 and /= 3); no HH (AUTO has
        ! no such event), BPs from the determinant.
        if (st%isp /= 0 .and. st%isp /= 3) call add(event_t('HB', ty_hb, test_hopf, locate_falsi, &
@@ -144,7 +159,7 @@ contains
   ! Tests read from the spectrum at the point.
   elemental logical function spectral(e)
     type(event_t), intent(in) :: e
-    spectral = e%test == test_hopf .or. e%test == test_hh .or. e%test == test_eigzero
+    spectral = e%test >= test_hopf .and. e%test <= test_tr
   end function spectral
 
   pure real(dp) function stab_tol(lam)
@@ -243,6 +258,55 @@ contains
     end if
   end subroutine spectrum_tests
 
+  ! How many multipliers besides the trivial one (mu(1), floquet.f90's order)
+  ! lie outside the unit circle: 0 is a stable orbit (AUTO's rule, PT < 0).
+  pure integer function unstable_multipliers(mu)
+    complex(dp), intent(in) :: mu(:)
+    unstable_multipliers = count(abs(mu(2:)) > 1.0_dp + multiplier_tol)
+  end function unstable_multipliers
+
+  ! The tests of a periodic orbit's Floquet multipliers mu (the trivial one
+  ! first, left out): value(1) PD: |mu| - 1 for the negative real multiplier
+  ! nearest -1; value(2) TR: |mu| - 1 for the multiplier with Im mu > 0
+  ! nearest the unit circle. Undefined without such a multiplier, and with
+  ! clamp within multiplier_tol of 0.
+  pure subroutine multiplier_tests(mu, clamp, value, defined)
+    complex(dp), intent(in) :: mu(:)
+    logical, intent(in) :: clamp
+    real(dp), intent(out) :: value(2)
+    logical, intent(out) :: defined(2)
+    integer :: i, ipd, itr
+    real(dp) :: tol
+    value = 0.0_dp
+    defined = .false.
+    ipd = 0; itr = 0
+    do i = 2, size(mu)
+       tol = multiplier_tol * max(1.0_dp, abs(mu(i)))
+       if (abs(aimag(mu(i))) <= tol) then
+          if (real(mu(i)) >= 0.0_dp) cycle
+          if (ipd == 0) then
+             ipd = i
+          else if (abs(mu(i) + 1.0_dp) < abs(mu(ipd) + 1.0_dp)) then
+             ipd = i
+          end if
+       else if (aimag(mu(i)) > 0.0_dp) then
+          if (itr == 0) then
+             itr = i
+          else if (abs(abs(mu(i)) - 1.0_dp) < abs(abs(mu(itr)) - 1.0_dp)) then
+             itr = i
+          end if
+       end if
+    end do
+    if (ipd > 0) then
+       value(1) = abs(mu(ipd)) - 1.0_dp
+       defined(1) = .not. clamp .or. abs(value(1)) > multiplier_tol
+    end if
+    if (itr > 0) then
+       value(2) = abs(mu(itr)) - 1.0_dp
+       defined(2) = .not. clamp .or. abs(value(2)) > multiplier_tol
+    end if
+  end subroutine multiplier_tests
+
   pure subroutine evaluate_tests(table, par, at, tau)
     type(event_t), intent(in) :: table(:)
     real(dp), intent(in) :: par(:)
@@ -251,7 +315,7 @@ contains
     integer :: e
     do e = 1, size(table)
        select case (table(e)%test)
-       case (test_hopf, test_hh, test_eigzero)
+       case (test_hopf, test_hh, test_eigzero, test_pd, test_tr)
           tau(e) = plain(at%spec(table(e)%test - test_hopf + 1))
           if (.not. at%spec_defined(table(e)%test - test_hopf + 1)) then
              tau(e)%sgn = 0.0_dp

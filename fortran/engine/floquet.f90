@@ -23,14 +23,12 @@ module floquet
   implicit none
   private
 
-  ! AUTO's tolerance: a multiplier with |mu| > 1 + multiplier_tol is unstable.
-  real(dp), parameter, public :: multiplier_tol = 1.0e-5_dp
   ! The periodic Schur iteration: sweeps at most, and the size of Z's
   ! lower-left entries (Z orthogonal) below which its blocks have separated.
   integer, parameter :: max_sweeps = 100
   real(dp), parameter :: split_tol = 64.0_dp * epsilon(1.0_dp)
 
-  public :: floquet_multipliers, unstable_multipliers
+  public :: floquet_multipliers
 
 contains
 
@@ -203,12 +201,5 @@ contains
       rotation_block = tr**2 < 4.0_dp * det
     end function rotation_block
   end subroutine product_eigenvalues
-
-  ! How many multipliers besides the trivial one (mu(1)) lie outside the
-  ! unit circle: 0 is a stable orbit (AUTO's rule, PT < 0).
-  pure integer function unstable_multipliers(mu)
-    complex(dp), intent(in) :: mu(:)
-    unstable_multipliers = count(abs(mu(2:)) > 1.0_dp + multiplier_tol)
-  end function unstable_multipliers
 
 end module floquet
