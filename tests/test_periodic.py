@@ -267,6 +267,38 @@ def test_torus_bifurcation_located_where_a_pair_crosses_the_circle():
     assert list(b.ty).count(8) == 1 and ty_name(8) == "TR" and 7 not in b.ty
 
 
+def bautin_model():
+    """r' = r (mu + 2 r^2 - r^4), theta' = w: a subcritical HB at mu = 0 whose
+    cycles r^2 = 1 - sqrt(1 + mu) fold at mu = -1, r = 1 (both multipliers 1
+    there: the radial rate 4 r^2 (1 - r^2) vanishes) into the stable ones."""
+    def f(u, p):
+        r2 = u.x ** 2 + u.y ** 2
+        g = p.mu + 2 * r2 - r2 ** 2
+        return [u.x * g - p.omega * u.y, u.y * g + p.omega * u.x]
+    return Model("bautin_nf", unames=["x", "y"], parnames=["mu", "omega"], f=f, start=[0, 0],
+                 defaults={"mu": -0.5, "omega": OMEGA})
+
+
+def test_fold_of_cycles_where_the_closed_form_has_it():
+    """LP of cycles (the generic fold test) at mu = -1, r = 1, T = 2 pi / w;
+    DS < 0 from the HB, with the BP test on (ISP = 2): no spurious BP (the
+    phase row keeps its orientation from the start on)."""
+    eq = ch.run(bautin_model(), IPS=1, ICP=["mu"], DS=0.05, DSMAX=0.1, NMX=40, UZSTOP={"mu": 0.5},
+                ISP=1, EPSS=1e-8)
+    r = ch.run(eq("HB")[0], IPS=2, ICP=["mu", 11], NTST=20, NCOL=4, IAD=0, DS=-0.02, DSMAX=0.1,
+               NMX=300, THL={11: 0.0}, UZSTOP={"mu": 0.5}, ILP=1, ISP=2, EPSS=1e-9, EPSL=1e-12,
+               EPSU=1e-12)
+    b = r.branches[0]
+    assert [ty_name(t) for t in b.ty if t not in (0, 4)] == ["LP", "UZ"]
+    (lp,) = r("LP")
+    assert lp.par[0] == pytest.approx(-1.0, abs=1e-12)
+    np.testing.assert_allclose(np.sqrt((lp.u[::lp.ncol] ** 2).sum(axis=1)), 1.0, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(lp.par[10], 2 * np.pi / OMEGA, rtol=1e-10)
+    np.testing.assert_allclose(lp.multipliers, [1, 1], rtol=0, atol=1e-6)
+    k = int(np.flatnonzero(b.lab == lp.label)[0])
+    assert np.all(b.pt[1:k] > 0) and np.all(b.pt[k + 1:] < 0)
+
+
 def test_isp1_computes_multipliers_without_pd_tr():
     """ISP = 1 (c.ab.3's): multipliers and stability, no PD/TR tests (AUTO's)."""
     eq = ch.run(twisted_model(), IPS=1, ICP=["mu"], DS=0.05, DSMAX=0.1, NMX=40, UZSTOP={"mu": 0.2},

@@ -183,7 +183,10 @@ contains
     no_reference = mode == start_hopf
     if (ws%periodic) then
        if (mode == start_hopf) then
-          call phase_from_tangent(prob, x%u, x%par, x%udot, ws%phase)
+          ! oriented as the first step (along DS's sign), whose orbit's
+          ! derivative is the next reference: the phase row, and with it
+          ! the determinant's sign (the BP test), keeps its orientation
+          call phase_from_tangent(prob, x%u, x%par, sign(1.0_dp, st%ds) * x%udot, ws%phase)
        else
           call phase_from_orbit(prob, x%u, x%par, ws%phase)
        end if
