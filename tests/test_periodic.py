@@ -73,7 +73,7 @@ def test_normal_form_hb_and_the_start(nf_hb):
     assert b.ty[0] == 0 and b.lab[0] == 0          # AUTO: a restart's first point is not labelled
     np.testing.assert_allclose(b["PERIOD"][0], 2 * np.pi / OMEGA, rtol=1e-13)
     np.testing.assert_allclose(b.u0[0], nf_hb.u[0], atol=0)   # the stationary orbit at the HB
-    assert b.number == nf_hb.branch + 1
+    assert b.number == nf_hb.label          # AUTO's branch number from an HB
     assert s.ips == 2 and s.npar >= 11
 
 
@@ -92,9 +92,9 @@ def test_normal_form_multipliers_and_stability(nf_hb):
     """At NCOL = 4, NTST = 16 the multiplier is exp(-2 mu T) to the error the
     order predicts from NTST = 8; the trivial multiplier is 1 to roundoff (the
     rotation symmetry keeps the discrete orbit's phase shifts collocation
-    solutions: N pivots' rounding) past the first point, the stationary orbit
-    at the HB, where 1 is double (exp(+-i w T)) and splits by the square root
-    of the discretisation error; every orbit is stable (PT < 0)."""
+    solutions: N pivots' rounding); every orbit is stable (PT < 0). The first
+    point, the stationary orbit at the HB, has no multipliers and no
+    stability (PT > 0), as in AUTO."""
     e8 = nf_errors(nf_hb, 8, 4)
     e16 = nf_errors(nf_hb, 16, 4)
     assert e16[2] <= 4 * e8[2] / 2 ** 8
@@ -103,8 +103,8 @@ def test_normal_form_multipliers_and_stability(nf_hb):
     mult = b.multipliers
     assert mult.shape == (len(b), 2)
     assert np.all(abs(mult[1:, 0] - 1) <= 10 * 16 * 2 * EPS)
-    assert np.all(abs(mult[0] - 1) < 1e-6)
-    assert np.all(b.pt < 0)
+    assert np.all(np.isnan(mult[0])) and b.pt[0] > 0
+    assert np.all(b.pt[1:] < 0)
     # the nontrivial multiplier along the family: exp(-2 mu T) at each point
     mu, period = b.par[:, 0], b["PERIOD"]
     np.testing.assert_allclose(mult[1:, 1].real, np.exp(-2 * mu[1:] * period[1:]), rtol=0, atol=1e-9)
@@ -307,6 +307,67 @@ def test_isp1_computes_multipliers_without_pd_tr():
                NMX=200, THL={11: 0.0}, UZSTOP={"mu": 0.6}, ISP=1)
     b = r.branches[0]
     assert 7 not in b.ty and b.pt[-1] > 0 and b.pt[2] < 0
+
+
+@pytest.fixture(scope="module")
+def auto_cycles(auto07p, tmp_path_factory):
+    """AUTO-07p's ab.auto to its cycles (c.ab.3 from the first HB of the
+    PAR(2) = 18 family, to the period 30), on the equations emitted from our model."""
+    from coathanger.problems import get_model
+    from coathanger.symbolic.auto07p import generate_auto07p
+    root = tmp_path_factory.mktemp("auto_ab_cycles")
+    (root / "ab.f90").write_text(generate_auto07p(get_model("ab")))
+    for k in (1, 2, 3):
+        (root / f"c.ab.{k}").write_text((DEMOS / f"c.ab.{k}").read_text())
+    auto07p.run_script(root, "start = run(e='ab', c='ab.1')\n"
+                             "fam = run(start()[5], c='ab.2')\n"
+                             "save(run(fam('HB')[0], c='ab.3', UZR={11: [15.0]}, UZSTOP={11: 30.0}, "
+                             "NMX=200), 'cyc')\n")
+    return root
+
+
+def _auto_multipliers(d_file, pt):
+    """AUTO's printed multipliers of point pt (its d-file's last block for it)."""
+    import re
+    found = []
+    for ln in d_file.read_text().splitlines():
+        m = re.match(r"\s*-?\d+\s+(\d+)\s+Multiplier\s+(\d+)\s+(\S+)\s+(\S+)", ln)
+        if m and int(m.group(1)) == pt:
+            if int(m.group(2)) == 1:
+                found = []
+            found.append(complex(float(m.group(3)), float(m.group(4))))
+    return np.array(found)
+
+
+def test_ab_cycles_side_by_side_with_auto(ab_hb, auto_cycles):
+    """The same labels, types and branch number (the HB's label, negative in
+    the b-file) as AUTO-07p; PAR(1), MAX U at the UZ points to AUTO's location
+    of the period (1.3e-6 off 15, 2.7e-4 off 30 with its EPSS): 1e-7, and MAX U
+    (the largest node value: each run's adapted mesh puts its nodes elsewhere
+    near the maximum) to 1e-5;
+    the multipliers at the period 15 to AUTO's printed digits (5e-6 relative:
+    its own error, ours is Liouville's to 3e-12 above). At the period 30 AUTO
+    prints -1.48e9 for the multiplier that Liouville's formula puts at
+    +3.6e9 (ours, to 5e-5): no comparison there."""
+    a = read_diagram(auto_cycles / "b.cyc", auto_cycles / "s.cyc")
+    ours = ab_cycles(ab_hb, 70)
+    ba, bo = a.branches[0], ours.branches[0]
+    assert ba.number == bo.number == ab_hb.label
+    assert (auto_cycles / "b.cyc").read_text().splitlines()[-1].split()[0] == f"-{ab_hb.label}"
+    assert [int(x) for x in ba.lab if x] == [int(x) for x in bo.lab if x]
+    assert [ty_name(t) for t in ba.ty if t] == [ty_name(t) for t in bo.ty if t]
+    for sa, so in zip(a("UZ"), ours("UZ")):
+        ka = int(np.flatnonzero(ba.lab == sa.label)[0])
+        ko = int(np.flatnonzero(bo.lab == so.label)[0])
+        assert ba.pt[ka] > 0 and bo.pt[ko] > 0                  # unstable, both
+        np.testing.assert_allclose(so.par[0], sa.par[0], rtol=0, atol=1e-7)
+        np.testing.assert_allclose(bo.umax[ko], ba.umax[ka], rtol=0, atol=1e-5)
+    s15 = a("UZ")[0]
+    k = int(np.flatnonzero(ba.lab == s15.label)[0])
+    want = _auto_multipliers(auto_cycles / "d.cyc", abs(int(ba.pt[k])))
+    got = bo.multipliers[int(np.flatnonzero(bo.lab == ours("UZ")[0].label)[0])]
+    np.testing.assert_allclose(got, want, rtol=5e-6)
+    assert ba.pt[0] > 0 and bo.pt[0] > 0                         # the start: no stability
 
 
 # ----------------------------------------------------------------- bad input

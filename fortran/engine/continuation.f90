@@ -238,8 +238,12 @@ contains
           return
        end if
     end if
-    call point_spectrum(ws, prob, st, x)
-    if (.not. no_reference) call evaluate_tests(ws, st, x, tau)
+    ! (the stationary orbit at an HB has no multipliers of its own, nor a
+    ! stability: as AUTO, none are computed there)
+    if (.not. no_reference) then
+       call point_spectrum(ws, prob, st, x)
+       call evaluate_tests(ws, st, x, tau)
+    end if
     ! As in AUTO-07p: a fresh start is EP with the first label; a restart's
     ! first point repeats a stored solution and is not labelled again.
     if (mode == start_fresh) then

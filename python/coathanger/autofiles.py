@@ -456,8 +456,10 @@ def b_text(diagram_or_branch, constants: Any = None) -> str:
         heads, data = b_columns(branch, c)
         lines.append("   0")
         lines.append("   0    PT  TY  LAB " + "".join(heads))
+        # AUTO writes the branch number negative for periodic orbits (IPS=2)
+        br = -abs(branch.number) if c.is_set("IPS") and c["IPS"] == 2 else branch.number
         for r in range(len(branch)):
-            row = "%4d%6d%4d%5d" % (branch.number, _wrap_pt(branch.pt[r]),
+            row = "%4d%6d%4d%5d" % (br, _wrap_pt(branch.pt[r]),
                                     branch.ty[r], branch.lab[r])
             row += "".join(format19_10E3(v) for v in data[r])
             lines.append(row)
@@ -602,7 +604,8 @@ def _make_branch(rows: list[str], info: Optional[dict], source: str,
             i = resolve_parameter(m.group(2), unames, "U")
             if i is not None and 1 <= i <= ndim:
                 (umax if m.group(1) == "MAX" else umin)[:, i - 1] = vals[:, j]
-    number = int(ints[0, 0]) if n else 0
+    # (negative for periodic orbits in AUTO's files; the s-file's is not)
+    number = abs(int(ints[0, 0])) if n else 0
     return Branch(number=number, icp=list(icp_raw) if icp_raw else [1],
                   pt=ints[:, 1], ty=ints[:, 2], lab=ints[:, 3], par=par,
                   l2norm=l2, umax=umax, umin=umin, constants=c,

@@ -314,9 +314,9 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
                       if x is not None)
         same_free = list(start_sol.icp[:nfree]) == icp and start_sol.udot is not None
         if periodic and start_sol.ips == 1:
-            # the periodic family is a new branch, as AUTO numbers it
+            # the periodic family's branch number is the HB's label (AUTO's NEWLAB)
             mode = engine.START_HOPF
-            number = int(consts["IBR"]) or start_sol.branch + 1
+            number = int(consts["IBR"]) or int(start_sol.label)
         elif consts["ISW"] == -1:
             if start_sol.ty_name != "BP":
                 raise RunError(f"ISW = -1 switches branches at a BP, but label {start_sol.label} "
