@@ -127,6 +127,48 @@ def test_restart_from_a_periodic_orbit(nf_hb):
     np.testing.assert_allclose(s.par[10], 2 * np.pi / OMEGA, rtol=1e-10)
 
 
+def saddle_model():
+    """The normal form's cycle beside a saddle z' = k w, w' = k z (its
+    directions z = +-w): the multipliers 1, exp(-2 mu T), exp(+-k T), with
+    k T = 23 about 1e+-10, the monodromy's entries ~1e10."""
+    return Model("cycle_saddle", unames=["x", "y", "z", "w"], parnames=["mu", "omega", "k"],
+                 f=lambda u, p: _planar(u, p) + [p.k * u.w, p.k * u.z],
+                 start=[0, 0, 0, 0], defaults={"mu": -0.5, "omega": OMEGA, "k": 23 * OMEGA / (2 * np.pi)})
+
+
+def gauss_stability_function(ncol, z):
+    """exp(z)'s diagonal Pade approximant of degree ncol: the map of one
+    interval of Gauss collocation (Gauss-Legendre Runge-Kutta) for v' = a v."""
+    from math import factorial
+    n = ncol
+    c = [factorial(2 * n - k) * factorial(n) / (factorial(2 * n) * factorial(k) * factorial(n - k))
+         for k in range(n + 1)]
+    return sum(ck * z ** k for k, ck in enumerate(c)) / sum(ck * (-z) ** k for k, ck in enumerate(c))
+
+
+def test_multipliers_spanning_1e_pm10_to_full_relative_accuracy(nf_hb):
+    """On a uniform mesh the collocated saddle's multipliers are exactly
+    R(k T / NTST)^NTST (R Gauss collocation's stability function; T the
+    computed period): the engine's are those to 1e-12 relative, the one near
+    1e-10 as the one near 1e10 (eigenvalues of the formed product would have
+    the small one only to roundoff of its entries, ~eps 1e10 = 1e-6)."""
+    eq = ch.run(saddle_model(), IPS=1, ICP=["mu"], DS=0.05, DSMAX=0.1, NMX=40, UZSTOP={"mu": 0.2},
+                ISP=1, EPSS=1e-8)
+    r = ch.run(eq("HB")[0], IPS=2, ICP=["mu", 11], NTST=16, NCOL=4, IAD=0, DS=0.05, DSMAX=0.2, NMX=100,
+               THL={11: 0.0}, EPSL=1e-12, EPSU=1e-12, UZSTOP={"mu": MU})
+    b = r.branches[0]
+    s = r("UZ")[0]
+    mult = b.multipliers[int(np.flatnonzero(b.lab == s.label)[0])]
+    k, period = s.par[2], s.par[10]
+    big, small = (gauss_stability_function(4, z * k * period / 16) ** 16 for z in (1, -1))
+    assert big > 1e9 and small < 1e-9
+    got = sorted(mult.real, key=abs)
+    np.testing.assert_allclose(got[0], small, rtol=1e-12)
+    np.testing.assert_allclose(got[-1], big, rtol=1e-12)
+    np.testing.assert_allclose(abs(mult.imag), 0, atol=0)
+    assert abs(mult[0] - 1) < 1e-13
+
+
 # ----------------------------------------------------------------- demo ab
 
 @pytest.fixture(scope="module")
