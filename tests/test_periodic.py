@@ -459,3 +459,21 @@ def test_ab_files_read_by_autos_parsers(ab_hb, tmp_path, auto07p_python):
     assert [s["NTST"] for s in got["sols"]] == [70] * len(r.solutions)
     np.testing.assert_allclose([s["PAR11"] for s in got["sols"]], [s.par[10] for s in r.solutions],
                                rtol=1e-9)
+
+
+def test_ips2_isw2_is_refused(nf_hb):
+    with pytest.raises(ConstantsError, match="ISW = 2 is not supported"):
+        ch.run(nf_hb, IPS=2, ICP=["mu", 11], ISW=2)
+
+
+def test_engine_refuses_a_period_not_positive(nf_hb):
+    """The engine's own guard (status INPUT, before anything is allocated)."""
+    from coathanger import engine
+    from coathanger.periodic import hopf_start
+    prob = nf_hb.problem
+    start = hopf_start(prob, nf_hb, 8, 4, 11)
+    start.par[10] = -1.0
+    settings = dict(NTST=8, NCOL=4, IAD=0, IPS=2, NMX=5, DS=0.05, DSMAX=0.1)
+    _, _, status, message = engine.run_engine(prob, settings, [1, 11], start, engine.START_HOPF)
+    assert status == engine.STATUS_INPUT and "period PAR(11)" in message
+
