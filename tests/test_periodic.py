@@ -342,13 +342,20 @@ def test_fold_of_cycles_where_the_closed_form_has_it():
 
 
 def test_isp1_computes_multipliers_without_pd_tr():
-    """ISP = 1 (c.ab.3's): multipliers and stability, no PD/TR tests (AUTO's)."""
+    """ISP = 1 (c.ab.3's): multipliers and stability, no PD/TR tests (AUTO's);
+    ISP = 0: no multipliers either, the same branch."""
     eq = ch.run(twisted_model(), IPS=1, ICP=["mu"], DS=0.05, DSMAX=0.1, NMX=40, UZSTOP={"mu": 0.2},
                 ISP=1, EPSS=1e-8)
     r = ch.run(eq("HB")[0], IPS=2, ICP=["mu", 11], NTST=10, NCOL=4, IAD=0, DS=0.05, DSMAX=0.1,
                NMX=200, THL={11: 0.0}, UZSTOP={"mu": 0.6}, ISP=1)
     b = r.branches[0]
     assert 7 not in b.ty and b.pt[-1] > 0 and b.pt[2] < 0
+    # ISP = 0: none computed, no stability (PT > 0), as AUTO
+    r0 = ch.run(eq("HB")[0], IPS=2, ICP=["mu", 11], NTST=10, NCOL=4, IAD=0, DS=0.05, DSMAX=0.1,
+                NMX=200, THL={11: 0.0}, UZSTOP={"mu": 0.6}, ISP=0)
+    b0 = r0.branches[0]
+    assert np.all(b0.pt > 0) and np.all(np.isnan(b0.multipliers))
+    np.testing.assert_allclose(b0.par, b.par, rtol=0, atol=1e-12)
 
 
 @pytest.fixture(scope="module")

@@ -870,7 +870,8 @@ contains
        return
     end if
     if (ws%periodic) then
-       call orbit_multipliers(ws, prob, st, x)
+       ! ISP = 0: no multipliers, no stability (AUTO's)
+       if (st%isp /= 0) call orbit_multipliers(ws, prob, st, x)
        return
     end if
     if (ws%neig <= 0) return
