@@ -227,6 +227,8 @@ contains
        return
     end select
     call normalise(ws, st, x)
+    ! (the stationary orbit at an HB has no tests, no multipliers of its own
+    ! and no stability: as AUTO, none are computed there)
     if (.not. no_reference) then
        ! Reference test values with the continuation row the steps will use:
        ! the Jacobian at x is factored, only the border row is new.
@@ -237,10 +239,6 @@ contains
                'could not factor the Jacobian at the starting point: '//trim(why))
           return
        end if
-    end if
-    ! (the stationary orbit at an HB has no multipliers of its own, nor a
-    ! stability: as AUTO, none are computed there)
-    if (.not. no_reference) then
        call point_spectrum(ws, prob, st, x)
        call evaluate_tests(ws, st, x, tau)
     end if
