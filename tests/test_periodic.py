@@ -484,3 +484,16 @@ def test_engine_refuses_a_period_not_positive(nf_hb):
     _, _, status, message = engine.run_engine(prob, settings, [1, 11], start, engine.START_HOPF)
     assert status == engine.STATUS_INPUT and "period PAR(11)" in message
 
+
+
+def test_restart_from_the_s_file(ab_hb, tmp_path):
+    """A cycle read back from the s-file (IPS = 2 in its header, PAR(11) the
+    period) restarts the family: its first point is the stored orbit."""
+    r = ab_cycles(ab_hb, 70)
+    save(r, "ab", directory=tmp_path)
+    last = r.solutions[-1]
+    more = ch.run("ab", c=str(DEMOS / "c.ab.3"), s=str(tmp_path / "s.ab"), IRS=last.label, NMX=5)
+    b = more.branches[0]
+    assert b.number == r.branches[0].number and more.solutions[-1].label == last.label + 1
+    np.testing.assert_allclose(b["PERIOD"][0], last.par[10], rtol=1e-8)
+    assert b["PERIOD"][-1] > last.par[10]
