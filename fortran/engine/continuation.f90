@@ -16,16 +16,24 @@ module continuation
        status_mx, status_nan, status_input, status_singular, status_cancelled
   use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
        events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
-       singular_at_zero, test_det, spectral, spectrum_tests, count_unstable
+       singular_at_zero, test_det, spectral, spectrum_tests, count_unstable, multiplier_tests, &
+       unstable_multipliers, nspectral
   use spectrum, only: linear_problem_t, pencil_t, eigen_result_t, assemble_pencil, &
        eigs_shift_invert, spec_ok, spec_singular
+  use periodic, only: phase_t, phase_from_orbit, phase_from_tangent
+  use floquet, only: floquet_multipliers
+  use problem_interface, only: period_index
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan, ieee_is_finite
   implicit none
   private
 
-  ! Start modes (engine.py START_*).
+  ! Start modes (engine.py START_*). start_hopf: a periodic run (IPS=2) from
+  ! a Hopf point, the stationary orbit there with the tangent along the
+  ! Hopf eigenvector (AUTO's start from an HB): the start is not corrected
+  ! (the periodic BVP is singular at a stationary orbit, where the period
+  ! is arbitrary) and the first step goes along the tangent.
   integer, parameter, public :: start_fresh = 0, start_with_tangent = 1, start_switch = 2, &
-       start_fresh_restart = 3
+       start_fresh_restart = 3, start_hopf = 4
 
   ! A point on the branch with its unit tangent and its spectrum
   ! eig(1:nfound) (point_spectrum; nfound = -1: not computed, or failed).
@@ -62,6 +70,9 @@ module continuation
      type(linear_problem_t) :: lp
      integer :: neig = 0, nspecfail = 0
      character(len=256) :: specwhy = ''
+     ! Periodic orbits (IPS=2): the phase condition's reference orbit.
+     logical :: periodic = .false.
+     type(phase_t) :: phase
   end type workspace_t
 
   public :: run_branch
@@ -101,7 +112,7 @@ contains
     real(dp) :: ds
     integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty, ie
     integer, allocatable :: nfound(:)
-    logical :: ok, stop_now, pinned, confirm, unlocated, reuse_next
+    logical :: ok, stop_now, pinned, confirm, unlocated, reuse_next, no_reference
     ! x's (xnew's) tests came from a factorisation at the point itself (an
     ! exact predictor), bordered with the row of the step to it; the dot
     ! product of that row's tangent with the point's own (normalised)
@@ -135,9 +146,28 @@ contains
           return
        end if
     end if
+    if (prob%periodic) then
+       if (st%neig > 0) then
+          call record_fail(rec, status_input, 'NEIG > 0 asks for the spectrum of a linearisation, but '// &
+               'periodic orbits (IPS=2) have their Floquet multipliers: NEIG applies to BVPs')
+          return
+       end if
+       if (.not. (par0(period_index) > 0.0_dp)) then
+          write (why_long, '(a,es12.5,a)') 'the period PAR(11) = ', par0(period_index), &
+               ' of the starting orbit must be > 0'
+          call record_fail(rec, status_input, why_long)
+          return
+       end if
+    end if
+    if (mode == start_hopf .and. .not. prob%periodic) then
+       call record_fail(rec, status_input, 'the start from a Hopf point is for periodic orbits (IPS=2)')
+       return
+    end if
     ws%lp = lp
-    ! Eigenvalues per point: all NDIM of F_u for equilibria, else NEIG.
-    ws%neig = merge(prob%ndim, st%neig, prob%algebraic)
+    ws%periodic = prob%periodic
+    ! Eigenvalues per point: all NDIM of F_u for equilibria, the NDIM
+    ! Floquet multipliers for periodic orbits, else NEIG.
+    ws%neig = merge(prob%ndim, st%neig, prob%algebraic .or. prob%periodic)
     call workspace_setup(ws, prob, st)
     call start_point(ws, prob, st, ntst0, ncol0, t0, u0, par0, udot0, pdot0, x)
     lab = label0
@@ -150,8 +180,23 @@ contains
     reuse_next = .false.
     x_exact = .false.
     x_dot = 1.0_dp
+    ! From a Hopf point the first step gives the reference test values.
+    no_reference = mode == start_hopf
+    if (ws%periodic) then
+       if (mode == start_hopf) then
+          ! oriented as the first step (along DS's sign), whose orbit's
+          ! derivative is the next reference: the phase row, and with it
+          ! the determinant's sign (the BP test), keeps its orientation
+          call phase_from_tangent(prob, x%u, x%par, sign(1.0_dp, st%ds) * x%udot, ws%phase)
+       else
+          call phase_from_orbit(prob, x%u, x%par, ws%phase)
+       end if
+    end if
 
     select case (mode)
+    case (start_hopf)
+       ! The stationary orbit with its tangent, as given (pdot = 0).
+       continue
     case (start_fresh, start_fresh_restart)
        call set_parameter_row(ws, st, x, 1)
        call newton(ws, prob, st, x, nit, ok, why, refactor=.true.)
@@ -183,17 +228,21 @@ contains
        return
     end select
     call normalise(ws, st, x)
-    ! Reference test values with the continuation row the steps will use:
-    ! the Jacobian at x is factored, only the border row is new.
-    call set_arclength_row(ws, st, x, 0.0_dp)
-    call reborder(ws, ok, why)
-    if (.not. ok) then
-       call record_fail(rec, merge(status_nan, status_singular, index(why, 'NaN') > 0), &
-            'could not factor the Jacobian at the starting point: '//trim(why))
-       return
+    ! (the stationary orbit at an HB has no tests, no multipliers of its own
+    ! and no stability: as AUTO, none are computed there)
+    if (.not. no_reference) then
+       ! Reference test values with the continuation row the steps will use:
+       ! the Jacobian at x is factored, only the border row is new.
+       call set_arclength_row(ws, st, x, 0.0_dp)
+       call reborder(ws, ok, why)
+       if (.not. ok) then
+          call record_fail(rec, merge(status_nan, status_singular, index(why, 'NaN') > 0), &
+               'could not factor the Jacobian at the starting point: '//trim(why))
+          return
+       end if
+       call point_spectrum(ws, prob, st, x)
+       call evaluate_tests(ws, st, x, tau)
     end if
-    call point_spectrum(ws, prob, st, x)
-    call evaluate_tests(ws, st, x, tau)
     ! As in AUTO-07p: a fresh start is EP with the first label; a restart's
     ! first point repeats a stored solution and is not labelled again.
     if (mode == start_fresh) then
@@ -216,6 +265,10 @@ contains
           rec%status = status_cancelled
           exit
        end if
+       ! The phase condition against the last accepted orbit (from a Hopf
+       ! point, the first step keeps the tangent's reference).
+       if (ws%periodic .and. .not. (no_reference .and. istep == 0)) &
+            call phase_from_orbit(prob, x%u, x%par, ws%phase)
        ! Predictor-corrector step, halving the step on failure.
        do
           call copy_point(x, xnew)
@@ -254,6 +307,11 @@ contains
        call point_spectrum(ws, prob, st, xnew)
        call evaluate_tests(ws, st, xnew, taunew)
        ev = detect(ws, tau, taunew, x, xnew)
+       if (no_reference) then
+          ! No test values at the start: the first point gives them.
+          ev = 0
+          no_reference = .false.
+       end if
        confirm = .false.
        if (ev /= 0) confirm = uses_factorisation(ws%events(ev))
        if (confirm) then
@@ -502,8 +560,13 @@ contains
     integer, intent(out) :: info
     integer :: nd
     nd = ws%ndense
-    call collocation_evaluate(ws%col, prob, x%u, x%par, st%icp, jacobian, ws%sys, &
-         ws%r_coll, ws%r_bc, ws%r_dense)
+    if (ws%periodic) then
+       call collocation_evaluate(ws%col, prob, x%u, x%par, st%icp, jacobian, ws%sys, &
+            ws%r_coll, ws%r_bc, ws%r_dense, ws%phase)
+    else
+       call collocation_evaluate(ws%col, prob, x%u, x%par, st%icp, jacobian, ws%sys, &
+            ws%r_coll, ws%r_bc, ws%r_dense)
+    end if
     ws%r_dense(nd) = sum(ws%cu * x%u) + sum(ws%cp * x%par(st%icp)) - ws%beta
     info = 0
     if (.not. jacobian) return
@@ -807,6 +870,11 @@ contains
        call jacobian_eigenvalues(ws, prob, x)
        return
     end if
+    if (ws%periodic) then
+       ! ISP = 0: no multipliers, no stability (AUTO's)
+       if (st%isp /= 0) call orbit_multipliers(ws, prob, st, x)
+       return
+    end if
     if (ws%neig <= 0) return
     message = ''
     call assemble_pencil(ws%lp, st%ntst, st%ncol, ws%col%t, x%u, x%par(1:ws%lp%npar), pen, status, message)
@@ -828,6 +896,31 @@ contains
     x%eig = res%lambda(1:res%nfound)
     x%nfound = res%nfound
   end subroutine point_spectrum
+
+  ! The Floquet multipliers of a periodic orbit x (floquet.f90), from the
+  ! collocation Jacobian at x; x%nfound = -1 if they cannot be computed.
+  subroutine orbit_multipliers(ws, prob, st, x)
+    type(workspace_t), intent(inout) :: ws
+    type(problem_t), intent(in) :: prob
+    type(settings_t), intent(in) :: st
+    type(point_t), intent(inout) :: x
+    complex(dp) :: mu(prob%ndim)
+    integer :: info
+    call floquet_multipliers(ws%col, prob, x%u, x%par, st%icp, mu, info)
+    if (info /= 0 .or. .not. all(ieee_is_finite(real(mu))) .or. .not. all(ieee_is_finite(aimag(mu)))) then
+       ws%nspecfail = ws%nspecfail + 1
+       if (ws%nspecfail == 1) then
+          if (info > 0) then
+             write (ws%specwhy, '(a,i0)') 'the Floquet multipliers: singular collocation block on interval ', info
+          else
+             ws%specwhy = 'the Floquet multipliers: not finite, or dgeev failed'
+          end if
+       end if
+       return
+    end if
+    x%eig = mu
+    x%nfound = prob%ndim
+  end subroutine orbit_multipliers
 
   ! The eigenvalues of F_u at an equilibrium x (LAPACK dgeev of the
   ! problem's Jacobian at u(0)); x%nfound = -1 if F_u is not finite or
@@ -877,9 +970,39 @@ contains
     at%det_sign = real(ws%sys%det_sign, dp)
     at%log_det = ws%sys%log_det
     at%l2norm = l2norm(x%u, ws%col%wnode)
-    if (x%nfound > 0) call spectrum_tests(x%eig(1:x%nfound), cl, at%spec, at%spec_defined)
+    call spectral_values(ws, x, cl, at%spec, at%spec_defined)
     call events_evaluate(ws%events, x%par, at, tau)
   end subroutine evaluate_tests
+
+  ! The spectral test values at x (events.f90 test_point_t%spec): its
+  ! eigenvalues' (HB, HH, eigenvalue BP) or a periodic orbit's multipliers'
+  ! (PD, TR); none defined where x has no spectrum.
+  subroutine spectral_values(ws, x, clamp, value, defined)
+    type(workspace_t), intent(in) :: ws
+    type(point_t), intent(in) :: x
+    logical, intent(in) :: clamp
+    real(dp), intent(out) :: value(nspectral)
+    logical, intent(out) :: defined(nspectral)
+    value = 0.0_dp
+    defined = .false.
+    if (x%nfound <= 0) return
+    if (ws%periodic) then
+       call multiplier_tests(x%eig(1:x%nfound), clamp, value(4:5), defined(4:5))
+    else
+       call spectrum_tests(x%eig(1:x%nfound), clamp, value(1:3), defined(1:3))
+    end if
+  end subroutine spectral_values
+
+  ! How many of x's eigenvalues (multipliers) are unstable (x has them).
+  integer function unstable_count(ws, x)
+    type(workspace_t), intent(in) :: ws
+    type(point_t), intent(in) :: x
+    if (ws%periodic) then
+       unstable_count = unstable_multipliers(x%eig(1:x%nfound))
+    else
+       unstable_count = count_unstable(x%eig(1:x%nfound))
+    end if
+  end function unstable_count
 
   ! The first event between x and xnew. A spectral test changes sign at a
   ! real event only if the number of unstable eigenvalues changes too: its
@@ -892,7 +1015,7 @@ contains
     type(test_value) :: seen(size(taunew))
     seen = taunew
     if (x%nfound > 0 .and. xnew%nfound > 0) then
-       if (count_unstable(x%eig(1:x%nfound)) == count_unstable(xnew%eig(1:xnew%nfound))) then
+       if (unstable_count(ws, x) == unstable_count(ws, xnew)) then
           where (spectral(ws%events)) seen%sgn = tau%sgn
        end if
     end if
@@ -944,7 +1067,7 @@ contains
     character(len=*), intent(out) :: why
     type(test_value) :: ta, tb, tt
     type(test_value), allocatable :: all(:)
-    real(dp) :: sa, sb, s, slast, tol, spec_value(3), last_spec, dlast, llast, z
+    real(dp) :: sa, sb, s, slast, tol, spec_value(nspectral), last_spec, dlast, llast, z
     ! The determinant test: the bracket's ends and the end last replaced,
     ! (arclength, log|det|) as evaluated (Illinois scales ta, tb), and
     ! whether each is a value of the determinant there. From a BP just
@@ -953,7 +1076,7 @@ contains
     real(dp) :: pa(2), pb(2), pc(2), w0
     logical :: pa_own, pb_own, pc_own
     integer :: it, side, nit
-    logical :: ok, spec_defined(3), det_model, modelled, progress
+    logical :: ok, spec_defined(nspectral), det_model, modelled, progress
     allocate(all(ws%nevents))
     why = ''
     ok = .true.
@@ -1007,7 +1130,7 @@ contains
              info = 2
              exit
           end if
-          call spectrum_tests(xs%eig(1:xs%nfound), .false., spec_value, spec_defined)
+          call spectral_values(ws, xs, .false., spec_value, spec_defined)
           if (.not. spec_defined(ws%events(ev)%test - 4)) then
              why = 'no eigenvalue for the test at a trial point (an eigenvalue left the NEIG computed)'
              info = 2
@@ -1229,6 +1352,7 @@ contains
     if (all(t == ws%col%t)) return
     call collocation_set_mesh(ws%col, t)
     call normalise(ws, st, x)
+    if (ws%periodic) call phase_from_orbit(prob, x%u, x%par, ws%phase)
     if (any(mesh_dependent(ws%events))) then
        allocate(fresh(size(tau)))
        call set_arclength_row(ws, st, x, 0.0_dp)
@@ -1260,7 +1384,7 @@ contains
     nunstable = -1
     eig = (0.0_dp, 0.0_dp)
     if (x%nfound > 0) then
-       nunstable = count_unstable(x%eig(1:x%nfound))
+       nunstable = unstable_count(ws, x)
        eig(1:x%nfound) = x%eig(1:x%nfound)
     end if
     call record_point(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ws%col%wnode, pt, ty, lab, nit, &

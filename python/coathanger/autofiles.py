@@ -570,8 +570,10 @@ def b_text(diagram_or_branch, constants: Any = None) -> str:
         heads, data = b_columns(branch, c)
         lines.append("   0")
         lines.append("   0    PT  TY  LAB " + "".join(heads))
+        # AUTO writes the branch number negative for periodic orbits (IPS=2)
+        br = -abs(branch.number) if c.is_set("IPS") and c["IPS"] == 2 else branch.number
         for r in range(len(branch)):
-            row = "%4d%6d%4d%5d" % (branch.number, _wrap_pt(branch.pt[r]),
+            row = "%4d%6d%4d%5d" % (br, _wrap_pt(branch.pt[r]),
                                     branch.ty[r], branch.lab[r])
             row += "".join(format19_10E3(v) for v in data[r])
             lines.append(row)
@@ -752,7 +754,8 @@ def _make_branch(rows: list[tuple[int, str]], info: Optional[dict],
             i = resolve_parameter(m.group(2), unames, "U")
             if i is not None and 1 <= i <= ndim:
                 (umax if m.group(1) == "MAX" else umin)[:, i - 1] = vals[:, j]
-    number = int(ints[0, 0]) if n else 0
+    # (negative for periodic orbits in AUTO's files; the s-file's is not)
+    number = abs(int(ints[0, 0])) if n else 0
     return Branch(number=number, icp=list(icp_raw) if icp_raw else [1],
                   pt=ints[:, 1], ty=ints[:, 2], lab=ints[:, 3], par=par,
                   l2norm=l2, umax=umax, umin=umin, constants=c,
@@ -1083,6 +1086,15 @@ def format_d_record(rec: Mapping[str, Any]) -> list[str]:
             br, pt, fortran_es(rec["next_ds"], 13, 5)))
     if rec.get("message"):
         L.append("%4d%6d         %s" % (br, pt, rec["message"]))
+    mult = rec.get("multipliers")
+    if mult is not None:
+        # AUTO's layout for Floquet multipliers (periodic.f90 PVSPBV):
+        # Stable = the trivial one and those with |mu| <= 1 + 1e-5.
+        L.append("%4d%6d         Multipliers:     Stable:%4d" % (br, pt, int(rec.get("stable", 0))))
+        for i, x in enumerate((complex(v) for v in mult), start=1):
+            L.append("%4d%6d         Multiplier%3d %s%s  Abs. Val.%s" % (
+                br, pt, i, fortran_es(x.real, 14, 5), fortran_es(x.imag, 14, 5),
+                fortran_es(abs(x), 14, 5)))
     eig = rec.get("eigenvalues")
     if eig is not None:
         # AUTO's layout for an equilibrium's eigenvalues (ae.f90 PRINTEIG):
@@ -1110,7 +1122,8 @@ def eigenvalue_records(diagram) -> list[dict]:
             if not len(lam):
                 continue
             nun = int(b.nunstable[r]) if b.nunstable is not None else 0
-            out.append({"branch": b.number, "pt": abs(int(b.pt[r])), "eigenvalues": lam,
+            kind = "multipliers" if b.periodic else "eigenvalues"
+            out.append({"branch": b.number, "pt": abs(int(b.pt[r])), kind: lam,
                         "stable": len(lam) - max(nun, 0)})
     return out
 
