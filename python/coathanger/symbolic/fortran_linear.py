@@ -14,6 +14,7 @@ without deriving it again in sympy)::
 
     NAME_lin_dims(dims)             dims(5) = ndim, npar, nlin, nbc, nq (c_int)
     NAME_lin_vname(i, name, len)    name(1:len) = name of v(i), blank padded
+
 The printer, cse and line wrapping are those of :mod:`.fortran` (same
 symbols -> ``u(i)``, ``u0(i)``, ``u1(i)``, ``par(k)``).
 """

@@ -77,7 +77,7 @@ def parse_expression(text, names, ends=None):
     """A sympy expression from a string, without evaluating any Python.
 
     The string is parsed by :mod:`ast` and only numbers, the operators
-    + - * / **, the names in ``names`` ({name: symbol}), ``pi``, ``E`` and
+    ``+ - * / **``, the names in ``names`` ({name: symbol}), ``pi``, ``E`` and
     calls of the functions in ``_STRING_FUNCTIONS`` are accepted; ``ends``
     ({name: (symbol at 0, symbol at 1)}) allows ``x(0)``, ``x(1)``,
     ``u0.x`` and ``u1.x`` in boundary conditions. Anything else (attribute

@@ -1,0 +1,145 @@
+"""Count the public names of coathanger with and without a numpydoc docstring.
+
+A public name is a module-level function or class, or a method of a public
+class, whose name does not start with an underscore, defined in a module whose
+path has no component starting with an underscore (``__init__.py`` counts as
+its package). The source is read with ``ast`` (nothing is imported).
+
+A docstring counts as numpydoc when it exists and, for a function, has a
+``Parameters`` section if the function takes arguments (beyond ``self`` /
+``cls``) and a ``Returns`` or ``Yields`` section if it returns or yields a
+value; for a class, has a ``Parameters`` or ``Attributes`` section if its
+``__init__`` takes arguments or it declares annotated fields (a dataclass or
+NamedTuple). Properties need a docstring only.
+
+Usage: ``python tools/docstring_census.py [paths...]`` (default: the package);
+``-v`` lists the names that do not count.
+"""
+
+import ast
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent / "python" / "coathanger"
+
+
+def _section(doc, *names):
+    return any(re.search(rf"^\s*{n}\s*\n\s*-{{3,}}\s*$", doc, re.M) for n in names)
+
+
+def _arguments(fn):
+    a = fn.args
+    names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
+    if names and names[0] in ("self", "cls"):
+        names = names[1:]
+    return names or a.vararg or a.kwarg
+
+
+def _returns_value(fn):
+    for node in ast.walk(fn):
+        if node is not fn and isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            continue
+        if isinstance(node, ast.Return) and node.value is not None:
+            if not (isinstance(node.value, ast.Constant) and node.value.value is None):
+                return True
+        if isinstance(node, (ast.Yield, ast.YieldFrom)):
+            return True
+    return False
+
+
+def _nested_nodes(fn):
+    """Nodes of fn's own body, not of functions defined inside it."""
+    stack = list(fn.body)
+    while stack:
+        node = stack.pop()
+        yield node
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda, ast.ClassDef)):
+            continue
+        stack.extend(ast.iter_child_nodes(node))
+
+
+def _returns(fn):
+    for node in _nested_nodes(fn):
+        if isinstance(node, ast.Return) and node.value is not None:
+            if not (isinstance(node.value, ast.Constant) and node.value.value is None):
+                return True
+        if isinstance(node, (ast.Yield, ast.YieldFrom)):
+            return True
+    return False
+
+
+def _is_property(fn):
+    return any(isinstance(d, ast.Name) and d.id in ("property", "cached_property")
+               or isinstance(d, ast.Attribute) and d.attr in ("setter", "cached_property")
+               for d in fn.decorator_list)
+
+
+def function_ok(fn):
+    doc = ast.get_docstring(fn)
+    if not doc:
+        return False
+    if _is_property(fn):
+        return True
+    if _arguments(fn) and not _section(doc, "Parameters"):
+        return False
+    if _returns(fn) and not _section(doc, "Returns", "Yields"):
+        return False
+    return True
+
+
+def class_ok(cls):
+    doc = ast.get_docstring(cls)
+    if not doc:
+        return False
+    init = next((n for n in cls.body if isinstance(n, ast.FunctionDef) and n.name == "__init__"), None)
+    fields = any(isinstance(n, ast.AnnAssign) for n in cls.body)
+    if (init is not None and _arguments(init)) or fields:
+        return _section(doc, "Parameters", "Attributes")
+    return True
+
+
+def census(path):
+    """Yield (qualified name, kind, ok) for the public names of one file."""
+    rel = path.relative_to(ROOT.parent)
+    module = ".".join(rel.with_suffix("").parts)
+    if module.endswith(".__init__"):
+        module = module[: -len(".__init__")]
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and not node.name.startswith("_"):
+            yield f"{module}.{node.name}", "function", function_ok(node)
+        elif isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+            yield f"{module}.{node.name}", "class", class_ok(node)
+            for m in node.body:
+                if isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef)) and not m.name.startswith("_"):
+                    yield f"{module}.{node.name}.{m.name}", "method", function_ok(m)
+
+
+def files(paths):
+    for p in paths:
+        p = Path(p).resolve()
+        for f in sorted(p.rglob("*.py")) if p.is_dir() else [p]:
+            parts = f.relative_to(ROOT.parent).parts
+            if any(s.startswith("_") and s != "__init__.py" for s in parts):
+                continue
+            if f.name in ("core.py",):  # f90wrap's generated shadow module
+                continue
+            yield f
+
+
+def main(argv):
+    verbose = "-v" in argv
+    paths = [a for a in argv if a != "-v"] or [ROOT]
+    ok = bad = 0
+    for f in files(paths):
+        for name, kind, good in census(f):
+            ok += good
+            bad += not good
+            if verbose and not good:
+                print(f"  {kind:8s} {name}")
+    print(f"public names: {ok + bad}; with numpydoc docstring: {ok}; without: {bad}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
