@@ -1,4 +1,4 @@
-"""Stability charts of b1 (issue 9, item 4): a grid of parameters coloured by the
+"""Stability charts of b1: a grid of parameters coloured by the
 largest Re lambda from the direct spectrum, computed as a sweep
 (:func:`coathanger.sweep.sweep`, any executor).
 
@@ -53,10 +53,36 @@ _ROD_KEYS = ("T", "chi", "P", "Gamma", "LINBC")
 
 
 def helix_solution(B, omega=0.0, damping=0.0, *, n=1, ntst=16, ncol=6, **params):
-    """The exact helix of branch n at (B, omega) (R = 1, Appendix B) as a Solution of
-    problem ``rod`` with the centring statics (ENDBC = 1), at the nodes of a uniform
-    mesh of ``ntst`` intervals (``ncol`` nodes each): only the linear problem is then
-    discretised.  ``params``: T, chi, P, Gamma, LINBC; ``damping`` does not change it."""
+    """The exact helix of branch n at (B, omega) (R = 1, Appendix B) as a Solution.
+
+    A solution of problem ``rod`` with the centring statics (ENDBC = 1), at
+    the nodes of a uniform mesh: only the linear problem is then discretised.
+
+    Parameters
+    ----------
+    B : float
+        Load, above the branch point of branch n.
+    omega : float, optional
+        Whirling speed.
+    damping : float, optional
+        Damping gamma, stored among the parameters (it does not change the helix).
+    n : int, optional
+        Branch number.
+    ntst, ncol : int, optional
+        Mesh intervals and collocation nodes per interval.
+    **params
+        T, chi, P, Gamma, LINBC (rod defaults otherwise).
+
+    Returns
+    -------
+    coathanger.results.Solution
+        ``u`` of shape (ntst * ncol + 1, 18).
+
+    Raises
+    ------
+    ValueError
+        An unknown parameter (named), or B on the straight side of the branch point.
+    """
     from ..results import Solution
     from ..engine import node_coordinates
     unknown = sorted(set(params) - set(_ROD_KEYS))
@@ -75,8 +101,24 @@ def helix_solution(B, omega=0.0, damping=0.0, *, n=1, ntst=16, ncol=6, **params)
 
 
 def cell_verdict(lam):
-    """(max Re, the eigenvalue of largest real part, unstable) of a set of eigenvalues:
-    unstable when one lies right of the axis beyond the rounding (stability.on_axis)."""
+    """The verdict on one cell from its eigenvalues.
+
+    Unstable when an eigenvalue lies right of the axis beyond the rounding
+    (:func:`coathanger.rod.stability.on_axis`).
+
+    Parameters
+    ----------
+    lam : array_like, shape (k,)
+        Eigenvalues (complex).
+
+    Returns
+    -------
+    max_re : float
+        The largest real part.
+    top : list of float
+        [re, im] of the eigenvalue of largest real part.
+    unstable : bool
+    """
     lam = np.asarray(lam, complex)
     top = lam[int(np.argmax(lam.real))]
     right = (lam.real > 0) & ~stability.on_axis(lam)
@@ -88,8 +130,30 @@ def _damped_spectrum(sol, count):
 
 
 def omega_B_cell(omega, B, damping, *, count=DAMPED_COUNT, ntst=16, ncol=6, **params):
-    """One cell of the (omega, B) chart: the ``count`` eigenvalues nearest 3i of the exact
-    b1 helix (R = 1) with damping gamma; a dict of plain numbers."""
+    """One cell of the (omega, B) chart.
+
+    The ``count`` eigenvalues nearest 3i of the exact b1 helix (R = 1) with
+    damping gamma.
+
+    Parameters
+    ----------
+    omega, B : float
+        The cell's coordinates.
+    damping : float
+        Damping gamma.
+    count : int, optional
+        Number of eigenvalues.
+    ntst, ncol : int, optional
+        The mesh (see :func:`helix_solution`).
+    **params
+        T, chi, P, Gamma, LINBC (rod defaults otherwise).
+
+    Returns
+    -------
+    dict
+        ``max_re``, ``lambda`` ([re, im]), ``unstable``, ``backward`` (the
+        largest backward error): plain numbers.
+    """
     sol = helix_solution(B, omega, damping, ntst=ntst, ncol=ncol, **params)
     sp = _damped_spectrum(sol, count)
     max_re, top, unstable = cell_verdict(sp.eigenvalues)
@@ -98,9 +162,36 @@ def omega_B_cell(omega, B, damping, *, count=DAMPED_COUNT, ntst=16, ncol=6, **pa
 
 
 def R_B_column(R, B, *, pairs=PAIRS, constants=None, **params):
-    """One column of the (R, B) chart (omega = gamma = 0): b1 continued in B from BP1
-    at this R with user points at ``B`` (increasing, above BP1), the ``pairs`` lowest
-    pairs at each.  Returns a list with one dict per B value (None: not reached)."""
+    """One column of the (R, B) chart (omega = gamma = 0).
+
+    b1 continued in B from BP1 at this R with user points at ``B``, the
+    ``pairs`` lowest pairs at each.
+
+    Parameters
+    ----------
+    R : float
+        Bending stiffness ratio of the column.
+    B : sequence of float, shape (m,)
+        Loads, increasing, above BP1.
+    pairs : int, optional
+        Number of eigenvalue pairs (one of each +-lambda).
+    constants : dict, optional
+        AUTO constants over the driver's defaults.
+    **params
+        T, chi, P, Gamma, LINBC (rod defaults otherwise).
+
+    Returns
+    -------
+    dict
+        ``cells``: a list of m dicts as :func:`omega_B_cell` returns (None where
+        the branch did not reach that B), ``BP1`` (the computed branch point),
+        ``reached`` (the last B of the branch), ``message``.
+
+    Raises
+    ------
+    ValueError
+        An unknown parameter, B not increasing, or B[0] not above BP1.
+    """
     from . import driver
     unknown = sorted(set(params) - set(_ROD_KEYS))
     if unknown:
@@ -158,10 +249,30 @@ def _sweep(fn, tasks, executor, workers, progress, desc):
 
 def chart_omega_B(omega, B, damping=0.05, *, params=None, ntst=16, ncol=6, count=DAMPED_COUNT,
                   executor=None, workers=None, progress=None):
-    """The (omega, B) chart of b1 at R = 1: cell (i, j) at (omega[i], B[j]); cells at or
-    below the first buckling curve B_1(omega) (Appendix B, formula (B)) are masked.
-    ``params``: T, chi, P, Gamma, LINBC (rod defaults otherwise).  ``executor``,
-    ``workers``, ``progress``: as for :func:`coathanger.sweep.sweep`."""
+    """The (omega, B) chart of b1 at R = 1.
+
+    Cell (i, j) is at (omega[i], B[j]); cells at or below the first buckling
+    curve B_1(omega) (Appendix B, formula (B)) are masked.
+
+    Parameters
+    ----------
+    omega : sequence of float, shape (nx,)
+    B : sequence of float, shape (ny,)
+    damping : float, optional
+        Damping gamma.
+    params : dict, optional
+        T, chi, P, Gamma, LINBC (rod defaults otherwise).
+    ntst, ncol, count : int, optional
+        As for :func:`omega_B_cell`.
+    executor, workers, progress
+        As for :func:`coathanger.sweep.sweep`.
+
+    Returns
+    -------
+    dict
+        The chart (see the module's description), with ``buckling``, the
+        curve B_1(omega), and the sweep's timing.
+    """
     params = dict(params or {})
     omega = [float(w) for w in omega]
     B = [float(b) for b in B]
@@ -194,9 +305,37 @@ def chart_omega_B(omega, B, damping=0.05, *, params=None, ntst=16, ncol=6, count
 
 def chart_R_B(R, dB, *, params=None, constants=None, pairs=PAIRS, executor=None, workers=None,
               progress=None):
-    """The (R, B) chart of b1 at omega = gamma = 0: cell (i, j) at (R[i], pi^3 sqrt(R[i]) + dB[j])
-    ((char_coat): BP1 of the straight rod), one task per R (a continuation from BP1).
-    ``params``: T = chi = 0 is required (BP1 is then pi^3 sqrt(R)); P, Gamma, LINBC."""
+    """The (R, B) chart of b1 at omega = gamma = 0.
+
+    Cell (i, j) is at (R[i], pi^3 sqrt(R[i]) + dB[j]) ((char_coat): BP1 of the
+    straight rod), one task per R (a continuation from BP1).
+
+    Parameters
+    ----------
+    R : sequence of float, shape (nx,)
+        Positive stiffness ratios.
+    dB : sequence of float, shape (ny,)
+        Positive, increasing distances above BP1.
+    params : dict, optional
+        P, Gamma, LINBC; T = chi = 0 is required (BP1 is then pi^3 sqrt(R)).
+    constants : dict, optional
+        AUTO constants of the continuations.
+    pairs : int, optional
+        As for :func:`R_B_column`.
+    executor, workers, progress
+        As for :func:`coathanger.sweep.sweep`.
+
+    Returns
+    -------
+    dict
+        The chart (see the module's description), with ``buckling`` and
+        ``BP1_computed`` (one per R).
+
+    Raises
+    ------
+    ValueError
+        T or chi non-zero, dB not positive and increasing, or R not positive.
+    """
     params = dict(params or {})
     if params.get("T", 0.0) or params.get("chi", 0.0):
         raise ValueError("chart_R_B: T and chi must be 0 (the grid is B = pi^3 sqrt(R) + dB)")
@@ -245,9 +384,22 @@ def _local_spacing(values, k):
 
 
 def sign_changes(chart):
-    """Neighbouring computed cells (i, j)-(i+1, j) ("x") and (i, j)-(i, j+1) ("y") of which
-    one is stable and the other not: a list of dicts with the two cells' coordinates
-    ``a``, ``b``, their indices, the direction and the local spacings ``h`` = (hx, hy)."""
+    """Neighbouring computed cells of which one is stable and the other not.
+
+    Pairs (i, j)-(i+1, j) (axis "x") and (i, j)-(i, j+1) (axis "y").
+
+    Parameters
+    ----------
+    chart : dict
+        A chart (:func:`chart_omega_B`, :func:`chart_R_B`).
+
+    Returns
+    -------
+    list of dict
+        One per change: the two cells' coordinates ``a``, ``b``, their indices
+        ``cells``, the ``axis``, the local spacings ``h`` = (hx, hy) and what it
+        ``becomes``.
+    """
     X, Y, U = chart["X"], chart["Y"], chart["unstable"]
     nx, ny = len(X), len(X[0]) if X else 0
     out = []
@@ -297,12 +449,30 @@ def _curve_distance(change, curve):
 
 
 def check_boundary(chart, curves, tol=1.0):
-    """Does every stable/unstable change of the chart lie on one of ``curves`` (dicts with
-    ``x``, ``y`` lists and a ``name``) within ``tol`` local grid spacings?
+    """Does every stable/unstable change of the chart lie on one of ``curves``?
 
-    Returns {"ok", "tol", "worst" (largest distance, in spacings), "changes": every sign
-    change with its nearest curve and distance (0: the curve crosses the segment between
-    the two cells, i.e. the cells bracket it), "unexplained": those farther than tol}."""
+    Parameters
+    ----------
+    chart : dict
+        A chart.
+    curves : iterable of dict
+        Each with ``x``, ``y`` lists (a polyline or a single point) and a ``name``.
+    tol : float, optional
+        Largest distance, in local grid spacings.
+
+    Returns
+    -------
+    dict
+        ``ok``, ``tol``, ``worst`` (largest distance, in spacings), ``changes``
+        (every sign change with its nearest curve and distance; 0: the curve
+        crosses the segment between the two cells, which bracket it),
+        ``unexplained`` (those farther than tol).
+
+    Raises
+    ------
+    ValueError
+        No curves given.
+    """
     curves = list(curves)
     if not curves:
         raise ValueError("check_boundary: no curves given")
@@ -317,8 +487,26 @@ def check_boundary(chart, curves, tol=1.0):
 
 
 def brackets(chart, point, axis):
-    """True if a stable/unstable change along ``axis`` ('x' or 'y') has ``point`` = (x, y)
-    on the segment between its two cells (the neighbouring cells bracket the point)."""
+    """Whether a stable/unstable change along ``axis`` brackets ``point``.
+
+    Parameters
+    ----------
+    chart : dict
+        A chart.
+    point : (float, float)
+        (x, y).
+    axis : {'x', 'y'}
+
+    Returns
+    -------
+    bool
+        True if ``point`` lies on the segment between the two cells of such a change.
+
+    Raises
+    ------
+    ValueError
+        axis not 'x' or 'y'.
+    """
     if axis not in ("x", "y"):
         raise ValueError(f"axis must be 'x' or 'y', got {axis!r}")
     p = np.asarray(point, float)
@@ -332,9 +520,26 @@ def brackets(chart, point, axis):
 
 
 def read_loci(path, kind):
-    """The loci of fig15.json (kind 'omega_B': ``{"gamma", "omega", "B", "ends"}``) or
-    fig20.json (kind 'R_B': ``{"name", "R", "B", "ends"}``) as curves
-    ``{"name", "x", "y", "ends", "gamma"?}``; a clear error naming the file otherwise."""
+    """The loci written by the scenes fig15 / fig20, as curves for :func:`check_boundary`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        fig15.json (kind 'omega_B': loci with ``gamma``, ``omega``, ``B``,
+        ``ends``) or fig20.json (kind 'R_B': ``name``, ``R``, ``B``, ``ends``).
+    kind : {'omega_B', 'R_B'}
+
+    Returns
+    -------
+    list of dict
+        ``name``, ``x``, ``y``, ``ends`` (and ``gamma`` for 'omega_B').
+
+    Raises
+    ------
+    ValueError
+        The file is unreadable, not JSON, or a locus lacks a key or has lists
+        of different lengths; the message names the file.
+    """
     xkey, label = {"omega_B": ("omega", "gamma"), "R_B": ("R", "name")}[kind]
     try:
         with open(path) as f:

@@ -41,23 +41,67 @@ class SceneWarning(UserWarning):
 
 
 class Report:
-    """The warnings of one scene computation (also issued as SceneWarning)."""
+    """The warnings of one scene computation (each also issued as a SceneWarning).
+
+    Parameters
+    ----------
+    scene : str
+        The scene's name, prefixed to each warning issued.
+
+    Attributes
+    ----------
+    warnings : list of str
+        The warnings, in order (the scene writes them into its JSON).
+    """
 
     def __init__(self, scene):
         self.scene = scene
         self.warnings = []
 
     def warn(self, text):
+        """Keep ``text`` and issue it as a :class:`SceneWarning`.
+
+        Parameters
+        ----------
+        text : str
+        """
         self.warnings.append(text)
         warnings.warn(f"{self.scene}: {text}", SceneWarning, stacklevel=3)
 
 
 def exact_params(params):
+    """The parameters of ``params`` the exact formulas take, as floats.
+
+    Parameters
+    ----------
+    params : dict
+
+    Returns
+    -------
+    dict
+        Those of :data:`EXACT_KEYS` present in params.
+    """
     return {k: float(params[k]) for k in EXACT_KEYS if k in params}
 
 
 def validate(params, scene, *, isotropic=False):
-    """Refuse parameters no rod scene can compute (ValueError naming the key)."""
+    """Refuse parameters no rod scene can compute.
+
+    Parameters
+    ----------
+    params : dict
+        The rod's parameters by name.
+    scene : str
+        The scene's name, for the message.
+    isotropic : bool, optional
+        Require R = 1 (scenes drawn over the exact helices).
+
+    Raises
+    ------
+    ValueError
+        A parameter not a finite number, R or Gamma <= 0, P < 0, or R != 1
+        when ``isotropic``; the message names the key.
+    """
     for k, v in params.items():
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise ValueError(f"{scene}: parameter {k} = {v!r} must be a finite number")
@@ -72,10 +116,24 @@ def validate(params, scene, *, isotropic=False):
 
 
 def expected_branch_points(params, B_lo, count):
-    """[(n, B_n)] of the first ``count`` exact branch points with B_n > B_lo, by B.
+    """The first ``count`` exact branch points with B_n > B_lo, by B.
 
-    All integers n are considered (n = 0 only for chi != 0). None when no
-    formula is known (R != 1 with T, omega or chi non-zero).
+    All integers n are considered (n = 0 only for chi != 0).
+
+    Parameters
+    ----------
+    params : dict
+        The rod's parameters by name.
+    B_lo : float
+        Lower bound of the loads.
+    count : int
+        Number of branch points.
+
+    Returns
+    -------
+    list of (int, float) or None
+        (n, B_n) in increasing B; None when no formula is known (R != 1 with T,
+        omega or chi non-zero).
     """
     keep = exact_params(params)
     chi = keep.get("chi", 0.0)
@@ -109,10 +167,23 @@ def expected_branch_points(params, B_lo, count):
 def match_branch_points(found, expected, report):
     """Match computed BP loads to the exact ones.
 
-    Returns one dict per computed BP: n (None if there is no formula), B,
-    B_exact, rel_error. A BP whose nearest exact value is off by more than
-    BP_TOL, two BPs on the same exact value, and exact values without a
-    computed BP are reported.
+    A BP whose nearest exact value is off by more than BP_TOL, two BPs on the
+    same exact value, and exact values without a computed BP are reported.
+
+    Parameters
+    ----------
+    found : sequence of float
+        Computed branch point loads.
+    expected : list of (int, float) or None
+        From :func:`expected_branch_points`.
+    report : Report
+        Where deviations are reported.
+
+    Returns
+    -------
+    list of dict
+        One per computed BP: ``n`` (None if there is no formula), ``B``,
+        ``B_exact``, ``rel_error``.
     """
     found = [float(b) for b in found]
     if expected is None:
@@ -143,7 +214,28 @@ def match_branch_points(found, expected, report):
 
 
 def check_branch_end(branch, name, report, *, B_stop=None, r_stop=None, radius=None):
-    """Report a branch that did not end at its stop (B = B_stop or |r| >= r_stop)."""
+    """Report a branch that did not end at its stop (B = B_stop or |r| >= r_stop).
+
+    Parameters
+    ----------
+    branch : coathanger.results.Branch
+    name : str
+        The branch's name, for the message.
+    report : Report
+        Where deviations are reported.
+    B_stop : float, optional
+        The stop in B; otherwise ``r_stop`` and ``radius``.
+    r_stop : float, optional
+        The stop in |r|.
+    radius : array_like, shape (npoints,), optional
+        r/L along the branch (with ``r_stop``).
+
+    Returns
+    -------
+    dict
+        ``end`` (type of the last point), ``points``, ``B_end``,
+        ``stop_reached``, ``message``.
+    """
     end = branch.ty_names[-1] if len(branch) else ""
     status = getattr(branch, "status", 0)
     message = getattr(branch, "message", "") or ""
@@ -175,7 +267,28 @@ def helix_errors(branch, n, params, name, report, *, tol=HELIX_TOL):
     tangent d3(0) (well conditioned also near theta = 0); the exact helix of
     branch n with that theta (the closer of the two pitchfork halves) gives
     B(theta) and the state u(0), and for the labelled solutions the whole
-    profile u(s). Returns the largest errors; reports those above ``tol``.
+    profile u(s).
+
+    Parameters
+    ----------
+    branch : coathanger.results.Branch
+        A helical branch of the rod.
+    n : int
+        Its branch number.
+    params : dict
+        The rod's parameters by name.
+    name : str
+        The branch's name, for the message.
+    report : Report
+        Where deviations are reported.
+    tol : float, optional
+        Largest error not reported.
+
+    Returns
+    -------
+    dict
+        ``max_state_error_s0`` (scaled by max(1, max|u|)), ``max_B_error_rel``,
+        ``max_profile_error``, ``profiles_checked``.
     """
     keep = exact_params(params)
     st_err, B_err, prof_err = 0.0, 0.0, 0.0
@@ -214,9 +327,25 @@ def helix_errors(branch, n, params, name, report, *, tol=HELIX_TOL):
 def checked_straight_branch(params, constants, nbp, report):
     """The straight branch up to its nbp-th branch point, each BP matched to its n.
 
-    Returns (StraightBranch, matches) with one dict per computed BP (n, B,
-    B_exact, rel_error). Without a formula the BPs are numbered 1, 2, ... in
-    order of B (reported as unchecked).
+    Without a formula the BPs are numbered 1, 2, ... in order of B (reported
+    as unchecked).
+
+    Parameters
+    ----------
+    params : dict
+        The rod's parameters by name.
+    constants : dict
+        AUTO constants (see :func:`coathanger.rod.driver.straight_branch`).
+    nbp : int
+        Number of branch points.
+    report : Report
+        Where deviations are reported.
+
+    Returns
+    -------
+    straight : coathanger.rod.driver.StraightBranch
+    matches : list of dict
+        One per computed BP (``n``, ``B``, ``B_exact``, ``rel_error``).
     """
     from . import driver
     expected = expected_branch_points(params, params.get("B", 0.0), nbp)
@@ -233,7 +362,19 @@ def checked_straight_branch(params, constants, nbp, report):
 
 
 def refuse_twist(params, scene):
-    """Scenes drawn for parallel supports: chi /= 0 is fig04's."""
+    """Refuse twisted supports in a scene drawn for parallel ones (chi = 0).
+
+    Parameters
+    ----------
+    params : dict
+    scene : str
+        The scene's name, for the message.
+
+    Raises
+    ------
+    ValueError
+        chi != 0 (twisted supports are fig04's).
+    """
     if params.get("chi", 0.0) != 0.0:
         raise ValueError(f"{scene} is drawn for parallel supports (chi = 0); twisted supports "
                          f"(chi = {params['chi']}) are computed by fig04")

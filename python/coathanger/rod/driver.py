@@ -42,18 +42,55 @@ EXACT_KEYS = ("T", "omega", "chi", "P", "R", "Gamma")
 
 
 def radius(branch) -> np.ndarray:
-    """Helix radius r/L at every point: the distance of x(0) from the e3 axis,
-    signed by y(0) (a centred helix starts at x = 0, y = r)."""
+    """Helix radius r/L at every point of a branch.
+
+    The distance of x(0) from the e3 axis, signed by y(0) (a centred helix
+    starts at x = 0, y = r).
+
+    Parameters
+    ----------
+    branch : coathanger.results.Branch
+        A branch of the rod (its ``u0``, shape (npoints, 18)).
+
+    Returns
+    -------
+    ndarray, shape (npoints,)
+    """
     x0, y0 = branch.u0[:, 0], branch.u0[:, 1]
     return np.sign(y0) * np.hypot(x0, y0)
 
 
 def solution_radius(sol) -> float:
+    """Helix radius r/L of one solution, as :func:`radius` reads it.
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        A solution of the rod (its ``u``, shape (nnodes, 18)).
+
+    Returns
+    -------
+    float
+    """
     return float(np.sign(sol.u[0, 1]) * np.hypot(sol.u[0, 0], sol.u[0, 1]))
 
 
 def end_conditions(params):
-    """(problem, ENDBC on the straight rod, ENDBC on the helices); ENDBC None for rod_int."""
+    """The problem and the 18th boundary condition for these parameters.
+
+    Parameters
+    ----------
+    params : dict
+        The rod's parameters by name (B, T, omega, chi, P, R, Gamma); missing
+        ones take the model's defaults.
+
+    Returns
+    -------
+    problem : {'rod', 'rod_int'}
+    endbc_straight, endbc_helix : float or None
+        ENDBC on the straight rod and on the helices; None for ``rod_int``
+        (which has no ENDBC).
+    """
     if params.get("chi", 0.0) != 0.0:
         return "rod", float(rod_model.ENDBC_SLIDE), float(rod_model.ENDBC_SLIDE)
     if params.get("omega", 0.0) != 0.0:
@@ -62,7 +99,18 @@ def end_conditions(params):
 
 
 def problem_for(params) -> str:
-    """'rod' unless whirl without twist needs 'rod_int' (see :func:`end_conditions`)."""
+    """'rod' unless whirl without twist needs 'rod_int' (see :func:`end_conditions`).
+
+    Parameters
+    ----------
+    params : dict
+        The rod's parameters by name (B, T, omega, chi, P, R, Gamma); missing
+        ones take the model's defaults.
+
+    Returns
+    -------
+    str
+    """
     return end_conditions(params)[0]
 
 
@@ -75,12 +123,47 @@ def _par(params, **extra):
 
 @dataclass
 class StraightBranch:
+    """The straight rod continued in B, with its branch points.
+
+    Attributes
+    ----------
+    diagram : coathanger.results.BifurcationDiagram
+        The run.
+    branch_points : list of coathanger.results.Solution
+        The located branch points, in order along the branch.
+    """
     diagram: object
     branch_points: list = field(default_factory=list)   # Solution objects, in order
 
 
 def straight_branch(params, constants=None, *, B_max=None, nbp=6, problem=None) -> StraightBranch:
-    """Continue the straight rod in B from params['B'] and locate nbp branch points."""
+    """Continue the straight rod in B from params['B'] and locate nbp branch points.
+
+    Parameters
+    ----------
+    params : dict
+        The rod's parameters by name (B, T, omega, chi, P, R, Gamma); missing
+        ones take the model's defaults.
+    constants : dict, optional
+        AUTO constants over :data:`DEFAULT_CONSTANTS` (``DSMAX_STRAIGHT``: the
+        largest step on this branch).
+    B_max : float, optional
+        Upper bound of B; by default a little beyond the exact (nbp+1)-th
+        branch point.
+    nbp : int, optional
+        Number of branch points: the run stops at the nbp-th.
+    problem : str, optional
+        The problem; by default :func:`problem_for` of params.
+
+    Returns
+    -------
+    StraightBranch
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        No point was computed.
+    """
     constants = {**DEFAULT_CONSTANTS, **(constants or {})}
     default_problem, endbc, _ = end_conditions(params)
     problem = problem or default_problem
@@ -112,10 +195,39 @@ def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=N
     of a few steps, joined into one branch that ends (EP) at the first point
     past r_stop.
 
-    Returns the diagram of the centred part (the short pinned run that leaves
-    the straight rod is not a centred helix and is left out); for the pinned
-    start (chi = omega = 0) its first point, the first centred helix, is
-    ``d.start_solution``."""
+    Parameters
+    ----------
+    bp : coathanger.results.Solution
+        The branch point on the straight rod.
+    n : int
+        Branch number.
+    B_stop, r_stop : float, optional
+        The stop: exactly one of them.
+    constants : dict, optional
+        AUTO constants over :data:`DEFAULT_CONSTANTS`; DS and NMX are those of
+        the branch itself.
+    problem : str, optional
+        The problem; by default that of ``bp``.
+    direction : {1, -1}, optional
+        Side of the pitchfork taken when leaving a pinned straight rod.
+    nmx : int, optional
+        Largest number of points.
+
+    Returns
+    -------
+    coathanger.results.BifurcationDiagram
+        The centred part (the short pinned run that leaves the straight rod is
+        not a centred helix and is left out); for the pinned start
+        (chi = omega = 0) its first point, the first centred helix, is
+        ``d.start_solution``.
+
+    Raises
+    ------
+    ValueError
+        Neither or both of B_stop and r_stop given.
+    coathanger.runner.RunError
+        Leaving the branch point or centring the helix failed.
+    """
     if (B_stop is None) == (r_stop is None):
         raise ValueError("helical_branch: give exactly one of B_stop and r_stop")
     constants = {**DEFAULT_CONSTANTS, **(constants or {})}
@@ -234,6 +346,20 @@ def _check(diagram, what):
 
 
 def stop_for_radius(n, fraction=0.99, **params) -> float:
-    """B at which the exact helix of branch n reaches r = fraction/|n pi + chi|."""
+    """B at which the exact helix of branch n reaches r = fraction/|n pi + chi|.
+
+    Parameters
+    ----------
+    n : int
+        Branch number.
+    fraction : float, optional
+        sin(theta) at the stop, in [0, 1).
+    **params
+        The rod's parameters (those :func:`coathanger.rod.exact.helix_B` takes are used).
+
+    Returns
+    -------
+    float
+    """
     keep = {k: v for k, v in params.items() if k in EXACT_KEYS}
     return float(exact.helix_B(n, math.asin(fraction), **keep))

@@ -79,8 +79,33 @@ def branch_point(n, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_D
       with the sliding end condition F(1).e2 = 0 (or, for chi = 0, any centring
       condition regular on the straight rod) -- see docs/rod-exact.md.
 
-    For R != 1 with any of T, omega, chi non-zero no formula is known and a
-    ValueError is raised.
+    Parameters
+    ----------
+    n : int
+        Branch number.
+    T : float, optional
+        End tension (dimensionless).
+    omega : float, optional
+        Whirling speed.
+    chi : float, optional
+        Rotation of the supports (twist); 0 for untwisted supports.
+    P : float, optional
+        Rotary inertia parameter (default the model's).
+    R : float, optional
+        Bending stiffness ratio; the exact helices need R = 1.
+    Gamma : float, optional
+        Torsional stiffness parameter (default the model's).
+
+    Returns
+    -------
+    float
+        The load B_n.
+
+    Raises
+    ------
+    ValueError
+        n not an integer, n = 0 with chi = 0, Omega = 0, or R != 1 with any of
+        T, omega, chi non-zero (no formula is known).
     """
     n = _check_n(n, chi)
     if R != 1.0:
@@ -106,10 +131,39 @@ def _coefficients(n, T, omega, chi, P, Gamma):
 
 
 def helix_B(n, theta, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT):
-    """Load B(theta) on helical branch n (vectorised in theta), from (equil_eq).
+    """Load B(theta) on helical branch n, from (equil_eq).
 
     ``B = (1-Gamma) Omega^3 + (Gamma n pi Omega^2 + T Omega)/cos(theta)
-    - omega^2/Omega + P omega^2 Omega``, Omega = n pi + chi.  R must be 1.
+    - omega^2/Omega + P omega^2 Omega``, Omega = n pi + chi.
+
+    Parameters
+    ----------
+    n : int
+        Branch number.
+    theta : float or array_like, shape (m,)
+        Helix angle(s).
+    T : float, optional
+        End tension (dimensionless).
+    omega : float, optional
+        Whirling speed.
+    chi : float, optional
+        Rotation of the supports (twist); 0 for untwisted supports.
+    P : float, optional
+        Rotary inertia parameter (default the model's).
+    R : float, optional
+        Bending stiffness ratio; the exact helices need R = 1.
+    Gamma : float, optional
+        Torsional stiffness parameter (default the model's).
+
+    Returns
+    -------
+    float or ndarray, shape (m,)
+        B at each theta.
+
+    Raises
+    ------
+    ValueError
+        R != 1, or n invalid (see :func:`branch_point`).
     """
     _require_isotropic(R)
     n = _check_n(n, chi)
@@ -154,8 +208,11 @@ def _frame(theta, psi, phi):
 class Helix:
     """Exact helical solution on branch n (isotropic rod R = 1).
 
-    Attributes (dimensionless)
-    --------------------------
+    All quantities are dimensionless. Made by :func:`helix`, :func:`helix_at_B`
+    or :func:`helix_at_curvature`.
+
+    Attributes
+    ----------
     n, theta, T, omega, chi, P, R, Gamma, sign : the inputs (sign = +1: phi(0) = 0,
         sign = -1: phi(0) = pi; the two halves of the pitchfork)
     Omega : psi' = n pi + chi (right-handed for Omega > 0)
@@ -195,15 +252,47 @@ class Helix:
 
     # -- profiles ---------------------------------------------------------
     def angles(self, s):
+        """Euler angles psi(s) = psi0 + Omega s and phi(s) = phi0 + nu s.
+
+        Parameters
+        ----------
+        s : float or array_like, shape (m,)
+            Arclength(s) in [0, 1].
+
+        Returns
+        -------
+        psi, phi : float or ndarray, shape (m,)
+        """
         s = np.asarray(s, dtype=float)
         return self.psi0 + self.Omega * s, self.phi0 + self.nu * s
 
     def state(self, s):
-        """Full 18-component solution u(s), shape (18, len(s))."""
+        """Full 18-component solution u(s).
+
+        Parameters
+        ----------
+        s : float or array_like, shape (m,)
+            Arclength(s) in [0, 1].
+
+        Returns
+        -------
+        ndarray, shape (18, m)
+            ``x, y, z, F1, F2, F3, M1, M2, M3, d11, ..., d33`` at each s.
+        """
         return self._eval(s)[0]
 
     def derivative(self, s):
-        """Analytic derivative u'(s) of :meth:`state`, shape (18, len(s))."""
+        """Analytic derivative u'(s) of :meth:`state`.
+
+        Parameters
+        ----------
+        s : float or array_like, shape (m,)
+            Arclength(s) in [0, 1].
+
+        Returns
+        -------
+        ndarray, shape (18, m)
+        """
         return self._eval(s)[1]
 
     def _eval(self, s):
@@ -233,7 +322,17 @@ class Helix:
         return u, du
 
     def curvature_components(self, s):
-        """(kappa1, kappa2, kappa3)(s) from (curvs)."""
+        """Curvatures (kappa1, kappa2, kappa3)(s) from (curvs).
+
+        Parameters
+        ----------
+        s : float or array_like, shape (m,)
+            Arclength(s) in [0, 1].
+
+        Returns
+        -------
+        kappa1, kappa2, kappa3 : ndarray, shape (m,)
+        """
         psi, phi = self.angles(s)
         st = math.sin(self.theta)
         return (self.Omega * st * np.cos(phi), -self.Omega * st * np.sin(phi),
@@ -243,8 +342,36 @@ class Helix:
 def helix(n, theta, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT, sign=+1):
     """Exact helix on branch n with helix angle theta (d3.e3 = cos theta), R = 1.
 
-    theta in [0, pi/2); theta = 0 is the (twisted, for chi != 0) straight rod at
-    the branch point.  ``sign = +1`` picks phi(0) = 0, ``sign = -1`` phi(0) = pi.
+    Parameters
+    ----------
+    n : int
+        Branch number.
+    theta : float
+        Helix angle in [0, pi/2); theta = 0 is the (twisted, for chi != 0)
+        straight rod at the branch point.
+    T : float, optional
+        End tension (dimensionless).
+    omega : float, optional
+        Whirling speed.
+    chi : float, optional
+        Rotation of the supports (twist); 0 for untwisted supports.
+    P : float, optional
+        Rotary inertia parameter (default the model's).
+    R : float, optional
+        Bending stiffness ratio; the exact helices need R = 1.
+    Gamma : float, optional
+        Torsional stiffness parameter (default the model's).
+    sign : {+1, -1}, optional
+        +1 for phi(0) = 0, -1 for phi(0) = pi (the two halves of the pitchfork).
+
+    Returns
+    -------
+    Helix
+
+    Raises
+    ------
+    ValueError
+        theta outside [0, pi/2), sign not +-1, R != 1, or n invalid.
     """
     _require_isotropic(R)
     n = _check_n(n, chi)
@@ -277,8 +404,38 @@ def helix_at_B(n, B, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_
     """Helix on branch n at load B (closed-form inversion of B(theta)).
 
     B(theta) = a + b/cos(theta), so cos(theta) = b/(B - a), which must lie in
-    (0, 1]; otherwise B is on the straight-rod side of the branch point
-    (B < B_n when b > 0) and a ValueError is raised.
+    (0, 1].
+
+    Parameters
+    ----------
+    n : int
+        Branch number.
+    B : float
+        Load (magnetic field strength, dimensionless).
+    T : float, optional
+        End tension (dimensionless).
+    omega : float, optional
+        Whirling speed.
+    chi : float, optional
+        Rotation of the supports (twist); 0 for untwisted supports.
+    P : float, optional
+        Rotary inertia parameter (default the model's).
+    R : float, optional
+        Bending stiffness ratio; the exact helices need R = 1.
+    Gamma : float, optional
+        Torsional stiffness parameter (default the model's).
+    sign : {+1, -1}, optional
+        +1 for phi(0) = 0, -1 for phi(0) = pi (the two halves of the pitchfork).
+
+    Returns
+    -------
+    Helix
+
+    Raises
+    ------
+    ValueError
+        B on the straight-rod side of the branch point (B < B_n when b > 0), a
+        degenerate branch (b = 0), R != 1, or n invalid.
     """
     _require_isotropic(R)
     n = _check_n(n, chi)
@@ -299,7 +456,34 @@ def helix_at_B(n, B, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_
 def radius(n, B, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT):
     """Dimensionless helix radius r/L = sin(theta)/Omega on branch n at load B.
 
-    Raises ValueError below (on the straight side of) the branch point.
+    Parameters
+    ----------
+    n : int
+        Branch number.
+    B : float
+        Load.
+    T : float, optional
+        End tension (dimensionless).
+    omega : float, optional
+        Whirling speed.
+    chi : float, optional
+        Rotation of the supports (twist); 0 for untwisted supports.
+    P : float, optional
+        Rotary inertia parameter (default the model's).
+    R : float, optional
+        Bending stiffness ratio; the exact helices need R = 1.
+    Gamma : float, optional
+        Torsional stiffness parameter (default the model's).
+
+    Returns
+    -------
+    float
+        r/L, signed by the handedness of the helix.
+
+    Raises
+    ------
+    ValueError
+        B on the straight side of the branch point (see :func:`helix_at_B`).
     """
     return helix_at_B(n, B, T, omega, chi, P, R, Gamma).r
 
@@ -308,7 +492,35 @@ def helix_at_curvature(n, kappa, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0,
                        Gamma=GAMMA_DEFAULT, sign=+1):
     """Helix on branch n with total curvature kappa = |Omega| sin(theta) (Fig. 5).
 
-    For chi = 0: kappa = n pi sin(theta), so kappa < n pi is required.
+    Parameters
+    ----------
+    n : int
+        Branch number.
+    kappa : float
+        Total curvature, in [0, |n pi + chi|).
+    T : float, optional
+        End tension (dimensionless).
+    omega : float, optional
+        Whirling speed.
+    chi : float, optional
+        Rotation of the supports (twist); 0 for untwisted supports.
+    P : float, optional
+        Rotary inertia parameter (default the model's).
+    R : float, optional
+        Bending stiffness ratio; the exact helices need R = 1.
+    Gamma : float, optional
+        Torsional stiffness parameter (default the model's).
+    sign : {+1, -1}, optional
+        +1 for phi(0) = 0, -1 for phi(0) = pi (the two halves of the pitchfork).
+
+    Returns
+    -------
+    Helix
+
+    Raises
+    ------
+    ValueError
+        kappa outside [0, |n pi + chi|), R != 1, or n invalid.
     """
     _require_isotropic(R)
     n = _check_n(n, chi)
@@ -324,13 +536,36 @@ def helix_at_curvature(n, kappa, T=0.0, omega=0.0, chi=0.0, P=P_DEFAULT, R=1.0,
 # ---------------------------------------------------------------------------
 
 def straight_state(s, T=0.0, chi=0.0, omega=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA_DEFAULT, B=0.0):
-    """Straight (twisted for chi != 0) rod, shape (18, len(s)); a solution for every B, omega.
+    """Straight (twisted for chi != 0) rod: a solution for every B and omega.
 
     x = y = 0, z = s, F = +T e3 (director components (0, 0, T)),
     M = (0, 0, Gamma (1+R)/2 chi) i.e. twist k3 = +chi, and directors
     d1 = (cos a, sin a, 0), d2 = (-sin a, cos a, 0), d3 = e3 with a = chi (s - 1),
     so that d2(0) = v0 = (sin chi, cos chi, 0) and d_i(1) = e_i.
-    (omega, P, B are accepted for a uniform signature; they do not change it.)
+
+    Parameters
+    ----------
+    s : float or array_like, shape (m,)
+        Arclength(s) in [0, 1].
+    T : float, optional
+        End tension (dimensionless).
+    omega : float, optional
+        Whirling speed.
+    chi : float, optional
+        Rotation of the supports (twist); 0 for untwisted supports.
+    P : float, optional
+        Rotary inertia parameter (default the model's).
+    R : float, optional
+        Bending stiffness ratio; the exact helices need R = 1.
+    Gamma : float, optional
+        Torsional stiffness parameter (default the model's).
+    B : float, optional
+        Accepted, like omega and P, for a signature uniform with the helices;
+        they do not change the straight rod.
+
+    Returns
+    -------
+    ndarray, shape (18, m)
     """
     s = np.atleast_1d(np.asarray(s, dtype=float))
     zero = np.zeros_like(s)
@@ -352,13 +587,43 @@ def straight_state(s, T=0.0, chi=0.0, omega=0.0, P=P_DEFAULT, R=1.0, Gamma=GAMMA
 # ---------------------------------------------------------------------------
 
 def x_bending_frequencies(nmax, P=P_DEFAULT, R=1.0):
-    """mu_n = n^2 pi^2 / sqrt(n^2 pi^2 P + 1/R), n = 1..nmax (sin a = 0)."""
+    """Frequencies of x-bending of the straight rod (Section 5.2, sin a = 0).
+
+    mu_n = n^2 pi^2 / sqrt(n^2 pi^2 P + 1/R), n = 1..nmax.
+
+    Parameters
+    ----------
+    nmax : int
+        Number of frequencies.
+    P : float, optional
+        Rotary inertia parameter.
+    R : float, optional
+        Bending stiffness ratio.
+
+    Returns
+    -------
+    ndarray, shape (nmax,)
+    """
     n = np.arange(1, int(nmax) + 1)
     return (n * PI) ** 2 / np.sqrt((n * PI) ** 2 * P + 1.0 / R)
 
 
 def torsion_frequencies(nmax, P=P_DEFAULT, Gamma=GAMMA_DEFAULT):
-    """mu_n = n pi sqrt(Gamma/(2P)), n = 1..nmax (independent of R)."""
+    """Torsional frequencies of the straight rod, mu_n = n pi sqrt(Gamma/(2P)).
+
+    Parameters
+    ----------
+    nmax : int
+        Number of frequencies (n = 1..nmax); they do not depend on R.
+    P : float, optional
+        Rotary inertia parameter.
+    Gamma : float, optional
+        Torsional stiffness parameter.
+
+    Returns
+    -------
+    ndarray, shape (nmax,)
+    """
     n = np.arange(1, int(nmax) + 1)
     return n * PI * math.sqrt(Gamma / (2.0 * P))
 
@@ -373,9 +638,21 @@ def _alpha_beta(mu, P):
 
 
 def y_bending_characteristic(mu, P=P_DEFAULT):
-    """(beta cos alpha sinh beta + alpha sin alpha cosh beta) / cosh beta.
+    """Characteristic function of y-bending, divided by cosh(beta) > 0.
 
-    Divided by cosh(beta) > 0 (same roots, no overflow).
+    (beta cos alpha sinh beta + alpha sin alpha cosh beta) / cosh beta: the same
+    roots, without overflow.
+
+    Parameters
+    ----------
+    mu : float
+        Frequency (lambda = i mu).
+    P : float, optional
+        Rotary inertia parameter.
+
+    Returns
+    -------
+    float
     """
     alpha, beta = _alpha_beta(mu, P)
     return beta * math.cos(alpha) * math.tanh(beta) + alpha * math.sin(alpha)
@@ -387,6 +664,23 @@ def y_bending_frequencies(nmax, P=P_DEFAULT):
     alpha, beta are the paper's functions of mu and P.  Brackets come from a
     scan uniform in alpha (step pi/16; mu(alpha) = alpha^2/sqrt(1 + P alpha^2) is
     increasing, and alpha beta = mu), each root then by brentq in mu.
+
+    Parameters
+    ----------
+    nmax : int
+        Number of roots.
+    P : float, optional
+        Rotary inertia parameter.
+
+    Returns
+    -------
+    ndarray, shape (nmax,)
+        The roots, increasing.
+
+    Raises
+    ------
+    RuntimeError
+        The scan passed alpha = 1e6 without finding nmax roots.
     """
     from scipy.optimize import brentq   # here: ~1 s of start-up, and the build's problem generator has no scipy
     nmax = int(nmax)

@@ -46,9 +46,19 @@ R_PAPER = 0.55
 
 @dataclass(frozen=True)
 class Seed:
-    """Where a HH point at R = 0.55 is approached from: a load on b1 beside it,
-    the eigenvalue expected there, which way B goes to the collision, and the
-    locus it belongs to (H_ij: the i-th and j-th eigenvalue along the axis)."""
+    """Where a HH point at R = 0.55 is approached from.
+
+    Attributes
+    ----------
+    name : str
+        The locus it belongs to (H_ij: the i-th and j-th eigenvalue along the axis).
+    B : float
+        A load on b1 beside the HH point.
+    lam_i : float
+        The eigenvalue (imaginary part) expected there.
+    direction : {+1, -1}
+        Which way B goes to the collision.
+    """
     name: str
     B: float
     lam_i: float
@@ -66,18 +76,57 @@ LOCUS_CONSTANTS = {"ILP": 0, "ISP": 0, "STOP": [], "NMX": 600, "NPR": 1, "DS": 0
 
 
 def pitchfork_B(R, n=1):
-    """B = (n pi)^3 sqrt(R): the n-th pitchfork of the straight rod (char_coat)."""
+    """B = (n pi)^3 sqrt(R): the n-th pitchfork of the straight rod (char_coat).
+
+    Parameters
+    ----------
+    R : float or array_like, shape (m,)
+        Stiffness ratio(s).
+    n : int, optional
+        Branch number.
+
+    Returns
+    -------
+    float or ndarray, shape (m,)
+    """
     return (n * math.pi) ** 3 * np.sqrt(R)
 
 
 def amplitude(sol) -> float:
-    """b1's size: max |x| + max |y| of the base part (0 on the straight rod)."""
+    """b1's size: max |x| + max |y| of the base part (0 on the straight rod).
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        A solution of ``rod`` or of an eigen system over it.
+
+    Returns
+    -------
+    float
+    """
     u = np.asarray(sol.u, float)
     return float(np.max(np.abs(u[:, 0])) + np.max(np.abs(u[:, 1])))
 
 
 def b1_solutions(R, Bs, constants=None):
-    """b1 at R (from BP1, the centring statics) at the loads Bs (UZ points)."""
+    """b1 at R (from BP1, the centring statics) at the given loads (UZ points).
+
+    Parameters
+    ----------
+    R : float
+        Stiffness ratio.
+    Bs : sequence of float
+        Loads above BP1.
+    constants : dict, optional
+        AUTO constants over the driver's defaults.
+
+    Returns
+    -------
+    B1 : float
+        The computed branch point BP1.
+    solutions : list of coathanger.results.Solution
+        b1 at each load, in the order of Bs.
+    """
     params = {**driver.DEFAULT_PARAMS, "R": R}
     consts = {**driver.DEFAULT_CONSTANTS, **(constants or {})}
     bp, B1 = stability.helical_start(1, params, consts)
@@ -102,16 +151,50 @@ def _check_system(system):
 
 
 def to_quadratic(sol):
-    """A rod_eig30 solution as one of rod_eig30q (v_i scaled to int v_i.v_i ds = 1)."""
+    """A rod_eig30 solution as one of rod_eig30q (v_i scaled to int v_i.v_i ds = 1).
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        A solution of rod_eig30.
+
+    Returns
+    -------
+    coathanger.results.Solution
+    """
     from ..symbolic.eigensystem import quadratic_start
     return quadratic_start(sol, N_ROD, N_EIGEN)
 
 
 def hh_point(h, base, seed: Seed, B_min, system=QUADRATIC):
-    """The LP in B (lam_i free) of the eigen system ``system`` reached from the
-    b1 solution ``base`` at seed.B: the HH point. The eigenfunction comes from
-    the homotopy (rod_eig30), rescaled for rod_eig30q (:func:`to_quadratic`).
-    Returns (LP solution, seconds)."""
+    """The HH point: the LP in B (lam_i free) reached from b1 at seed.B.
+
+    The eigenfunction comes from the homotopy (rod_eig30), rescaled for
+    rod_eig30q (:func:`to_quadratic`).
+
+    Parameters
+    ----------
+    h : coathanger.stability.homotopy.EigenHomotopy
+        The rod's homotopy.
+    base : coathanger.results.Solution
+        b1 at seed.B.
+    seed : Seed
+    B_min : float
+        Lower bound of B of the run (above BP1).
+    system : {'rod_eig30', 'rod_eig30q'}, optional
+        The eigen system (:data:`LINEAR`, :data:`QUADRATIC`).
+
+    Returns
+    -------
+    lp : coathanger.results.Solution
+        The fold.
+    seconds : float
+
+    Raises
+    ------
+    RuntimeError
+        No eigenvalue near the seed's, or no fold in B.
+    """
     _check_system(system)
     t0 = time.perf_counter()
     slot = h.slots["lam_i"] - 1
@@ -131,7 +214,21 @@ def hh_point(h, base, seed: Seed, B_min, system=QUADRATIC):
 
 
 def locus(lp, ds, **constants):
-    """The fold ``lp`` continued in (B, R) (lam_i free), one way (sign of ds)."""
+    """The fold ``lp`` continued in (B, R) (lam_i free), one way.
+
+    Parameters
+    ----------
+    lp : coathanger.results.Solution
+        A fold of an eigen system (:func:`hh_point`).
+    ds : float
+        First step; its sign is the direction.
+    **constants
+        AUTO constants over :data:`LOCUS_CONSTANTS`.
+
+    Returns
+    -------
+    coathanger.results.BifurcationDiagram
+    """
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return run(lp, ISW=2, ICP=["B", "R"], **{**LOCUS_CONSTANTS, "DS": ds, **constants})
@@ -139,10 +236,31 @@ def locus(lp, ds, **constants):
 
 @dataclass
 class Locus:
-    """One HH locus: its points (R, B, lam_i, b1's amplitude), its ends on the
-    pitchfork (``ends``; their fits in ``end_details``), its other ends
-    (``stops``: the origin, or a stop where rod_eig30's measure crosses 0),
-    the HH points at the start R it passes, and the run statistics."""
+    """One HH locus in (R, B).
+
+    Attributes
+    ----------
+    name : str
+        H_ij.
+    R, B, lam_i, amplitude : list of float
+        The points, in order along the locus (amplitude: b1's, :func:`amplitude`).
+    ends : list of [float, float]
+        (R, B) of its ends on the pitchfork.
+    end_details : list of dict
+        Their fits (:func:`half_locus`).
+    stops : list of dict
+        Its other ends: the origin, or a stop where rod_eig30's measure crosses 0.
+    seeds : list of [float, float]
+        (R, B) of the HH points at the start R it passes.
+    crossings : list of [float, float, float]
+        (R, B, lam_i) where it crosses the start R.
+    points : int
+        Continuation steps taken.
+    seconds : float
+        Time taken by the engine.
+    solutions : list of coathanger.results.Solution
+        The engine's solutions, in order.
+    """
     name: str
     R: list = field(default_factory=list)
     B: list = field(default_factory=list)
@@ -158,6 +276,13 @@ class Locus:
     solutions: list = field(default_factory=list)
 
     def as_json(self):
+        """The locus as plain lists and numbers (without the solutions).
+
+        Returns
+        -------
+        dict
+            The attributes but ``solutions``, and ``seconds_per_point``.
+        """
         return {"name": self.name, "R": self.R, "B": self.B, "lam_i": self.lam_i,
                 "amplitude": self.amplitude, "ends": self.ends, "end_details": self.end_details,
                 "stops": self.stops, "seeds": self.seeds, "crossings": self.crossings, "points": self.points, "seconds": self.seconds,
@@ -222,11 +347,34 @@ def half_locus(lp, ds, R_marks=(), system=LINEAR, **constants):
     functional: where the colliding eigenfunction's measure crosses 0 the fold
     system (nu_i fixed) has no solution and the run is stopped there (below
     MEASURE_FLOOR after a rescaling): end dict with kind "measure_zero", not
-    an end of the locus. ``system``: the eigen system of ``lp``
-    (rod_eig30q's measure int v_i.v_i ds has no zero: no such stop).
+    an end of the locus (rod_eig30q's measure int v_i.v_i ds has no zero: no
+    such stop).
 
-    Returns (solutions in order, end dict (kind "pitchfork", "origin",
-    "lam_i_zero_off_pitchfork" or "measure_zero") or None, points, seconds)."""
+    Parameters
+    ----------
+    lp : coathanger.results.Solution
+        A fold of the eigen system ``system``.
+    ds : float
+        First step; its sign is the direction.
+    R_marks : sequence of float, optional
+        R values with UZ points.
+    system : {'rod_eig30', 'rod_eig30q'}, optional
+        The eigen system of ``lp``.
+    **constants
+        AUTO constants over :data:`LOCUS_CONSTANTS`.
+
+    Returns
+    -------
+    solutions : list of coathanger.results.Solution
+        In order along the locus.
+    end : dict or None
+        The end: kind "pitchfork", "origin", "lam_i_zero_off_pitchfork" or
+        "measure_zero", with its (R, B) and the fit's details.
+    points : int
+        Continuation steps taken.
+    seconds : float
+        Time taken by the engine.
+    """
     sols, points, seconds = [], 0, 0.0
     start, kw = lp, {"ISW": 2, "ICP": ["B", "R"], "DS": ds}
     for _ in range(MAX_PIECES):
@@ -351,16 +499,29 @@ APPROACH_DSMAX, APPROACH_NMX = 0.1, 40
 
 
 def amplitude_end(sols):
-    """The end on the pitchfork of a half locus whose pair stays at a finite
-    frequency (H56): there b1 meets the straight rod (a BP of the base
-    problem, where the fold system is singular: the small steps only crawl
-    up to it). Near it the HH occurs at b1's amplitude eps ~ |R - R_end|:
-    R, B, lam_i are smooth in the amplitude (B - pi^3 sqrt(R) ~ eps^2: the
-    locus touches the pitchfork), so each is the least-squares polynomial
-    (degree <= 4) in the amplitude through the points below FIT_AMPLITUDE
-    (thinned to 1 % spacing), at 0; the fit one degree lower gives the
-    error estimate. Kind "pitchfork"; whether it lies on B = pi^3 sqrt(R) is
-    the check."""
+    """The end on the pitchfork of a half locus whose pair stays at a finite frequency (H56).
+
+    There b1 meets the straight rod (a BP of the base problem, where the fold
+    system is singular: the small steps only crawl up to it). Near it the HH
+    occurs at b1's amplitude eps ~ |R - R_end|: R, B, lam_i are smooth in the
+    amplitude (B - pi^3 sqrt(R) ~ eps^2: the locus touches the pitchfork), so
+    each is the least-squares polynomial (degree <= 4) in the amplitude
+    through the points below FIT_AMPLITUDE (thinned to 1 % spacing), at 0; the
+    fit one degree lower gives the error estimate. Whether it lies on
+    B = pi^3 sqrt(R) is the check.
+
+    Parameters
+    ----------
+    sols : list of coathanger.results.Solution
+        The half locus up to its end.
+
+    Returns
+    -------
+    dict or None
+        Kind "pitchfork", ``R``, ``B``, ``lam_i`` and their ``*_error``,
+        ``points_fitted``, ``amplitude_range``; None with fewer than 4 points
+        to fit.
+    """
     kept = []
     for x in sorted((x for x in sols if amplitude(x) < FIT_AMPLITUDE), key=amplitude):
         if not kept or amplitude(x) > 1.01 * amplitude(kept[-1]):
@@ -380,10 +541,24 @@ def amplitude_end(sols):
 
 
 def origin_limits(pins):
-    """At an end with R -> 0 (H12's second): B / (pi^3 sqrt R), lam_i / sqrt R and
-    b1's amplitude * sqrt R at the pins (lam_i fixed), each extrapolated to
-    R = 0 by the polynomial (degree 2) in R through them: the locus runs into
-    (R, B) = (0, 0) along B ~ c pi^3 sqrt(R) (c != 1: not on the pitchfork)."""
+    """The limits at an end with R -> 0 (H12's second).
+
+    B / (pi^3 sqrt R), lam_i / sqrt R and b1's amplitude * sqrt R at the pins
+    (lam_i fixed), each extrapolated to R = 0 by the polynomial (degree 2) in
+    R through them: the locus runs into (R, B) = (0, 0) along
+    B ~ c pi^3 sqrt(R) (c != 1: not on the pitchfork).
+
+    Parameters
+    ----------
+    pins : list of (float, float, float, float)
+        (lam_i, R, B, amplitude) of the pinned points, at least 3.
+
+    Returns
+    -------
+    dict
+        ``B_over_pitchfork_at_R0``, ``lam_i_over_sqrtR_at_R0``,
+        ``amplitude_sqrtR_at_R0``.
+    """
     R = np.array([p[1] for p in pins])
     out = {}
     for key, y in (("B_over_pitchfork", [p[2] / pitchfork_B(p[1]) for p in pins]),
@@ -394,10 +569,22 @@ def origin_limits(pins):
 
 
 def end_kind(end):
-    """'pitchfork' where b1's amplitude, extrapolated to lam_i = 0 like R and B,
+    """The kind of an end extrapolated to lam_i = 0.
+
+    'pitchfork' where b1's amplitude, extrapolated to lam_i = 0 like R and B,
     vanishes (below AMPLITUDE_FLOOR times its largest value at the pins); else
     'lam_i_zero_off_pitchfork': the pair reaches lam = 0 on a finite b1 (H12's
-    second half, which runs to R -> 0: half_locus makes it "origin")."""
+    second half, which runs to R -> 0: :func:`half_locus` makes it "origin").
+
+    Parameters
+    ----------
+    end : dict
+        With ``amplitude`` (extrapolated) and ``pins`` (see :func:`origin_limits`).
+
+    Returns
+    -------
+    str
+    """
     top = max(p[3] for p in end["pins"])
     return "pitchfork" if abs(end["amplitude"]) < AMPLITUDE_FLOOR * top else "lam_i_zero_off_pitchfork"
 
@@ -410,11 +597,34 @@ ORIGIN_R = 1e-6
 
 
 def compute_loci(R=R_PAPER, seeds=SEEDS, constants=None, system=QUADRATIC):
-    """Every locus through the HH points of ``seeds`` at R: {'loci': [...], 'hh_points': [...]},
-    continued on the eigen system ``system`` (rod_eig30q by default).
+    """Every locus through the HH points of ``seeds`` at R.
 
     A seed whose HH point already lies on a computed locus (the locus passes
-    its (R, B) to 1e-6) is not continued again."""
+    its (R, B) to 1e-6) is not continued again.
+
+    Parameters
+    ----------
+    R : float, optional
+        Stiffness ratio of the seeds.
+    seeds : sequence of Seed, optional
+    constants : dict, optional
+        AUTO constants of the homotopy.
+    system : {'rod_eig30', 'rod_eig30q'}, optional
+        The eigen system the loci are continued on (default rod_eig30q).
+
+    Returns
+    -------
+    dict
+        ``branch_point`` (BP1 at R), ``hh_points`` (one dict per seed: name,
+        R, B, lam_i, seconds), ``loci`` (list of :class:`Locus`).
+
+    Raises
+    ------
+    ValueError
+        An unknown system.
+    RuntimeError
+        A seed's HH point was not found.
+    """
     _check_system(system)
     B1, bases = b1_solutions(R, [s.B for s in seeds])
     B_min_run = B1 + 1e-4

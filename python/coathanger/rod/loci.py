@@ -73,8 +73,36 @@ def _solution(t, u, par, ntst, ncol, unames, parnames):
 
 def b1_solution(omega, B=None, *, theta=None, gamma=0.0, linbc=lin.LINBC_AS_ENDBC,
                 ntst=NTST, ncol=NCOL):
-    """The exact b1 helix (R = 1, Appendix B) at (omega, B), or at helix angle ``theta``,
-    as a Solution of ``rod`` on a uniform mesh (ENDBC = 1: the centring statics)."""
+    """The exact b1 helix (R = 1, Appendix B) as a Solution of ``rod``.
+
+    On a uniform mesh, with ENDBC = 1 (the centring statics).
+
+    Parameters
+    ----------
+    omega : float
+        Whirling speed.
+    B : float, optional
+        Load; give exactly one of B and ``theta``.
+    theta : float, optional
+        Helix angle.
+    gamma : float, optional
+        Damping, stored among the parameters.
+    linbc : float, optional
+        The linearisation's last end condition (LINBC; default the paper's
+        (per:bc12), kappa1^t).
+    ntst, ncol : int, optional
+        Mesh intervals and collocation nodes per interval.
+
+    Returns
+    -------
+    coathanger.results.Solution
+        ``u`` of shape (ntst * ncol + 1, 18).
+
+    Raises
+    ------
+    ValueError
+        Neither or both of B and theta, or no helix there.
+    """
     if (B is None) == (theta is None):
         raise ValueError("b1_solution: give exactly one of B and theta")
     h = (exact.helix_at_B(1, B, omega=omega) if theta is None
@@ -86,7 +114,17 @@ def b1_solution(omega, B=None, *, theta=None, gamma=0.0, linbc=lin.LINBC_AS_ENDB
 
 
 def base_solution(sol) -> Solution:
-    """The rod Solution (18 states, the rod's parameters) under a rod_eig42 solution."""
+    """The rod Solution (18 states, the rod's parameters) under a rod_eig42 solution.
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        A solution of ``rod_eig42``.
+
+    Returns
+    -------
+    coathanger.results.Solution
+    """
     n = len(rod_model.UNAMES)
     return _solution(sol.t, np.asarray(sol.u, float)[:, :n].copy(),
                      np.asarray(sol.par, float)[:_ROD_NPAR].copy(), sol.ntst, sol.ncol,
@@ -94,7 +132,17 @@ def base_solution(sol) -> Solution:
 
 
 def helix_angle(sol) -> float:
-    """theta of a b1 state: d33 = cos theta (the exact helices have it constant)."""
+    """theta of a b1 state: d33 = cos theta (the exact helices have it constant).
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        A solution of ``rod`` or of an extended system over it (d33 at s = 0 is read).
+
+    Returns
+    -------
+    float
+    """
     d33 = float(np.asarray(sol.u)[0, rod_model.UNAMES.index("d33")])
     return math.acos(min(1.0, d33))
 
@@ -128,9 +176,41 @@ def _secant(f, x0, x1, tol=1e-12, maxit=40):
 
 def hopf_points_at_B(B, gamma, omegas, *, linbc=lin.LINBC_AS_ENDBC, count=6, shift=None,
                      ntst=NTST, ncol=NCOL):
-    """Hopf points on b1 at load B: the sign changes of the largest Re lam (of the
-    ``count`` eigenvalues nearest ``shift`` with Im > 0) over the grid ``omegas``, each
-    refined by a secant in omega.  Returns [(omega_H, lam)]."""
+    """Hopf points on b1 at load B over a grid of omega.
+
+    The sign changes of the largest Re lam (of the ``count`` eigenvalues
+    nearest ``shift`` with Im > 0) over the grid ``omegas``, each refined by a
+    secant in omega. Grid points where b1 does not exist (B below B_1(omega))
+    are skipped.
+
+    Parameters
+    ----------
+    B : float
+        Load.
+    gamma : float
+        Damping.
+    omegas : array_like, shape (m,)
+        The grid of omega, increasing.
+    linbc : float, optional
+        The linearisation's last end condition (LINBC; default the paper's
+        (per:bc12), kappa1^t).
+    count : int, optional
+        Number of eigenvalues of each spectrum.
+    shift : complex, optional
+        The spectrum's shift (default :data:`SHIFT`).
+    ntst, ncol : int, optional
+        Mesh intervals and collocation nodes per interval.
+
+    Returns
+    -------
+    list of (float, complex)
+        (omega_H, lam) of each Hopf point.
+
+    Raises
+    ------
+    RuntimeError
+        A secant did not converge.
+    """
     shift = SHIFT if shift is None else shift
     def re(w):
         s = b1_solution(w, B, gamma=gamma, linbc=linbc, ntst=ntst, ncol=ncol)
@@ -150,9 +230,27 @@ def hopf_points_at_B(B, gamma, omegas, *, linbc=lin.LINBC_AS_ENDBC, count=6, shi
 
 
 def extended_start(sol, lam, v, nu=1.0 + 0.0j):
-    """A rod_eig42 Solution from a rod Solution ``sol``, an eigenvalue ``lam`` and its
-    eigenfunction ``v`` (nnodes, 12) at sol's nodes, scaled so that int w.v = nu
-    (nu_r + i nu_i, the values the integral conditions fix; :func:`coathanger.hopf_bvp.complex_start`)."""
+    """A rod_eig42 Solution from a rod Solution, an eigenvalue and its eigenfunction.
+
+    The eigenfunction is scaled so that int w.v = nu (nu_r + i nu_i, the
+    values the integral conditions fix; see
+    :func:`coathanger.hopf_bvp.complex_start`).
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        The base helix (problem ``rod``).
+    lam : complex
+        The eigenvalue.
+    v : ndarray, shape (nnodes, 12)
+        Its eigenfunction at sol's nodes.
+    nu : complex, optional
+        The scale.
+
+    Returns
+    -------
+    coathanger.results.Solution
+    """
     from ..hopf_bvp import complex_start
     from ..runner import problem
     return complex_start(problem(PROBLEM), sol, complex(lam), v, nu)
@@ -177,14 +275,30 @@ class End:
 
     There the pair meets at lam = 0 (a double zero eigenvalue), a singular point of the
     extended system: it is extrapolated from the engine's located points (UZ, lam_i
-    pinned) at lam_i = END_LAM_I.  ``kind``: ``"pitchfork"`` (b1's amplitude -> 0,
-    B -> B_1(omega)), ``"zero"`` (on b1 away from the pitchfork: a Takens-Bogdanov
-    point, where b1 has a static zero eigenvalue), ``"bound"`` (not an end: the run
-    stopped at B = B_max), ``"closed"`` (not an end: the locus is a closed curve,
-    back at its start, with lam_i away from 0; HopfLocus.ends is then empty) or
-    ``"mirror"`` (the pitchfork reached with lam_i != 0: the run passed theta = 0 onto
-    the mirrored helix and came back; the end is the computed point of smallest theta,
-    NOT located: B_1(omega) holds only to O(theta^2)).  ``pins``: [(lam_i, omega, B, theta)] of the located points.
+    pinned) at lam_i = END_LAM_I.
+
+    Attributes
+    ----------
+    kind : str
+        ``"pitchfork"`` (b1's amplitude -> 0, B -> B_1(omega)), ``"zero"`` (on b1
+        away from the pitchfork: a Takens-Bogdanov point, where b1 has a static
+        zero eigenvalue), ``"bound"`` (not an end: the run stopped at B = B_max),
+        ``"closed"`` (not an end: the locus is a closed curve, back at its start,
+        with lam_i away from 0; HopfLocus.ends is then empty) or ``"mirror"``
+        (the pitchfork reached with lam_i != 0: the run passed theta = 0 onto the
+        mirrored helix and came back; the end is the computed point of smallest
+        theta, NOT located: B_1(omega) holds only to O(theta^2)).
+    omega, B : float
+        The end.
+    B1 : float
+        Formula (B) at omega.
+    theta : float
+        The helix angle there (extrapolated).
+    pins : list of (float, float, float, float)
+        (lam_i, omega, B, theta) of the located points.
+    mirror_gap : float
+        Largest difference in omega or B between the located point at
+        -min(END_LAM_I) and that at +min(END_LAM_I) (0 up to the solver's accuracy).
     """
     kind: str
     omega: float
@@ -202,8 +316,27 @@ class End:
 
 @dataclass
 class HopfLocus:
-    """A Hopf locus on b1: its points (ordered along the curve from one end to the
-    other), its ends, the start, and the engine's solutions."""
+    """A Hopf locus on b1 in (omega, B).
+
+    Attributes
+    ----------
+    gamma : float
+        Damping.
+    linbc : float
+        The linearisation's last end condition.
+    omega, B, lam_i, theta : ndarray, shape (npoints,)
+        The points, ordered along the curve from one end to the other.
+    ends : list of End
+        The two ends (empty for a closed curve).
+    start : (float, float, complex)
+        (omega_H, B, lam) of the direct spectrum's Hopf point it was started from.
+    solutions : list of coathanger.results.Solution
+        The engine's solutions (rod_eig42), in the order of the points.
+    seconds : float
+        Time taken.
+    points : int
+        Continuation steps taken (both directions).
+    """
     gamma: float
     linbc: float
     omega: np.ndarray
@@ -294,8 +427,24 @@ def undamped_locus(B_values, *, linbc=lin.LINBC_AS_ENDBC, delta=1e-4):
     for (per:bc12), Re lam of each pair is odd in omega and crosses 0 there
     transversally.  (rod_eig42's Newton does not converge on omega = 0 with gamma = 0,
     docs/loci.md, so this locus is checked by the direct spectrum, not continued.)  For
-    each B: the lowest pair at omega = 0 and at +-delta.  Returns a dict of arrays
-    B, lam_i (at omega = 0), re0 (Re lam there), slope (dRe lam/d omega, central)."""
+    each B: the lowest pair at omega = 0 and at +-delta.
+
+    Parameters
+    ----------
+    B_values : iterable of float, length m
+        Loads above pi^3.
+    linbc : float, optional
+        The linearisation's last end condition (LINBC; default the paper's
+        (per:bc12), kappa1^t).
+    delta : float, optional
+        Step in omega of the central difference.
+
+    Returns
+    -------
+    dict of ndarray, each of shape (m,)
+        ``B``, ``lam_i`` (at omega = 0), ``re0`` (Re lam there), ``slope``
+        (dRe lam/d omega, central).
+    """
     rows = []
     for B in B_values:
         lam0 = _spectrum(b1_solution(0.0, B, linbc=linbc), 6, SHIFT).eigenvalues
@@ -315,15 +464,51 @@ def hopf_locus(gamma, linbc=lin.LINBC_AS_ENDBC, *, B_start=35.0, omegas=None, st
                constants=None):
     """The Hopf locus on b1 through the Hopf point at load ``B_start``, in (omega, B).
 
-    ``gamma``: the damping; ``linbc``: the linearisation's last end condition (default:
-    the paper's (per:bc12), kappa1^t; :data:`~coathanger.rod.linearisation.LINBC_CENTRE_M1`:
-    the centring row in M1^t, which reproduces the paper's omega ~ 1.75).  The start is
-    the first Hopf point of :func:`hopf_points_at_B` over ``omegas`` (default 0.05..4),
-    or ``start`` = (omega_H, lam) given.  The locus is continued in both directions on
-    rod_eig42 (ICP = [omega, B, lam_i], lam_r = 0, nu_r + i nu_i = 1) until lam_i
-    reaches 0 at each end (:class:`End`) or B_max, or, on a closed curve, until it is back
-    at the start; with UZ points at the loads ``B_marks``, 35 and ``B_start``.
-    Returns a :class:`HopfLocus`.
+    The start is the first Hopf point of :func:`hopf_points_at_B` over
+    ``omegas``, or ``start`` given. The locus is continued in both directions
+    on rod_eig42 (ICP = [omega, B, lam_i], lam_r = 0, nu_r + i nu_i = 1) until
+    lam_i reaches 0 at each end (:class:`End`) or B_max, or, on a closed curve,
+    until it is back at the start; with UZ points at the loads ``B_marks``, 35
+    and ``B_start``.
+
+    Parameters
+    ----------
+    gamma : float
+        Damping, > 0.
+    linbc : float, optional
+        The linearisation's last end condition (default the paper's (per:bc12),
+        kappa1^t; :data:`~coathanger.rod.linearisation.LINBC_CENTRE_M1`: the
+        centring row in M1^t, which reproduces the paper's omega ~ 1.75).
+    B_start : float, optional
+        Load of the start.
+    omegas : array_like, shape (m,), optional
+        Grid searched for the start (default 80 points in [0.05, 4]).
+    start : (float, complex), optional
+        (omega_H, lam) of the start, instead of a search.
+    ds, dsmax : float, optional
+        First and largest step.
+    nmx : int, optional
+        Largest number of steps in each direction.
+    end_lam_i : tuple of float, optional
+        lam_i of the located points next to an end (see :data:`END_LAM_I`).
+    B_max : float, optional
+        Largest load followed.
+    B_marks : tuple of float, optional
+        Loads with UZ points.
+    constants : dict, optional
+        AUTO constants over :data:`CONSTANTS`.
+
+    Returns
+    -------
+    HopfLocus
+
+    Raises
+    ------
+    ValueError
+        gamma <= 0 (the locus is then omega = 0: :func:`undamped_locus`).
+    RuntimeError
+        No Hopf point at B_start, the start's eigenvalue not in its spectrum,
+        or a run that neither reached lam_i = 0 nor B_max.
     """
     import time
     t0 = time.perf_counter()
@@ -365,10 +550,29 @@ SCAN_OMEGA = tuple(np.round(np.linspace(-3.0, 4.0, 36), 6))
 
 
 def hopf_loci(gamma, linbc=lin.LINBC_AS_ENDBC, *, scan_B=SCAN_B, omegas=SCAN_OMEGA, **kw):
-    """Every Hopf locus through a Hopf point found on b1 at the loads ``scan_B`` over the
-    grid ``omegas`` (:func:`hopf_points_at_B`); a start already on a traced locus (a UZ
-    point of it at that load within 1e-6 in omega) is not traced again.  Keywords go to
-    :func:`hopf_locus`.  Returns [HopfLocus]."""
+    """Every Hopf locus through a Hopf point found on b1 at the loads ``scan_B``.
+
+    A start already on a traced locus (a UZ point of it at that load within
+    1e-6 in omega) is not traced again.
+
+    Parameters
+    ----------
+    gamma : float
+        Damping, > 0.
+    linbc : float, optional
+        The linearisation's last end condition (LINBC; default the paper's
+        (per:bc12), kappa1^t).
+    scan_B : tuple of float, optional
+        Loads searched.
+    omegas : array_like, shape (m,), optional
+        Grid of omega searched (:func:`hopf_points_at_B`).
+    **kw
+        Keywords of :func:`hopf_locus`.
+
+    Returns
+    -------
+    list of HopfLocus
+    """
     out = []
     for B in scan_B:
         for w, lam in hopf_points_at_B(B, gamma, omegas, linbc=linbc):

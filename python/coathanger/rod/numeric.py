@@ -30,14 +30,45 @@ def _stack(values, shape):
 
 
 def rhs(u, problem="rod", **params):
-    """u' = f(u) for u of shape (18,) or (18, m); params by name (B, omega, P, R, Gamma, ...)."""
+    """u' = f(u) of the model, vectorised over points.
+
+    Parameters
+    ----------
+    u : array_like, shape (ndim,) or (ndim, m)
+        State(s) (ndim = 18 for the rod).
+    problem : str, optional
+        Built-in problem name.
+    **params
+        Parameters by name (B, omega, P, R, Gamma, ...); the others take the
+        model's defaults.
+
+    Returns
+    -------
+    ndarray, shape (ndim,) or (ndim, m)
+    """
     m, f, _ = _functions(problem)
     u = np.asarray(u, dtype=float)
     return _stack(f(*u, *m.par_vector(**params)), u.shape[1:])
 
 
 def boundary_residual(u0, u1, problem="rod", **params):
-    """The model's boundary conditions at (u(0), u(1)); the 18th of 'rod' by ENDBC=0, 1, 2."""
+    """The model's boundary conditions at (u(0), u(1)).
+
+    For ``rod`` the 18th condition is selected by ENDBC = 0, 1, 2.
+
+    Parameters
+    ----------
+    u0, u1 : array_like, shape (ndim,) or (ndim, m)
+        States at s = 0 and s = 1.
+    problem : str, optional
+        Built-in problem name.
+    **params
+        Parameters by name; the others take the model's defaults.
+
+    Returns
+    -------
+    ndarray, shape (nbc,) or (nbc, m)
+    """
     m, _, bc = _functions(problem)
     u0, u1 = np.asarray(u0, dtype=float), np.asarray(u1, dtype=float)
     return _stack(bc(*u0, *u1, *m.par_vector(**params)), u0.shape[1:])
