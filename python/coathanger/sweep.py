@@ -23,9 +23,7 @@ building solutions, numpy), which holds the GIL; a crash in compiled code
 takes down one worker, not the caller; and a process pool has the same model
 as a distributed cluster (nothing shared, tasks pickled).  The measurement is
 in docs/charts.md (benchmarks/chart_throughput.py): 95 % of a chart cell's CPU
-time and 78 % of a chart column's is in the compiled calls; and once two
-continuations in two threads of one process did not reproduce the in-process
-numbers (unexplained; never on processes).
+time and 78 % of a chart column's is in the compiled calls.
 """
 
 from __future__ import annotations
@@ -51,7 +49,21 @@ EXECUTORS = ("process", "thread", "serial")
 
 @dataclass(frozen=True)
 class TaskFailure:
-    """A task that raised (or whose worker died): what it was and what went wrong."""
+    """A task that raised (or whose worker died): what it was and what went wrong.
+
+    Attributes
+    ----------
+    index : int
+        The task's position in ``tasks``.
+    params : dict
+        Its parameters.
+    error : str
+        The exception's type name.
+    message : str
+        The exception's message.
+    traceback : str
+        The worker's traceback ("" when the worker died).
+    """
 
     index: int
     params: dict
@@ -64,11 +76,27 @@ class TaskFailure:
         return f"task {self.index} ({args}): {self.error}: {self.message}"
 
     def as_dict(self):
+        """The failure as plain data (for JSON), without the traceback.
+
+        Returns
+        -------
+        dict
+            ``index``, ``params``, ``error``, ``message``.
+        """
         return {"index": self.index, "params": self.params, "error": self.error, "message": self.message}
 
 
 class SweepError(RuntimeError):
-    """Raised by :meth:`SweepResult.raise_failures`: carries the failures."""
+    """Raised by :meth:`SweepResult.raise_failures`: carries the failures.
+
+    Parameters
+    ----------
+    failures : iterable of TaskFailure
+
+    Attributes
+    ----------
+    failures : list of TaskFailure
+    """
 
     def __init__(self, failures):
         self.failures = list(failures)
@@ -79,7 +107,22 @@ class SweepError(RuntimeError):
 
 @dataclass
 class SweepResult:
-    """``results[i]``: what ``fn(**tasks[i])`` returned (None where it failed)."""
+    """The outcome of :func:`sweep`.
+
+    Attributes
+    ----------
+    results : list, length ntasks
+        ``results[i]``: what ``fn(**tasks[i])`` returned (None where it failed).
+    failures : list of TaskFailure
+        The failed tasks, by index.
+    seconds : float
+        Wall-clock time of the sweep.
+    executor : str
+        The executor's name (``'process'``, ``'thread'``, ``'serial'`` or the
+        type name of one given).
+    workers : int or None
+        Number of workers (None for an executor given without ``workers``).
+    """
 
     results: list
     failures: list = field(default_factory=list)
@@ -89,16 +132,35 @@ class SweepResult:
 
     @property
     def ok(self):
+        """True when no task failed."""
         return not self.failures
 
     def raise_failures(self):
+        """Raise if any task failed; else return this result.
+
+        Returns
+        -------
+        SweepResult
+            self.
+
+        Raises
+        ------
+        SweepError
+            Some tasks failed (the first ten listed in the message).
+        """
         if self.failures:
             raise SweepError(self.failures)
         return self
 
 
 def default_workers() -> int:
-    """The CPUs this process may run on."""
+    """The number of CPUs this process may run on.
+
+    Returns
+    -------
+    int
+        At least 1.
+    """
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:          # not Linux
@@ -106,11 +168,31 @@ def default_workers() -> int:
 
 
 def make_executor(kind="process", workers=None, preload=()):
-    """A new executor for ``kind``: ``'process'`` (a pool of ``workers`` processes, started by the
-    forkserver method where available: the workers are forked from a clean server that
-    has imported ``preload``, not from the caller, which may hold threads, e.g. a Dask
-    client's) or ``'thread'``; None for ``'serial'`` (:func:`sweep` runs the tasks in the
-    calling process, in order)."""
+    """A new executor of the given kind.
+
+    Parameters
+    ----------
+    kind : {'process', 'thread', 'serial'}, optional
+        'process': a pool of ``workers`` processes, started by the forkserver
+        method where available (the workers are forked from a clean server
+        that has imported ``preload``, not from the caller, which may hold
+        threads, e.g. a Dask client's); 'thread': a thread pool; 'serial': none
+        (:func:`sweep` runs the tasks in the calling process, in order).
+    workers : int, optional
+        Number of workers (default :func:`default_workers`).
+    preload : sequence of str, optional
+        Modules the forkserver imports once for all workers.
+
+    Returns
+    -------
+    concurrent.futures.Executor or None
+        None for 'serial'.
+
+    Raises
+    ------
+    ValueError
+        An unknown kind, or workers not a positive integer.
+    """
     if kind not in EXECUTORS:
         raise ValueError(f"unknown executor {kind!r}; known: {', '.join(EXECUTORS)} "
                          "(or pass a concurrent.futures.Executor)")
@@ -160,12 +242,39 @@ def sweep(fn: Callable[..., Any], tasks: Sequence[dict], *, executor=None, worke
           progress=None, desc=None, preload=()) -> SweepResult:
     """Run ``fn(**params)`` for each ``params`` in ``tasks``; results in task order.
 
-    ``executor``: None or ``'process'`` (a new process pool of ``workers`` processes,
-    shut down at the end), ``'thread'``, ``'serial'``, or any
-    ``concurrent.futures.Executor`` (used as it is and left open: e.g.
-    ``distributed.Client(...).get_executor()``).  ``workers``: for a new pool
-    (default: the CPUs available).  ``progress``: None = a tqdm bar when stderr is
-    a terminal.  ``preload``: modules the forkserver imports once for all workers.
+    Parameters
+    ----------
+    fn : callable
+        A module-level function (it is pickled for process pools).
+    tasks : sequence of dict, length ntasks
+        The parameters of each call.
+    executor : None, str or concurrent.futures.Executor, optional
+        None or 'process' (a new process pool of ``workers`` processes, shut
+        down at the end), 'thread', 'serial', or any
+        ``concurrent.futures.Executor`` (used as it is and left open: e.g.
+        ``distributed.Client(...).get_executor()``).
+    workers : int, optional
+        Workers of a new pool (default: the CPUs available).
+    progress : bool, optional
+        A tqdm bar on stderr; None: when stderr is a terminal.
+    desc : str, optional
+        The bar's label (default fn's name).
+    preload : sequence of str, optional
+        Modules the forkserver imports once for all workers.
+
+    Returns
+    -------
+    SweepResult
+        A failing task is recorded in ``failures``; the sweep does not raise.
+
+    Raises
+    ------
+    TypeError
+        fn not callable, a task not a dict, or an executor of another type.
+    ValueError
+        A task that cannot be pickled or pickles to more than
+        :data:`MAX_TASK_BYTES`, or a bad ``executor`` / ``workers`` (see
+        :func:`make_executor`); nothing has run then.
     """
     if not callable(fn):
         raise TypeError(f"fn must be callable, got {type(fn).__name__}")
