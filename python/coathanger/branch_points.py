@@ -66,12 +66,39 @@ ROUNDOFF_ZERO = 1e-12
 
 
 def adjoint_names(model: Model) -> list:
-    """Names of the adjoint function's components: ``w_NAME`` for every state."""
+    """Names of the adjoint function's components: ``w_NAME`` for every state.
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+        The base problem.
+
+    Returns
+    -------
+    list of str, length ndim
+    """
     return [f"w_{x}" for x in model.unames]
 
 
 def multiplier_names(model: Model, free_names) -> tuple:
-    """(boundary multipliers, integral multipliers, e_j): ``psib_i``, ``psiq_i``, ``e_NAME``."""
+    """Names of the multipliers and of the e_j.
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+        The base problem.
+    free_names : sequence of str
+        Names of the BP run's free parameters.
+
+    Returns
+    -------
+    boundary : list of str, length nbc
+        ``psib_i``.
+    integral : list of str, length nint
+        ``psiq_i``.
+    split : list of str, length len(free_names)
+        ``e_NAME``.
+    """
     return ([f"psib_{i}" for i in range(1, model.nbc + 1)],
             [f"psiq_{i}" for i in range(1, model.nint + 1)],
             [f"e_{name}" for name in free_names])
@@ -93,11 +120,28 @@ def _slots(model: Model, free):
 
 
 def bp_bvp_model(model: Model, free=()) -> Model:
-    """The extended BVP of a branch point of ``model`` (module docstring).
+    """The extended BVP of a branch point of ``model`` (see the module's description).
 
-    ``free``: slots (1-based) of the BP run's free parameters p_1..p_k, whose
-    psi^T G_pj = 0 the system imposes. The new parameters (multipliers, b,
-    e_j) take the slots model.npar + 1, ... in that order."""
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+        The base problem.
+    free : sequence of int, optional
+        Slots (1-based) of the BP run's free parameters p_1..p_k, whose
+        psi^T G_pj = 0 the system imposes. The new parameters (multipliers, b,
+        e_j) take the slots model.npar + 1, ... in that order.
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+        ``NAME_bp``: 2 ndim states.
+
+    Raises
+    ------
+    ValueError
+        A free slot without a name, or a name of the extended system taken by
+        the model (Fortran names are case-blind).
+    """
     free = [int(s) for s in free]
     wnames = adjoint_names(model)
     added = _slots(model, free)
@@ -155,9 +199,35 @@ def _interpolant(t, u, ncol):
 
 
 def adjoint_at(problem, sol, free, *, rtol=1e-11):
-    """The adjoint (w at the nodes, psi_b, psi_q) of ``sol`` and the relative
-    smallest singular value of its shooting matrix (module docstring);
-    w normalised with psi to int w.w ds + |psi_b|^2 + |psi_q|^2 = 1."""
+    """The adjoint of ``sol`` by shooting, and how well it annihilates [G_u G_p].
+
+    Parameters
+    ----------
+    problem : coathanger.compile.CompiledProblem
+        The base problem (its compiled f, b, q and their Jacobians).
+    sol : coathanger.results.Solution
+        The BP.
+    free : sequence of int
+        Slots (1-based) of the BP run's free parameters.
+    rtol : float, optional
+        Relative tolerance of the integration.
+
+    Returns
+    -------
+    w : ndarray, shape (nnodes, ndim)
+        The adjoint function at the nodes.
+    psi_b : ndarray, shape (nbc,)
+    psi_q : ndarray, shape (nint,)
+        Normalised with w to int w.w ds + |psi_b|^2 + |psi_q|^2 = 1.
+    ratio : float
+        Smallest over largest singular value of the shooting matrix (small at
+        a branch point of this kind).
+
+    Raises
+    ------
+    ArithmeticError
+        The integration failed.
+    """
     from scipy.integrate import solve_ivp
     from .results import auto_l2norm
     n, nbc, nint = problem.ndim, problem.nbc, problem.nint
@@ -210,6 +280,19 @@ def adjoint_at(problem, sol, free, *, rtol=1e-11):
 
 
 def check_bp_restart(start_sol, what):
+    """Refuse an ISW = 2 branch-point run from anything but a BP.
+
+    Parameters
+    ----------
+    start_sol : coathanger.results.Solution or None
+        The restart solution.
+    what : str
+        Qualifies the run in the message.
+
+    Raises
+    ------
+    coathanger.runner.RunError
+    """
     from .runner import RunError
     if start_sol is None or start_sol.ty_name != "BP":
         raise RunError(f"ISW = 2 {what} continues a branch point: restart from a BP (IRS = its "
@@ -217,17 +300,66 @@ def check_bp_restart(start_sol, what):
 
 
 def bp_parameters(nfpar, bp_icp, icp):
-    """(free parameters of the locus run, the BP run's own): as for a fold
-    (:func:`coathanger.folds.fold_parameters`), ICP names the locus's two (or
-    AUTO's k + 1) and the BP run's other free parameters are appended."""
+    """The free parameters of the locus run and the BP run's own.
+
+    As for a fold (:func:`coathanger.folds.fold_parameters`), ICP names the
+    locus's two (or AUTO's k + 1) and the BP run's other free parameters are
+    appended.
+
+    Parameters
+    ----------
+    nfpar : int
+        Free parameters of the base problem.
+    bp_icp : sequence of int
+        The BP run's free parameters.
+    icp : sequence of int
+        The locus run's ICP.
+
+    Returns
+    -------
+    free : list of int, length nfpar + 1
+    bp_free : list of int, length nfpar
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        ICP and the BP run's parameters do not give nfpar + 1 parameters.
+    """
     from .folds import fold_parameters
     free, _ = fold_parameters(nfpar, bp_icp, icp, point="a BP", run="locus")
     return free, [int(i) for i in bp_icp[:nfpar]]
 
 
 def bp_start(problem, start_sol, extended, free, bp_icp):
-    """The extended problem's starting Solution: (u, w) on the BP's mesh, the
-    multipliers from :func:`adjoint_at`, b = 0, e_j = psi_b.b_pj."""
+    """The extended problem's starting Solution at a BP.
+
+    (u, w) on the BP's mesh, the multipliers from :func:`adjoint_at`, b = 0,
+    e_j = psi_b.b_pj.
+
+    Parameters
+    ----------
+    problem : coathanger.compile.CompiledProblem
+        The base problem.
+    start_sol : coathanger.results.Solution
+        The BP.
+    extended : coathanger.compile.CompiledProblem
+        From :func:`extended_problem`.
+    free : list of int
+        The locus run's free parameters.
+    bp_icp : list of int
+        The BP run's free parameters.
+
+    Returns
+    -------
+    coathanger.results.Solution
+        ``u`` of shape (nnodes, 2 ndim).
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        No adjoint null vector (relative singular value above NULL_TOLERANCE):
+        not a branch point of this kind.
+    """
     from .folds import oriented
     from .results import Solution
     from .runner import RunError
@@ -264,17 +396,53 @@ def bp_start(problem, start_sol, extended, free, bp_icp):
 
 
 def extended_problem(model: Model, free):
-    """The compiled :func:`bp_bvp_model` (cached as coathanger.folds caches the fold's)."""
+    """The compiled :func:`bp_bvp_model`, cached as the fold's is.
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+        The base problem.
+    free : sequence of int
+        See :func:`bp_bvp_model`.
+
+    Returns
+    -------
+    coathanger.compile.CompiledProblem
+    """
     from .folds import compiled_extension
     return compiled_extension(model, bp_bvp_model, tuple(free), "bp",
                               (bp_bvp_model, adjoint_names, multiplier_names, _slots))
 
 
 def continue_bp_bvp(problem, start_sol, consts, *, strict=False):
-    """``run(bp, ISW=2, ICP=[a, b])`` for a BVP: the branch point continued
-    through :func:`bp_bvp_model`. The branch's solutions hold (u, w) and the
-    multipliers, b and e_j; the run stops with a RunError where |b| reaches
-    SLACK_TOLERANCE (the point is no longer a branch point)."""
+    """``run(bp, ISW=2, ICP=[a, b])`` for a BVP: the branch point continued.
+
+    Through :func:`bp_bvp_model`. PAR overrides in ``consts`` move the point:
+    its adjoint is computed where it is run.
+
+    Parameters
+    ----------
+    problem : coathanger.compile.CompiledProblem
+        The base problem, with its symbolic model.
+    start_sol : coathanger.results.Solution
+        The BP.
+    consts : dict
+        The run's constants (ICP: the locus run's).
+    strict : bool, optional
+        As for :func:`coathanger.runner.run`.
+
+    Returns
+    -------
+    coathanger.results.BifurcationDiagram
+        The branch's solutions hold (u, w), the multipliers, b and the e_j.
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        Not a BP, too few parameters, no symbolic model, no adjoint null
+        vector, or |b| reached SLACK_TOLERANCE (the points are no longer
+        branch points).
+    """
     from .constants import free_parameter_count
     from .runner import RunError, run
     check_bp_restart(start_sol, "for a BVP")

@@ -36,24 +36,67 @@ __all__ = ["tangent_names", "direction_parname", "fold_bvp_model", "continue_fol
 
 
 def tangent_names(model: Model) -> list:
-    """Names of the null vector's components: ``v_NAME`` for every state."""
+    """Names of the null vector's components: ``v_NAME`` for every state.
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+        The base problem.
+
+    Returns
+    -------
+    list of str, length ndim
+    """
     return [f"v_{x}" for x in model.unames]
 
 
 def direction_parname(name: str) -> str:
-    """Name of the parameter holding the null vector's pdot of parameter ``name``."""
+    """Name of the parameter holding the null vector's pdot of parameter ``name``.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    str
+        ``d_NAME``.
+    """
     return f"d_{name}"
 
 
 def oriented(v: np.ndarray) -> np.ndarray:
-    """``v`` with its largest component (in modulus) positive: a fixed orientation."""
+    """``v`` with its largest component (in modulus) positive: a fixed orientation.
+
+    Parameters
+    ----------
+    v : array_like, any shape
+
+    Returns
+    -------
+    ndarray, the shape of v
+    """
     v = np.asarray(v, float)
     flat = v.ravel()
     return v if flat[np.argmax(abs(flat))] > 0 else -v
 
 
 def check_lp_restart(start_sol, icp, what):
-    """ISW = 2 continues a fold: refuse anything but an LP and fewer than two parameters."""
+    """Refuse an ISW = 2 fold run from anything but an LP, or with fewer than two parameters.
+
+    Parameters
+    ----------
+    start_sol : coathanger.results.Solution or None
+        The restart solution.
+    icp : sequence of int
+        The run's ICP.
+    what : str
+        Qualifies the run in the message.
+
+    Raises
+    ------
+    coathanger.runner.RunError
+    """
     from .runner import RunError
     if start_sol is None or start_sol.ty_name != "LP":
         raise RunError(f"ISW = 2 {what} continues a fold: restart from an LP (IRS = its label; or from a BP for its locus), "
@@ -63,11 +106,27 @@ def check_lp_restart(start_sol, icp, what):
 
 
 def fold_bvp_model(model: Model, moving=()) -> Model:
-    """The extended BVP of a fold of ``model`` (module docstring).
+    """The extended BVP of a fold of ``model`` (see the module's description).
 
-    ``moving``: slots (1-based) of the free parameters other than the fold's
-    own PAR(ICP(1)) whose null-vector components d_p enter; they get the new
-    slots model.npar + 1, ... in this order."""
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+        The base problem.
+    moving : sequence of int, optional
+        Slots (1-based) of the free parameters other than the fold's own
+        PAR(ICP(1)) whose null-vector components d_p enter; they get the new
+        slots model.npar + 1, ... in this order.
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+        ``NAME_lp``: 2 ndim states, 2 nbc conditions, 2 nint + 1 integrals.
+
+    Raises
+    ------
+    ValueError
+        A moving slot without a parameter name.
+    """
     vnames = tangent_names(model)
     unames = list(model.unames) + vnames
     parnames = dict(model.parslots)
@@ -100,12 +159,35 @@ def fold_bvp_model(model: Model, moving=()) -> Model:
 
 
 def fold_parameters(nfpar, lp_icp, icp, point="an LP", run="fold"):
-    """(free parameters of the fold run, the moving slots).
+    """The free parameters of the fold run and the moving slots.
 
-    ``lp_icp``: the LP run's free parameters (its first is the fold's);
-    ``icp``: the fold run's ICP. AUTO's ICP lists k + 1 parameters: two are
-    enough here, the LP run's other free parameters are appended. (The same
-    for a BP's locus, coathanger.branch_points: ``point``, ``run`` name it.)"""
+    AUTO's ICP lists k + 1 parameters: two are enough here, the LP run's other
+    free parameters are appended. (The same for a BP's locus,
+    :mod:`coathanger.branch_points`: ``point`` and ``run`` name it.)
+
+    Parameters
+    ----------
+    nfpar : int
+        Free parameters of the base problem (k = NBC + NINT - NDIM + 1).
+    lp_icp : sequence of int
+        The LP run's free parameters (its first is the fold's).
+    icp : sequence of int
+        The fold run's ICP.
+    point, run : str, optional
+        The special point and the run, for the message.
+
+    Returns
+    -------
+    free : list of int, length nfpar + 1
+        The fold run's free parameters.
+    moving : list of int, length nfpar - 1
+        The LP run's free parameters but the first.
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        ICP and the LP run's parameters do not give nfpar + 1 parameters.
+    """
     from .runner import RunError
     lp_icp = [int(i) for i in lp_icp[:nfpar]]
     free = []
@@ -146,9 +228,27 @@ def compiled_extension(model: Model, build, args, prefix, functions):
 
     Generating its module differentiates the model twice (the rod's 60-dim
     fold system: minutes), so the generated source is kept in the compile
-    cache as ``PREFIX_NAME-HASH.f90``, HASH of its definition
-    (:func:`_definition_key` with the builder's ``functions``); the Model
-    itself is rebuilt (seconds) and the shared object comes from the compile cache."""
+    cache as ``PREFIX_NAME-HASH.f90``, HASH of its definition (the model, args
+    and the source of ``functions``); the Model itself is rebuilt (seconds)
+    and the shared object comes from the compile cache.
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+        The base problem.
+    build : callable
+        ``build(model, args)`` returns the extended Model.
+    args : tuple
+        Its arguments.
+    prefix : str
+        Prefix of the cached source's name.
+    functions : sequence of callable
+        The generators whose source enters the hash.
+
+    Returns
+    -------
+    coathanger.compile.CompiledProblem
+    """
     from .compile import cache_dir, compile_problem
     from .symbolic.fortran import generate_fortran
     key = (id(model), build, tuple(args))
@@ -168,16 +268,53 @@ def compiled_extension(model: Model, build, args, prefix, functions):
 
 
 def extended_problem(model: Model, moving):
-    """The compiled :func:`fold_bvp_model`, made once per model and moving set
-    (:func:`compiled_extension`)."""
+    """The compiled :func:`fold_bvp_model`, made once per model and moving set.
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+        The base problem.
+    moving : sequence of int
+        See :func:`fold_bvp_model`.
+
+    Returns
+    -------
+    coathanger.compile.CompiledProblem
+    """
     return compiled_extension(model, fold_bvp_model, tuple(moving), "fold",
                               (fold_bvp_model, tangent_names, direction_parname))
 
 
 def fold_start(start_sol, extended, free, moving, nfpar):
-    """The extended problem's starting Solution at an LP: (u, v) on the LP's
-    mesh, v and the d_p from the stored tangent (pdot_1 dropped), scaled to
-    int v.v ds + sum d_p^2 = 1 with the engine's quadrature."""
+    """The extended problem's starting Solution at an LP.
+
+    (u, v) on the LP's mesh, v and the d_p from the stored tangent (pdot_1
+    dropped), scaled to int v.v ds + sum d_p^2 = 1 with the engine's
+    quadrature.
+
+    Parameters
+    ----------
+    start_sol : coathanger.results.Solution
+        The LP, with its tangent (``udot`` (nnodes, ndim), ``pardot``).
+    extended : coathanger.compile.CompiledProblem
+        From :func:`extended_problem`.
+    free : list of int
+        The fold run's free parameters (:func:`fold_parameters`).
+    moving : list of int
+        The moving slots.
+    nfpar : int
+        Free parameters of the base problem.
+
+    Returns
+    -------
+    coathanger.results.Solution
+        ``u`` of shape (nnodes, 2 ndim).
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        The LP has no stored tangent.
+    """
     from .results import Solution, auto_l2norm
     from .runner import RunError
     if start_sol.udot is None or start_sol.pardot is None:
@@ -206,9 +343,32 @@ def fold_start(start_sol, extended, free, moving, nfpar):
 
 
 def continue_fold_bvp(problem, start_sol, consts, *, strict=False):
-    """``run(lp, ISW=2, ICP=[a, b])`` for a BVP: the fold continued through
-    :func:`fold_bvp_model`, the LP run's other free parameters free too. The
-    branch's solutions hold (u, v) and the d_p of the extended problem."""
+    """``run(lp, ISW=2, ICP=[a, b])`` for a BVP: the fold continued.
+
+    Through :func:`fold_bvp_model`, the LP run's other free parameters free
+    too.
+
+    Parameters
+    ----------
+    problem : coathanger.compile.CompiledProblem
+        The base problem.
+    start_sol : coathanger.results.Solution
+        The LP.
+    consts : dict
+        The run's constants (ICP: the fold run's).
+    strict : bool, optional
+        As for :func:`coathanger.runner.run`.
+
+    Returns
+    -------
+    coathanger.results.BifurcationDiagram
+        The branch's solutions hold (u, v) and the d_p of the extended problem.
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        Not an LP, too few parameters, or no stored tangent.
+    """
     from .constants import free_parameter_count
     from .runner import run
     check_lp_restart(start_sol, consts["ICP"], "for a BVP")

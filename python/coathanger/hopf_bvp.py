@@ -36,9 +36,29 @@ _GENERATED: dict = {}
 
 
 def hopf_system(problem, linearisation=None):
-    """The compiled complex eigen-system of ``problem``: generated from the user's
-    symbolic ``linearisation`` (compiled once per linearisation), else the built-in
-    one of :data:`~coathanger.problems.HOPF_SYSTEMS`; RunError if there is none."""
+    """The compiled complex eigen-system of ``problem``.
+
+    Generated from the user's symbolic ``linearisation`` (compiled once per
+    linearisation), else the built-in one of
+    :data:`~coathanger.problems.HOPF_SYSTEMS`.
+
+    Parameters
+    ----------
+    problem : coathanger.compile.CompiledProblem
+        The base problem.
+    linearisation : coathanger.symbolic.linear.Linearisation, optional
+        The user's linearisation of it.
+
+    Returns
+    -------
+    coathanger.compile.CompiledProblem
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        ``linearisation`` is compiled only (not symbolic), or the problem has
+        no built-in system and none is given.
+    """
     from .problems import HOPF_SYSTEMS
     from .runner import RunError, problem as load_problem
     from .symbolic import Linearisation
@@ -61,7 +81,24 @@ def hopf_system(problem, linearisation=None):
 
 
 def critical_pair(eigenvalues, tol=1e-6) -> complex:
-    """The eigenvalue with Im > tol nearest the imaginary axis (an HB's crossing one)."""
+    """The eigenvalue with Im > tol nearest the imaginary axis (an HB's crossing one).
+
+    Parameters
+    ----------
+    eigenvalues : array_like, shape (k,)
+        Complex; non-finite entries are ignored.
+    tol : float, optional
+        Smallest imaginary part of a complex eigenvalue.
+
+    Returns
+    -------
+    complex
+
+    Raises
+    ------
+    ValueError
+        No complex eigenvalue among them.
+    """
     lam = np.asarray(eigenvalues, complex)
     lam = lam[np.isfinite(lam) & (lam.imag > tol)]
     if lam.size == 0:
@@ -70,9 +107,29 @@ def critical_pair(eigenvalues, tol=1e-6) -> complex:
 
 
 def measure(ext, sol, v) -> complex:
-    """int w.v ds for an eigenfunction ``v`` (nodes x nlin, complex) at the base
-    solution ``sol``: the complex system ``ext``'s last two integral conditions
-    at nu = 0, with AUTO's quadrature on sol's mesh."""
+    """int w.v ds for an eigenfunction at a base solution.
+
+    The complex system's last two integral conditions at nu = 0, with AUTO's
+    quadrature on sol's mesh.
+
+    Parameters
+    ----------
+    ext : coathanger.compile.CompiledProblem
+        The complex eigen-system.
+    sol : coathanger.results.Solution
+        The base solution (``u`` of shape (nnodes, ndim)).
+    v : ndarray, shape (nnodes, nlin)
+        The eigenfunction at sol's nodes, complex.
+
+    Returns
+    -------
+    complex
+
+    Raises
+    ------
+    ValueError
+        ndim + 2 nlin is not the system's dimension.
+    """
     base = np.asarray(sol.u, float)
     n = base.shape[1]
     slots = {name: k for k, name in ext.parnames.items()}
@@ -88,9 +145,33 @@ def measure(ext, sol, v) -> complex:
 
 
 def complex_start(ext, sol, lam, v, nu=NU) -> Solution:
-    """A Solution of the complex system ``ext`` from the base Solution ``sol``, an
-    eigenvalue ``lam`` and its eigenfunction ``v`` at sol's nodes, scaled so that
-    int w.v ds = nu."""
+    """A Solution of the complex system from a base solution and an eigenpair.
+
+    The eigenfunction is scaled so that int w.v ds = nu.
+
+    Parameters
+    ----------
+    ext : coathanger.compile.CompiledProblem
+        The complex eigen-system.
+    sol : coathanger.results.Solution
+        The base solution (``u`` of shape (nnodes, ndim)).
+    lam : complex
+        The eigenvalue.
+    v : array_like, shape (nnodes, nlin)
+        Its eigenfunction at sol's nodes, complex.
+    nu : complex, optional
+        The measure.
+
+    Returns
+    -------
+    coathanger.results.Solution
+        ``u`` of shape (nnodes, ndim + 2 nlin): base, v_i, v_r.
+
+    Raises
+    ------
+    ValueError
+        The eigenfunction's measure vanishes (the weight misses it).
+    """
     v = np.asarray(v, complex)
     m = measure(ext, sol, v)
     if abs(m) < 1e-12 * max(1.0, float(np.max(np.abs(v)))):
@@ -138,9 +219,35 @@ def _eigenpair(problem, start_sol, linearisation=None):
 
 
 def continue_hopf_bvp(problem, start_sol, consts, *, strict=False, linearisation=None):
-    """``run(hb, ISW=2, ICP=[a, b])`` for a BVP: the Hopf point continued in the
-    complex eigen-system with lam_r = 0, ICP = [a, b, lam_i] (module docstring).
-    The branch's solutions are the complex system's (base, v_i, v_r)."""
+    """``run(hb, ISW=2, ICP=[a, b])`` for a BVP: the Hopf point continued.
+
+    In the complex eigen-system with lam_r = 0, ICP = [a, b, lam_i] (see the
+    module's description).
+
+    Parameters
+    ----------
+    problem : coathanger.compile.CompiledProblem
+        The base problem.
+    start_sol : coathanger.results.Solution
+        The HB.
+    consts : dict
+        The run's constants (ICP: exactly two parameters).
+    strict : bool, optional
+        As for :func:`coathanger.runner.run`.
+    linearisation : coathanger.symbolic.linear.Linearisation, optional
+        The problem's linearisation, when it is not built in.
+
+    Returns
+    -------
+    coathanger.results.BifurcationDiagram
+        The branch's solutions are the complex system's (base, v_i, v_r).
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        Not an HB, ICP not two parameters, no eigen-system, or no complex
+        crossing eigenvalue.
+    """
     from .runner import RunError, run
     if start_sol is None or start_sol.ty_name != "HB":
         raise RunError("ISW = 2 at an HB continues a Hopf point: restart from an HB (IRS = its label)")
