@@ -50,12 +50,32 @@ _CACHE = {}
 
 
 def names():
-    """Names of the built-in problems."""
+    """Names of the built-in problems.
+
+    Returns
+    -------
+    list of str
+    """
     return list(BUILTIN)
 
 
 def get_model(name):
-    """The Model of a built-in problem (one shared instance per name)."""
+    """The Model of a built-in problem (one shared instance per name).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`BUILTIN`.
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+
+    Raises
+    ------
+    ValueError
+        An unknown name (the known ones are listed).
+    """
     try:
         factory = BUILTIN[name]
     except KeyError:
@@ -66,7 +86,23 @@ def get_model(name):
 
 
 def get_linearisation(name):
-    """The Linearisation of a built-in problem (one shared instance), or None if it declares none."""
+    """The Linearisation of a built-in problem (one shared instance).
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`BUILTIN`.
+
+    Returns
+    -------
+    coathanger.symbolic.linear.Linearisation or None
+        None if the problem declares none (not in :data:`LINEARISATIONS`).
+
+    Raises
+    ------
+    ValueError
+        An unknown name.
+    """
     model = get_model(name)
     if name not in LINEARISATIONS:
         return None

@@ -13,6 +13,12 @@ IPS = 1.  The start is AUTO's: u = 0 at PAR = (0, 8, 3).
 
 
 def model():
+    """The Model of the problem (see the module's description).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     import sympy
 
     from ..symbolic import Model

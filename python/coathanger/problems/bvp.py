@@ -11,6 +11,12 @@ has branch points at PAR(1) = 1, 2, 3, ...
 
 
 def model():
+    """The Model of the problem (see the module's description).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     import sympy
 
     from ..symbolic import Model

@@ -14,6 +14,12 @@ FOLD_LAMBDA = 3.513830719125161
 
 
 def model():
+    """The Model of the problem (see the module's description).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     import sympy
 
     from ..symbolic import Model

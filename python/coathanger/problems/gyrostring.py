@@ -20,6 +20,12 @@ import numpy as np
 
 
 def model():
+    """The base problem: the arc length only (x' = 1, x(0) = 0).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     from ..symbolic import Model
     return Model(
         "gyrostring",
@@ -34,7 +40,18 @@ def model():
 
 
 def linearisation(m):
-    """The whirling string's E v' = L(lambda) v with Dirichlet ends (module docstring)."""
+    """The whirling string's E v' = L(lambda) v with Dirichlet ends (see the module's description).
+
+    Parameters
+    ----------
+    m : coathanger.symbolic.model.Model
+        The base problem (:func:`model`).
+
+    Returns
+    -------
+    coathanger.symbolic.linear.Linearisation
+        Components p, p', q, q'.
+    """
     import sympy
 
     from ..symbolic import Linearisation
@@ -50,7 +67,22 @@ def linearisation(m):
 
 
 def exact_eigenvalues(Omega, mu, nmax):
-    """All eigenvalues for modes n = 1..nmax (4 per mode), from the quadratic."""
+    """All eigenvalues for modes n = 1..nmax, from the quadratic.
+
+    Parameters
+    ----------
+    Omega : float
+        Whirling rate.
+    mu : float
+        Destabilising stiffness.
+    nmax : int
+        Number of modes.
+
+    Returns
+    -------
+    ndarray, shape (4 nmax,)
+        Complex; for each mode the two roots of each sign of +- 2 i Omega lambda.
+    """
     out = []
     for n in range(1, nmax + 1):
         k2 = (n * np.pi) ** 2

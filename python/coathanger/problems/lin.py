@@ -29,7 +29,19 @@ def _g(s):
 
 
 def exact(s, par):
-    """Exact solution, (len(s), 3) array, for the parameter vector par (PAR(1) = par[0])."""
+    """The exact solution (see the module's description).
+
+    Parameters
+    ----------
+    s : float or array_like, shape (m,)
+        Points in [0, 1].
+    par : array_like
+        The parameter vector (PAR(1) = par[0]).
+
+    Returns
+    -------
+    ndarray, shape (m, 3)
+    """
     s = np.atleast_1d(np.asarray(s, dtype=float))
     a = float(np.atleast_1d(par)[0])
     es, sn, cs = np.exp(s), np.sin(np.pi * s), np.cos(np.pi * s)
@@ -37,6 +49,12 @@ def exact(s, par):
 
 
 def model():
+    """The Model of the problem (see the module's description).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     import sympy
 
     from ..symbolic import Model

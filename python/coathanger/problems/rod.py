@@ -74,7 +74,18 @@ def _frame(u):
 
 
 def stiffnesses(p):
-    """Bending and torsional stiffnesses K: M_i = K_i kappa_i (statics)."""
+    """Bending and torsional stiffnesses K: M_i = K_i kappa_i (statics).
+
+    Parameters
+    ----------
+    p : SymbolSet
+        The parameters by name.
+
+    Returns
+    -------
+    K1, K2, K3 : sympy.Expr
+        1, R and Gamma (1 + R) / 2.
+    """
     import sympy
     return sympy.Integer(1), p.R, p.Gamma * (1 + p.R) / 2
 
@@ -87,9 +98,21 @@ def _curvatures(u, p):
 def rhs(u, p, k=None):
     """Right-hand side of the quasi-stationary rod equations (rod-model.md).
 
-    ``k`` = (k1, k2, k3), the curvatures of the director frame, default the
-    statics constitutive law; the linearisation passes the dynamic curvatures
-    (with damping, kappa and M/K differ).
+    Parameters
+    ----------
+    u : SymbolSet
+        The states by name (``u.x``, ``u.F1``, ...).
+    p : SymbolSet
+        The parameters by name (``p.B``, ``p.R``, ...).
+    k : (sympy.Expr, sympy.Expr, sympy.Expr), optional
+        The curvatures (k1, k2, k3) of the director frame, default the statics
+        constitutive law; the linearisation passes the dynamic curvatures (with
+        damping, kappa and M/K differ).
+
+    Returns
+    -------
+    list of sympy.Expr, length 18
+        u' in the order of :data:`UNAMES`.
     """
     k1, k2, k3 = _curvatures(u, p) if k is None else k
     B, w2, P, R = p.B, p.omega ** 2, p.P, p.R
@@ -137,10 +160,23 @@ def _common_bcs(u0, u1, p):
 
 
 def end_condition(u1, p, endbc, k1=None):
-    """The three forms of the 18th condition at s = 1 (endbc = 0, 1, 2).
+    """The three forms of the 18th condition at s = 1.
 
-    ``k1``: the curvature about d1 in the centring form (eq:radius), default
-    the statics law k1 = M1; the linearisation passes the dynamic curvature.
+    Parameters
+    ----------
+    u1 : SymbolSet
+        The states at s = 1.
+    p : SymbolSet
+        The parameters.
+    endbc : {0, 1, 2}
+        y(1) = 0, the centring k1 y - (1 - d33^2) = 0, or the sliding F.e2 = 0.
+    k1 : sympy.Expr, optional
+        The curvature about d1 in the centring form (eq:radius), default the
+        statics law k1 = M1; the linearisation passes the dynamic curvature.
+
+    Returns
+    -------
+    sympy.Expr
     """
     if k1 is None:
         k1 = _curvatures(u1, p)[0]
@@ -150,6 +186,19 @@ def end_condition(u1, p, endbc, k1=None):
 
 
 def bcs(u0, u1, p):
+    """The 18 boundary conditions of ``rod``, the last selected by ENDBC.
+
+    Parameters
+    ----------
+    u0, u1 : SymbolSet
+        The states at s = 0 and s = 1.
+    p : SymbolSet
+        The parameters.
+
+    Returns
+    -------
+    list of sympy.Expr, length 18
+    """
     import sympy
     half, three_halves = sympy.Rational(1, 2), sympy.Rational(3, 2)
     sel = sympy.Piecewise(
@@ -161,12 +210,36 @@ def bcs(u0, u1, p):
 
 
 def centring_integrand(u, p):
-    """Integrand of ``rod_int``'s centring condition int_0^1 y ds = 0."""
+    """Integrand of ``rod_int``'s centring condition int_0^1 y ds = 0.
+
+    Parameters
+    ----------
+    u : SymbolSet
+        The states by name (``u.x``, ``u.F1``, ...).
+    p : SymbolSet
+        The parameters by name (``p.B``, ``p.R``, ...).
+
+    Returns
+    -------
+    list of sympy.Expr, length 1
+    """
     return [u.y]
 
 
 def straight_rod(s, p):
-    """Symbolic straight twisted rod (list of 18 expressions in s and parameters)."""
+    """The straight twisted rod, symbolically: the starting solution.
+
+    Parameters
+    ----------
+    s : sympy.Symbol
+        Arclength.
+    p : SymbolSet
+        The parameters.
+
+    Returns
+    -------
+    list of sympy.Expr, length 18
+    """
     import sympy
     phi = p.chi * (s - 1)
     c, sn = sympy.cos(phi), sympy.sin(phi)
@@ -180,7 +253,17 @@ def _trapz(t, v):
 
 
 def helix_radius(sol):
-    """Mean distance sqrt(x^2 + y^2) from the e3 axis (the radius r of a centred helix)."""
+    """Mean distance sqrt(x^2 + y^2) from the e3 axis (the radius r of a centred helix).
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        A solution of the rod (``u`` of shape (nnodes, 18)).
+
+    Returns
+    -------
+    float
+    """
     r = np.hypot(sol.u[:, 0], sol.u[:, 1])
     t = np.asarray(sol.t, dtype=float)
     return _trapz(t, r) / (t[-1] - t[0])
@@ -194,6 +277,12 @@ MEASURES = {
 
 
 def model():
+    """The Model of ``rod`` (18 boundary conditions, the last selected by ENDBC).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     from ..symbolic import Model
     return Model(
         "rod", unames=UNAMES, parnames=PARNAMES, f=rhs, bc=bcs,
@@ -203,6 +292,12 @@ def model():
 
 
 def model_int():
+    """The Model of ``rod_int`` (17 boundary conditions and the integral centring).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     from ..symbolic import Model
     return Model(
         "rod_int", unames=UNAMES, parnames=PARNAMES, f=rhs, bc=_common_bcs,

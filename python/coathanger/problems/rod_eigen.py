@@ -24,29 +24,67 @@ WEIGHTED = ("xt", "yt", "alpha3")
 
 
 def weight(u, p, vnames):
-    """exp(z) on x^t, y^t, alpha_3, zero on the other components."""
+    """The measures' weight: exp(z) on x^t, y^t, alpha_3, zero on the other components.
+
+    Parameters
+    ----------
+    u : SymbolSet
+        The rod's states.
+    p : SymbolSet
+        The parameters.
+    vnames : sequence of str
+        Names of the perturbation's components.
+
+    Returns
+    -------
+    list of sympy.Expr, length len(vnames)
+    """
     import sympy
     e = sympy.exp(u.z)
     return [e if v in WEIGHTED else 0 for v in vnames]
 
 
 def linearisation():
+    """The rod's linearisation (:func:`coathanger.rod.linearisation.linearisation`).
+
+    Returns
+    -------
+    coathanger.symbolic.linear.Linearisation
+    """
     from ..rod.linearisation import linearisation as lin
     return lin("rod")
 
 
 def model30():
+    """``rod_eig30``: the rod and the imaginary part of an eigenfunction at lam = i lam_i.
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     from ..symbolic.eigensystem import imaginary_system
     lin = linearisation()
     return imaginary_system(lin, weight=lambda u, p: weight(u, p, lin.vnames), name="rod_eig30")
 
 
 def model30q():
+    """``rod_eig30q``: rod_eig30 with the quadratic measure nu_i = int v_i.v_i ds.
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     from ..symbolic.eigensystem import imaginary_system
     return imaginary_system(linearisation(), measure="quadratic", name="rod_eig30q")
 
 
 def model42():
+    """``rod_eig42``: the rod and both parts of an eigenfunction at lam = lam_r + i lam_i.
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+    """
     from ..symbolic.eigensystem import complex_system
     lin = linearisation()
     return complex_system(lin, weight=lambda u, p: weight(u, p, lin.vnames), name="rod_eig42")
