@@ -70,7 +70,25 @@ def _shift_cols(matrix, offset, name):
 
 
 def generate_auto07p(model: Model) -> str:
-    """AUTO-07p equations file text (free-form Fortran) for the model."""
+    """AUTO-07p equations file text (free-form Fortran) for the model.
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+
+    Returns
+    -------
+    str
+        The file ``NAME.f90``: FUNC, STPNT, BCND, ICND, FOPT, PVLS with exact
+        derivatives (JAC=1).
+
+    Raises
+    ------
+    TypeError
+        Not a Model.
+    ValueError
+        The model has no symbolic starting solution (STPNT needs one).
+    """
     if not isinstance(model, Model):
         raise TypeError(f"generate_auto07p needs a Model, got {type(model).__name__}")
     if model.start is None or model.numeric_start:
@@ -198,8 +216,23 @@ def auto07p_constants(model: Model, constants: dict | None = None) -> str:
 
     The model fixes ``unames``, ``parnames``, ``NDIM``, ``NBC``, ``NINT``,
     ``JAC=1`` (exact derivatives), ``IPS=4`` and ``NPAR`` (at least the
-    model's slots: the generated FUNC fills DFDP for all of them); ``constants``
-    adds or overrides any other key (``ICP``, ``NTST``, ``UZR``, ...).
+    model's slots: the generated FUNC fills DFDP for all of them).
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+    constants : dict, optional
+        Adds or overrides any other key (``ICP``, ``NTST``, ``UZR``, ...).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        constants contradict the model's NDIM, NBC or NINT, or NPAR is below
+        its slots.
     """
     c = {
         "unames": model.unames_dict,

@@ -44,7 +44,17 @@ EIGEN_PARNAMES = ("lam_r", "lam_i", "nu_r", "nu_i")
 
 
 def eigen_slots(base):
-    """{name: 1-based slot} of lam_r, lam_i, nu_r, nu_i for a base model."""
+    """The slots of lam_r, lam_i, nu_r, nu_i for a base model (the next four).
+
+    Parameters
+    ----------
+    base : coathanger.symbolic.model.Model
+
+    Returns
+    -------
+    dict {str: int}
+        1-based slots.
+    """
     return {n: base.npar + 1 + k for k, n in enumerate(EIGEN_PARNAMES)}
 
 
@@ -111,18 +121,40 @@ MEASURES = ("linear", "quadratic")
 
 
 def imaginary_system(lin, *, weight=None, name=None, measure="linear"):
-    """The (n + nlin)-dimensional system for lam = i lam_i (module docstring).
+    """The (n + nlin)-dimensional system for lam = i lam_i (see the module's description).
 
     States: the base states, then ``V_i`` for every component V of the
     linearisation.  BCs: the base ones, then the linear ones.  Integral
-    conditions: the base ones, the linear ones, then the measure:
-    ``"linear"``: int w.v_i ds - nu_i (the homotopy's: v_i = 0 solves it at
-    nu_i = 0 and the eigenvalues are BPs); ``"quadratic"``: int v_i.v_i ds -
-    nu_i (``weight`` unused), which vanishes only at v_i = 0: a normalisation
-    of an eigenfunction that no family of eigenfunctions crosses, where the
-    linear one fails where w.v_i integrates to 0 (docs/loci.md). Its
-    eigenvalues are no BPs of v_i = 0 (nu_i is quadratic in the amplitude):
-    start it from a linear-measure solution rescaled.
+    conditions: the base ones, the linear ones, then the measure.
+
+    Parameters
+    ----------
+    lin : coathanger.symbolic.linear.Linearisation
+        The linearisation of the base model (n states, nlin components).
+    weight : list of expressions, or callable ``weight(u, p)``, optional
+        The measure's weight w (nlin expressions in the base state and
+        parameters); default constant 1 (which misses even modes: see the
+        module's description).
+    name : str, optional
+        The model's name (default ``NAME_eigN``, N its number of states).
+    measure : {'linear', 'quadratic'}, optional
+        'linear': int w.v_i ds - nu_i (the homotopy's: v_i = 0 solves it at
+        nu_i = 0 and the eigenvalues are BPs); 'quadratic': int v_i.v_i ds -
+        nu_i (``weight`` unused), which vanishes only at v_i = 0: a
+        normalisation of an eigenfunction that no family of eigenfunctions
+        crosses, where the linear one fails where w.v_i integrates to 0
+        (docs/loci.md). Its eigenvalues are no BPs of v_i = 0 (nu_i is
+        quadratic in the amplitude): start it from a linear-measure solution
+        rescaled (:func:`quadratic_start`).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+
+    Raises
+    ------
+    ValueError
+        An unknown measure, a weight of the wrong length, or E(lam) singular.
     """
     if measure not in MEASURES:
         raise ValueError(f"imaginary_system: measure {measure!r} is not one of {MEASURES}")
@@ -160,12 +192,32 @@ def imaginary_system(lin, *, weight=None, name=None, measure="linear"):
 
 
 def complex_system(lin, *, weight=None, name=None):
-    """The (n + 2 nlin)-dimensional system for lam = lam_r + i lam_i (module docstring).
+    """The (n + 2 nlin)-dimensional system for lam = lam_r + i lam_i (see the module's description).
 
     States: base, ``V_i`` for every V, then ``V_r``.  BCs: base, the real
     parts of the linear ones, their imaginary parts.  Integral conditions:
     base, real parts and imaginary parts of the linear ones, then
     int w.v_r ds - nu_r and int w.v_i ds - nu_i.
+
+    Parameters
+    ----------
+    lin : coathanger.symbolic.linear.Linearisation
+        The linearisation of the base model (n states, nlin components).
+    weight : list of expressions, or callable ``weight(u, p)``, optional
+        The measure's weight w (nlin expressions in the base state and
+        parameters); default constant 1 (which misses even modes: see the
+        module's description).
+    name : str, optional
+        The model's name.
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+
+    Raises
+    ------
+    ValueError
+        A weight of the wrong length, or E(lam) singular.
     """
     base = lin.model
     slots = eigen_slots(base)
@@ -219,9 +271,26 @@ def complex_system(lin, *, weight=None, name=None):
 
 
 def odd_terms_size(lin, t, u, par):
-    """max |entry| of the lam-odd coefficients (E1, L1, Q1 on the nodes u, Ba1, Bb1 at
-    the ends) on a base solution: the imaginary system is the eigenvalue problem
-    only where this is 0."""
+    """The size of the lam-odd coefficients on a base solution.
+
+    The imaginary system is the eigenvalue problem only where this is 0.
+
+    Parameters
+    ----------
+    lin : coathanger.symbolic.linear.Linearisation
+        The linearisation of the base model (n states, nlin components).
+    t : array_like, shape (nnodes,)
+        The nodes (unused but for the shape of u).
+    u : array_like, shape (nnodes, n)
+        The base solution at the nodes.
+    par : array_like, shape (npar,)
+        Its parameters.
+
+    Returns
+    -------
+    float
+        max |entry| of E1, L1, Q1 at the nodes and of Ba1, Bb1 at the ends.
+    """
     base = lin.model
     pars = [base.p[n] for n in base.parslots.values()]
     pvals = [float(par[k - 1]) for k in base.parslots]
@@ -244,12 +313,27 @@ def odd_terms_size(lin, t, u, par):
 
 
 def quadratic_start(sol, nbase, nlin):
-    """A solution of the linear-measure imaginary system as one of the
-    quadratic-measure one (same point): v_i (components nbase..nbase+nlin-1)
-    scaled to int v_i.v_i ds = 1 (Newton-Cotes on the stored nodes, as AUTO's
-    L2-norm; the first Newton step of a run absorbs the difference to the
-    engine's Gauss quadrature) and nu_i = 1. No tangent: a run from it starts
-    fresh; its constants are ``sol``'s (same dimensions)."""
+    """A linear-measure imaginary-system solution as one of the quadratic-measure system.
+
+    The same point: v_i scaled to int v_i.v_i ds = 1 (Newton-Cotes on the
+    stored nodes, as AUTO's L2-norm; the first Newton step of a run absorbs the
+    difference to the engine's Gauss quadrature) and nu_i = 1. No tangent: a
+    run from it starts fresh; its constants are ``sol``'s (same dimensions).
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        A solution of the imaginary system with the linear measure
+        (``u`` of shape (nnodes, nbase + nlin)).
+    nbase : int
+        Number of base states.
+    nlin : int
+        Number of components of v_i.
+
+    Returns
+    -------
+    coathanger.results.Solution
+    """
     from ..results import Solution, auto_l2norm
     slot = {v: k for k, v in sol.parnames.items()}["nu_i"]
     u, par = np.array(sol.u, float), np.array(sol.par, float)
@@ -264,7 +348,19 @@ def quadratic_start(sol, nbase, nlin):
 
 
 def append_zero_columns(u, k):
-    """Node values with k zero components appended: base -> imaginary system
-    (k = nlin), imaginary -> complex system (k = nlin, v_r = 0)."""
+    """Node values with k zero components appended.
+
+    Base -> imaginary system (k = nlin), imaginary -> complex system
+    (k = nlin, v_r = 0).
+
+    Parameters
+    ----------
+    u : array_like, shape (nnodes, m)
+    k : int
+
+    Returns
+    -------
+    ndarray, shape (nnodes, m + k)
+    """
     u = np.asarray(u, dtype=float)
     return np.hstack([u, np.zeros((u.shape[0], k))])

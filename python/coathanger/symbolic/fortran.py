@@ -47,6 +47,14 @@ class FortranPrinter(FCodePrinter):
     Integers print as double literals (so ``merge`` arms agree in type and no
     integer division can arise) except integer exponents, which stay integer
     (``x**2``, valid for negative x).
+
+    Parameters
+    ----------
+    names : dict {sympy.Symbol: str}
+        The Fortran text of each symbol (e.g. ``u(3)``, ``par(1)``).
+    settings : dict, optional
+        Settings of sympy's printer over the defaults (standard 2003, free
+        form, 17 digits).
     """
 
     def __init__(self, names, settings=None):
@@ -57,7 +65,16 @@ class FortranPrinter(FCodePrinter):
         self._number_symbols = set()
 
     def doprint_expr(self, expr):
-        """One expression as a single-line Fortran string (no assignment, no wrapping)."""
+        """One expression as a single-line Fortran string (no assignment, no wrapping).
+
+        Parameters
+        ----------
+        expr : sympy.Expr
+
+        Returns
+        -------
+        str
+        """
         return self._print(expr)
 
     def _print_Symbol(self, expr):
@@ -137,7 +154,19 @@ _BREAK_AFTER = {",", "+", "-", "*", "/", "**", "==", "/=", "<=", ">=", "<", ">"}
 
 
 def name_routine(rname, names):
-    """A routine returning names(i) blank padded into name(1:length) (blank when out of range)."""
+    """A routine returning names(i) blank padded into name(1:length) (blank when out of range).
+
+    Parameters
+    ----------
+    rname : str
+        The routine's name (``bind(c)``).
+    names : sequence of str
+
+    Returns
+    -------
+    list of str
+        The routine's lines.
+    """
     width = max([len(v) for v in names] + [1])
     return _sub_header(rname, "i, name, length") + [
         "    integer(c_int), value :: i, length",
@@ -154,7 +183,16 @@ def name_routine(rname, names):
 
 
 def wrap_lines(lines) -> list[str]:
-    """Every statement of ``lines`` longer than MAX_LINE wrapped (comments kept as they are)."""
+    """Every statement of ``lines`` longer than MAX_LINE wrapped (comments kept as they are).
+
+    Parameters
+    ----------
+    lines : iterable of str
+
+    Returns
+    -------
+    list of str
+    """
     return [x for ln in lines for x in (wrap_line(ln.strip(), ln[:len(ln) - len(ln.lstrip())])
                                         if len(ln) > MAX_LINE and not ln.lstrip().startswith("!") else [ln])]
 
@@ -164,6 +202,19 @@ def wrap_line(line: str, indent: str, width: int = MAX_LINE) -> list[str]:
 
     Tokens (names, real literals such as ``1.5d-3``, ``**``) are never split;
     breaks go after a comma or an operator where possible.
+
+    Parameters
+    ----------
+    line : str
+        The statement, without its indentation.
+    indent : str
+        Its indentation; continuation lines get four more spaces.
+    width : int, optional
+        Largest line length.
+
+    Returns
+    -------
+    list of str
     """
     if len(indent) + len(line) <= width:
         return [indent + line]
@@ -284,7 +335,23 @@ def _printer_for(model: Model, arrays):
 
 
 def module_preamble(comments, module, iso_c_names, public):
-    """Header comments (long ones wrapped) and the opening of a generated module up to ``contains``."""
+    """Header comments (long ones wrapped) and the opening of a generated module up to ``contains``.
+
+    Parameters
+    ----------
+    comments : sequence of str
+        Comment lines (with their ``!``).
+    module : str
+        The module's name.
+    iso_c_names : str
+        The names imported from ``iso_c_binding``, comma separated.
+    public : sequence of str
+        The public routines.
+
+    Returns
+    -------
+    list of str
+    """
     lines = [ln if len(ln) <= MAX_LINE else _wrap_comment(ln) for ln in comments]
     return lines + [
         f"module {module}",
@@ -299,7 +366,23 @@ def module_preamble(comments, module, iso_c_names, public):
 
 
 def generate_fortran(model: Model) -> str:
-    """Source of the Fortran module ``problem_NAME`` implementing the model."""
+    """Source of the Fortran module ``problem_NAME`` implementing the model.
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    TypeError
+        Not a Model.
+    ValueError
+        A non-finite number in an expression.
+    """
     if not isinstance(model, Model):
         raise TypeError(f"generate_fortran needs a Model, got {type(model).__name__}")
     n = model.name

@@ -27,7 +27,25 @@ __all__ = ["generate_fortran_info"]
 
 
 def generate_fortran_info(model: Model) -> str:
-    """Source of the module ``problem_info_NAME`` describing the model."""
+    """Source of the module ``problem_info_NAME`` describing the model.
+
+    Its dimensions, state and parameter names, starting parameters and (for
+    a symbolic start) starting solution, so that a built-in problem runs
+    without sympy.
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    TypeError
+        Not a Model.
+    """
     if not isinstance(model, Model):
         raise TypeError(f"generate_fortran_info needs a Model, got {type(model).__name__}")
     n = model.name

@@ -29,12 +29,30 @@ __all__ = ["generate_fortran_linear", "routine_names"]
 
 
 def routine_names(name):
-    """(ode, bc, ic) routine names of the linearisation called ``name``."""
+    """The (ode, bc, ic) routine names of the linearisation called ``name``.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    (str, str, str)
+    """
     return f"{name}_lin_ode", f"{name}_lin_bc", f"{name}_lin_ic"
 
 
 def info_routine_names(name):
-    """(dims, vname) routine names of the linearisation called ``name``."""
+    """The (dims, vname) routine names of the linearisation called ``name``.
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    (str, str)
+    """
     return f"{name}_lin_dims", f"{name}_lin_vname"
 
 
@@ -62,7 +80,21 @@ def _routine(name, args, decls, fills, block, indent="    "):
 
 
 def generate_fortran_linear(lin: Linearisation) -> str:
-    """Source of the Fortran module ``linear_NAME`` evaluating the linearisation's coefficients."""
+    """Source of the Fortran module ``linear_NAME`` evaluating the linearisation's coefficients.
+
+    Parameters
+    ----------
+    lin : coathanger.symbolic.linear.Linearisation
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    TypeError
+        Not a Linearisation.
+    """
     if not isinstance(lin, Linearisation):
         raise TypeError(f"generate_fortran_linear needs a Linearisation, got {type(lin).__name__}")
     model, n = lin.model, lin.name

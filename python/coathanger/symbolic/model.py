@@ -77,13 +77,29 @@ def parse_expression(text, names, ends=None):
     """A sympy expression from a string, without evaluating any Python.
 
     The string is parsed by :mod:`ast` and only numbers, the operators
-    ``+ - * / **``, the names in ``names`` ({name: symbol}), ``pi``, ``E`` and
-    calls of the functions in ``_STRING_FUNCTIONS`` are accepted; ``ends``
-    ({name: (symbol at 0, symbol at 1)}) allows ``x(0)``, ``x(1)``,
-    ``u0.x`` and ``u1.x`` in boundary conditions. Anything else (attribute
-    access, subscripts, keywords, strings, complex literals, unknown names)
-    raises :class:`ExpressionError` naming it. sympy's ``sympify`` is not
+    ``+ - * / **``, the names in ``names``, ``pi``, ``E`` and calls of the
+    functions in ``_STRING_FUNCTIONS`` are accepted. sympy's ``sympify`` is not
     used on strings: it runs ``eval`` (``__import__('os')...`` would execute).
+
+    Parameters
+    ----------
+    text : str
+        The expression.
+    names : dict {str: sympy.Symbol}
+        The names it may use.
+    ends : dict {str: (sympy.Symbol, sympy.Symbol)}, optional
+        State name: (symbol at 0, symbol at 1); allows ``x(0)``, ``x(1)``,
+        ``u0.x`` and ``u1.x`` in boundary conditions.
+
+    Returns
+    -------
+    sympy.Expr
+
+    Raises
+    ------
+    ExpressionError
+        Anything else (attribute access, subscripts, keywords, strings, complex
+        literals, unknown names, a huge numeric power), naming it.
     """
     ends = ends or {}
     try:
@@ -148,7 +164,17 @@ def parse_expression(text, names, ends=None):
 
 
 class SymbolSet(Sequence):
-    """Ordered named symbols: ``ss.x``, ``ss['x']``, ``ss[0]``, ``a, b = ss``."""
+    """Ordered named symbols: ``ss.x``, ``ss['x']``, ``ss[0]``, ``a, b = ss``.
+
+    Read-only; an unknown name raises AttributeError (KeyError by subscript)
+    listing the known ones.
+
+    Parameters
+    ----------
+    names : sequence of str
+    symbols : sequence of sympy.Symbol
+        One per name.
+    """
 
     def __init__(self, names, symbols):
         object.__setattr__(self, "_names", tuple(names))
@@ -157,6 +183,7 @@ class SymbolSet(Sequence):
 
     @property
     def names(self):
+        """The names, in order (tuple of str)."""
         return self._names
 
     def __getattr__(self, name):
@@ -222,10 +249,26 @@ def _normalise_parnames(model_name, parnames, npar):
 
 
 def symbols_for(unames, parnames):
-    """The symbols a model with these names uses: ``(u, u0, u1, p, s)``.
+    """The symbols a model with these names uses.
 
-    ``u``, ``u0`` (= u(0)), ``u1`` (= u(1)) and ``p`` are :class:`SymbolSet`,
-    ``s`` the independent variable of the starting solution.
+    Parameters
+    ----------
+    unames : sequence of str
+        State names.
+    parnames : list of str or dict {slot: name}
+        Parameter names (as :class:`Model` takes them).
+
+    Returns
+    -------
+    u, u0, u1, p : SymbolSet
+        The states, their values u(0) and u(1), the parameters.
+    s : sympy.Symbol
+        The independent variable of the starting solution.
+
+    Raises
+    ------
+    ValueError
+        A parameter slot that is not an integer >= 1.
     """
     unames = list(unames)
     slots, _ = _normalise_parnames("?", parnames, None)
@@ -253,15 +296,17 @@ class Model:
         Parameter names; a list maps item i to PAR(i+1), a dict names slots
         explicitly (gaps allowed).
     f : list of expressions, or callable ``f(u, p)`` returning one
-        Right-hand side of u' = f(u, par) (autonomous: no s).
+        Right-hand side of u' = f(u, par) (autonomous: no s). Expressions may
+        be sympy expressions or strings (:func:`parse_expression`).
     bc : list, or callable ``bc(u0, u1, p)``
         Boundary conditions b(u(0), u(1), par) = 0.
     ic : list, or callable ``ic(u, p)``
         Integrands q(u, par) of the integral conditions int_0^1 q ds = 0.
-    start : list of expressions in s (and parameters), callable ``start(s, p)``
-        returning such a list, or a numeric callable ``start(s, par)`` taking a
-        numpy array s (n,) and the parameter vector (npar,) and returning an
-        (n, ndim) array (detected by calling it once; or say ``numeric_start=True``).
+    start : list of expressions in s (and parameters), or callable
+        ``start(s, p)`` returning such a list, or a numeric callable
+        ``start(s, par)`` taking a numpy array s (n,) and the parameter vector
+        (npar,) and returning an (n, ndim) array (detected by calling it once;
+        or say ``numeric_start=True``).
     defaults : dict {name: value} or sequence (by slot)
         Parameter defaults (unlisted slots are 0).
     start_par : dict {name: value}
@@ -272,6 +317,25 @@ class Model:
         Named functionals of a solution (anything with ``t``, ``u``, ``par``).
     doc : str
         One-line description, written into generated files.
+    numeric_start : bool, optional
+        Whether ``start`` is numeric (default: detected).
+
+    Attributes
+    ----------
+    u, u0, u1, p : SymbolSet
+        The model's symbols (states, their end values, parameters).
+    s : sympy.Symbol
+        The independent variable of the starting solution.
+    f, bc, ic : tuple of sympy.Expr
+        Lengths ndim, nbc, nint.
+    defaults : ndarray, shape (npar,)
+
+    Raises
+    ------
+    ValueError
+        A name that is not a Fortran identifier, duplicated (case-blind) or
+        reserved, an expression with undeclared or complex symbols, not finite,
+        or of the wrong length; the message names the model and the item.
     """
 
     def __init__(self, name, unames, parnames=(), f=None, bc=(), ic=(), start=None,
@@ -449,14 +513,17 @@ class Model:
     # ------------------------------------------------------------- dimensions
     @property
     def ndim(self):
+        """Number of states."""
         return len(self.unames)
 
     @property
     def nbc(self):
+        """Number of boundary conditions."""
         return len(self.bc)
 
     @property
     def nint(self):
+        """Number of integral conditions."""
         return len(self.ic)
 
     @property
@@ -470,7 +537,23 @@ class Model:
         return {i + 1: n for i, n in enumerate(self.unames)}
 
     def par_index(self, name, what="parameter"):
-        """1-based slot of a parameter given by name (or slot number)."""
+        """1-based slot of a parameter given by name (or slot number).
+
+        Parameters
+        ----------
+        name : str or int
+        what : str, optional
+            What is asked for, for the message.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        ValueError
+            An unknown name or a slot outside 1..npar.
+        """
         if isinstance(name, (int, np.integer)):
             if not 1 <= int(name) <= self.npar:
                 raise ValueError(f"model {self.name!r}: {what}: slot {name} outside 1..{self.npar}")
@@ -482,14 +565,43 @@ class Model:
                          f"known: {', '.join(self.parslots.values())}")
 
     def state_index(self, name):
-        """1-based index of a state given by name."""
+        """1-based index of a state given by name.
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        ValueError
+            An unknown state.
+        """
         try:
             return self.unames.index(name) + 1
         except ValueError:
             raise ValueError(f"model {self.name!r}: unknown state {name!r}; known: {', '.join(self.unames)}") from None
 
     def par_symbol(self, slot):
-        """Symbol of PAR(slot) (slot 1-based, must be named)."""
+        """Symbol of PAR(slot).
+
+        Parameters
+        ----------
+        slot : int
+            1-based, a named slot.
+
+        Returns
+        -------
+        sympy.Symbol
+
+        Raises
+        ------
+        ValueError
+            The slot has no name.
+        """
         if slot not in self.parslots:
             raise ValueError(f"model {self.name!r}: PAR({slot}) has no name")
         return self.p[self.parslots[slot]]
@@ -501,7 +613,24 @@ class Model:
 
     # ----------------------------------------------------------- parameters
     def par_vector(self, values=None, **kw):
-        """Parameter vector (npar,) = defaults updated by values / keywords."""
+        """Parameter vector: the defaults updated by ``values`` and keywords.
+
+        Parameters
+        ----------
+        values : dict or sequence, optional
+            By name, or by slot.
+        **kw
+            By name.
+
+        Returns
+        -------
+        ndarray, shape (npar,)
+
+        Raises
+        ------
+        ValueError
+            An unknown name or a value that is not a real number.
+        """
         out = self.defaults.copy()
         if values is not None:
             out = self._par_values(values, "par", base=out)
@@ -510,7 +639,19 @@ class Model:
         return out
 
     def start_par_vector(self, values=None, **kw):
-        """Parameter vector of the starting solution (defaults, start_par, then overrides)."""
+        """Parameter vector of the starting solution (defaults, start_par, then overrides).
+
+        Parameters
+        ----------
+        values : dict or sequence, optional
+            By name, or by slot.
+        **kw
+            By name.
+
+        Returns
+        -------
+        ndarray, shape (npar,)
+        """
         out = self._par_values(self.start_par, "start_par", base=self.defaults.copy())
         if values is not None:
             out = self._par_values(values, "par", base=out)
@@ -520,9 +661,14 @@ class Model:
 
     # ------------------------------------------------------------ derivatives
     def jacobians(self):
-        """Dict of sympy matrices: dfdu, dfdp, dbdu0, dbdu1, dbdp, didu, didp.
+        """The derivatives of f, b and q, symbolically (computed once).
 
-        Parameter derivatives are (rows, npar): unnamed slots give zero columns.
+        Returns
+        -------
+        dict of sympy.Matrix
+            ``dfdu`` (ndim, ndim), ``dfdp`` (ndim, npar), ``dbdu0``, ``dbdu1``
+            (nbc, ndim), ``dbdp`` (nbc, npar), ``didu`` (nint, ndim), ``didp``
+            (nint, npar); unnamed parameter slots give zero columns.
         """
         if "jac" not in self._cache:
             u, u0, u1 = list(self.u), list(self.u0), list(self.u1)
@@ -559,7 +705,23 @@ class Model:
         return np.array([float(v) for v in vals], dtype=float).reshape(shape)
 
     def eval_f(self, u, par=None, ijac=0):
-        """numpy evaluation (sympy.lambdify) of f (and dfdu, dfdp for ijac >= 1, 2)."""
+        """numpy evaluation (sympy.lambdify) of f and its derivatives.
+
+        Parameters
+        ----------
+        u : array_like, shape (ndim,)
+        par : array_like, shape (npar,), optional
+            Parameter vector (default :meth:`par_vector`).
+        ijac : {0, 1, 2}, optional
+            0: the values; 1: and the state derivatives; 2: and the parameter
+            derivatives.
+
+        Returns
+        -------
+        f : ndarray, shape (ndim,)
+            Alone for ijac = 0; else a tuple with dfdu (ndim, ndim) and, for
+            ijac = 2, dfdp (ndim, npar).
+        """
         L, n = self._lambdified(), self.ndim
         args = list(np.asarray(u, dtype=float)) + self._par_arg(par)
         out = [self._arr(L["f"](*args), (n,))]
@@ -570,7 +732,23 @@ class Model:
         return out[0] if ijac == 0 else tuple(out)
 
     def eval_bc(self, u0, u1, par=None, ijac=0):
-        """numpy evaluation of b (and dbdu0, dbdu1, dbdp)."""
+        """numpy evaluation of b and its derivatives.
+
+        Parameters
+        ----------
+        u0, u1 : array_like, shape (ndim,)
+        par : array_like, shape (npar,), optional
+            Parameter vector (default :meth:`par_vector`).
+        ijac : {0, 1, 2}, optional
+            0: the values; 1: and the state derivatives; 2: and the parameter
+            derivatives.
+
+        Returns
+        -------
+        b : ndarray, shape (nbc,)
+            Alone for ijac = 0; else a tuple with dbdu0, dbdu1 (nbc, ndim) and,
+            for ijac = 2, dbdp (nbc, npar).
+        """
         L, n, m = self._lambdified(), self.ndim, self.nbc
         args = list(np.asarray(u0, dtype=float)) + list(np.asarray(u1, dtype=float)) + self._par_arg(par)
         out = [self._arr(L["bc"](*args), (m,))]
@@ -581,7 +759,23 @@ class Model:
         return out[0] if ijac == 0 else tuple(out)
 
     def eval_ic(self, u, par=None, ijac=0):
-        """numpy evaluation of q (and didu, didp)."""
+        """numpy evaluation of q and its derivatives.
+
+        Parameters
+        ----------
+        u : array_like, shape (ndim,)
+        par : array_like, shape (npar,), optional
+            Parameter vector (default :meth:`par_vector`).
+        ijac : {0, 1, 2}, optional
+            0: the values; 1: and the state derivatives; 2: and the parameter
+            derivatives.
+
+        Returns
+        -------
+        q : ndarray, shape (nint,)
+            Alone for ijac = 0; else a tuple with didu (nint, ndim) and, for
+            ijac = 2, didp (nint, npar).
+        """
         L, n, m = self._lambdified(), self.ndim, self.nint
         args = list(np.asarray(u, dtype=float)) + self._par_arg(par)
         out = [self._arr(L["ic"](*args), (m,))]
@@ -592,9 +786,26 @@ class Model:
         return out[0] if ijac == 0 else tuple(out)
 
     def starting_solution(self, s, par=None, **kw):
-        """Starting solution at the points s: returns (u (len(s), ndim), par (npar,)).
+        """The starting solution at the points s.
 
-        ``par`` / keywords override the starting parameters (e.g. ``T=2``).
+        Parameters
+        ----------
+        s : array_like, shape (m,)
+            Points in [0, 1].
+        par : dict or sequence, optional
+            Overrides of the starting parameters.
+        **kw
+            Overrides by name (e.g. ``T=2``).
+
+        Returns
+        -------
+        u : ndarray, shape (m, ndim)
+        par : ndarray, shape (npar,)
+
+        Raises
+        ------
+        ValueError
+            No starting solution declared, or one of the wrong shape.
         """
         if self.start is None:
             raise ValueError(f"model {self.name!r} declares no starting solution")
@@ -611,7 +822,23 @@ class Model:
         return u, pv
 
     def measure(self, name, solution):
-        """Evaluate the named measure on a solution (an object with t, u, par)."""
+        """Evaluate the named measure on a solution.
+
+        Parameters
+        ----------
+        name : str
+        solution : object
+            Anything with ``t``, ``u``, ``par`` (e.g. a :class:`~coathanger.results.Solution`).
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        ValueError
+            An unknown measure.
+        """
         try:
             fn = self.measures[name]
         except KeyError:
