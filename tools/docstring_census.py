@@ -36,18 +36,6 @@ def _arguments(fn):
     return names or a.vararg or a.kwarg
 
 
-def _returns_value(fn):
-    for node in ast.walk(fn):
-        if node is not fn and isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
-            continue
-        if isinstance(node, ast.Return) and node.value is not None:
-            if not (isinstance(node.value, ast.Constant) and node.value.value is None):
-                return True
-        if isinstance(node, (ast.Yield, ast.YieldFrom)):
-            return True
-    return False
-
-
 def _nested_nodes(fn):
     """Nodes of fn's own body, not of functions defined inside it."""
     stack = list(fn.body)
@@ -100,7 +88,7 @@ def class_ok(cls):
 
 
 def census(path):
-    """Yield (qualified name, kind, ok) for the public names of one file."""
+    """Yield (qualified name, kind, ok, has a docstring) for the public names of one file."""
     rel = path.relative_to(ROOT.parent)
     module = ".".join(rel.with_suffix("").parts)
     if module.endswith(".__init__"):
@@ -108,12 +96,13 @@ def census(path):
     tree = ast.parse(path.read_text(encoding="utf-8"))
     for node in tree.body:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and not node.name.startswith("_"):
-            yield f"{module}.{node.name}", "function", function_ok(node)
+            yield f"{module}.{node.name}", "function", function_ok(node), bool(ast.get_docstring(node))
         elif isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
-            yield f"{module}.{node.name}", "class", class_ok(node)
+            yield f"{module}.{node.name}", "class", class_ok(node), bool(ast.get_docstring(node))
             for m in node.body:
                 if isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef)) and not m.name.startswith("_"):
-                    yield f"{module}.{node.name}.{m.name}", "method", function_ok(m)
+                    yield (f"{module}.{node.name}.{m.name}", "method", function_ok(m),
+                           bool(ast.get_docstring(m)))
 
 
 def files(paths):
@@ -131,14 +120,16 @@ def files(paths):
 def main(argv):
     verbose = "-v" in argv
     paths = [a for a in argv if a != "-v"] or [ROOT]
-    ok = bad = 0
+    ok = bad = documented = 0
     for f in files(paths):
-        for name, kind, good in census(f):
+        for name, kind, good, has_doc in census(f):
             ok += good
             bad += not good
+            documented += has_doc
             if verbose and not good:
                 print(f"  {kind:8s} {name}")
-    print(f"public names: {ok + bad}; with numpydoc docstring: {ok}; without: {bad}")
+    print(f"public names: {ok + bad}; with a docstring: {documented}; "
+          f"with a numpydoc docstring: {ok}; without one: {bad}")
 
 
 if __name__ == "__main__":
