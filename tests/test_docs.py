@@ -31,6 +31,9 @@ def test_reference_builds_without_warnings(tmp_path):
         [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html", "-q", str(src), str(out)],
         capture_output=True, text=True, env=env, timeout=300)
     assert proc.returncode == 0, f"sphinx-build failed:\n{proc.stdout}\n{proc.stderr}"
+    # numpydoc reports a docstring it cannot parse (an unknown section) as a Python
+    # warning, which -W does not catch
+    assert "numpydoc" not in proc.stderr, proc.stderr
     assert list(cache.iterdir()) == [], "building the reference compiled a problem"
 
     generated = out / "api" / "generated"
