@@ -19,14 +19,13 @@ release = version = coathanger.__version__
 extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
-    "sphinx.ext.mathjax",
     "numpydoc",
     "myst_parser",
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build"]
+exclude_patterns = ["_build", "_templates"]
 templates_path = ["_templates"]
 
 # One page per public module (api/generated/), found by walking the package.
@@ -36,7 +35,6 @@ autosummary_imported_members = False
 # (its __all__) is documented once, where it is defined.
 autodoc_default_options = {"members": True, "member-order": "bysource", "ignore-module-all": True}
 autodoc_typehints = "none"       # the numpydoc Parameters sections say the types
-autodoc_mock_imports = []
 
 # numpydoc: the class members are listed by autodoc itself (a second autosummary
 # table per class would duplicate it); 'Parameters' types are not cross-referenced
@@ -49,9 +47,8 @@ numpydoc_class_members_toctree = False
 # link "x.md#section" between them resolves.
 myst_heading_anchors = 3
 
-html_theme = "alabaster"
+html_theme = "alabaster"       # Sphinx's own: no further dependency
 html_title = f"coathanger {release}"
-
 
 
 # The docstrings are plain text with a few reST roles, read here as their
