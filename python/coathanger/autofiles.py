@@ -34,7 +34,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import tempfile
 from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
 import numpy as np
@@ -43,6 +42,7 @@ from .constants import (Constants, ConstantsError, KEY_KINDS, auto_float,
                         parse_header_constants, resolve_parameter)
 from .results import (BifurcationDiagram, Branch, Solution, normalize_names,
                       ty_name)
+from .tempfiles import Temporaries, remove_stale
 
 __all__ = [
     "fortran_es", "format19_10E3", "write_b", "write_s", "write_d",
@@ -369,14 +369,6 @@ def _branches_of(obj) -> list[Branch]:
     return out
 
 
-def _temporary_beside(path: str) -> str:
-    """A new empty file in path's directory (same file system: rename is atomic)."""
-    d, base = os.path.split(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=f".{base}.", suffix=".tmp", dir=d)
-    os.close(fd)
-    return tmp
-
-
 def _write_text(path: PathLike, text: str, *, append: bool = False,
                 encoding: str = "ascii") -> None:
     """Write text to path; a new file appears whole (temporary file + rename),
@@ -394,25 +386,19 @@ def _replace_all(items: Sequence[tuple[str, str, str]]) -> None:
     rename them into place one after another: a failure while writing leaves
     every old file untouched. (The renames themselves are not one atomic
     step; :func:`read_diagram` detects a b./s. pair from different runs.)"""
+    for d in {os.path.dirname(os.path.abspath(path)) for path, _, _ in items}:
+        remove_stale(d)
     temps: list[str] = []
-    try:
+    with Temporaries() as made:
         for path, text, encoding in items:
-            tmp = _temporary_beside(path)
+            tmp = made.beside(path)
             temps.append(tmp)
             with open(tmp, "w", encoding=encoding) as f:
                 f.write(text)
                 f.flush()
                 os.fsync(f.fileno())
-            # mkstemp makes 0600 files; an output file gets the usual mode
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
         for (path, _, _), tmp in zip(items, temps):
             os.replace(tmp, path)
-    finally:
-        for tmp in temps:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
 
 
 def check_output_directory(directory: PathLike) -> str:
@@ -422,12 +408,12 @@ def check_output_directory(directory: PathLike) -> str:
     d = os.fspath(directory)
     try:
         os.makedirs(d, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".coathanger-write-test.", dir=d)
-        os.close(fd)
-        os.unlink(probe)
+        with Temporaries() as probe:
+            probe.beside(os.path.join(d, "write-test"))
     except OSError as exc:
         raise type(exc)(exc.errno, f"output directory {d!r} is not writable: "
                         f"{exc.strerror}") from None
+    remove_stale(d)
     return d
 
 

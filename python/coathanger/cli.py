@@ -10,12 +10,15 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import errno
 import importlib
 import importlib.util
 import os
 import pkgutil
+import signal
 import sys
+import threading
 import time
 import warnings
 
@@ -62,7 +65,8 @@ def cmd_run(args) -> int:
     except (RunError, Interrupted) as exc:
         # write what was computed (if anything), then report the reason
         if exc.diagram is not None and len(exc.diagram[0]):
-            _write(exc.diagram, name, args.out, save)
+            with args.termination.deferred():
+                _write(exc.diagram, name, args.out, save)
             if isinstance(exc, Interrupted):
                 print(f"coathanger: interrupted: the {len(exc.diagram[0])} points computed are in "
                       f"{args.out}", file=sys.stderr)
@@ -72,7 +76,8 @@ def cmd_run(args) -> int:
         # nothing computed: say why, and leave any earlier b./s./d. alone
         raise CLIError(f"{name}: no point computed, no files written: "
                        f"{diagram.message or 'the engine returned an empty branch'}", code=1)
-    _write(diagram, name, args.out, save)
+    with args.termination.deferred():
+        _write(diagram, name, args.out, save)
     print(f"{name}: {len(b)} points, labels {b.labels()}, {b.stats.seconds:.3f} s"
           + (f" -- {diagram.message}" if diagram.message else ""))
     return 0 if diagram.status == 0 else 1
@@ -161,7 +166,7 @@ def cmd_spectrum(args) -> int:
     import json
     from .autofiles import check_output_directory
     from .rod import stability
-    from .scenes import _scene
+    from .tempfiles import Temporaries
     if args.count < 1:
         raise CLIError(f"spectrum: --count must be a positive integer, got {args.count}")
     try:
@@ -174,17 +179,13 @@ def cmd_spectrum(args) -> int:
     result = stability.spectrum_on_branch(args.branch, params, args.count, constants)
     result["seconds"] = time.perf_counter() - t0
     png, js = (os.path.join(args.out, f"spectrum.{e}") for e in ("png", "json"))
-    tmp_png, tmp_js = _scene._temporary(png), _scene._temporary(js)
-    try:
+    with Temporaries() as made:
+        tmp_png, tmp_js = made.beside(png, ".png"), made.beside(js, ".json")
         stability.draw_spectrum(result, tmp_png)
         with open(tmp_js, "w") as f:
             json.dump(result, f, indent=1)
         os.replace(tmp_png, png)
         os.replace(tmp_js, js)
-    finally:
-        for tmp in (tmp_png, tmp_js):
-            if os.path.exists(tmp):
-                os.unlink(tmp)
     lam = result["eigenvalues"]
     print(f"spectrum {result['branch']}: {len(lam)} eigenvalues, max Re = {result['max_re']:.3g}, "
           f"wrote {png} and {js} ({result['seconds']:.2f} s)")
@@ -200,6 +201,11 @@ def cmd_problems(args) -> int:
 
 
 def main(argv=None) -> int:
+    with terminate_as_interrupt() as termination:
+        return _command(argv, termination)
+
+
+def _command(argv, termination) -> int:
     p = argparse.ArgumentParser(prog="coathanger", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a problem with AUTO-style constants")
@@ -236,6 +242,7 @@ def main(argv=None) -> int:
         if args.command != "run" or any(x.startswith("-") for x in extra):
             p.error(f"unrecognized arguments: {' '.join(extra)}")
         args.overrides = list(args.overrides) + extra
+    args.termination = termination
     if args.debug:
         return args.func(args)
     with warnings.catch_warnings():
@@ -243,12 +250,61 @@ def main(argv=None) -> int:
         try:
             return args.func(args)
         except KeyboardInterrupt:
-            print("coathanger: interrupted", file=sys.stderr)
-            return 130
+            print(f"coathanger: {'terminated' if termination.signal else 'interrupted'}", file=sys.stderr)
+            return 128 + (termination.signal or signal.SIGINT)
         except Exception as exc:  # noqa: BLE001 -- every error becomes one line
             text, code = error_line(exc)
             print(f"coathanger: {text}", file=sys.stderr)
             return code
+
+
+class _Termination:
+    """What :func:`terminate_as_interrupt` saw: ``signal``, the SIGTERM that stopped
+    the command (None if none did)."""
+
+    def __init__(self):
+        self.signal = None
+        self.closing = False
+        self.writing = False
+
+    def handle(self, signum, frame):
+        # the first TERM stops the command; later ones, and one at its very end,
+        # must not interrupt the writing of what was computed
+        if self.signal is None and not self.closing:
+            self.signal = signum
+            if not self.writing:
+                raise KeyboardInterrupt(f"signal {signum}")
+
+    @contextlib.contextmanager
+    def deferred(self):
+        """A TERM that comes in the block stops the command at its end, so that the
+        files being written are completed (Ctrl-C is not deferred)."""
+        before = self.signal
+        self.writing = True
+        try:
+            yield
+        finally:
+            self.writing = False
+        if self.signal is not None and before is None:
+            raise KeyboardInterrupt(f"signal {self.signal}")
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt():
+    """SIGTERM (sent by ``timeout``, batch schedulers, ``kill``) taken as Ctrl-C in
+    the ``with`` block: a run stops and the points computed so far are written, a
+    write under way removes its temporary files.  For command lines only (the
+    library leaves SIGTERM alone); nothing is installed off the main thread."""
+    termination = _Termination()
+    if threading.current_thread() is not threading.main_thread():
+        yield termination
+        return
+    previous = signal.signal(signal.SIGTERM, termination.handle)
+    try:
+        yield termination
+    finally:
+        termination.closing = True
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):

@@ -11,10 +11,10 @@ from __future__ import annotations
 import ast
 import json
 import os
-import tempfile
 import time
 
 from coathanger.autofiles import check_output_directory
+from coathanger.tempfiles import Temporaries
 from coathanger.rod.driver import DEFAULT_CONSTANTS, DEFAULT_PARAMS, ROD_PARAMS
 
 CONSTANT_KEYS = ("NTST", "NCOL", "IAD", "EPSL", "EPSU", "EPSS", "ITNW", "NWTN", "DSMAX", "DS", "NPR",
@@ -70,35 +70,17 @@ def run_scene(module, out, settings) -> dict:
     # place: a kill or a full disk leaves the old pair, not a 0-byte JSON or
     # a JSON beside the PNG of another run.
     text = json.dumps(result, indent=1, default=float)
-    tmp_fig = tmp_js = None
-    try:
-        tmp_fig = _temporary(fig)
+    with Temporaries() as made:
+        tmp_fig = made.beside(fig, ".png")
         module.draw(result, tmp_fig)
-        tmp_js = _temporary(js)
+        tmp_js = made.beside(js, ".json")
         with open(tmp_js, "w") as f:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp_fig, fig)
         os.replace(tmp_js, js)
-    finally:
-        for tmp in (tmp_fig, tmp_js):
-            if tmp is not None and os.path.exists(tmp):
-                os.unlink(tmp)
     return {"figure": fig, "json": js, "seconds": seconds}
-
-
-def _temporary(path):
-    """A fresh file name beside path, with path's extension (matplotlib
-    chooses the format from it)."""
-    d, base = os.path.split(os.path.abspath(path))
-    stem, ext = os.path.splitext(base)
-    fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=ext, dir=d)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    return tmp
 
 
 def main(module, argv=None):
@@ -108,5 +90,7 @@ def main(module, argv=None):
     p.add_argument("--out", default="out")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
     a = p.parse_args(argv)
-    s = run_scene(module, a.out, parse_settings(a.set, getattr(module, "SETTINGS", None)))
+    from coathanger.cli import terminate_as_interrupt
+    with terminate_as_interrupt():
+        s = run_scene(module, a.out, parse_settings(a.set, getattr(module, "SETTINGS", None)))
     print(f"{module.NAME}: wrote {s['figure']} and {s['json']} ({s['seconds']:.2f} s)")
