@@ -77,6 +77,35 @@ def test_fig13_json_and_hopf(whirl):
         assert sum(v > 1.0 for v in im0) == 4 and min(im0) == 0.0, im0
 
 
+def _assert_marked_on_named_paths(values, paths, special, name):
+    """Each special point names the paths it belongs to (``sp["paths"]``), and sits on
+    each of them: (a) the path is right of the imaginary axis on one side of the point
+    only (the grid points around it), i.e. the event happens to it there, except at a
+    grid point itself (omega = 0's lambda = 0, where the paths are already split); (b)
+    the marker's |Im| and Re lie within the range the drawn segment between those grid
+    points spans, widened by 1% of the panel's range (the curve is drawn as straight
+    segments between grid points; the event lies between two of them)."""
+    values = np.asarray(values, float)
+    by_name = {p["name"]: p for p in paths}
+    span = {part: np.ptp(np.concatenate([np.abs(p["im"]) if part == "im" else p["re"] for p in paths]))
+            for part in ("im", "re")}
+    assert special
+    for sp in special:
+        at, (re_, im_) = sp[name], sp["lambda"]
+        i = int(np.clip(np.searchsorted(values, at) - 1, 0, len(values) - 2))
+        assert values[i] <= at <= values[i + 1], (at, values[i:i + 2])
+        assert sp["paths"], sp
+        for pname in sp["paths"]:
+            p = by_name[pname]
+            right = [complex(p["re"][j], p["im"][j]) for j in (i, i + 1)]
+            right = [z.real > 0 and not stability.on_axis(z) for z in right]
+            assert right[0] != right[1] or at in values, (sp, pname, right)
+            for part, v in (("im", im_), ("re", re_)):
+                seg = np.abs(p["im"][i:i + 2]) if part == "im" else np.asarray(p["re"][i:i + 2])
+                slack = 0.01 * span[part]
+                assert seg.min() - slack <= v <= seg.max() + slack, (sp, pname, part, seg)
+
+
 @pytest.fixture(scope="module")
 def aniso():
     return fig18.compute({})
@@ -115,3 +144,56 @@ def test_fig19_other_pairs_stay_imaginary(aniso):
         if p["name"] in aniso["other_paths"]:
             lam = np.array(p["re"]) + 1j * np.array(p["im"])
             assert np.all(stability.on_axis(lam))
+
+
+def test_fig18_marks_each_collision_on_the_pairs_that_collide(aniso):
+    """23.302 and 23.648 are collisions of pairs 6-7, while pairs 1-2 are off the axis
+    (a quartet since 23.189): they are marked on the pairs 6-7 panels only (were on the
+    pairs 1-2 panels, at pair 1-2's eigenvalue)."""
+    _assert_marked_on_named_paths(aniso["B"], aniso["paths"], aniso["special_points"], "B")
+    colliding = [(j, p) for j, p in enumerate(aniso["paths"]) if p["collides"]]
+    groups = [colliding[i:i + 2] for i in range(0, len(colliding), 2)]   # as draw_selected
+    marks = {tuple(p["name"] for _, p in g): [sp["B"] for sp in fig18.marked(aniso, g)] for g in groups}
+    hh = [sp["B"] for sp in aniso["special_points"]]
+    assert marks == {("pair 1", "pair 2"): [hh[0], hh[3]], ("pair 6", "pair 7"): [hh[1], hh[2]]}, marks
+    # pairs 6-7 near i 63 where they collide; pairs 1-2 near i 2.2 there
+    assert all(abs(sp["lambda"][1] - 63.0) < 1.0 for sp in aniso["special_points"][1:3])
+
+
+@pytest.mark.slow
+def test_fig13_marks_each_point_on_its_path_and_no_path_jumps(whirl):
+    for c in whirl["conditions"]:
+        _assert_marked_on_named_paths(whirl["omega"], c["paths"], c["special_points"], "omega")
+        for p in c["paths"]:
+            if p["name"] != "rightmost real":   # that one is a choice at each point, not a path
+                im = np.asarray(p["im"])
+                assert np.all(np.abs(np.diff(im)) < 0.1 * im[1:] + 1.0), (c["name"], p["name"], im)
+
+
+def test_fig13_keeps_a_pair_whose_arnoldi_conjugate_is_inaccurate(monkeypatch):
+    """At omega = 0 with the sliding end, lambda = 0 lies next to the shift and the
+    Arnoldi values far from it lose accuracy: pair 3 (-19.08 + 26.29i) misses its
+    conjugate by 0.7 of the pairing tolerance here, by more on another CPU, and was
+    then dropped as spurious: its path joined the zero eigenvalue (a spike from 26 to
+    0).  Here the lower member is moved by 3 tolerances in the unrefined spectrum
+    only (as another machine's rounding could): the pair is kept from the refined one."""
+    params = {"B": 35.0, "omega": 0.0, "damping": 0.05, "LINBC": 2.0}
+    sol = stability.solution_on_branch("b1", params)
+    real_spectrum = stability.point_spectrum
+    near = -19.08 - 26.29j
+
+    def spectrum(s, count, **kw):
+        sp = real_spectrum(s, count, **kw)
+        if not kw.get("refine", True):
+            lam = sp.eigenvalues.copy()
+            j = int(np.argmin(np.abs(lam - near)))
+            assert abs(lam[j] - near) < 0.05
+            lam[j] += 3e-6 * (1.0 + abs(lam[j])) * 1j
+            sp.eigenvalues = lam
+        return sp
+    monkeypatch.setattr(stability, "point_spectrum", spectrum)
+    (row,), _ = _whirl.damped_rows([sol])
+    cplx = np.sort(row[row.imag > 1.0].imag)
+    # the four underdamped pairs (3.52, 13.57, 15.59, 26.29), then the rightmost real (0)
+    assert len(cplx) == 4 and abs(cplx[-1] - 26.29) < 0.01, row
+    assert abs(row[-1]) < 1e-6, row

@@ -221,6 +221,24 @@ def _n_off_axis(reps):
     return int(np.count_nonzero(~on_axis(reps) & (reps.real > 0)))
 
 
+def changed_pair(more, fewer):
+    """(new, old): the eigenvalue of ``more`` (the side of an event with more pairs right
+    of the axis) that is right of the axis there and not on the other side, and its
+    counterpart in ``fewer``, on the axis.  The two sides are matched by an assignment
+    on distance: a pair right of the axis on both sides (an earlier collision's
+    quartet) is matched to itself and is not the one that changed, however close the
+    changed one is to its partner."""
+    from scipy.optimize import linear_sum_assignment
+    more, fewer = np.asarray(more, complex), np.asarray(fewer, complex)
+    ri, ci = linear_sum_assignment(np.abs(more[:, None] - fewer[None, :]))
+    right = lambda z: bool(not on_axis(z) and z.real > 0)
+    cands = [(abs(more[r] - fewer[c]), r, c) for r, c in zip(ri, ci) if right(more[r]) and not right(fewer[c])]
+    if not cands:
+        raise RuntimeError(f"no eigenvalue leaves the axis between {fewer} and {more}")
+    _, r, c = min(cands)
+    return more[r], fewer[c]
+
+
 def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1e-10,
                           fixed=None, max_steps=60, symmetric=True):
     """Special points between consecutive points whose number of off-axis pairs
@@ -265,12 +283,8 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
                 hi_val, reps_h = mid, reps_mid
             steps += 1
         at = 0.5 * (lo_val + hi_val)
-        # the pair that changed: the off-axis one, on the side with more of them, nearest
-        # the other side's eigenvalues; lambda at the point: its partner on the axis
         more, fewer = (reps_h, reps_lo) if _n_off_axis(reps_h) > _n_off_axis(reps_lo) else (reps_lo, reps_h)
-        off = more[~on_axis(more) & (more.real > 0)]
-        new = off[np.argmin([np.min(np.abs(z - fewer)) for z in off])]
-        lam = fewer[np.argmin(np.abs(fewer - new))]
+        new, lam = changed_pair(more, fewer)
         lam = 0.5 * (lam + new)
         # symmetric: two imaginary pairs collide and leave the axis; otherwise a
         # pair crosses Re = 0 (Hopf), or a real one crosses 0

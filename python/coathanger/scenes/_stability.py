@@ -50,6 +50,31 @@ def paths_json(values, rows, name):
                           "scipy.optimize.linear_sum_assignment on |lambda_a - lambda_b|"}
 
 
+def _right_of_axis(path, i):
+    lam = complex(path["re"][i], path["im"][i])
+    return bool(lam.real > 0 and not stability.on_axis(lam))
+
+
+def name_special_paths(special, values, paths, name):
+    """Give each special point ``"paths"``: the names of the paths (paths_json's) it
+    belongs to, those that are right of the imaginary axis on one side of it only
+    (the grid points around its ``name`` value): an HH's two colliding pairs, a
+    Hopf's or a BP's crossing eigenvalue.  At a grid point where no path changes
+    side (the sliding end's lambda = 0 at omega = 0), the path nearest its lambda
+    there."""
+    values = np.asarray(values, float)
+    for sp in special:
+        at = float(sp[name])
+        i = int(np.clip(np.searchsorted(values, at) - 1, 0, len(values) - 2))
+        named = [p["name"] for p in paths if _right_of_axis(p, i) != _right_of_axis(p, i + 1)]
+        if not named:
+            j = int(np.argmin(np.abs(values - at)))
+            lam = complex(*sp["lambda"])
+            named = [min(paths, key=lambda p: abs(complex(p["re"][j], abs(p["im"][j])) - lam))["name"]]
+        sp["paths"] = named
+    return special
+
+
 def fixed_params(params):
     return {"B": params["B"], "omega": params["omega"], "damping": params.get("damping", 0.0),
             "R": params["R"]}

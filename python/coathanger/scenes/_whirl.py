@@ -71,14 +71,16 @@ def damped_rows(solutions, k=_stability.PAIRS, count=DAMPED_COUNT):
     rows, backward = [], 0.0
     for sol in solutions:
         sp = stability.point_spectrum(sol, count, refine=False)
+        cplx, doubtful = underdamped(sp.eigenvalues, k - 1)
+        if doubtful:
+            # Arnoldi values far from the shift are good to ~1e-6 relative only, less
+            # next to an eigenvalue at the shift (the sliding end's lambda = 0 at
+            # omega = 0): a genuine pair may miss its conjugate by more than the
+            # tolerance.  Newton-refined values (rounding level) settle it.
+            sp = stability.point_spectrum(sol, count, refine=True)
+            cplx, _ = underdamped(sp.eigenvalues, k - 1)
         lam = np.asarray(sp.eigenvalues)
         tol = 1e-6 * (1.0 + np.abs(lam))
-        # the problem is real: a complex eigenvalue without its conjugate among the
-        # computed ones is spurious (far from a shift next to an eigenvalue, e.g. the
-        # sliding end's rigid translation at omega = 0, Ritz values lose accuracy)
-        paired = np.array([np.min(np.abs(lam - np.conj(z))) <= t for z, t in zip(lam, tol)])
-        cplx = lam[(lam.imag > tol) & paired]
-        cplx = cplx[np.argsort(np.abs(cplx), kind="stable")][:k - 1]
         real = lam[np.abs(lam.imag) <= tol].real
         real = np.sort(real)[::-1][:k - len(cplx)]
         row = np.concatenate([cplx, real.astype(complex)])
@@ -87,6 +89,22 @@ def damped_rows(solutions, k=_stability.PAIRS, count=DAMPED_COUNT):
         rows.append(row)
         backward = max(backward, float(np.max(sp.backward)))
     return rows, backward
+
+
+def underdamped(lam, n):
+    """(pairs, doubtful): the eigenvalues with Im > 0 whose conjugate is among ``lam``,
+    by |lambda|, at most ``n``; ``doubtful``: one without its conjugate came before
+    the n-th.  The problem is real: a complex eigenvalue without its conjugate
+    (within 1e-6 relative) is a spurious Ritz value or one computed inaccurately."""
+    lam = np.asarray(lam, complex)
+    tol = 1e-6 * (1.0 + np.abs(lam))
+    upper = np.flatnonzero(lam.imag > tol)
+    upper = upper[np.argsort(np.abs(lam[upper]), kind="stable")]
+    paired = np.array([np.min(np.abs(lam - np.conj(lam[j]))) <= tol[j] for j in upper], bool)
+    kept = upper[paired][:n]
+    reach = np.abs(lam[kept[-1]]) if len(kept) == n else np.inf
+    doubtful = bool(np.any(~paired & (np.abs(lam[upper]) <= reach)))
+    return lam[kept], doubtful
 
 
 def _crossing_re(sol, near):
@@ -121,11 +139,9 @@ def locate_crossings(omegas, rows, solution_at, fixed, *, rtol=1e-11, max_steps=
                               "located": "omega = 0: lambda = 0 is an eigenvalue there", "tolerance": 0.0,
                               "steps": 0})
             continue
-        # the crossing eigenvalue: right of the axis on one side, its nearest on the other
+        # the crossing eigenvalue: right of the axis on one side only, its match on the other
         more, fewer = (rows[i + 1], rows[i]) if nb > na else (rows[i], rows[i + 1])
-        off = more[more.real > stability.AXIS_TOL * (1.0 + np.abs(more))]
-        new = off[np.argmin([np.min(np.abs(z - fewer)) for z in off])]
-        old = fewer[np.argmin(np.abs(fewer - new))]
+        new, old = stability.changed_pair(more, fewer)
         za, zb = (old, new) if nb > na else (new, old)
         a, b, fa, fb = float(omegas[i]), float(omegas[i + 1]), float(za.real), float(zb.real)
         near, side, steps = 0.5 * (za + zb), 0, 0
@@ -212,6 +228,7 @@ def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, 
                     f"in all, from the {DAMPED_COUNT} eigenvalues nearest the origin outside the "
                     "disc |lambda + 1/gamma| < 0.1/gamma (the accumulation point, left out by "
                     "the core); connected point to point by scipy.optimize.linear_sum_assignment")
+            _stability.name_special_paths(special, omegas, entry["paths"], "omega")
         conds.append(entry)
     return {"omega": [float(w) for w in omegas], "conditions": conds,
             "special_points": special_all, "max_backward_error": backward}

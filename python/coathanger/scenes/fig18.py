@@ -56,6 +56,7 @@ def compute(settings):
     special = stability.locate_special_points(
         Bs, rows, lambda b: stability._with_par(continuer(b), LINBC=params["LINBC"]), K_PAIRS,
         name="B", fixed=_stability.fixed_params({**params, "B": None}))
+    _stability.name_special_paths(special, Bs, out["paths"], "B")
     for p in out["paths"]:
         re_ = np.asarray(p["re"])
         lam = np.hypot(re_, p["im"])
@@ -66,6 +67,13 @@ def compute(settings):
             "colliding_paths": [p["name"] for p in out["paths"] if p["collides"]],
             "other_paths": [p["name"] for p in out["paths"] if not p["collides"]],
             "hh_paper": list(HH_PAPER), "max_backward_error": backward, "special_points": special}
+
+
+def marked(result, group):
+    """The special points drawn in the panels of ``group`` ([(index, path)]): those of
+    its pairs (each point names its paths)."""
+    names = {p["name"] for _, p in group}
+    return [sp for sp in result["special_points"] if names & set(sp["paths"])]
 
 
 def draw_selected(result, path, collides, title):
@@ -85,16 +93,12 @@ def draw_selected(result, path, collides, title):
             for j, p in group:
                 y = np.abs(p["im"]) if part == "im" else np.asarray(p["re"])
                 ax.plot(x, y, ".-", color=f"C{j}", lw=1.2, ms=2.5, label=p["name"])
-            for sp in result["special_points"] if collides else ():
-                mu = sp["lambda"][1]
-                # marked in the panels of the pair it belongs to
-                if min(abs(np.interp(sp["B"], B, np.abs(p["im"])) - mu) for _, p in group) > 0.05 * mu + 0.1:
-                    continue
-                v = mu if part == "im" else sp["lambda"][0]
+            for n, sp in enumerate(marked(result, group) if collides else ()):
+                v = sp["lambda"][1] if part == "im" else sp["lambda"][0]
                 xs = sp["B"] - result["branch_point"]
                 ax.plot([xs], [v], "o", mfc="none", mec="k", ms=7)
                 ax.annotate(f"{sp['type']} {sp['B']:.5g}", (xs, v), textcoords="offset points",
-                            xytext=(4, 6), fontsize=7.5)
+                            xytext=(4, 6 if n % 2 == 0 else -13), fontsize=7.5)   # neighbours apart
             ax.set_xscale("log")
             ax.set_xlabel(f"B - BP1 (log scale; BP1 = {result['branch_point']:.6g})")
             ax.set_ylabel("|Im $\\lambda$|" if part == "im" else "Re $\\lambda$ (Re $\\geq$ 0 member)")
