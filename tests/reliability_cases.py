@@ -221,4 +221,49 @@ CASES = [
          T + "test_validate_refuses"),
     Case("scenes", "a branch stopped by NMX before its stop", "helical_branch(..., nmx=5)",
          "reported (warning, 'stop_reached': false in the JSON)", T + "test_branch_stopped_by_nmx_is_reported"),
+    # ------------------------------------------------ kills (SIGTERM, SIGKILL)
+    Case("CLI", "SIGTERM during coathanger run (timeout, batch schedulers)",
+         "timeout 30 coathanger run exp -c demos/c.exp --out x NMX=100000",
+         "the points computed so far are written as b./s./d., one line 'terminated', exit 143, no "
+         "temporary file (was killed: nothing written)",
+         "tests/test_kills.py::test_sigterm_in_the_cli_writes_the_points_computed"),
+    Case("CLI", "SIGTERM while b./s./d. of a finished run are written",
+         "kill -TERM during coathanger run's save",
+         "the write completes (the whole run is there), then exit 143; no temporary file",
+         "tests/test_kills.py::test_sigterm_during_the_save_of_a_finished_run_completes_it"),
+    Case("CLI", "Ctrl-C while b./s./d. are written", "SIGINT during coathanger run's save",
+         "exit 130, no b./s./d. and no temporary file left",
+         "tests/test_kills.py::test_ctrl_c_during_a_save_leaves_no_temporary"),
+    Case("scenes", "SIGTERM or SIGINT while a scene's figure is drawn",
+         "kill -TERM during coathanger scene fig04",
+         "exit 143 / 130, neither the figure, nor its JSON, nor a temporary left (TERM left a "
+         "half-written .fig04.*.png)",
+         "tests/test_kills.py::test_a_kill_during_a_scene_write_leaves_no_temporary"),
+    Case("files", "an interrupt between a temporary's creation and the return of its name",
+         "KeyboardInterrupt inside os.open of save's temporary",
+         "no file left (mkstemp left one: the name was not known yet)",
+         "tests/test_kills.py::test_temporaries_are_removed_whatever_stops_the_write"),
+    Case("files", "temporaries a SIGKILL left in --out", "kill -9 during a save, then coathanger run ... --out x",
+         "the next run removes them: only regular files of its name pattern, of this user, whose "
+         "process (this host) has ended; a running process's, a user's look-alike names and a "
+         "directory stay", "tests/test_kills.py::test_a_run_removes_the_temporaries_a_sigkill_left"),
+    Case("files", "a stale temporary of another host (shared file system) beside b./s./d.",
+         ".b.exp.coathanger-ffffff-1-....tmp in the directory of ch.save / ch.load",
+         "ignored by load and save; removed once a day old",
+         "tests/test_kills.py::test_a_stale_temporary_is_ignored_by_load_and_by_save"),
+    Case("engine", "SIGTERM handler in the library", "import coathanger; ch.run(...); cli.main([...])",
+         "the library installs none; the CLI's is restored when the command returns",
+         "tests/test_kills.py::test_the_library_installs_no_sigterm_handler"),
+    # ------------------------------------------------ figures: special points on their paths
+    Case("scenes", "fig18: collisions of pairs 6-7 while pairs 1-2 are off the axis (23.302, 23.648)",
+         "coathanger scene fig18",
+         "each HH names the pairs that collide and is marked on their panels, on their drawn "
+         "curves (were given pairs 1-2's eigenvalue and drawn on the pairs 1-2 panels)",
+         "tests/test_stability_scenes2.py::test_fig18_marks_each_collision_on_the_pairs_that_collide"),
+    Case("scenes", "fig13, sliding end, omega = 0: a pair's Arnoldi conjugate off by more than the "
+         "pairing tolerance (lambda = 0 next to the shift; another CPU's rounding)",
+         "coathanger scene fig13 (the unrefined spectrum perturbed by 3 tolerances)",
+         "the point is recomputed refined and pair 3 kept (was dropped: its path joined the zero "
+         "eigenvalue, a spike from 26 to 0)",
+         "tests/test_stability_scenes2.py::test_fig13_keeps_a_pair_whose_arnoldi_conjugate_is_inaccurate"),
 ]
