@@ -8,6 +8,7 @@ child still running at the end of a test is killed.
 """
 
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -88,7 +89,9 @@ def _killed_while_writing(tmp_path, where, sig):
     proc = subprocess.Popen([sys.executable, str(script), where, str(out), str(C_EXP), str(go)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        line = proc.stdout.readline()      # bounded: the child waits 60 s at most
+        # start-up (imports, a rebuild of the extension) is slow on a loaded machine
+        ready, _, _ = select.select([proc.stdout], [], [], 600)
+        line = proc.stdout.readline() if ready else ""
         proc.send_signal(sig)
         go.touch()                         # the child sees it after the signal
         _, err = proc.communicate(timeout=120)
