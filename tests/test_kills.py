@@ -195,11 +195,20 @@ def test_temporaries_are_removed_whatever_stops_the_write(tmp_path, monkeypatch)
     assert os.listdir(tmp_path) == []
 
 
-def test_the_library_installs_no_sigterm_handler():
+def test_the_library_installs_no_sigterm_handler(monkeypatch):
     import coathanger as ch
     before = signal.getsignal(signal.SIGTERM)
     ch.run("exp", c=str(C_EXP), NMX=3)
     assert signal.getsignal(signal.SIGTERM) is before
-    # the command line installs its own for the command only
+    # the command line installs its own for the command only, and none where TERM is ignored
+    seen = []
+    monkeypatch.setattr(cli, "cmd_problems", lambda args: seen.append(signal.getsignal(signal.SIGTERM)) or 0)
     assert cli.main(["problems"]) == 0
     assert signal.getsignal(signal.SIGTERM) is before
+    try:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        assert cli.main(["problems"]) == 0
+        assert signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGTERM, before)
+    assert seen[0] not in (before, signal.SIG_IGN) and seen[1] is signal.SIG_IGN

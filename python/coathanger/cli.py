@@ -294,9 +294,11 @@ def terminate_as_interrupt():
     """SIGTERM (sent by ``timeout``, batch schedulers, ``kill``) taken as Ctrl-C in
     the ``with`` block: a run stops and the points computed so far are written, a
     write under way removes its temporary files.  For command lines only (the
-    library leaves SIGTERM alone); nothing is installed off the main thread."""
+    library leaves SIGTERM alone); nothing is installed off the main thread, nor
+    where SIGTERM is ignored."""
     termination = _Termination()
-    if threading.current_thread() is not threading.main_thread():
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGTERM) is signal.SIG_IGN):   # ignored by who started us
         yield termination
         return
     previous = signal.signal(signal.SIGTERM, termination.handle)
