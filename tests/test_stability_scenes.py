@@ -118,7 +118,9 @@ def test_cli_writes_json_and_png(tmp_path):
     assert (tmp_path / "spectrum.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def _check_scene_json(res, name):
+def _check_scene_json(res, name, named=True):
+    """``named``: the special points name their paths (not fig08, whose paths join two branches)."""
+    from test_stability_scenes2 import _assert_marked_on_named_paths
     assert set(res) >= {"params", "paths", "special_points", name}
     n = len(res[name])
     assert len(res["paths"]) == PAIRS
@@ -127,6 +129,8 @@ def _check_scene_json(res, name):
     for sp in res["special_points"]:
         assert sp["type"] in ("HB", "HH", "BP") and sp["located"] == "spectrum bisection"
         assert set(sp) >= {"B", "omega", "gamma", "R", "lambda"} and len(sp["lambda"]) == 2
+    if named:
+        _assert_marked_on_named_paths(res[name], res["paths"], res["special_points"], name)
 
 
 @pytest.mark.slow
@@ -150,7 +154,7 @@ def test_scene_shapes(tmp_path, scene, name):
     mod = importlib.import_module(f"coathanger.scenes.{scene}")
     _scene.run_scene(mod, str(tmp_path), {})
     res = json.loads((tmp_path / f"{scene}.json").read_text())
-    _check_scene_json(res, name)
+    _check_scene_json(res, name, named=scene != "fig08")
     if scene == "fig08":
         assert res["stable_b1"]
     if scene == "fig09":

@@ -89,7 +89,6 @@ def _assert_marked_on_named_paths(values, paths, special, name):
     by_name = {p["name"]: p for p in paths}
     span = {part: np.ptp(np.concatenate([np.abs(p["im"]) if part == "im" else p["re"] for p in paths]))
             for part in ("im", "re")}
-    assert special
     for sp in special:
         at, (re_, im_) = sp[name], sp["lambda"]
         i = int(np.clip(np.searchsorted(values, at) - 1, 0, len(values) - 2))
@@ -150,6 +149,7 @@ def test_fig18_marks_each_collision_on_the_pairs_that_collide(aniso):
     """23.302 and 23.648 are collisions of pairs 6-7, while pairs 1-2 are off the axis
     (a quartet since 23.189): they are marked on the pairs 6-7 panels only (were on the
     pairs 1-2 panels, at pair 1-2's eigenvalue)."""
+    assert len(aniso["special_points"]) == 4
     _assert_marked_on_named_paths(aniso["B"], aniso["paths"], aniso["special_points"], "B")
     colliding = [(j, p) for j, p in enumerate(aniso["paths"]) if p["collides"]]
     groups = [colliding[i:i + 2] for i in range(0, len(colliding), 2)]   # as draw_selected
@@ -162,6 +162,7 @@ def test_fig18_marks_each_collision_on_the_pairs_that_collide(aniso):
 
 @pytest.mark.slow
 def test_fig13_marks_each_point_on_its_path_and_no_path_jumps(whirl):
+    assert [len(c["special_points"]) > 0 for c in whirl["conditions"]] == [True, True]
     for c in whirl["conditions"]:
         _assert_marked_on_named_paths(whirl["omega"], c["paths"], c["special_points"], "omega")
         for p in c["paths"]:

@@ -59,17 +59,23 @@ def name_special_paths(special, values, paths, name):
     """Give each special point ``"paths"``: the names of the paths (paths_json's) it
     belongs to, those that are right of the imaginary axis on one side of it only
     (the grid points around its ``name`` value): an HH's two colliding pairs, a
-    Hopf's or a BP's crossing eigenvalue.  At a grid point where no path changes
-    side (the sliding end's lambda = 0 at omega = 0), the path nearest its lambda
-    there."""
+    Hopf's or a BP's crossing eigenvalue (of several, those nearest its lambda).  At
+    a grid point where no path changes side, the path nearest its lambda there."""
     values = np.asarray(values, float)
     for sp in special:
         at = float(sp[name])
         i = int(np.clip(np.searchsorted(values, at) - 1, 0, len(values) - 2))
-        named = [p["name"] for p in paths if _right_of_axis(p, i) != _right_of_axis(p, i + 1)]
-        if not named:
+        lam = complex(*sp["lambda"])
+        changed = [p for p in paths if _right_of_axis(p, i) != _right_of_axis(p, i + 1)]
+        if changed:
+            # several change side in one interval (fig12: four pairs return to the axis at
+            # omega = 0): those nearest its lambda, within a factor 2 (a collision's two
+            # pairs are equally near)
+            dist = [min(abs(complex(p["re"][j], abs(p["im"][j])) - lam) for j in (i, i + 1))
+                    for p in changed]
+            named = [p["name"] for p, d in zip(changed, dist) if d <= 2.0 * min(dist) + 1e-9 * (1 + abs(lam))]
+        else:
             j = int(np.argmin(np.abs(values - at)))
-            lam = complex(*sp["lambda"])
             named = [min(paths, key=lambda p: abs(complex(p["re"][j], abs(p["im"][j])) - lam))["name"]]
         sp["paths"] = named
     return special

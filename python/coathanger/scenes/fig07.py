@@ -41,6 +41,7 @@ def compute(settings):
     special = stability.locate_special_points(
         Bs, rows, lambda b: stability._with_par(sol0, B=b), _stability.PAIRS, name="B",
         fixed=_stability.fixed_params({**params, "B": None}))
+    _stability.name_special_paths(special, Bs, out["paths"], "B")
     for sp in special:
         n = int(np.argmin([abs(sp["B"] - e) for e in exact_bp])) + 1
         sp["n"] = n

@@ -31,6 +31,7 @@ def compute(settings):
     special = stability.locate_special_points(Bh, rows, _stability.nearest_solution_continuer(Bh, sols, "B"),
                                               _stability.PAIRS, name="B",
                                               fixed=_stability.fixed_params({**params, "B": None}))
+    _stability.name_special_paths(special, Bh, out["paths"], "B")
     n_unstable = [int(np.count_nonzero(~stability.on_axis(r))) for r in rows]
     return {"params": {**params, "problem": "rod", "ENDBC": 1.0, "LINBC": "as ENDBC",
                        **{k: consts[k] for k in ("NTST", "NCOL")}},

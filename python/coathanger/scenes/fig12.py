@@ -44,6 +44,7 @@ def compute(settings):
     special = stability.locate_special_points(
         omegas, rows, _stability.nearest_solution_continuer(omegas, sols, "omega"), _stability.PAIRS,
         name="omega", fixed=_stability.fixed_params({**params, "B": B_fix, "omega": None}), symmetric=False)
+    _stability.name_special_paths(special, omegas, out["paths"], "omega")
     # the test of a Hamiltonian (undamped gyroscopic) spectrum: lambda -> -conj(lambda)
     asym = [float(np.max(np.abs(r.real))) for r in rows]
     return {"max_abs_re_per_point": asym, "params": {**params, "B": B_fix, "problem": "rod", "ENDBC": 1.0, "LINBC": "as ENDBC",
