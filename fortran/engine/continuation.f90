@@ -15,9 +15,10 @@ module continuation
        status_mx, status_nan, status_input, status_singular, status_cancelled
   use events, only: event_t, test_value, test_point_t, event_table, first_event, ratio, &
        events_evaluate => evaluate_tests, locate_pinned, uses_factorisation, mesh_dependent, &
-       singular_at_zero, test_det, spectral, spectrum_tests, count_unstable
+       singular_at_zero, test_det, spectral, spectrum_tests, count_unstable, stab_rtol
   use spectrum, only: linear_problem_t, pencil_t, eigen_result_t, assemble_pencil, &
-       eigs_shift_invert, spec_ok, spec_singular
+       eigs_shift_invert, spec_ok, spec_singular, stability_check_t, check_rightmost, &
+       verdict_undecided, verdict_stable, verdict_unstable
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan, ieee_is_finite
   implicit none
   private
@@ -32,6 +33,9 @@ module continuation
      real(dp), allocatable :: u(:,:), par(:), udot(:,:), pdot(:)
      complex(dp), allocatable :: eig(:)
      integer :: nfound = -1
+     ! Whether an eigenvalue lies right of the axis beyond eig (spectrum.f90
+     ! check_rightmost; exact for equilibria), and how many such are known.
+     integer :: verdict = verdict_undecided, nright = 0
   end type point_t
 
   ! Shifts tried in turn for a point's spectrum: 0 is singular exactly at a
@@ -773,6 +777,7 @@ contains
     b%u = a%u; b%par = a%par; b%udot = a%udot; b%pdot = a%pdot
     if (allocated(a%eig)) b%eig = a%eig
     b%nfound = a%nfound
+    b%verdict = a%verdict; b%nright = a%nright
   end subroutine copy_point
 
   subroutine move_point(a, b)
@@ -781,6 +786,7 @@ contains
     call move_alloc(a%udot, b%udot); call move_alloc(a%pdot, b%pdot)
     if (allocated(a%eig)) call move_alloc(a%eig, b%eig)
     b%nfound = a%nfound
+    b%verdict = a%verdict; b%nright = a%nright
   end subroutine move_point
 
   ! x's eigenvalues, the one spectrum every stability statement and spectral
@@ -797,11 +803,18 @@ contains
     type(point_t), intent(inout) :: x
     type(pencil_t) :: pen
     type(eigen_result_t) :: res
+    type(stability_check_t) :: chk
     integer :: status, k
     character(len=512) :: message
     x%nfound = -1
+    x%verdict = verdict_undecided
+    x%nright = 0
     if (prob%algebraic) then
        call jacobian_eigenvalues(ws, prob, x)
+       if (x%nfound > 0) then   ! all eigenvalues: the verdict is exact
+          x%nright = count_unstable(x%eig(1:x%nfound))
+          x%verdict = merge(verdict_unstable, verdict_stable, x%nright > 0)
+       end if
        return
     end if
     if (ws%neig <= 0) return
@@ -824,6 +837,9 @@ contains
     end if
     x%eig = res%lambda(1:res%nfound)
     x%nfound = res%nfound
+    call check_rightmost(pen, spectrum_shifts(k), res, stab_rtol, chk)
+    x%verdict = chk%verdict
+    x%nright = chk%nright
   end subroutine point_spectrum
 
   ! The eigenvalues of F_u at an equilibrium x (LAPACK dgeev of the
@@ -1256,8 +1272,15 @@ contains
     nunstable = -1
     eig = (0.0_dp, 0.0_dp)
     if (x%nfound > 0) then
-       nunstable = count_unstable(x%eig(1:x%nfound))
        eig(1:x%nfound) = x%eig(1:x%nfound)
+       ! Stable only as the rightmost check decides; unstable ones it found
+       ! beyond eig count too; undecided is unknown (-1).
+       select case (x%verdict)
+       case (verdict_unstable)
+          nunstable = max(count_unstable(x%eig(1:x%nfound)), x%nright)
+       case (verdict_stable)
+          nunstable = 0
+       end select
     end if
     call record_point(rec, x%u, x%par, x%udot, x%pdot, ws%col%t, ws%col%wnode, pt, ty, lab, nit, &
          ds, keep_solution, eig, x%nfound, nunstable)

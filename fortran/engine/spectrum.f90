@@ -74,6 +74,9 @@ module spectrum
      ! inside the band: a banded product would mostly multiply zeros).
      integer :: nnz(0:2) = 0
      integer, allocatable :: nz_row(:,:), nz_col(:,:)   ! (max nnz, 0:2)
+     ! Most terms in one row of P(lam) v (all degrees): fixes the rounding
+     ! bound of a computed residual (backward_bound).
+     integer :: row_terms = 0
      real(dp), allocatable :: nz_val(:,:)
      ! Accumulation points of the spectrum: the finite roots of det E(lam)
      ! at the Gauss points (Kelvin-Voigt damping: lam = -1/gamma). Eigenvalues
@@ -89,10 +92,38 @@ module spectrum
      integer :: status = spec_ok
      character(len=512) :: message = ''
      integer :: nfound = 0, nfactor = 0, nop = 0, nrestart = 0
+     ! Ritz values left out as spurious: backward error above backward_bound
+     ! even after Newton (not eigenvalues of P; e.g. a perturbed Jordan block).
+     integer :: nrejected = 0
+     complex(dp), allocatable :: rejected(:)  ! (nrejected)
      complex(dp), allocatable :: lambda(:)
      real(dp), allocatable :: backward(:)
      complex(dp), allocatable :: vec(:,:,:)   ! (nlin, nnodes, nfound)
   end type eigen_result_t
+
+  integer, parameter, public :: verdict_undecided = 0, verdict_stable = 1, verdict_unstable = 2
+  ! Poles of the rightmost search (check_rightmost).
+  integer, parameter, public :: max_poles = 4
+
+  ! Whether an eigenvalue lies right of the imaginary axis (Re lam >
+  ! axis_tol max(1, |lam|)), from the reported ones and a search at poles
+  ! on the positive real axis (check_rightmost). Unstable: one verified
+  ! (backward error within backward_bound) is known. Stable: none right of
+  ! the axis in the reported set's disc |lam - sigma| <= radius nor in the
+  ! discs |lam - pole(j)| <= reach(j), every search converged and no value
+  ! right of the axis was rejected as spurious. Undecided otherwise (why).
+  type, public :: stability_check_t
+     integer :: verdict = verdict_undecided
+     character(len=256) :: why = ''
+     ! The known eigenvalue of largest real part (reported or searched).
+     logical :: have_rightmost = .false.
+     complex(dp) :: rightmost = (0.0_dp, 0.0_dp)
+     integer :: nright = 0          ! distinct verified eigenvalues right of the axis
+     real(dp) :: radius = 0.0_dp    ! max |lam - sigma| over the reported set
+     integer :: npoles = 0
+     real(dp) :: pole(max_poles) = 0.0_dp, reach(max_poles) = 0.0_dp
+     integer :: nrejected = 0, nfactor = 0, nop = 0
+  end type stability_check_t
 
   ! A factored P(sigma).
   type :: band_lu_t
@@ -111,11 +142,21 @@ module spectrum
   ! at 1e-16..1e-14).
   real(dp), parameter :: backward_ok = 1.0e-15_dp
   integer, parameter :: newton_max = 6, restart_max = 12
+  ! The rightmost search (check_rightmost): poles p, 3 p, 9 p, 27 p, each
+  ! searching the disc |lam - p| < 0.8 p (a sector |arg lam| < 53 degrees)
+  ! with one Arnoldi cycle of 30 steps (an eigenvalue at the disc's edge
+  ! shows to 0.8^30 = 1e-3), refining at most 8 candidates.
+  real(dp), parameter :: pole_ratio = 3.0_dp, search_disc = 0.8_dp
+  integer, parameter :: search_steps = 30, search_candidates = 8
+  ! A Ritz value in the disc is a candidate when its relative Ritz residual
+  ! is below this (0.8^30 = 1.2e-3 for an eigenvalue at the disc's edge).
+  real(dp), parameter :: search_converging = 1.0e-2_dp
   ! Relative radius of the disc around an accumulation point whose
   ! eigenvalues are left out: |lam - acc| < acc_radius |acc|.
   real(dp), parameter :: acc_radius = 0.1_dp
 
   public :: linear_problem_from_addresses, assemble_pencil, eigs_shift_invert, eigs_dense
+  public :: check_rightmost, backward_bound
 
 contains
 
@@ -289,6 +330,16 @@ contains
           end do
        end do
     end do
+    block
+      integer :: terms(n)
+      terms = 0
+      do d = 0, 2
+         do k = 1, pen%nnz(d)
+            terms(pen%nz_row(k, d)) = terms(pen%nz_row(k, d)) + 1
+         end do
+      end do
+      pen%row_terms = maxval(terms)
+    end block
     if (pen%degree == 0) then
        status = spec_input
        message = 'the linearisation does not contain lambda: there is no eigenvalue problem'
@@ -482,6 +533,58 @@ contains
 
   ! ------------------------------------------------ shift-invert Arnoldi
 
+  ! One Arnoldi cycle of m steps on the shift-invert operator from v(:, 1)
+  ! (classical Gram-Schmidt twice: full reorthogonalisation), then the Ritz
+  ! pairs (theta, y) of H(1:jm, 1:jm) and their residual estimates; jm < m
+  ! at a breakdown (an invariant subspace: the Ritz values are exact).
+  ! info: zgeev's.
+  subroutine arnoldi_ritz(pen, lu, sigma, m, v, hm, jm, breakdown, theta, y, ritzres, nop_count, info)
+    type(pencil_t), intent(in) :: pen
+    type(band_lu_t), intent(in) :: lu
+    complex(dp), intent(in) :: sigma
+    integer, intent(in) :: m
+    complex(dp), intent(inout) :: v(:,:), hm(:,:)
+    integer, intent(out) :: jm, info
+    logical, intent(out) :: breakdown
+    complex(dp), allocatable, intent(out) :: theta(:), y(:,:)
+    real(dp), allocatable, intent(out) :: ritzres(:)
+    integer, intent(inout) :: nop_count
+    complex(dp), allocatable :: w(:), c(:), hs(:,:), work(:)
+    complex(dp) :: vl(1, 1)
+    real(dp), allocatable :: rwork(:)
+    real(dp) :: beta
+    integer :: nop, j, k, i
+    nop = size(v, 1)
+    allocate (w(nop), c(m))
+    hm = (0.0_dp, 0.0_dp)
+    breakdown = .false.
+    jm = m
+    do j = 1, m
+       call apply_operator(pen, lu, sigma, v(:, j), w)
+       nop_count = nop_count + 1
+       do k = 1, 2
+          call zgemv('C', nop, j, (1.0_dp, 0.0_dp), v, nop, w, 1, (0.0_dp, 0.0_dp), c, 1)
+          call zgemv('N', nop, j, (-1.0_dp, 0.0_dp), v, nop, c, 1, (1.0_dp, 0.0_dp), w, 1)
+          hm(1:j, j) = hm(1:j, j) + c(1:j)
+       end do
+       beta = norm2c(w)
+       hm(j + 1, j) = beta
+       if (beta <= 1.0e-14_dp * maxval(abs(hm(1:j, j)))) then
+          breakdown = .true.
+          jm = j
+          exit
+       end if
+       v(:, j + 1) = w / beta
+    end do
+    allocate (theta(jm), y(jm, jm), hs(jm, jm), rwork(2 * jm), work(4 * jm), ritzres(jm))
+    hs = hm(1:jm, 1:jm)
+    call zgeev('N', 'V', jm, hs, jm, theta, vl, 1, y, jm, work, 4 * jm, rwork, info)
+    if (info /= 0) return
+    do i = 1, jm
+       ritzres(i) = merge(0.0_dp, abs(hm(jm + 1, jm)) * abs(y(jm, i)), breakdown)
+    end do
+  end subroutine arnoldi_ritz
+
   ! refine: Newton on every Ritz pair whose backward error exceeds backward_ok
   ! (one factorisation per step; without it a converged Ritz value is good to
   ! about tol * |lam - sigma| * its condition number).
@@ -495,11 +598,13 @@ contains
     type(band_lu_t) :: lu
     integer :: nop, m, mmax, j, i, k, st, nconv, ngood, info, jm, irestart
     complex(dp), allocatable :: v(:,:), hm(:,:), hs(:,:), w(:), theta(:), y(:,:), z(:), work(:)
-    complex(dp), allocatable :: c(:), vl(:,:), x(:,:), lam(:)
+    complex(dp), allocatable :: c(:), vl(:,:), x(:,:), lam(:), ritz(:)
     real(dp), allocatable :: rwork(:), ritzres(:), eta(:)
     integer, allocatable :: order(:), sel(:)
-    real(dp) :: rcond, beta, thmax
+    real(dp) :: rcond, beta, thmax, eta_max
     logical :: breakdown
+    logical, allocatable :: keep(:)
+    integer :: nk
 
     nop = pen%n * pen%degree
     if (nwant > nop) then
@@ -530,42 +635,15 @@ contains
 
     do irestart = 0, restart_max
        res%nrestart = irestart
-       hm = (0.0_dp, 0.0_dp)
-       breakdown = .false.
-       jm = m
-       do j = 1, m
-          call apply_operator(pen, lu, sigma, v(:, j), w)
-          res%nop = res%nop + 1
-          ! Classical Gram-Schmidt, twice (full reorthogonalisation).
-          do k = 1, 2
-             call zgemv('C', nop, j, (1.0_dp, 0.0_dp), v, nop, w, 1, (0.0_dp, 0.0_dp), c, 1)
-             call zgemv('N', nop, j, (-1.0_dp, 0.0_dp), v, nop, c, 1, (1.0_dp, 0.0_dp), w, 1)
-             hm(1:j, j) = hm(1:j, j) + c(1:j)
-          end do
-          beta = norm2c(w)
-          hm(j + 1, j) = beta
-          if (beta <= 1.0e-14_dp * maxval(abs(hm(1:j, j)))) then
-             breakdown = .true.   ! invariant subspace: Ritz values exact
-             jm = j
-             exit
-          end if
-          v(:, j + 1) = w / beta
-       end do
-       ! Ritz pairs of H(1:jm, 1:jm).
-       if (allocated(theta)) deallocate (theta, y, hs, rwork, work, vl, ritzres, order, sel)
-       allocate (theta(jm), y(jm, jm), hs(jm, jm), rwork(2 * jm), work(4 * jm), vl(1, 1))
-       allocate (ritzres(jm), order(jm), sel(jm))
-       hs = hm(1:jm, 1:jm)
-       call zgeev('N', 'V', jm, hs, jm, theta, vl, 1, y, jm, work, 4 * jm, rwork, info)
+       call arnoldi_ritz(pen, lu, sigma, m, v, hm, jm, breakdown, theta, y, ritzres, res%nop, info)
        if (info /= 0) then
           res%status = spec_lapack
           write (res%message, '(a,i0)') 'zgeev failed on the Arnoldi matrix, info = ', info
           return
        end if
+       if (allocated(order)) deallocate (order, sel)
+       allocate (order(jm), sel(jm))
        thmax = maxval(abs(theta))
-       do i = 1, jm
-          ritzres(i) = merge(0.0_dp, abs(hm(jm + 1, jm)) * abs(y(jm, i)), breakdown)
-       end do
        call sort_desc(abs(theta), order)
        ngood = 0
        nconv = 0
@@ -595,7 +673,8 @@ contains
     end do
 
     ! Ritz vectors, then Newton on P(lam) v = 0 where still needed.
-    allocate (lam(ngood), eta(ngood), x(pen%n, ngood))
+    allocate (lam(ngood), eta(ngood), x(pen%n, ngood), keep(ngood), ritz(ngood))
+    eta_max = backward_bound(pen)
     do i = 1, ngood
        k = sel(i)
        z = matmul(v(:, 1:jm), y(:, k))
@@ -604,9 +683,26 @@ contains
        if (norm2c(x(:, i)) <= 1.0e-8_dp * norm2c(z)) x(:, i) = z(pen%n + 1:2 * pen%n)
        x(:, i) = x(:, i) / norm2c(x(:, i))
        eta(i) = backward_error(pen, lam(i), x(:, i))
-       if (refine .and. eta(i) > backward_ok) call newton_refine(pen, lam(i), x(:, i), eta(i), res%nfactor)
+       ritz(i) = lam(i)
+       if (eta(i) > eta_max .or. (refine .and. eta(i) > backward_ok)) &
+            call newton_refine(pen, lam(i), x(:, i), eta(i), res%nfactor)
     end do
-    call store_result(pen, ngood, lam, eta, x, sigma, want_vectors, res)
+    ! Newton that ends nearer another Ritz value found that one, not this one.
+    do i = 1, ngood
+       if (minloc(abs(ritz - lam(i)), 1) /= i) then
+          lam(i) = ritz(i)
+          eta(i) = huge(1.0_dp)
+       end if
+    end do
+    ! Spurious Ritz values: no eigenpair of P within the rounding of its residual.
+    keep = eta <= eta_max
+    res%nrejected = count(.not. keep)
+    res%rejected = pack(lam, .not. keep)
+    nk = count(keep)
+    lam(1:nk) = pack(lam, keep)
+    eta(1:nk) = pack(eta, keep)
+    call store_result(pen, nk, lam(1:nk), eta(1:nk), x(:, pack([(i, i = 1, ngood)], keep)), sigma, &
+         want_vectors, res)
   end subroutine eigs_shift_invert
 
   ! Newton on the nonlinear eigenproblem: u = P(lam)^-1 P'(lam) v,
@@ -641,6 +737,214 @@ contains
        if (eta <= backward_ok .or. abs(dlam) <= 4.0_dp * eps * abs(lam)) return
     end do
   end subroutine newton_refine
+
+  ! Largest backward error (backward_error's measure) that an eigenpair of
+  ! P can show once computed: evaluating a row of P(lam) v in floating point
+  ! errs by at most gamma_k (|A0| + |lam||A1| + |lam|^2|A2|)|v|, k the terms
+  ! in the row plus the two products by lam; doubled for complex products
+  ! and doubled again for the error of the pair itself (Newton leaves it at
+  ! rounding level: 1e-18..1e-15 on the toys and the rod).
+  pure real(dp) function backward_bound(pen) result(eta_max)
+    type(pencil_t), intent(in) :: pen
+    real(dp) :: k
+    k = real(pen%row_terms + 2, dp)
+    eta_max = 4.0_dp * k * eps / (1.0_dp - k * eps)
+  end function backward_bound
+
+  ! Relative condition number of a simple eigenvalue lam of P (Tisseur's
+  ! (sum |lam|^d |A_d|) |x| |y| / (|lam| |y^H P'(lam) x|)), with the right and
+  ! left null vectors x, y from two steps of inverse iteration on P(lam):
+  ! |error of lam| <= cond |lam| eta to first order, eta the backward error.
+  ! huge() when P(lam) has an exact zero pivot or y^H P' x vanishes.
+  real(dp) function eigen_condition(pen, lam, nfactor) result(cond)
+    type(pencil_t), intent(in) :: pen
+    complex(dp), intent(in) :: lam
+    integer, intent(inout) :: nfactor
+    type(band_lu_t) :: lu
+    complex(dp) :: x(pen%n), y(pen%n), t1(pen%n), d
+    real(dp) :: rcond
+    integer :: i, it, st, info
+    cond = huge(1.0_dp)
+    call factor_at(pen, lam, lu, st, rcond)
+    nfactor = nfactor + 1
+    if (st /= spec_ok .and. rcond == 0.0_dp) return
+    do i = 1, pen%n
+       x(i) = cmplx(1.0_dp + 0.5_dp * sin(1.7_dp * i), 0.3_dp * cos(2.3_dp * i), dp)
+    end do
+    y = x
+    do it = 1, 2
+       call solve_lu(pen, lu, x)
+       x = x / norm2c(x)
+       call zgbtrs('C', pen%n, pen%kl, pen%ku, 1, lu%ab, pen%ldab, lu%ipiv, y, pen%n, info)
+       y = y / norm2c(y)
+    end do
+    call band_matvec(pen, 1, x, t1)
+    d = dot_product(y, t1)
+    if (pen%degree == 2) then
+       call band_matvec(pen, 2, x, t1)
+       d = d + 2.0_dp * lam * dot_product(y, t1)
+    end if
+    if (abs(d) * abs(lam) == 0.0_dp) return
+    cond = (pen%anorm(0) + abs(lam) * pen%anorm(1) + abs(lam)**2 * pen%anorm(2)) / (abs(lam) * abs(d))
+  end function eigen_condition
+
+  ! Is any eigenvalue right of the imaginary axis, beyond those of res (the
+  ! nearest sigma)? A rightmost search at real poles p_j = max(1, radius)
+  ! pole_ratio^(j-1): shift-invert maps lam to theta = 1/(lam - p); every
+  ! eigenvalue on or left of the axis has |lam - p| >= p, so one in the disc
+  ! |lam - p| < search_disc p is the dominant eigenvalue of the operator and
+  ! shows in one Arnoldi cycle of search_steps (its Ritz value converges as
+  ! search_disc^k; the Cayley transform (lam + p)/(lam - p) = 1 + 2 p theta
+  ! reads the same spaces). A converging Ritz value in that disc is a
+  ! candidate: Newton from its Ritz vector, then kept only if its backward
+  ! error is within backward_bound and its error bound (condition number)
+  ! keeps it right of the axis. A candidate failing the residual test ends
+  ! the search (the factorisation at that pole is not accurate): the discs
+  ! checked are pole(1:npoles), reach(1:npoles). axis_tol: relative
+  ! tolerance of "right of the axis".
+  subroutine check_rightmost(pen, sigma, res, axis_tol, chk)
+    type(pencil_t), intent(in) :: pen
+    complex(dp), intent(in) :: sigma
+    type(eigen_result_t), intent(in) :: res
+    real(dp), intent(in) :: axis_tol
+    type(stability_check_t), intent(out) :: chk
+    type(band_lu_t) :: lu
+    complex(dp), allocatable :: v(:,:), hm(:,:), theta(:), y(:,:), z(:), x(:)
+    real(dp), allocatable :: ritzres(:)
+    integer, allocatable :: order(:)
+    complex(dp) :: right(max(1, res%nfound) + max_poles * search_candidates), lam, pole
+    real(dp) :: p, eta_max, err, rcond, eta, thmax
+    integer :: i, j, k, nop, m, jm, st, info, ncand
+    logical :: polluted, unresolved, breakdown, inaccurate
+
+    polluted = .false.
+    inaccurate = .false.
+    unresolved = .false.
+    eta_max = backward_bound(pen)
+    nop = pen%n * pen%degree
+    chk%nrejected = res%nrejected
+    if (res%nrejected > 0) polluted = any(is_right(res%rejected))
+    if (res%nfound > 0) chk%radius = maxval(abs(res%lambda(1:res%nfound) - sigma))
+    do i = 1, res%nfound
+       call consider(res%lambda(i))
+    end do
+    m = min(nop, search_steps)
+    allocate (v(nop, m + 1), hm(m + 1, m), z(nop), x(pen%n))
+    p = max(1.0_dp, chk%radius)
+    do j = 1, max_poles
+       ! Only an exact zero pivot stops shift-invert: a small rcond at a large
+       ! pole is the scaling of lam^2 A2 (A2 singular), not an eigenvalue.
+       call factor_at(pen, cmplx(p, 0.0_dp, dp), lu, st, rcond)
+       chk%nfactor = chk%nfactor + 1
+       if (st /= spec_ok .and. rcond == 0.0_dp) then   ! an eigenvalue at the pole: the nearest to one beside it
+          p = 1.01_dp * p
+          call factor_at(pen, cmplx(p, 0.0_dp, dp), lu, st, rcond)
+          chk%nfactor = chk%nfactor + 1
+       end if
+       if (st /= spec_ok .and. rcond == 0.0_dp) then
+          write (chk%why, '(a,es10.3,a)') 'the rightmost search: P is singular at the poles near ', p, &
+               ' (an eigenvalue there is not resolved)'
+          unresolved = .true.
+          exit
+       end if
+       pole = cmplx(p, 0.0_dp, dp)
+       do i = 1, nop
+          v(i, 1) = cmplx(1.0_dp + 0.5_dp * sin(1.7_dp * i), 0.3_dp * cos(2.3_dp * i), dp)
+       end do
+       v(:, 1) = v(:, 1) / norm2c(v(:, 1))
+       call arnoldi_ritz(pen, lu, pole, m, v, hm, jm, breakdown, theta, y, ritzres, chk%nop, info)
+       if (info /= 0) then
+          chk%why = 'the rightmost search: zgeev failed on the Arnoldi matrix'
+          unresolved = .true.
+          exit
+       end if
+       if (allocated(order)) deallocate (order)
+       allocate (order(jm))
+       call sort_desc(abs(theta), order)
+       thmax = maxval(abs(theta))
+       ncand = 0
+       do k = 1, jm
+          i = order(k)
+          if (abs(theta(i)) <= theta_infinite * thmax) exit
+          lam = pole + 1.0_dp / theta(i)
+          if (near_accumulation(pen, lam)) cycle
+          ! Outside the disc a Ritz value of one cycle says nothing; inside it,
+          ! one that is not converging (an eigenvalue there would dominate and
+          ! converge as search_disc^k) is the non-normal operator's field of
+          ! values, not an eigenvalue.
+          if (.not. abs(lam - pole) < search_disc * p) exit
+          if (ritzres(i) > search_converging * abs(theta(i))) cycle
+          ncand = ncand + 1
+          if (ncand > search_candidates) then
+             unresolved = .true.   ! more candidates than the search refines
+             exit
+          end if
+          z = matmul(v(:, 1:jm), y(:, i))
+          x = z(1:pen%n)
+          if (norm2c(x) <= 1.0e-8_dp * norm2c(z)) x = z(pen%n + 1:nop)
+          x = x / norm2c(x)
+          eta = backward_error(pen, lam, x)
+          call newton_refine(pen, lam, x, eta, chk%nfactor)
+          if (eta > eta_max) then
+             ! A converging Ritz value that is no eigenvalue of P: the operator
+             ! at this pole is not accurate (P(p) ~ p^2 A2 grows ill-conditioned),
+             ! so this disc is not checked and the search ends here.
+             chk%nrejected = chk%nrejected + 1
+             inaccurate = .true.
+             cycle
+          end if
+          call consider(lam)
+       end do
+       if (inaccurate) exit
+       chk%npoles = j
+       chk%pole(j) = p
+       chk%reach(j) = search_disc * p
+       p = pole_ratio * p
+    end do
+
+    if (chk%nright > 0) then
+       chk%verdict = verdict_unstable
+    else if (polluted) then
+       chk%verdict = verdict_undecided
+       chk%why = 'Ritz values right of the axis were rejected as spurious (backward error above the '// &
+            'rounding bound): the Krylov spaces are polluted'
+    else if (unresolved) then
+       chk%verdict = verdict_undecided
+       if (len_trim(chk%why) == 0) chk%why = 'an eigenvalue right of the axis is not resolved: its error '// &
+            'bound (condition number times the rounding bound) reaches the axis'
+    else
+       chk%verdict = verdict_stable
+    end if
+
+  contains
+
+    elemental logical function is_right(w)
+      complex(dp), intent(in) :: w
+      is_right = real(w) > axis_tol * max(1.0_dp, abs(w))
+    end function is_right
+
+    subroutine consider(w)
+      complex(dp), intent(in) :: w
+      if (is_right(w)) then
+         if (chk%nright > 0) then
+            if (any(abs(right(1:chk%nright) - w) <= 1.0e-8_dp * max(1.0_dp, abs(w)))) return
+         end if
+         ! Right of the axis only if it stays there within its error bound.
+         err = eigen_condition(pen, w, chk%nfactor) * abs(w) * eta_max
+         if (.not. real(w) - err > axis_tol * max(1.0_dp, abs(w))) then
+            unresolved = .true.
+            return
+         end if
+         chk%nright = chk%nright + 1
+         right(chk%nright) = w
+      end if
+      if (.not. chk%have_rightmost .or. real(w) > real(chk%rightmost)) then
+         chk%rightmost = w
+         chk%have_rightmost = .true.
+      end if
+    end subroutine consider
+
+  end subroutine check_rightmost
 
   ! ------------------------------------------------------ dense reference
 

@@ -4,7 +4,8 @@ module spectrum_api
   use coathanger_kinds, only: dp
   use iso_c_binding, only: c_intptr_t
   use spectrum, only: linear_problem_t, pencil_t, eigen_result_t, linear_problem_from_addresses, &
-       assemble_pencil, eigs_shift_invert, eigs_dense, spec_ok, spec_input
+       assemble_pencil, eigs_shift_invert, eigs_dense, spec_ok, spec_input, stability_check_t, &
+       check_rightmost, backward_bound
   use mesh, only: interpolate_solution
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite
   implicit none
@@ -19,6 +20,15 @@ module spectrum_api
      integer :: nfactor = 0, nop = 0, nrestart = 0
      real(dp), allocatable :: lambda_re(:), lambda_im(:), backward(:), estimate(:)
      real(dp), allocatable :: vec_re(:,:,:), vec_im(:,:,:)
+     integer :: nrejected = 0                       ! spurious Ritz values left out
+     real(dp) :: backward_bound = 0.0_dp            ! the rounding bound they exceed
+     real(dp), allocatable :: rejected_re(:), rejected_im(:)
+     ! The rightmost check (spectrum.f90 check_rightmost), with rightmost = 1:
+     ! verdict 0 undecided (message says why), 1 stable, 2 unstable; the known
+     ! eigenvalue of largest real part; the discs searched; its cost.
+     integer :: verdict = 0, nright = 0, npoles = 0, check_nfactor = 0, check_nop = 0, check_nrejected = 0
+     real(dp) :: rightmost_re = 0.0_dp, rightmost_im = 0.0_dp, radius = 0.0_dp
+     real(dp), allocatable :: pole(:), reach(:)   ! (npoles)
   end type spectrum_run
 
   public :: compute_spectrum
@@ -31,18 +41,21 @@ contains
   ! every interval halved (the solution interpolated) gives
   ! estimate(i) = distance of lambda(i) to the nearest refined eigenvalue.
   ! refine (0/1): Newton on the Arnoldi eigenpairs to rounding level.
+  ! rightmost (0/1, Arnoldi only): whether any eigenvalue lies right of the
+  ! imaginary axis (Re lam > axis_tol max(1, |lam|)), beyond the reported ones.
   subroutine compute_spectrum(run, ode_addr, bc_addr, ic_addr, ndim, npar, nlin, nbc, nq, &
        ntst, ncol, nnodes, t, u, par, count, shift_re, shift_im, method, want_vectors, estimate, &
-       tol, refine)
+       tol, refine, rightmost, axis_tol)
     type(spectrum_run), intent(inout) :: run
     integer(kind=8), intent(in) :: ode_addr, bc_addr, ic_addr
     integer, intent(in) :: ndim, npar, nlin, nbc, nq, ntst, ncol, nnodes
     real(dp), intent(in) :: t(ntst + 1), u(ndim, nnodes), par(npar)
-    integer, intent(in) :: count, method, want_vectors, estimate, refine
-    real(dp), intent(in) :: shift_re, shift_im, tol
+    integer, intent(in) :: count, method, want_vectors, estimate, refine, rightmost
+    real(dp), intent(in) :: shift_re, shift_im, tol, axis_tol
     type(linear_problem_t) :: lp
     type(pencil_t) :: pen
     type(eigen_result_t) :: res, fine
+    type(stability_check_t) :: chk
     real(dp), allocatable :: t2(:), u2(:,:)
     complex(dp) :: sigma
     integer :: j, k, count2
@@ -87,6 +100,10 @@ contains
        call fail('tol must lie in (0, 1)')
        return
     end if
+    if (rightmost /= 0 .and. (method /= method_arnoldi .or. .not. (axis_tol >= 0.0_dp))) then
+       call fail('the rightmost check needs method = Arnoldi and axis_tol >= 0')
+       return
+    end if
     call linear_problem_from_addresses(lp, int(ode_addr, c_intptr_t), int(bc_addr, c_intptr_t), &
          int(ic_addr, c_intptr_t), ndim, npar, nlin, nbc, nq)
     sigma = cmplx(shift_re, shift_im, dp)
@@ -104,6 +121,19 @@ contains
     run%backward = res%backward
     if (want_vectors /= 0) then
        run%vec_re = real(res%vec); run%vec_im = aimag(res%vec)
+    end if
+    run%nrejected = res%nrejected
+    run%backward_bound = backward_bound(pen)
+    if (res%nrejected > 0) then
+       run%rejected_re = real(res%rejected); run%rejected_im = aimag(res%rejected)
+    end if
+    if (rightmost /= 0) then
+       call check_rightmost(pen, sigma, res, axis_tol, chk)
+       run%verdict = chk%verdict; run%message = chk%why; run%nright = chk%nright
+       run%rightmost_re = real(chk%rightmost); run%rightmost_im = aimag(chk%rightmost)
+       run%radius = chk%radius; run%npoles = chk%npoles
+       run%pole = chk%pole(1:chk%npoles); run%reach = chk%reach(1:chk%npoles)
+       run%check_nfactor = chk%nfactor; run%check_nop = chk%nop; run%check_nrejected = chk%nrejected
     end if
     if (estimate == 0) return
 

@@ -186,7 +186,11 @@ def cmd_spectrum(args) -> int:
             if os.path.exists(tmp):
                 os.unlink(tmp)
     lam = result["eigenvalues"]
-    print(f"spectrum {result['branch']}: {len(lam)} eigenvalues, max Re = {result['max_re']:.3g}, "
+    for text in result["warnings"]:
+        print(f"coathanger: warning: spectrum: {text}", file=sys.stderr)
+    verdict = (f"{result['verdict']}, max Re = {result['max_re']:.3g}" if result["max_re"] is not None
+               else result["verdict"])
+    print(f"spectrum {result['branch']}: {len(lam)} eigenvalues, {verdict}, "
           f"wrote {png} and {js} ({result['seconds']:.2f} s)")
     return 0
 

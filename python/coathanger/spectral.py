@@ -16,11 +16,15 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["spectrum", "Spectrum", "SpectrumError", "SingularShiftError", "METHODS"]
+__all__ = ["spectrum", "Spectrum", "SpectrumError", "SingularShiftError", "METHODS", "VERDICTS", "AXIS_RTOL"]
 
 #: method name -> api code (spectrum_api.f90)
 METHODS = {"arnoldi": 0, "dense": 1}
 _STATUS_INPUT, _STATUS_SINGULAR = 3, 4
+#: verdict code (spectrum_api.f90) -> name
+VERDICTS = {0: "undecided", 1: "stable", 2: "unstable"}
+#: Re lam > AXIS_RTOL max(1, |lam|): right of the axis (the engine's stab_rtol, docs/engine.md 5a)
+AXIS_RTOL = 1e-6
 
 
 class SpectrumError(RuntimeError):
@@ -60,6 +64,18 @@ class Spectrum:
     order: int
     seconds: float
     stats: dict = field(default_factory=dict)
+    #: 'stable', 'unstable' or 'undecided' (``check=True``), else None: whether any
+    #: eigenvalue lies right of the imaginary axis, from these and a rightmost search
+    verdict: Optional[str] = None
+    #: the known eigenvalue of largest real part (these and the search's), or None
+    rightmost: Optional[complex] = None
+    #: what the check did: 'why' (undecided), 'radius' (max |lam - shift| here),
+    #: 'poles', 'reach' (the discs |lam - pole| <= reach searched), 'nright',
+    #: 'rejected' (spurious values it left out), 'factorisations', 'operator_applications'
+    check: Optional[dict] = None
+    #: (nrejected,) complex: Ritz values left out as spurious (backward error above the
+    #: rounding bound even after Newton)
+    rejected: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
 
     def __len__(self):
         return len(self.eigenvalues)
@@ -106,7 +122,8 @@ def _linearisation_for(solution, problem, linearisation):
 
 
 def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arnoldi",
-             estimate=True, refine=True, tol=1e-12, problem=None, linearisation=None) -> Spectrum:
+             estimate=True, refine=True, tol=1e-12, problem=None, linearisation=None,
+             check=None) -> Spectrum:
     """The ``count`` eigenvalues of the solution's linearisation nearest ``shift``.
 
     ``solution``: a :class:`~coathanger.results.Solution` (its mesh, NCOL,
@@ -119,7 +136,11 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
     per step; ``False`` is about twice as fast and good to ~1e-12 relative).
     ``tol``: relative Ritz residual at which Arnoldi stops.  ``linearisation``: a
     Linearisation (compiled at run time) or CompiledLinearisation; by default
-    the built-in one of the solution's problem.
+    the built-in one of the solution's problem.  ``check`` (default: True for
+    ``'arnoldi'``, which only it supports): decide whether any eigenvalue lies
+    right of the imaginary axis (``Spectrum.verdict``, ``Spectrum.rightmost``)
+    by a rightmost search beyond the ``count`` reported (docs/spectrum.md,
+    "Stability verdicts").
 
     Raises :class:`SpectrumError` (no linearisation, bad input, no convergence)
     or :class:`SingularShiftError` (the shift is an eigenvalue).
@@ -137,6 +158,10 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
     for attr in ("t", "u", "par", "ntst", "ncol"):
         if not hasattr(solution, attr):
             raise TypeError(f"spectrum needs a Solution (with t, u, par, ntst, ncol), got {type(solution).__name__}")
+    if check is None:
+        check = method == "arnoldi"
+    if check and method != "arnoldi":
+        raise ValueError("check=True needs method='arnoldi'")
     lin = _linearisation_for(solution, problem, linearisation)
     u = np.asarray(solution.u, float)
     if u.ndim != 2 or u.shape[1] != lin.ndim:
@@ -159,7 +184,7 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
             run, int(lin.ode_addr), int(lin.bc_addr), int(lin.ic_addr), lin.ndim, lin.npar, lin.nlin,
             lin.nbc, lin.nq, ntst, ncol, u.shape[0], mesh, np.asfortranarray(u.T), par[:max(lin.npar, 1)],
             int(count), sigma.real, sigma.imag, METHODS[method], int(bool(eigenfunctions)),
-            int(bool(estimate)), float(tol), int(bool(refine)))
+            int(bool(estimate)), float(tol), int(bool(refine)), int(bool(check)), AXIS_RTOL)
     seconds = time.perf_counter() - t0
     status = int(run.status)
     if status != 0:
@@ -174,11 +199,26 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
     if eigenfunctions:
         vec = (np.array(run.vec_re[:, :, :n]) + 1j * np.array(run.vec_im[:, :, :n])).transpose(2, 1, 0)
     est = np.array(run.estimate[:n]) if estimate else None
+    nrej = int(run.nrejected)
+    rejected = (np.array(run.rejected_re[:nrej]) + 1j * np.array(run.rejected_im[:nrej])) if nrej \
+        else np.zeros(0, complex)
+    verdict = rightmost = chk = None
+    if check:
+        verdict = VERDICTS[int(run.verdict)]
+        npoles = int(run.npoles)
+        rightmost = complex(float(run.rightmost_re), float(run.rightmost_im)) if n or npoles else None
+        chk = {"why": _text(run.message).strip(), "radius": float(run.radius),
+               "poles": [float(x) for x in np.array(run.pole)[:npoles]],
+               "reach": [float(x) for x in np.array(run.reach)[:npoles]],
+               "nright": int(run.nright), "rejected": int(run.check_nrejected),
+               "factorisations": int(run.check_nfactor), "operator_applications": int(run.check_nop)}
     return Spectrum(eigenvalues=lam, estimate=est, backward=np.array(run.backward[:n]), eigenfunctions=vec,
                     t=np.asarray(solution.t, float).copy(), vnames=tuple(lin.vnames), shift=sigma,
                     method=method, ntst=ntst, ncol=ncol, order=int(run.order), seconds=seconds,
                     stats={"factorisations": int(run.nfactor), "operator_applications": int(run.nop),
-                           "restarts": int(run.nrestart), "degree": int(run.degree)})
+                           "restarts": int(run.nrestart), "degree": int(run.degree),
+                           "backward_bound": float(run.backward_bound)},
+                    verdict=verdict, rightmost=rightmost, check=chk, rejected=rejected)
 
 
 def _text(value):

@@ -311,26 +311,50 @@ def spectrum_on_branch(branch, params, count=10, constants=None):
     """What ``coathanger spectrum`` writes: a dict with 'params', 'branch',
     'eigenvalues' ([[re, im], ...]: the ``count`` eigenvalues with Im >= 0 nearest
     the origin, sorted by |lambda|), 'estimate' (for each, the distance to the
-    nearest eigenvalue on the mesh with every interval halved) and 'backward'."""
+    nearest eigenvalue on the mesh with every interval halved; None where the
+    refined spectrum did not converge), 'backward', and the stability verdict:
+    'verdict' ('stable', 'unstable', 'undecided'), 'why' (undecided), 'rightmost'
+    (the known eigenvalue of largest real part, reported or found by the rightmost
+    search), 'max_re' (its real part; None when undecided), 'checked' (the discs
+    searched), 'rejected' (spurious Ritz values left out), 'warnings'."""
+    from ..spectral import SpectrumError
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count must be a positive integer, got {count!r}")
     n = parse_branch(branch)
     sol = solution_on_branch(branch, params, constants)
+    warnings = []
     # Im >= 0 halves the spectrum (real problems: conjugate pairs); real eigenvalues count once.
-    sp = point_spectrum(sol, 2 * count + 4, estimate=True)
+    try:
+        sp = point_spectrum(sol, 2 * count + 4, estimate=True)
+    except SpectrumError as exc:
+        if "refined mesh" not in str(exc):
+            raise
+        warnings.append(f"no convergence estimate: {exc}")
+        sp = point_spectrum(sol, 2 * count + 4, estimate=False)
     lam = sp.eigenvalues
     keep = np.nonzero(lam.imag >= -AXIS_TOL * (1.0 + np.abs(lam)))[0]
     keep = keep[np.argsort(np.abs(lam[keep]), kind="stable")][:count]
     if len(keep) < count:
-        raise RuntimeError(f"only {len(keep)} eigenvalues with Im >= 0 among {len(lam)} computed")
+        if not len(sp.rejected):
+            raise RuntimeError(f"only {len(keep)} eigenvalues with Im >= 0 among {len(lam)} computed")
+        warnings.append(f"only {len(keep)} eigenvalues with Im >= 0: {len(sp.rejected)} spurious Ritz "
+                        f"values were left out")
+    if sp.verdict == "undecided":
+        warnings.append(f"stability undecided: {sp.check['why']}")
     par = {nm: float(sol.par[i]) for i, nm in enumerate(_PARNAMES)}
+    top = sp.rightmost
     return {"params": {**par, "problem": sol.problem.name if sol.problem is not None else "rod",
                        "NTST": int(sol.ntst), "NCOL": int(sol.ncol)},
             "branch": branch if n else "straight",
             "eigenvalues": [[float(z.real), float(z.imag)] for z in lam[keep]],
-            "estimate": [float(e) for e in sp.estimate[keep]],
+            "estimate": [float(e) for e in sp.estimate[keep]] if sp.estimate is not None else None,
             "backward": [float(e) for e in sp.backward[keep]],
-            "max_re": float(max(z.real for z in lam[keep])),
+            "verdict": sp.verdict, "why": sp.check["why"],
+            "rightmost": None if top is None else [top.real, top.imag],
+            "max_re": None if sp.verdict == "undecided" or top is None else float(top.real),
+            "checked": {k: sp.check[k] for k in ("radius", "poles", "reach")},
+            "rejected": [[float(z.real), float(z.imag)] for z in sp.rejected],
+            "warnings": warnings,
             "shift": [sp.shift.real, sp.shift.imag]}
 
 
@@ -351,12 +375,19 @@ def draw_spectrum(result, path):
                 else f"{re_:.3g}{im_:+.3g}i")
         ax.annotate(text, (re_, im_),
                     textcoords="offset points", xytext=(6, -3), fontsize=7)
-    span = max(1e-3, np.abs(lam[:, 0]).max())
+    top = result.get("rightmost")
+    if top is not None and result.get("max_re") is not None and \
+            not np.any(np.all(np.isclose(lam, [top[0], abs(top[1])], rtol=1e-12, atol=1e-12), axis=1)):
+        ax.plot([top[0]], [abs(top[1])], "s", color="C3", ms=5, label="rightmost (search)")
+        ax.legend(fontsize=7, loc="upper left")
+    span = max(1e-3, np.abs(lam[:, 0]).max() if len(lam) else 0.0)
     ax.set_xlim(-1.5 * span, 2.5 * span)
     ax.set_xlabel("Re $\\lambda$")
     ax.set_ylabel("Im $\\lambda$")
+    verdict = (f"max Re = {result['max_re']:.2g}, {result['verdict']}" if result.get("max_re") is not None
+               else result.get("verdict", ""))
     ax.set_title(f"{result['branch']}: B = {p['B']:g}, $\\omega$ = {p['omega']:g}, T = {p['T']:g}, "
-                 f"$\\gamma$ = {p['damping']:g}, R = {p['R']:g}  (max Re = {result['max_re']:.2g})",
+                 f"$\\gamma$ = {p['damping']:g}, R = {p['R']:g}  ({verdict})",
                  fontsize=8.5)
     ax.grid(alpha=0.3)
     fig.tight_layout()
