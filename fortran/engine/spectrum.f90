@@ -596,12 +596,12 @@ contains
     real(dp), intent(in) :: tol
     type(eigen_result_t), intent(inout) :: res
     type(band_lu_t) :: lu
-    integer :: nop, m, mmax, j, i, k, st, nconv, ngood, info, jm, irestart
-    complex(dp), allocatable :: v(:,:), hm(:,:), hs(:,:), w(:), theta(:), y(:,:), z(:), work(:)
-    complex(dp), allocatable :: c(:), vl(:,:), x(:,:), lam(:), ritz(:)
-    real(dp), allocatable :: rwork(:), ritzres(:), eta(:)
+    integer :: nop, m, mmax, i, k, st, nconv, ngood, info, jm, irestart
+    complex(dp), allocatable :: v(:,:), hm(:,:), theta(:), y(:,:), z(:)
+    complex(dp), allocatable :: x(:,:), lam(:), ritz(:)
+    real(dp), allocatable :: ritzres(:), eta(:)
     integer, allocatable :: order(:), sel(:)
-    real(dp) :: rcond, beta, thmax, eta_max
+    real(dp) :: rcond, thmax, eta_max
     logical :: breakdown
     logical, allocatable :: keep(:)
     integer :: nk
@@ -626,12 +626,8 @@ contains
     ! restarting (a restart starts the space afresh).
     mmax = min(nop, max(4 * nwant + 40, 80))
     m = min(nop, max(3 * nwant + 20, 50))
-    allocate (v(nop, mmax + 1), hm(mmax + 1, mmax), w(nop), z(nop), c(mmax))
-    ! Deterministic start vector (reproducible; no random-number state).
-    do i = 1, nop
-       v(i, 1) = cmplx(1.0_dp + 0.5_dp * sin(1.7_dp * i), 0.3_dp * cos(2.3_dp * i), dp)
-    end do
-    v(:, 1) = v(:, 1) / norm2c(v(:, 1))
+    allocate (v(nop, mmax + 1), hm(mmax + 1, mmax), z(nop))
+    call start_vector(v(:, 1))
 
     do irestart = 0, restart_max
        res%nrestart = irestart
@@ -763,14 +759,12 @@ contains
     type(band_lu_t) :: lu
     complex(dp) :: x(pen%n), y(pen%n), t1(pen%n), d
     real(dp) :: rcond
-    integer :: i, it, st, info
+    integer :: it, st, info
     cond = huge(1.0_dp)
     call factor_at(pen, lam, lu, st, rcond)
     nfactor = nfactor + 1
     if (st /= spec_ok .and. rcond == 0.0_dp) return
-    do i = 1, pen%n
-       x(i) = cmplx(1.0_dp + 0.5_dp * sin(1.7_dp * i), 0.3_dp * cos(2.3_dp * i), dp)
-    end do
+    call start_vector(x)
     y = x
     do it = 1, 2
        call solve_lu(pen, lu, x)
@@ -848,10 +842,7 @@ contains
           exit
        end if
        pole = cmplx(p, 0.0_dp, dp)
-       do i = 1, nop
-          v(i, 1) = cmplx(1.0_dp + 0.5_dp * sin(1.7_dp * i), 0.3_dp * cos(2.3_dp * i), dp)
-       end do
-       v(:, 1) = v(:, 1) / norm2c(v(:, 1))
+       call start_vector(v(:, 1))
        call arnoldi_ritz(pen, lu, pole, m, v, hm, jm, breakdown, theta, y, ritzres, chk%nop, info)
        if (info /= 0) then
           chk%why = 'the rightmost search: zgeev failed on the Arnoldi matrix'
@@ -876,7 +867,9 @@ contains
           if (ritzres(i) > search_converging * abs(theta(i))) cycle
           ncand = ncand + 1
           if (ncand > search_candidates) then
-             unresolved = .true.   ! more candidates than the search refines
+             write (chk%why, '(a,i0,a,es10.3)') 'the rightmost search: more than ', search_candidates, &
+                  ' candidates right of the axis near the pole ', p
+             unresolved = .true.
              exit
           end if
           z = matmul(v(:, 1:jm), y(:, i))
@@ -891,7 +884,7 @@ contains
              ! so this disc is not checked and the search ends here.
              chk%nrejected = chk%nrejected + 1
              inaccurate = .true.
-             cycle
+             exit
           end if
           call consider(lam)
        end do
@@ -910,8 +903,6 @@ contains
             'rounding bound): the Krylov spaces are polluted'
     else if (unresolved) then
        chk%verdict = verdict_undecided
-       if (len_trim(chk%why) == 0) chk%why = 'an eigenvalue right of the axis is not resolved: its error '// &
-            'bound (condition number times the rounding bound) reaches the axis'
     else
        chk%verdict = verdict_stable
     end if
@@ -932,6 +923,9 @@ contains
          ! Right of the axis only if it stays there within its error bound.
          err = eigen_condition(pen, w, chk%nfactor) * abs(w) * eta_max
          if (.not. real(w) - err > axis_tol * max(1.0_dp, abs(w))) then
+            if (.not. unresolved) write (chk%why, '(a,es11.4,a,es11.4,a,es9.2,a)') &
+                 'an eigenvalue right of the axis is not resolved: lambda = ', real(w), ' + ', aimag(w), &
+                 'i with an error bound ', err, ' (condition number times the rounding bound)'
             unresolved = .true.
             return
          end if
@@ -1077,6 +1071,16 @@ contains
        res%vec(:, :, j) = vv / flat(imax)
     end do
   end subroutine store_result
+
+  ! A fixed start vector of unit length (reproducible: no random-number state).
+  pure subroutine start_vector(x)
+    complex(dp), intent(out) :: x(:)
+    integer :: i
+    do i = 1, size(x)
+       x(i) = cmplx(1.0_dp + 0.5_dp * sin(1.7_dp * i), 0.3_dp * cos(2.3_dp * i), dp)
+    end do
+    x = x / norm2c(x)
+  end subroutine start_vector
 
   pure real(dp) function norm2c(x)
     complex(dp), intent(in) :: x(:)

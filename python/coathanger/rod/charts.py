@@ -74,13 +74,20 @@ def helix_solution(B, omega=0.0, damping=0.0, *, n=1, ntst=16, ncol=6, **params)
                     parnames=dict(enumerate(rod_model.PARNAMES, 1)), problem="rod")
 
 
-def cell_verdict(lam):
+def cell_verdict(lam, sp=None):
     """(max Re, the eigenvalue of largest real part, unstable) of a set of eigenvalues:
-    unstable when one lies right of the axis beyond the rounding (stability.on_axis)."""
+    unstable when one lies right of the axis beyond the rounding (stability.on_axis).
+    ``sp``: the Spectrum they come from, whose rightmost search (Spectrum.verdict,
+    .rightmost) adds the eigenvalues beyond them; undecided gives (None, top, None)."""
     lam = np.asarray(lam, complex)
     top = lam[int(np.argmax(lam.real))]
+    if sp is not None and sp.rightmost is not None and sp.rightmost.real > top.real:
+        top = sp.rightmost
+    if sp is not None and sp.verdict == "undecided":
+        return None, [float(top.real), float(top.imag)], None
     right = (lam.real > 0) & ~stability.on_axis(lam)
-    return float(top.real), [float(top.real), float(top.imag)], bool(np.any(right))
+    unstable = bool(np.any(right)) or (sp is not None and sp.verdict == "unstable")
+    return float(top.real), [float(top.real), float(top.imag)], unstable
 
 
 def _damped_spectrum(sol, count):
@@ -92,7 +99,7 @@ def omega_B_cell(omega, B, damping, *, count=DAMPED_COUNT, ntst=16, ncol=6, **pa
     b1 helix (R = 1) with damping gamma; a dict of plain numbers."""
     sol = helix_solution(B, omega, damping, ntst=ntst, ncol=ncol, **params)
     sp = _damped_spectrum(sol, count)
-    max_re, top, unstable = cell_verdict(sp.eigenvalues)
+    max_re, top, unstable = cell_verdict(sp.eigenvalues, sp)
     return {"max_re": max_re, "lambda": top, "unstable": unstable,
             "backward": float(np.max(sp.backward))}
 
@@ -129,7 +136,7 @@ def R_B_column(R, B, *, pairs=PAIRS, constants=None, **params):
             continue
         sol = stability._with_par(found[j], LINBC=p["LINBC"])
         reps, sp = stability.lowest_pairs(sol, pairs, symmetric=True, refine=False)
-        max_re, top, unstable = cell_verdict(reps)
+        max_re, top, unstable = cell_verdict(reps, sp)
         out.append({"max_re": max_re, "lambda": top, "unstable": unstable,
                     "backward": float(np.max(sp.backward))})
     return {"cells": out, "BP1": B_1, "reached": float(d[0].par[-1, 0]), "message": d.message or ""}
