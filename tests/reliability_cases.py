@@ -229,12 +229,12 @@ CASES = [
     Case("spectrum", "huge Kelvin-Voigt damping: spurious Ritz values of a badly conditioned pencil",
          "coathanger spectrum --branch straight --set gamma=1e6 B=10",
          "no eigenvalue right of the axis reported, verdict 'stable' or 'undecided' with the reason, or the "
-         "non-convergence said (was max Re = 5.07e3 without a warning)",
+         "non-convergence said (was, on an AMD EPYC, max Re = 5.07e3 without a warning)",
          "tests/test_spectrum_verdict.py::test_cli_huge_damping_reports_no_unstable_value"),
     Case("spectrum", "huge damping in Python: Ritz values on a circle of radius ~3000",
          "ch.spectrum(straight rod at B=10, gamma=1e6, count=14)",
          "they are left out (Spectrum.rejected: backward error above the rounding bound), verdict not "
-         "'unstable'", "tests/test_spectrum_verdict.py::test_huge_kelvin_voigt_damping_is_never_unstable"),
+         "'unstable' (were returned as eigenvalues, Re up to 3668)", "tests/test_spectrum_verdict.py::test_huge_kelvin_voigt_damping_is_never_unstable"),
     Case("spectrum", "an exact unstable real eigenvalue far from the shift",
          "string +-i n pi beside (lam^2 - K) w(0) = 0, K = 800^2, count=20",
          "verdict 'unstable', rightmost = 800 to 1e-10",

@@ -124,7 +124,8 @@ def _linearisation_for(solution, problem, linearisation):
 def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arnoldi",
              estimate=True, refine=True, tol=1e-12, problem=None, linearisation=None,
              check=None) -> Spectrum:
-    """The ``count`` eigenvalues of the solution's linearisation nearest ``shift``.
+    """The ``count`` eigenvalues of the solution's linearisation nearest ``shift``
+    (fewer when Ritz values among them are spurious: ``Spectrum.rejected``).
 
     ``solution``: a :class:`~coathanger.results.Solution` (its mesh, NCOL,
     node values and parameters are used as they are).  ``method``:

@@ -19,12 +19,20 @@ PAIRS = 5          #: the paper's "first five pairs"
 def spectra(solutions, k=PAIRS, symmetric=True):
     """The k lowest pairs at each solution: list of (k,) complex arrays, and the largest
     estimate-free backward error seen (the spectra are computed without the NTST/2 check)."""
-    rows, backward = [], 0.0
+    rows, backward, _ = spectra_and_verdicts(solutions, k, symmetric)
+    return rows, backward
+
+
+def spectra_and_verdicts(solutions, k=PAIRS, symmetric=True):
+    """As :func:`spectra`, and each point's stability verdict (Spectrum.verdict: 'stable',
+    'unstable', 'undecided', from the rightmost search beyond the k pairs)."""
+    rows, backward, verdicts = [], 0.0, []
     for sol in solutions:
         reps, sp = stability.lowest_pairs(sol, k, symmetric=symmetric, refine=False)
         rows.append(reps)
+        verdicts.append(sp.verdict)
         backward = max(backward, float(np.max(sp.backward)))
-    return rows, backward
+    return rows, backward, verdicts
 
 
 def nearest_solution_continuer(values, solutions, name):

@@ -23,7 +23,8 @@ B_END = 100.0           #: b1 is followed to this B (about 3 BP1)
 
 
 def helical_rows(n, params, consts, B_end):
-    """(B values, solutions, spectra rows, BP_n's B) along b_n from BP_n to B_end."""
+    """(B values, solutions, spectra rows, BP_n's B, largest backward error, verdicts)
+    along b_n from BP_n to B_end."""
     bp, B_n = stability.helical_start(n, params, consts)
     d = driver.helical_branch(bp, n, B_stop=B_end, constants={**consts, "NPR": 1})
     sols = [d.start_solution] + [s for s in d[0].solutions if s.pt != d.start_solution.pt
@@ -31,8 +32,8 @@ def helical_rows(n, params, consts, B_end):
     sols = sorted({float(s.par[0]): s for s in sols}.items())
     Bs = np.array([b for b, _ in sols])
     sols = [s for _, s in sols]
-    rows, backward = _stability.spectra(sols)
-    return Bs, sols, rows, B_n, backward
+    rows, backward, verdicts = _stability.spectra_and_verdicts(sols)
+    return Bs, sols, rows, B_n, backward, verdicts
 
 
 def compute(settings):
@@ -40,7 +41,7 @@ def compute(settings):
     if params["omega"] != 0.0 or params["T"] != 0.0 or params["chi"] != 0.0:
         raise ValueError(f"{NAME} is the static rod of the paper: do not --set omega, T or chi")
     B_end = float(params["B"]) if params["B"] else B_END
-    Bh, sols_h, rows_h, B_1, back_h = helical_rows(1, params, consts, B_end)
+    Bh, sols_h, rows_h, B_1, back_h, verdicts_h = helical_rows(1, params, consts, B_end)
     sol0 = stability.solution_on_branch("straight", {**params, "B": 0.0}, consts)
     # up to just below BP1: at BP1 itself 0 is a defective double eigenvalue
     Bs = np.linspace(0.0, B_1 * (1.0 - 1e-3), NSTRAIGHT)
@@ -55,7 +56,10 @@ def compute(settings):
             **out, "segments": {"straight": [0, len(Bs)], "b1": [len(Bs), len(B)]},
             "branch_point": B_1, "branch_points_exact": [math.pi ** 3 * math.sqrt(params["R"])],
             "max_re_b1": float(max(np.max(np.abs(r.real)) for r in rows_h)),
-            "stable_b1": bool(all(np.all(stability.on_axis(r)) for r in rows_h)),
+            # stable: the five pairs on the axis and no eigenvalue right of it beyond them
+            "stable_b1": bool(all(np.all(stability.on_axis(r)) for r in rows_h)
+                              and all(v == "stable" for v in verdicts_h)),
+            "verdicts_b1": {v: verdicts_h.count(v) for v in ("stable", "unstable", "undecided")},
             "max_backward_error": max(back_s, back_h), "special_points": special}
 
 

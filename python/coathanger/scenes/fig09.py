@@ -26,7 +26,7 @@ def compute(settings):
     if params["omega"] != 0.0 or params["T"] != 0.0 or params["chi"] != 0.0:
         raise ValueError(f"{NAME} is the static rod of the paper: do not --set omega, T or chi")
     B_end = float(params["B"]) if params["B"] else B_END
-    Bh, sols, rows, B_2, backward = helical_rows(2, params, consts, B_end)
+    Bh, sols, rows, B_2, backward, verdicts = helical_rows(2, params, consts, B_end)
     out = _stability.paths_json(Bh, rows, "B")
     special = stability.locate_special_points(Bh, rows, _stability.nearest_solution_continuer(Bh, sols, "B"),
                                               _stability.PAIRS, name="B",
@@ -35,7 +35,10 @@ def compute(settings):
     return {"params": {**params, "problem": "rod", "ENDBC": 1.0, "LINBC": "as ENDBC",
                        **{k: consts[k] for k in ("NTST", "NCOL")}},
             **out, "branch_point": B_2, "branch_points_exact": [(2 * math.pi) ** 3 * math.sqrt(params["R"])],
-            "unstable_pairs": n_unstable, "unstable_b2": bool(min(n_unstable) > 0),
+            "unstable_pairs": n_unstable,
+            # unstable at a point where a pair is off the axis or the rightmost search found one
+            "unstable_b2": bool(all(n > 0 or v == "unstable" for n, v in zip(n_unstable, verdicts))),
+            "verdicts_b2": {v: verdicts.count(v) for v in ("stable", "unstable", "undecided")},
             "max_backward_error": backward, "special_points": special}
 
 
