@@ -322,4 +322,34 @@ CASES = [
          "the point is recomputed refined and pair 3 kept (was dropped: its path joined the zero "
          "eigenvalue, a spike from 26 to 0)",
          "tests/test_stability_scenes2.py::test_fig13_keeps_a_pair_whose_arnoldi_conjugate_is_inaccurate"),
+    # ------------------------------------------------- stability verdicts
+    Case("spectrum", "unstable eigenvalues farther out than those reported",
+         "coathanger spectrum --branch straight --set B=1e6",
+         "verdict 'unstable', max Re > 796 from the rightmost search (was max Re ~ 0 from the 10 nearest, "
+         "all torsional)", "tests/test_spectrum_verdict.py::test_cli_far_beyond_bp1_reports_unstable"),
+    Case("spectrum", "huge Kelvin-Voigt damping: spurious Ritz values of a badly conditioned pencil",
+         "coathanger spectrum --branch straight --set gamma=1e6 B=10",
+         "no eigenvalue right of the axis reported, verdict 'stable' or 'undecided' with the reason, or the "
+         "non-convergence said (was, on an AMD EPYC, max Re = 5.07e3 without a warning)",
+         "tests/test_spectrum_verdict.py::test_cli_huge_damping_reports_no_unstable_value"),
+    Case("spectrum", "huge damping in Python: Ritz values on a circle of radius ~3000",
+         "ch.spectrum(straight rod at B=10, gamma=1e6, count=14)",
+         "they are left out (Spectrum.rejected: backward error above the rounding bound), verdict not "
+         "'unstable' (were returned as eigenvalues, Re up to 3668)", "tests/test_spectrum_verdict.py::test_huge_kelvin_voigt_damping_is_never_unstable"),
+    Case("spectrum", "an exact unstable real eigenvalue far from the shift",
+         "string +-i n pi beside (lam^2 - K) w(0) = 0, K = 800^2, count=20",
+         "verdict 'unstable', rightmost = 800 to 1e-10",
+         "tests/test_spectrum_verdict.py::test_far_unstable_real_eigenvalue_is_found"),
+    Case("spectrum", "the same far mode on the axis (K = -800^2)", "count=20 nearest 0",
+         "verdict 'stable'", "tests/test_spectrum_verdict.py::test_far_imaginary_pair_is_stable"),
+    Case("spectrum", "the exact spectrum of the unperturbed straight rod (Section 5.2)",
+         "ch.spectrum(straight rod at B=0, count=14)",
+         "closed forms matched, verdict 'stable'", "tests/test_spectrum_verdict.py::test_straight_rod_section_52_is_stable"),
+    Case("spectrum", "B = 1e6 in Python, and on a finer mesh", "ch.spectrum(straight rod at B=1e6, count=24)",
+         "the 24 reported are on the axis, the verdict 'unstable' from a real eigenvalue > 796, on NTST = 16 and 24",
+         "tests/test_spectrum_verdict.py::test_straight_rod_far_beyond_bp1_is_unstable"),
+    Case("engine", "NEIG nearest 0 all on the axis at an unstable point",
+         "ch.run('rod', PAR={'B': 1e6, 'ENDBC': 0}, NEIG=6, NMX=2)",
+         "PT > 0 and nunstable >= 1 (was PT < 0: 'stable')",
+         "tests/test_spectrum_verdict.py::test_engine_point_beyond_bp1_is_not_called_stable"),
 ]
