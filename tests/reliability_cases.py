@@ -352,4 +352,12 @@ CASES = [
          "ch.run('rod', PAR={'B': 1e6, 'ENDBC': 0}, NEIG=6, NMX=2)",
          "PT > 0 and nunstable >= 1 (was PT < 0: 'stable')",
          "tests/test_spectrum_verdict.py::test_engine_point_beyond_bp1_is_not_called_stable"),
+    # ------------------------------------------------ roundoff: exact singularity
+    Case("engine", "a BP located where its Jacobian is singular in floating point (an exact zero "
+         "pivot; on another CPU's rounding, the toy beam's BP)",
+         "u' = 0, int (lam u - u^3) = 0 from lam = -1; ISW = -1 at the BP put at lam = 0 exactly",
+         "located, and switched onto u^2 = lam in both directions: the null vector from the LU's "
+         "zero pivot, Newton fixing the free unknown (was: 'not located: singular Jacobian', and "
+         "'branch switching failed: the Jacobian at the branch point is exactly singular')",
+         "tests/test_engine.py::test_a_branch_point_is_located_and_switched_at_when_it_is_exactly_singular"),
 ]
