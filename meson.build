@@ -62,7 +62,7 @@ generator_deps = run_command(py, ['-c',
   'import pathlib, sys; print("\\n".join(sorted(str(p) for p in pathlib.Path(sys.argv[1]).rglob("*.py"))))',
   python_src / 'coathanger'], check: true).stdout().strip()
 generator_deps = generator_deps == '' ? [] : generator_deps.split('\n')
-problem_names = ['exp', 'bvp', 'lin', 'rod', 'rod_int', 'gyrostring', 'ab']
+problem_names = ['exp', 'bvp', 'lin', 'rod', 'rod_int', 'gyrostring', 'ab', 'lor', 'tor']
 problem_outputs = []
 foreach n : problem_names
   problem_outputs += 'problem_' + n + '.f90'

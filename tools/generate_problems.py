@@ -5,7 +5,7 @@
     generate_problems.py --list                print the file names it writes
 
 Without names, every problem of ``coathanger.problems.BUILTIN`` is written
-(exp, bvp, lin, rod, rod_int, gyrostring, ab, rod_eig30, rod_eig30q, rod_eig42; meson builds
+(exp, bvp, lin, rod, rod_int, gyrostring, ab, lor, tor, rod_eig30, rod_eig30q, rod_eig42; meson builds
 the last three in a target of their own), each with its description
 ``problem_info_NAME`` (dimensions, names, starting solution: running a
 built-in problem needs no sympy); a problem with a linearisation

@@ -241,6 +241,8 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
                 del base[key]
     else:
         base = _base_constants(c)
+    if isinstance(overrides.get("dat"), os.PathLike):
+        overrides["dat"] = os.fspath(overrides["dat"])
     consts = base.updated(**overrides)
     consts = validate(consts, prob.ndim, prob.nbc, prob.nint, prob.npar,
                       parnames=prob.parnames, unames=dict(enumerate(prob.unames, 1)),
@@ -253,10 +255,15 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
 
     algebraic = consts["IPS"] == 1
     periodic = consts["IPS"] == 2
-    if periodic and start_sol is None:
+    dat = consts["dat"] if start_sol is None else ""
+    if periodic and start_sol is None and not dat:
         raise ConstantsError(f"{consts.source}: IPS = 2 (periodic orbits) starts from a labelled "
                              "solution: an HB of an IPS=1 run or a periodic orbit (expected IRS = "
-                             "its label)", key="IRS", value=consts["IRS"])
+                             "its label), or from a data file (dat=)", key="IRS", value=consts["IRS"])
+    if dat and consts["IPS"] not in (2, 4):
+        raise ConstantsError(f"{consts.source}: dat = {dat!r}: a data file starts a periodic orbit "
+                             f"(IPS = 2) or a BVP (IPS = 4), not IPS = {consts['IPS']}", key="dat",
+                             value=dat)
     if algebraic and consts["ISW"] == 2:
         # the fold or Hopf point continued in two parameters: its own extended system
         from .equilibria import continue_special
@@ -294,6 +301,13 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         t = np.linspace(0.0, 1.0, ntst + 1)
         u, par = prob.starting_solution(engine.node_coordinates(t, ncol), par=dict(consts["PAR"]))
         start = engine.Start(t=t, ncol=ncol, u=u, par=par)
+        if dat:
+            # AUTO's dat=: the orbit (or BVP solution) from the user's file, the problem's parameters
+            from .periodic import data_start, read_orbit_data, resolve_data_path
+            path = resolve_data_path(dat, consts)
+            t_data, u_data = read_orbit_data(path, prob.ndim)
+            par = np.concatenate([par, np.zeros(max(npar - len(par), 0))])
+            start = data_start(t_data, u_data, ntst, ncol, par, periodic=periodic)
     else:
         if start_sol.ndim != prob.ndim:
             where = os.fspath(s) if isinstance(s, (str, os.PathLike)) else "the starting solution"
@@ -323,9 +337,15 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
             mode = engine.START_HOPF
             number = int(consts["IBR"]) or int(start_sol.label)
         elif consts["ISW"] == -1:
-            if start_sol.ty_name != "BP":
-                raise RunError(f"ISW = -1 switches branches at a BP, but label {start_sol.label} "
+            pd = periodic and start_sol.ty_name == "PD"
+            if start_sol.ty_name != "BP" and not pd:
+                what = "a BP or, of periodic orbits, a PD" if periodic else "a BP"
+                raise RunError(f"ISW = -1 switches branches at {what}, but label {start_sol.label} "
                                f"is {start_sol.ty_name or 'a regular point'}")
+            if pd:
+                # the orbit run twice; the engine's switch finds the -1 eigenfunction (AUTO's)
+                from .periodic import doubled_start
+                start = doubled_start(start_sol)
             mode = engine.START_SWITCH
             number = int(consts["IBR"]) or start_sol.branch + 1
         else:

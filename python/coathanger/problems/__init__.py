@@ -14,7 +14,7 @@ dimensions, names and starting solution are compiled with it, module
 start-up.
 """
 
-from . import ab, bvp, exp, gyrostring, lin, rod, rod_eigen
+from . import ab, bvp, exp, gyrostring, lin, lor, rod, rod_eigen, tor
 
 BUILTIN = {
     "exp": exp.model,
@@ -27,6 +27,8 @@ BUILTIN = {
     "rod_eig30q": rod_eigen.model30q,
     "rod_eig42": rod_eigen.model42,
     "ab": ab.model,
+    "lor": lor.model,
+    "tor": tor.model,
 }
 
 
