@@ -168,3 +168,111 @@ def test_autos_own_lor_dat_gives_the_same_family(lor_dir):
     ours = ch.run("lor", c=lor_dir / "c.lor.1")
     theirs = ch.run("lor", c=lor_dir / "c.lor.1", dat=src)
     np.testing.assert_allclose(theirs("PD1").par[0], ours("PD1").par[0], rtol=1e-6)
+
+
+# ------------------------------------------------------- switching (ISW = -1)
+
+NU, OMEGA = 0.5, 2.0
+
+
+def pitchfork_of_cycles():
+    """The Hopf normal form (orbits r = sqrt(mu), period 2 pi / w) with a
+    third direction z' = (nu - r^2) z - z^3: on the orbit z = 0 its
+    multiplier exp((nu - mu) T) passes through 1 at mu = nu, a pitchfork of
+    cycles (z -> -z), and the orbits z = +-sqrt(nu - mu) (constant along the
+    circle) branch off there, exactly."""
+    from coathanger.symbolic import Model
+    return Model("pitchfork_cycles", unames=["x", "y", "z"], parnames=["mu", "nu", "omega"],
+                 f=lambda u, p: [p.mu * u.x - p.omega * u.y - u.x * (u.x ** 2 + u.y ** 2),
+                                 p.omega * u.x + p.mu * u.y - u.y * (u.x ** 2 + u.y ** 2),
+                                 (p.nu - u.x ** 2 - u.y ** 2) * u.z - u.z ** 3],
+                 start=[0, 0, 0], defaults={"mu": -0.5, "nu": NU, "omega": OMEGA},
+                 doc="a pitchfork of cycles at mu = nu")
+
+
+@pytest.fixture(scope="module")
+def pitchfork_cycles():
+    eq = ch.run(pitchfork_of_cycles(), IPS=1, ICP=["mu"], DS=0.05, DSMAX=0.1, NMX=40,
+                UZSTOP={"mu": 0.2}, ISP=1, EPSS=1e-8)
+    return ch.run(eq("HB")[0], IPS=2, ICP=["mu", 11], NTST=10, NCOL=4, DS=0.05, DSMAX=0.1, NMX=60,
+                  ISP=2, ILP=1, THL={11: 0.0}, UZSTOP={"mu": 0.8}, EPSS=1e-7)
+
+
+def test_bp_of_cycles_where_the_pitchfork_is(pitchfork_cycles):
+    """The determinant's BP test finds the one BP of the family at mu = nu
+    (the located sign change of the determinant; EPSS = 1e-7 bounds the
+    step, the secant lands at 5e-13 when written), no LP."""
+    types = [s.ty_name for s in pitchfork_cycles.solutions]
+    assert types.count("BP") == 1 and "LP" not in types
+    bp = pitchfork_cycles("BP")[0]
+    assert abs(bp.par[0] - NU) < 1e-8
+    b = pitchfork_cycles.branches[0]
+    k = int(np.flatnonzero(b.lab == bp.label)[0])
+    # the multiplier of z: exp((nu - mu) T) = 1 there, a second multiplier 1
+    assert np.sort(np.abs(b.multipliers[k] - 1))[1] < 1e-6
+
+
+@pytest.mark.parametrize("side", [1, -1])
+def test_switch_at_the_bp_of_cycles_onto_the_exact_family(pitchfork_cycles, side):
+    """ISW = -1 at the BP: DS's sign picks the side; every orbit of the new
+    family has z = +-sqrt(nu - mu) (the mean over the nodes; z varies by the
+    collocation error of the circle, 1e-7 at NTST = 10), the period 2 pi / w
+    to that error, and z != 0 from the first step on."""
+    bp = pitchfork_cycles("BP")[0]
+    sw = ch.run(bp, ISW=-1, DS=side * 0.05, NMX=10)
+    b = sw.branches[0]
+    assert b.number == bp.branch + 1
+    assert np.all(side * b.u0[1:, 2] > 0.04)
+    assert np.all(b.par[1:, 0] < NU)
+    for s in sw.solutions:
+        z = s.u[:, 2]
+        np.testing.assert_allclose(z, side * np.sqrt(NU - s.par[0]), rtol=0, atol=1e-6)
+        assert abs(z.mean() ** 2 + s.par[0] - NU) < 1e-9
+        assert abs(s.par[10] - np.pi) < 1e-7
+
+
+def test_isw_minus_one_at_a_regular_orbit_is_refused(pitchfork_cycles):
+    uz = pitchfork_cycles("UZ")[0]
+    with pytest.raises(ch.RunError, match=r"ISW = -1 switches branches at a BP or, of periodic orbits, "
+                                          r"a PD, but label \d+ is UZ"):
+        ch.run(uz, ISW=-1)
+
+
+@pytest.fixture(scope="module")
+def lor_runs(lor_dir):
+    """AUTO's lor.auto: c.lor.1 from the data file, c.lor.2 at PD1, c.lor.3 at PD2."""
+    r1 = ch.run("lor", c=lor_dir / "c.lor.1")
+    r2 = ch.run(r1("PD")[0], c=lor_dir / "c.lor.2")
+    r3 = ch.run(r2("PD")[0], c=lor_dir / "c.lor.3")
+    return r1, r2, r3
+
+
+def _row(diagram, sol):
+    b = diagram.branches[0]
+    return b, int(np.flatnonzero(b.lab == sol.label)[0])
+
+
+def test_pd_switch_doubles_the_orbit(lor_runs):
+    """ISW = -1 at a PD: the new family starts at the orbit run twice (period
+    2 T_PD, the same parameters) and leaves it along the -1 eigenfunction,
+    antiperiodic over T_PD: its orbits are not T-periodic (u(t + 1/2) !=
+    u(t) in the rescaled time) and each new family has a PD of its own with
+    a multiplier -1 (to EPSS = 1e-4 on the test |mu| - 1)."""
+    r1, r2, r3 = lor_runs
+    for old, new in ((r1, r2), (r2, r3)):
+        pd = old("PD")[0]
+        b = new.branches[0]
+        assert b.number == pd.branch + 1
+        np.testing.assert_allclose(b.par[0, 10], 2 * pd.par[10], rtol=1e-12)
+        np.testing.assert_allclose(b.par[0, 0], pd.par[0], rtol=1e-12)
+        uz = new("UZ")[0]
+        half = uz.ntst * uz.ncol // 2
+        # the mesh is adapted: compare the orbit with itself half a period on
+        from coathanger.engine import node_coordinates
+        s = node_coordinates(np.asarray(uz.mesh), uz.ncol)
+        shifted = np.array([np.interp((s + 0.5) % 1.0, s, uz.u[:, i]) for i in range(3)]).T
+        assert np.max(np.abs(shifted - uz.u)) > 1.0
+        npd = new("PD")[0]
+        bn, k = _row(new, npd)
+        assert np.min(np.abs(bn.multipliers[k] + 1)) < 1e-4
+    assert [s.label for s in r2.solutions] == [4, 5] and [s.label for s in r3.solutions] == [6, 7]

@@ -112,7 +112,7 @@ contains
     real(dp) :: ds
     integer :: lab, pt, nit, ev, steps_since_adapt, info, istep, sty, ie
     integer, allocatable :: nfound(:)
-    logical :: ok, stop_now, pinned, confirm, unlocated, reuse_next, no_reference
+    logical :: ok, stop_now, pinned, confirm, unlocated, reuse_next, no_reference, skip_first
     ! x's (xnew's) tests came from a factorisation at the point itself (an
     ! exact predictor), bordered with the row of the step to it; the dot
     ! product of that row's tangent with the point's own (normalised)
@@ -182,6 +182,10 @@ contains
     x_dot = 1.0_dp
     ! From a Hopf point the first step gives the reference test values.
     no_reference = mode == start_hopf
+    ! After a branch switch the start is a branch point, where the bordered
+    ! Jacobian is singular whatever its border: the signs of its tests are
+    ! roundoff, so the first step detects nothing (AUTO's first step neither).
+    skip_first = mode == start_switch
     if (ws%periodic) then
        if (mode == start_hopf) then
           ! oriented as the first step (along DS's sign), whose orbit's
@@ -307,10 +311,11 @@ contains
        call point_spectrum(ws, prob, st, xnew)
        call evaluate_tests(ws, st, xnew, taunew)
        ev = detect(ws, tau, taunew, x, xnew)
-       if (no_reference) then
+       if (no_reference .or. skip_first) then
           ! No test values at the start: the first point gives them.
           ev = 0
           no_reference = .false.
+          skip_first = .false.
        end if
        confirm = .false.
        if (ev /= 0) confirm = uses_factorisation(ws%events(ev))

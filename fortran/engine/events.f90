@@ -266,24 +266,33 @@ contains
   end function unstable_multipliers
 
   ! The tests of a periodic orbit's Floquet multipliers mu (the trivial one
-  ! first, left out): value(1) PD: |mu| - 1 for the negative real multiplier
-  ! nearest -1; value(2) TR: |mu| - 1 for the multiplier with Im mu > 0
-  ! nearest the unit circle. Undefined without such a multiplier, and with
-  ! clamp within multiplier_tol of 0.
+  ! first, left out). value(1) PD: a real multiplier through -1 changes the
+  ! sign of det(M + I) = prod (mu + 1), complex pairs giving |mu + 1|^2 > 0,
+  ! so its sign is (-1)^(number of real mu < -1); the value has that sign
+  ! (times -1) and the modulus ||mu| - 1| of the negative real multiplier
+  ! nearest -1, or without one the distance |mu + 1| of the multiplier
+  ! nearest -1: continuous where a pair meets on the negative axis and
+  ! splits, one of the two leaving through -1 (|mu| - 1 itself is then
+  ! undefined on one side). value(2) TR: |mu| - 1 for the multiplier with
+  ! Im mu > 0 nearest the unit circle, undefined without one. With clamp,
+  ! undefined within multiplier_tol of 0.
   pure subroutine multiplier_tests(mu, clamp, value, defined)
     complex(dp), intent(in) :: mu(:)
     logical, intent(in) :: clamp
     real(dp), intent(out) :: value(2)
     logical, intent(out) :: defined(2)
-    integer :: i, ipd, itr
-    real(dp) :: tol
+    integer :: i, ipd, itr, nout
+    real(dp) :: tol, near
     value = 0.0_dp
     defined = .false.
-    ipd = 0; itr = 0
+    ipd = 0; itr = 0; nout = 0
+    near = huge(1.0_dp)
     do i = 2, size(mu)
        tol = multiplier_tol * max(1.0_dp, abs(mu(i)))
+       near = min(near, abs(mu(i) + 1.0_dp))
        if (abs(aimag(mu(i))) <= tol) then
           if (real(mu(i)) >= 0.0_dp) cycle
+          if (real(mu(i)) < -1.0_dp) nout = nout + 1
           if (ipd == 0) then
              ipd = i
           else if (abs(mu(i) + 1.0_dp) < abs(mu(ipd) + 1.0_dp)) then
@@ -297,8 +306,9 @@ contains
           end if
        end if
     end do
-    if (ipd > 0) then
-       value(1) = abs(mu(ipd)) - 1.0_dp
+    if (size(mu) >= 2) then
+       if (ipd > 0) near = abs(abs(mu(ipd)) - 1.0_dp)
+       value(1) = merge(near, -near, mod(nout, 2) == 1)
        defined(1) = .not. clamp .or. abs(value(1)) > multiplier_tol
     end if
     if (itr > 0) then
