@@ -83,6 +83,7 @@ def test_stiff_multipliers_spanning_1e10_by_periodic_qr():
     # each factor carries ~1e-13 relative error (||Phi_k|| ~ e^{bT/k} cond S);
     # the periodic QR keeps that per factor: 1e-8 is a 1e3 margin over k * 1e-13 * cond.
     assert np.max(np.abs(m / exact - 1)) < 1e-8
+    assert abs(m[0] - 1) < 1e-10
     # the formed product cannot: its rounding is absolute in ||M|| ~ 1e10
     formed = np.sort(np.abs(np.linalg.eigvals(ps.monodromy(phis))))
     assert abs(formed[0] / exact[3] - 1) > 1e-3
@@ -131,3 +132,26 @@ def test_reference_file_is_consistent():
                 assert np.min(np.abs(mu[1:] + 1)) < 1e-6
             if pt["type"] == "TR":
                 assert np.min(np.abs(np.abs(mu[1:]) - 1)) < 1e-6
+
+
+MODELS = {"ab": (pm.ab_f, pm.ab_jac), "lor": (pm.lor_f, pm.lor_jac), "tor": (pm.tor_f, pm.tor_jac)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("demo", sorted(MODELS))
+def test_reference_file_recomputes(demo):
+    # Each stored orbit, corrected again from its u0 at its parameters, gives
+    # the stored period and multipliers (the file matches the code).
+    f, jac = MODELS[demo]
+    data = json.loads((HERE / "reference" / "periodic_reference.json").read_text())
+    for row in data["demos"][demo]["points"]:
+        if row["type"] == "HB":
+            lam = np.linalg.eigvals(jac(np.array(row["u"]), np.array(list(row["par"].values()))))
+            assert np.min(np.abs(lam - 1j * row["omega"])) < 1e-10
+            continue
+        p = np.array(list(row["par"].values()))
+        orb = ps.find_orbit(f, jac, row["u0"], row["period"], p, segments=row["segments"])
+        assert abs(orb.T - row["period"]) < 1e-9 * row["period"]
+        got = np.sort_complex(ps.floquet(f, jac, orb))
+        want = np.sort_complex(np.array([complex(*z) for z in row["multipliers"]]))
+        assert np.max(np.abs(got - want) / np.maximum(1, np.abs(want))) < 1e-8

@@ -115,11 +115,16 @@ class SpecialPoint:
 
 @dataclass
 class Branch:
-    """Output of `continue_orbits`: regular points and located special points."""
+    """Output of `continue_orbits`: regular points and located special points.
+
+    failed lists (kind, base point, h, message) for sign changes whose
+    location did not converge.
+    """
 
     points: list
     special: list
     ipar: int
+    failed: list = field(default_factory=list)
 
 
 # ---------------------------------------------------------------------------
@@ -328,6 +333,7 @@ def _correct(f, jac, orbit, ipar, rows, *, rtol, atol, tol=1e-11, max_iter=15):
     z = _pack(orbit, ipar)
     c = np.array([r[0] for r in rows])
     d = np.array([r[1] for r in rows])
+    last = np.inf
     for it in range(1, max_iter + 1):
         x, T, pv = _unpack(z, shape, orbit.p, ipar)
         g, a, _ = _shooting(f, jac, x, T, pv, ipar, rtol, atol)
@@ -335,10 +341,13 @@ def _correct(f, jac, orbit, ipar, rows, *, rtol, atol, tol=1e-11, max_iter=15):
         z = z + dz
         if not np.all(np.isfinite(z)):
             break
-        if np.max(np.abs(dz)) <= tol * (1.0 + np.max(np.abs(z))):
+        step, scale = np.max(np.abs(dz)), 1.0 + np.max(np.abs(z))
+        # converged, or stalled at the integration's noise floor (no longer halving)
+        if step <= tol * scale or (step <= np.sqrt(tol) * scale and step > 0.5 * last):
             x, T, pv = _unpack(z, shape, orbit.p, ipar)
             g, a, phis = _shooting(f, jac, x, T, pv, ipar, rtol, atol)
             return Orbit(x.copy(), float(T), pv, float(np.max(np.abs(g)))), a, phis, it
+        last = step
     raise ConvergenceError(f"Newton did not converge in {max_iter} iterations "
                            f"(last step {np.max(np.abs(dz)):.3e})")
 
@@ -648,8 +657,9 @@ def locate(f, jac, base, kind, h_a, h_b, ipar, *, rtol=1e-13, atol=1e-13, h_tol=
     f, jac : callable
     base : BranchPoint
         Its orbit and tangent define the pseudo-arclength steps.
-    kind : str
-        One of EVENT_KINDS.
+    kind : str or callable
+        One of EVENT_KINDS, or a function of a BranchPoint returning a
+        float (e.g. lambda q: q.orbit.p[0] - 0.15 for a given parameter).
     h_a, h_b : float
         Arclengths bracketing a sign change of the test function.
     ipar : int
@@ -661,9 +671,11 @@ def locate(f, jac, base, kind, h_a, h_b, ipar, *, rtol=1e-13, atol=1e-13, h_tol=
         when the bracket is below h_tol (1 + |h_b - h_a|) or the test value
         is exactly 0).
     """
+    test = kind if callable(kind) else (lambda q: _test_values(q)[kind])
+
     def value(h):
         pt, _ = _step(f, jac, base, h, ipar, rtol, atol) if h != 0 else (base, 0)
-        return pt, _test_values(pt)[kind]
+        return pt, test(pt)
 
     pa, fa = value(h_a)
     pb, fb = value(h_b)
@@ -738,7 +750,7 @@ def continue_orbits(f, jac, start, ipar, *, ds, steps, ds_min=1e-6, ds_max=None,
     """
     ds_max = ds_max or 10 * abs(ds)
     h = abs(ds)
-    pts, special = [start], []
+    pts, special, failed = [start], [], []
     for _ in range(steps):
         base = pts[-1]
         try:
@@ -754,8 +766,16 @@ def continue_orbits(f, jac, start, ipar, *, ds, steps, ds_min=1e-6, ds_max=None,
             if kind == "BP" and lp:
                 continue
             if np.sign(ta[kind]) != np.sign(tb[kind]) and ta[kind] != 0:
-                at = locate(f, jac, base, kind, 0.0, h, ipar, rtol=rtol, atol=atol)
-                if _classify(kind, at):
+                try:
+                    at = locate(f, jac, base, kind, 0.0, h, ipar, rtol=rtol, atol=atol)
+                except ConvergenceError as err:
+                    failed.append((kind, base, h, str(err)))
+                    continue
+                if kind == "BP":
+                    # the null space is 2-D there: keep the branch's own direction
+                    at.tangent = _project_on_null(f, jac, at, ipar, base.tangent, 2, rtol, atol)
+                if _classify(kind, at) and not any(
+                        sp.kind == kind and _same_point(sp.point, at) for sp in special):
                     special.append(SpecialPoint(kind, at))
                     lp = lp or kind == "LP"
         pts.append(new)
@@ -765,7 +785,14 @@ def continue_orbits(f, jac, start, ipar, *, ds, steps, ds_min=1e-6, ds_max=None,
         if it <= 4:
             h = min(1.5 * h, ds_max)
     special.sort(key=lambda s: _arclength_index(pts, s))
-    return Branch(pts, special, ipar)
+    return Branch(pts, special, ipar, failed)
+
+
+def _same_point(a, b, tol=1e-8):
+    """Two branch points at the same orbit (a zero found again from its other side)."""
+    return (a.orbit.x.shape == b.orbit.x.shape
+            and np.max(np.abs(_pack(a.orbit, None) - _pack(b.orbit, None))) < tol
+            and np.max(np.abs(a.orbit.p - b.orbit.p)) < tol)
 
 
 def _arclength_index(pts, sp):
@@ -776,11 +803,26 @@ def _arclength_index(pts, sp):
     return int(np.argmin(d))
 
 
+def _null_space(f, jac, point, ipar, dim, rtol, atol):
+    o = point.orbit
+    _, a, _ = _shooting(f, jac, o.x, o.T, o.p, ipar, rtol, atol)
+    phase = _phase_row(f, o.u0, o.p, o.x.size + 2)
+    return np.linalg.svd(np.vstack([a, phase[0]]))[2][-dim:]
+
+
+def _project_on_null(f, jac, point, ipar, v, dim, rtol, atol):
+    null = _null_space(f, jac, point, ipar, dim, rtol, atol)
+    w = null.T @ (null @ v)
+    return w / np.linalg.norm(w)
+
+
 def branch_switch_tangent(f, jac, point, ipar, *, rtol=1e-13, atol=1e-13):
     """Direction across a branch point of cycles (a nontrivial multiplier 1).
 
-    The second null vector of the shooting Jacobian at the point,
-    orthogonal to the branch's tangent.
+    The null space of the shooting Jacobian (with the phase row) is 2-D at a
+    branch point; the direction returned spans it with point.tangent (which
+    `continue_orbits` sets to the old branch's direction there) and is
+    orthogonal to it.
 
     Parameters
     ----------
@@ -791,11 +833,102 @@ def branch_switch_tangent(f, jac, point, ipar, *, rtol=1e-13, atol=1e-13):
     -------
     ndarray, shape (K n + 2,)
     """
-    o = point.orbit
-    g, a, _ = _shooting(f, jac, o.x, o.T, o.p, ipar, rtol, atol)
-    phase = _phase_row(f, o.u0, o.p, o.x.size + 2)
-    _, _, vt = np.linalg.svd(np.vstack([a, phase[0]]))
+    null = _null_space(f, jac, point, ipar, 2, rtol, atol)
     t = point.tangent
-    cand = [w - (w @ t) * t for w in vt[-2:]]
+    cand = [w - (w @ t) * t for w in null]
     w = max(cand, key=np.linalg.norm)
     return w / np.linalg.norm(w)
+
+
+def period_doubled_start(f, jac, point, ipar, *, rtol=1e-13, atol=1e-13):
+    """Start of the period-doubled family at a located PD.
+
+    The orbit run twice (2K segments, period 2T) and, as initial tangent,
+    the eigenvector w of the multiplier -1 carried along the first lap
+    (Phi_{k-1} .. Phi_0 w at node k) and, negated by M w = -w, along the
+    second; dT = dp = 0 to first order.
+
+    Parameters
+    ----------
+    point : BranchPoint
+        A located PD.
+
+    Returns
+    -------
+    BranchPoint
+        Of the doubled orbit, with that tangent (continue_orbits then steps
+        onto the doubled family).
+    """
+    o = point.orbit
+    phis = point.segment_matrices
+    lam, vec = np.linalg.eig(monodromy(phis))
+    w = vec[:, np.argmin(np.abs(lam + 1))].real
+    nodes = [w]
+    for phi in phis[:-1]:
+        nodes.append(phi @ nodes[-1])
+    dx = np.concatenate([np.ravel(nodes), -np.ravel(nodes), [0.0, 0.0]])
+    doubled = Orbit(np.vstack([o.x, o.x]), 2 * o.T, o.p.copy())
+    return start_point(f, jac, doubled, ipar, tangent=dx, rtol=rtol, atol=atol)
+
+
+def orbit_measures(f, orbit, *, rtol=1e-13, atol=1e-13):
+    """Phase-independent measures of an orbit: AUTO's L2 norm, extrema of each component.
+
+    Parameters
+    ----------
+    f : callable
+    orbit : Orbit
+
+    Returns
+    -------
+    dict
+        "l2_norm": sqrt((1/T) int_0^T |u|^2 dt) (AUTO's L2-NORM of a
+        periodic solution, time scaled to [0, 1]); "max", "min": lists of
+        length n, each component's extremes (at the zeros of f_i, located by
+        the integrator's event search on its dense output).
+    """
+    n = orbit.u0.size
+
+    def rhs(_t, y):
+        return np.concatenate([f(y[:n], orbit.p), [y[:n] @ y[:n]]])
+
+    events = [lambda _t, y, i=i: f(y[:n], orbit.p)[i] for i in range(n)]
+    sol = si.solve_ivp(rhs, (0.0, orbit.T), np.concatenate([orbit.u0, [0.0]]), method="DOP853",
+                       rtol=rtol, atol=atol, events=events)
+    if not sol.success:
+        raise ConvergenceError(f"integration failed: {sol.message}")
+    out = {"l2_norm": float(np.sqrt(sol.y[n, -1] / orbit.T)), "max": [], "min": []}
+    for i in range(n):
+        vals = np.concatenate([sol.y_events[i][:, i], [orbit.u0[i]]])
+        out["max"].append(float(vals.max()))
+        out["min"].append(float(vals.min()))
+    return out
+
+
+def resample(f, jac, orbit, segments, *, rtol=1e-13, atol=1e-13):
+    """The same orbit with another number of segments (nodes integrated from x_0)."""
+    x = _initial_segments(f, jac, orbit.u0, orbit.T, orbit.p, segments, rtol, atol)
+    return Orbit(x, orbit.T, orbit.p.copy())
+
+
+def refine(f, jac, point, kind, ipar, *, segments, rtol, atol, delta=1e-4):
+    """Relocate a special point with other segments and tolerances (an accuracy estimate).
+
+    The point is resampled to `segments` nodes, its tangent recomputed (at
+    a BP: the null direction of largest dp), and the zero of `kind`
+    searched again in arclength [-delta, delta] around it.
+
+    Returns
+    -------
+    BranchPoint
+    """
+    o = resample(f, jac, point.orbit, segments, rtol=rtol, atol=atol)
+    base = start_point(f, jac, o, ipar, direction=np.sign(point.tangent[-1]) or 1.0,
+                       rtol=rtol, atol=atol)
+    if kind == "BP":
+        # 2-D null space: step along its direction of largest dp (the branch
+        # through a symmetry-breaking pitchfork has dp/ds = 0 on the other)
+        e = np.zeros(base.tangent.size)
+        e[-1] = 1.0
+        base.tangent = _project_on_null(f, jac, base, ipar, e, 2, rtol, atol)
+    return locate(f, jac, base, kind, -delta, delta, ipar, rtol=rtol, atol=atol)
