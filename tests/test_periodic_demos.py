@@ -276,3 +276,141 @@ def test_pd_switch_doubles_the_orbit(lor_runs):
         bn, k = _row(new, npd)
         assert np.min(np.abs(bn.multipliers[k] + 1)) < 1e-4
     assert [s.label for s in r2.solutions] == [4, 5] and [s.label for s in r3.solutions] == [6, 7]
+
+
+# ------------------------------------------------------- AUTO-07p side by side
+
+def _auto_demo(auto07p, root, name, cfiles, script):
+    """AUTO-07p's run of a demo on the equations emitted from our model, with
+    the same constants files (and data file) as ours."""
+    from coathanger.problems import get_model
+    from coathanger.symbolic.auto07p import generate_auto07p
+    (root / f"{name}.f90").write_text(generate_auto07p(get_model(name)))
+    for c in cfiles:
+        (root / c).write_text((DEMOS / c).read_text())
+    auto07p.run_script(root, script)
+    return root
+
+
+def _auto_multipliers(d_file, branch, pt):
+    """AUTO's printed multipliers of point pt of a branch (the d-file's last block for it)."""
+    import re
+    found = []
+    for ln in Path(d_file).read_text().splitlines():
+        m = re.match(r"\s*(-?\d+)\s+(\d+)\s+Multiplier\s+(\d+)\s+(\S+)\s+(\S+)", ln)
+        if m and abs(int(m.group(1))) == branch and int(m.group(2)) == pt:
+            if int(m.group(3)) == 1:
+                found = []
+            found.append(complex(float(m.group(4)), float(m.group(5))))
+    return np.array(found)
+
+
+def _special(diagram):
+    """(label, type) of the labelled points of a diagram's branches, in order."""
+    return [(int(s.label), s.ty_name) for s in diagram.solutions]
+
+
+@pytest.fixture(scope="module")
+def auto_lor(auto07p, lor_dir):
+    root = lor_dir / "auto"
+    root.mkdir(exist_ok=True)
+    (root / "lor.dat").write_text((lor_dir / "lor.dat").read_text())
+    _auto_demo(auto07p, root, "lor", ["c.lor.1", "c.lor.2", "c.lor.3"],
+               "lor = run('lor', c='lor.1')\n"
+               "lor = lor + run(lor('PD1'), c='lor.2')\n"
+               "lor = lor + run(lor('PD2'), c='lor.3')\n"
+               "save(lor, 'lor')\n")
+    from coathanger.autofiles import read_diagram
+    return read_diagram(root / "b.lor", root / "s.lor"), root / "d.lor"
+
+
+def _compare_point(ours, sa, ba, d_file, par_rtol, mult_tol):
+    """PAR(1), the period and the multipliers of one special point, ours
+    against AUTO's (its b-file row and its d-file's printed multipliers)."""
+    bo, ko = _row(ours, ours(sa.label))
+    ka = int(np.flatnonzero(ba.lab == sa.label)[0])
+    np.testing.assert_allclose(bo.par[ko, 0], ba.par[ka, 0], rtol=par_rtol)
+    np.testing.assert_allclose(bo.par[ko, 10], ba.par[ka, 10], rtol=par_rtol)
+    want = _auto_multipliers(d_file, ba.number, abs(int(ba.pt[ka])))
+    got = bo.multipliers[ko]
+    assert len(want) == len(got)
+    # AUTO's order (trivial first, then by ||mu| - 1|) is ours: compare in it
+    err = np.abs(got - want) / np.maximum(1.0, np.abs(want))
+    assert np.all(err <= mult_tol), (sa.label, got, want, err)
+    assert (bo.pt[ko] < 0) == (ba.pt[ka] < 0)            # stability in PT's sign
+
+
+def test_lor_side_by_side_with_auto(lor_runs, auto_lor):
+    """lor.auto: c.lor.1 from the data file, c.lor.2 at PD1, c.lor.3 at PD2.
+    The same labels and types (EP 1, PD 2, UZ 3; PD 4, UZ 5; PD 6, UZ 7) and
+    branch numbers (1, 2, 3, negative in the b-files) as AUTO-07p; at each PD
+    PAR(1) and the period to AUTO's six printed digits (its PD located to
+    EPSS = 1e-4 of |mu| - 1: 1.9e-7, 2.6e-8, 1.9e-6 relative apart at PD1,
+    PD2, PD3 when written), the multipliers to 2e-5 of max(1, |mu|): AUTO's
+    multiplier at its PD3 is -0.999984 (its location), ours -1 to 1e-9, and
+    AUTO's small multipliers (9e-7 and 1e-5 where the reference has 1.37e-6
+    and 1.6e-12) are its own error: ours agree with the reference (below)."""
+    diagram, d_file = auto_lor
+    ours = list(lor_runs)
+    assert _special(diagram) == sum((_special(r) for r in ours), [])
+    for r, ba in zip(ours, diagram.branches):
+        assert r.branches[0].number == ba.number
+        for sa in [s for s in diagram.solutions if s.branch == ba.number and s.ty_name == "PD"]:
+            _compare_point(r, sa, ba, d_file, par_rtol=5e-6, mult_tol=2e-5)
+
+
+def _segment_starts(sol, segments):
+    """The orbit of a solution at t = k / segments (its node values interpolated)."""
+    from coathanger.engine import node_coordinates
+    s = node_coordinates(np.asarray(sol.mesh), sol.ncol)
+    return np.array([[np.interp(k / segments, s, sol.u[:, i]) for i in range(sol.ndim)]
+                     for k in range(segments)])
+
+
+def _reference_pd(sol, segments, f, jac, npar, rel=1e-4, tol=1e-12):
+    """The PD near ``sol`` by the independent shooting reference (orbits at
+    fixed PAR(1) by multiple shooting, multipliers by its periodic QR, at
+    rtol = atol = tol): the zero of mu + 1 for the real negative multiplier
+    nearest -1, by Brent's method within ``rel`` of sol's PAR(1).
+    Returns (PAR(1), period, multipliers)."""
+    from scipy.optimize import brentq
+    from reference import periodic_shooting as ps
+    x0, period = _segment_starts(sol, segments), float(sol.par[10])
+
+    def orbit(p1):
+        p = np.array(sol.par[:npar], float)
+        p[0] = p1
+        return ps.find_orbit(f, jac, x0, period, p, segments=segments, rtol=tol, atol=tol)
+
+    def g(p1):
+        mu = ps.floquet(f, jac, orbit(p1), rtol=tol, atol=tol)
+        neg = [m.real for m in mu[1:] if abs(m.imag) < 1e-9 and m.real < 0]
+        return min(neg, key=lambda m: abs(m + 1)) + 1
+
+    p1 = float(sol.par[0])
+    root = brentq(g, p1 * (1 - rel), p1 * (1 + rel), xtol=1e-13, rtol=1e-15)
+    o = orbit(root)
+    return root, o.T, ps.floquet(f, jac, o, rtol=tol, atol=tol)
+
+
+@pytest.mark.slow
+def test_lor_period_doublings_against_the_shooting_reference(lor_dir):
+    """lor.auto with 4 times AUTO's NTST (80, 160, 240) and EPSS = 1e-9: the
+    three PDs' PAR(1) and period agree with the independent shooting
+    reference (tests/reference/periodic_shooting.py, 4 / 8 / 16 segments,
+    1e-12) to 1e-8 relative (5e-13, 1e-13, 1e-12 when written), the
+    multipliers to 1e-6 relative each, the smallest 1.6e-12 among them
+    (AUTO-07p prints 1e-5 for it), the trivial one to 1e-8."""
+    from reference import periodic_models as pm
+    tight = dict(EPSS=1e-9, EPSL=1e-11, EPSU=1e-11)
+    r1 = ch.run("lor", c=lor_dir / "c.lor.1", NTST=80, **tight)
+    r2 = ch.run(r1("PD")[0], c=lor_dir / "c.lor.2", NTST=160, **tight)
+    r3 = ch.run(r2("PD")[0], c=lor_dir / "c.lor.3", NTST=240, **tight)
+    for r, segments in ((r1, 4), (r2, 8), (r3, 16)):
+        pd = r("PD")[0]
+        p1, period, mu = _reference_pd(pd, segments, pm.lor_f, pm.lor_jac, 3)
+        np.testing.assert_allclose(pd.par[0], p1, rtol=1e-8)
+        np.testing.assert_allclose(pd.par[10], period, rtol=1e-8)
+        b, k = _row(r, pd)
+        np.testing.assert_allclose(b.multipliers[k], mu, rtol=1e-6)
+        assert abs(b.multipliers[k][0] - 1) < 1e-8
