@@ -367,11 +367,23 @@ def _segment_starts(sol, segments):
                      for k in range(segments)])
 
 
-def _reference_pd(sol, segments, f, jac, npar, rel=1e-4, tol=1e-12):
-    """The PD near ``sol`` by the independent shooting reference (orbits at
-    fixed PAR(1) by multiple shooting, multipliers by its periodic QR, at
-    rtol = atol = tol): the zero of mu + 1 for the real negative multiplier
-    nearest -1, by Brent's method within ``rel`` of sol's PAR(1).
+def _pd_test(mu):
+    """mu + 1 for the real negative multiplier nearest -1."""
+    neg = [m.real for m in mu[1:] if abs(m.imag) < 1e-9 and m.real < 0]
+    return min(neg, key=lambda m: abs(m + 1)) + 1
+
+
+def _tr_test(mu):
+    """|mu| - 1 for the complex multiplier nearest the unit circle."""
+    pair = [m for m in mu[1:] if m.imag > 1e-9]
+    return abs(min(pair, key=lambda m: abs(abs(m) - 1))) - 1
+
+
+def _reference_zero(sol, segments, f, jac, npar, test, rel=1e-4, tol=1e-12):
+    """The special point near ``sol`` by the independent shooting reference
+    (orbits at fixed PAR(1) by multiple shooting from sol's orbit,
+    multipliers by its periodic QR, at rtol = atol = tol): the zero of
+    test(multipliers) by Brent's method within ``rel`` of sol's PAR(1).
     Returns (PAR(1), period, multipliers)."""
     from scipy.optimize import brentq
     from reference import periodic_shooting as ps
@@ -383,12 +395,10 @@ def _reference_pd(sol, segments, f, jac, npar, rel=1e-4, tol=1e-12):
         return ps.find_orbit(f, jac, x0, period, p, segments=segments, rtol=tol, atol=tol)
 
     def g(p1):
-        mu = ps.floquet(f, jac, orbit(p1), rtol=tol, atol=tol)
-        neg = [m.real for m in mu[1:] if abs(m.imag) < 1e-9 and m.real < 0]
-        return min(neg, key=lambda m: abs(m + 1)) + 1
+        return test(ps.floquet(f, jac, orbit(p1), rtol=tol, atol=tol))
 
     p1 = float(sol.par[0])
-    root = brentq(g, p1 * (1 - rel), p1 * (1 + rel), xtol=1e-13, rtol=1e-15)
+    root = brentq(g, p1 - rel * abs(p1), p1 + rel * abs(p1), xtol=1e-13, rtol=1e-15)
     o = orbit(root)
     return root, o.T, ps.floquet(f, jac, o, rtol=tol, atol=tol)
 
@@ -408,9 +418,187 @@ def test_lor_period_doublings_against_the_shooting_reference(lor_dir):
     r3 = ch.run(r2("PD")[0], c=lor_dir / "c.lor.3", NTST=240, **tight)
     for r, segments in ((r1, 4), (r2, 8), (r3, 16)):
         pd = r("PD")[0]
-        p1, period, mu = _reference_pd(pd, segments, pm.lor_f, pm.lor_jac, 3)
+        p1, period, mu = _reference_zero(pd, segments, pm.lor_f, pm.lor_jac, 3, _pd_test)
         np.testing.assert_allclose(pd.par[0], p1, rtol=1e-8)
         np.testing.assert_allclose(pd.par[10], period, rtol=1e-8)
         b, k = _row(r, pd)
         np.testing.assert_allclose(b.multipliers[k], mu, rtol=1e-6)
         assert abs(b.multipliers[k][0] - 1) < 1e-8
+
+
+def tor_runs(demos=DEMOS):
+    """AUTO's tor.auto with its constants files: the equilibria in PAR(1)
+    (c.tor.1), then AUTO's automatic switch at their BP (MXBF > 0 makes
+    AUTO-07p follow both new branches of equilibria in IPS=1; coathanger
+    does not, so the two runs are written out: ISW = -1 with DS and -DS,
+    labels after the largest so far), the cycles from HB1 (c.tor.2) and the
+    family switched at their first BP (c.tor.3)."""
+    import warnings
+    r1 = ch.run("tor", c=demos / "c.tor.1")
+    bp = r1("BP")[0]
+    up = ch.run(bp, ISW=-1)
+    down = ch.run(r1 + up, c=demos / "c.tor.1", IRS=bp.label, ISW=-1, DS=-r1[0].constants["DS"])
+    with warnings.catch_warnings():
+        # the cycles of long period toward the homoclinic end (beyond what the
+        # comparison below uses): events not located, MX at their end
+        warnings.simplefilter("ignore")
+        r2 = ch.run(r1 + up + down, c=demos / "c.tor.2", IRS=2)
+    r3 = ch.run(r2("BP")[0], c=demos / "c.tor.3")
+    return r1, up, down, r2, r3
+
+
+@pytest.fixture(scope="module")
+def tor():
+    return tor_runs()
+
+
+@pytest.fixture(scope="module")
+def auto_tor(auto07p, tmp_path_factory):
+    root = tmp_path_factory.mktemp("auto_tor")
+    _auto_demo(auto07p, root, "tor", ["c.tor.1", "c.tor.2", "c.tor.3"],
+               "r1 = run(e='tor', c='tor.1')\n"
+               "r2 = run(r1('HB1'), c='tor.2')\n"
+               "r3 = run(r2('BP1'), c='tor.3')\n"
+               "save(r1 + r2 + r3, 'tor')\n")
+    from coathanger.autofiles import read_diagram
+    return read_diagram(root / "b.tor", root / "s.tor"), root / "d.tor"
+
+
+def _labelled(branch):
+    """(label, type) of a branch's labelled rows, in order."""
+    from coathanger.results import ty_name
+    return [(int(lab), ty_name(ty)) for lab, ty in zip(branch.lab, branch.ty) if lab]
+
+
+def _branch_point(branch, label):
+    return int(np.flatnonzero(branch.lab == label)[0])
+
+
+def _matched(got, want):
+    """``got`` reordered to ``want`` (each the nearest not yet taken: a
+    conjugate pair may come in either order)."""
+    got, out = list(got), []
+    for w in want:
+        i = int(np.argmin([abs(g - w) for g in got]))
+        out.append(got.pop(i))
+    return np.array(out)
+
+
+def _compare_rows(bo, ko, ba, ka, d_file, par_rtol, mult_tol, period_rtol=None):
+    """PAR(1), the period, the multipliers and PT's sign of row ko of our
+    branch against row ka of AUTO's (its d-file's printed multipliers)."""
+    np.testing.assert_allclose(bo.par[ko, 0], ba.par[ka, 0], rtol=par_rtol)
+    np.testing.assert_allclose(bo.par[ko, 10], ba.par[ka, 10], rtol=period_rtol or par_rtol)
+    if mult_tol is not None:
+        want = _auto_multipliers(d_file, ba.number, abs(int(ba.pt[ka])))
+        got = _matched(bo.multipliers[ko], want)
+        err = np.abs(got - want) / np.maximum(1.0, np.abs(want))
+        assert np.all(err <= mult_tol), (bo.lab[ko], got, want, err)
+
+
+def test_tor_side_by_side_with_auto(tor, auto_tor):
+    """tor.auto with c.tor.1-3. Equilibria: EP 1, HB 2, BP 3, UZ 4, and the
+    two branches of the BP to UZ 5 (u1 > 0) and UZ 6 (u1 < 0), as AUTO's.
+    Cycles from HB2 (branch 2): LP 7, BP 8, LP 9, BP 10, as AUTO's, PAR(1)
+    to AUTO's six printed digits, the period likewise at TR and PD and to
+    1e-4 at LP and BP (8e-6 apart at LP 9 when written: at a fold PAR(1) is
+    stationary but the period is not, and both programs locate the fold's
+    test to EPSS = 1e-5 of a step, where the period changes by 0.2 between
+    LP 9 and BP 10), and the multipliers at LP 7 and BP 8 to 2e-5 of
+    max(1, |mu|) (AUTO's printed digits and its location of the LPs and BPs
+    to EPSS = 1e-5). (PT's sign at a special point is not compared: AUTO
+    prints the previous point's stability there, and at LP 9 the
+    multipliers are 1 + 4e-6 in modulus.) At LP 9 (period 19.4) AUTO
+    prints the small multiplier 3.3e-6; the shooting reference
+    (tests/reference, 32 segments at 1e-12, on the orbit at our PAR(1)) has
+    8.46e-11, ours 8.42e-11: AUTO's multipliers are not compared there.
+    The family switched at BP 8 (branch 3): TR, PD, LP, LP, as AUTO's, the
+    same comparisons, the multipliers at TR and PD only: at its folds
+    (periods 14 and 19) the two multipliers at 1 form a Jordan block,
+    computed to the square root of the fold's location error (ours 1 +-
+    1.3e-3 at the first, AUTO's 1.029). AUTO's labels there are 15-18; ours
+    start one higher, after branch 2's one label more (below).
+
+    Beyond period ~29 toward the homoclinic end (multipliers past 1e3 and
+    below 1e-15; AUTO's there break Liouville's det M > 0, e.g. -1.1e-6 and
+    81 at its point 80 of branch 2) the two lists part: ours has a BP beside
+    AUTO's LP 11 and ends in MX at period 49 (AUTO: LP 12, LP 13, EP 14 at
+    period 43); on branch 3 ours has a PD beside AUTO's LP 18 (the test
+    below shows it is there) and one label more from there on."""
+    diagram, d_file = auto_tor
+    r1, up, down, r2, r3 = tor
+    ours = [r.branches[0] for r in (r1, up, down, r2, r3)]
+    theirs = diagram.branches
+    assert [b.number for b in ours] == [b.number for b in theirs] == [1, 2, 2, 2, 3]
+    for bo, ba in zip(ours[:3], theirs[:3]):
+        assert _labelled(bo) == _labelled(ba)
+    assert np.sign(up("UZ")[0].u[0, 0]) == np.sign(theirs[1].u0[-1, 0]) == 1
+    assert np.sign(down("UZ")[0].u[0, 0]) == np.sign(theirs[2].u0[-1, 0]) == -1
+    hb_o, hb_a = r1("HB")[0], theirs[0]
+    np.testing.assert_allclose(hb_o.par[0], hb_a.par[_branch_point(hb_a, 2), 0], rtol=5e-6)
+    cyc_o, cyc_a = ours[3], theirs[3]
+    assert _labelled(cyc_o)[:4] == _labelled(cyc_a)[:4] == [(7, "LP"), (8, "BP"), (9, "LP"), (10, "BP")]
+    for lab, _ in _labelled(cyc_a)[:4]:
+        ka = _branch_point(cyc_a, lab)
+        # AUTO's multipliers at LP 9 and BP 10 (period 19) are off: see the docstring
+        _compare_rows(cyc_o, _branch_point(cyc_o, lab), cyc_a, ka, d_file, par_rtol=5e-6,
+                      mult_tol=2e-5 if cyc_a.par[ka, 10] < 10 else None, period_rtol=1e-4)
+    sw_o, sw_a = ours[4], theirs[4]
+    first_o, first_a = _labelled(sw_o)[0][0], _labelled(sw_a)[0][0]
+    assert first_a == 15 and first_o == max(cyc_o.lab) + 1
+    types = [t for _, t in _labelled(sw_o)[:4]]
+    assert types == [t for _, t in _labelled(sw_a)[:4]] == ["TR", "PD", "LP", "LP"]
+    for (lo, ty), (la, _) in zip(_labelled(sw_o)[:4], _labelled(sw_a)[:4]):
+        fold = ty == "LP"
+        _compare_rows(sw_o, _branch_point(sw_o, lo), sw_a, _branch_point(sw_a, la), d_file,
+                      par_rtol=5e-6, mult_tol=None if fold else 2e-5, period_rtol=1e-4 if fold else None)
+
+
+def test_tor_pd_beside_a_fold_that_auto_does_not_report(tor, auto_tor):
+    """On branch 3, between two consecutive points of AUTO's own run, both
+    nontrivial multipliers change sign (AUTO: 0.94 and 7.2e-6, then -4.4e-8
+    and -97, across its LP 18). Their product det M = exp(T int div f) stays
+    positive and neither can pass 0 or infinity, so the pair must have met,
+    turned complex and split on the negative axis, where one of them leaves
+    through -1: a PD lies between the two points. AUTO's test (|mu_2| - 1
+    for the multiplier nearest the circle, 0 when it is real positive) is 0
+    at the first point and reports none; ours finds it, its period between
+    AUTO's two points' and a multiplier -1 to EPSS."""
+    diagram, d_file = auto_tor
+    ba = diagram.branches[4]
+    flips = []
+    for k in range(1, len(ba)):
+        a = _auto_multipliers(d_file, ba.number, abs(int(ba.pt[k - 1])))[1:]
+        b = _auto_multipliers(d_file, ba.number, abs(int(ba.pt[k])))[1:]
+        if np.all(a.imag == 0) and np.all(b.imag == 0) and np.all(a.real > 0) and np.all(b.real < 0):
+            flips.append((ba.par[k - 1, 10], ba.par[k, 10]))
+    assert flips, "no sign flip of both multipliers in AUTO's run"
+    t_lo, t_hi = sorted(flips[0])
+    r3 = tor[4]
+    pds = [s for s in r3("PD") if t_lo < s.par[10] < t_hi]
+    assert len(pds) == 1
+    b, k = _row(r3, pds[0])
+    assert np.min(np.abs(b.multipliers[k] + 1)) < 1e-4
+    assert not any(t_lo < s.par[10] < t_hi for s in diagram.solutions if s.branch == 3 and s.ty_name == "PD")
+
+
+@pytest.mark.slow
+def test_tor_torus_and_period_doubling_against_the_shooting_reference():
+    """tor's TR and PD on the switched family (c.tor.2, c.tor.3 at NTST 100,
+    EPSS = 1e-9): PAR(1) and the period agree with the shooting reference
+    (8 segments at 1e-12) to 1e-8 relative (1e-13 when written), the
+    multipliers to 1e-6 of max(1, |mu|) (2e-12; the pair on the circle at
+    the TR, -1 at the PD)."""
+    from reference import periodic_models as pm
+    tight = dict(EPSS=1e-9, EPSL=1e-10, EPSU=1e-10, NTST=100)
+    r1 = ch.run("tor", c=DEMOS / "c.tor.1")
+    r2 = ch.run(r1("HB")[0], c=DEMOS / "c.tor.2", NMX=85, **tight)
+    r3 = ch.run(r2("BP")[0], c=DEMOS / "c.tor.3", NMX=80, **tight)
+    for kind, test in (("TR", _tr_test), ("PD", _pd_test)):
+        sol = r3(kind)[0]
+        p1, period, mu = _reference_zero(sol, 8, pm.tor_f, pm.tor_jac, 6, test)
+        np.testing.assert_allclose(sol.par[0], p1, rtol=1e-8)
+        np.testing.assert_allclose(sol.par[10], period, rtol=1e-8)
+        b, k = _row(r3, sol)
+        got = _matched(b.multipliers[k], mu)
+        assert np.all(np.abs(got - mu) <= 1e-6 * np.maximum(1.0, np.abs(mu))), (kind, got, mu)
