@@ -84,7 +84,7 @@ def assert_close_rel(a, b, rel, what):
 
 # --------------------------------------------------------------------- models
 def test_registry():
-    assert set(BUILTIN) == {"exp", "bvp", "lin", "rod", "rod_int", "gyrostring", "ab"} | EIGEN
+    assert set(BUILTIN) == {"exp", "bvp", "lin", "rod", "rod_int", "gyrostring", "ab", "lor", "tor"} | EIGEN
     for n in NAMES:
         m = get_model(n)
         assert isinstance(m, Model) and m.name == n
