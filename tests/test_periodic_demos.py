@@ -602,3 +602,22 @@ def test_tor_torus_and_period_doubling_against_the_shooting_reference():
         b, k = _row(r3, sol)
         got = _matched(b.multipliers[k], mu)
         assert np.all(np.abs(got - mu) <= 1e-6 * np.maximum(1.0, np.abs(mu))), (kind, got, mu)
+
+
+def test_dat_starts_a_bvp_at_its_solution(tmp_path):
+    """IPS = 4 from a data file (AUTO's dat= for a BVP): the Bratu problem's
+    solution at a UZ point written as t, u1, u2 (its node values; t already
+    on [0, 1], no periodicity asked) and restarted at the same PAR(1) with
+    PAR(1) fixed: the first point is that solution (Newton from the data
+    interpolated onto the run's own mesh gives the collocation solution on
+    that mesh): u2 = u1' at both ends, mesh points of either mesh, to the
+    collocation's error at NTST 10, NCOL 4 on this smooth solution (bounded
+    by 1e-9 here; 4e-14 when written)."""
+    r = ch.run("exp", c=DEMOS / "c.exp", UZR={1: [2.0]}, NMX=40, STOP=["UZ1"])
+    uz = r("UZ")[0]
+    path = _write(tmp_path / "bratu.dat", [[t, *u] for t, u in zip(uz.t, uz.u)])
+    s = ch.run("exp", c=DEMOS / "c.exp", dat=path, PAR={1: uz.par[0]}, NMX=1, EPSU=1e-10,
+               EPSL=1e-10).solutions[0]
+    assert s.par[0] == uz.par[0]
+    np.testing.assert_allclose(s.u[[0, -1], 1], uz.u[[0, -1], 1], rtol=0, atol=1e-9)
+    assert s.u[0, 1] > 1.0              # not the problem's own start u = 0

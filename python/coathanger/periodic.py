@@ -110,8 +110,9 @@ def resolve_data_path(dat, consts=None):
                          key="dat", value=name)
 
 
-def read_orbit_data(path, ndim: int):
-    """One period of an orbit from a data file, AUTO's ``dat=`` layout.
+def read_orbit_data(path, ndim: int, periodic: bool = True):
+    """One period of an orbit (or a BVP's solution) from a data file, AUTO's
+    ``dat=`` layout.
 
     Each non-empty line holds t and u1..u_ndim (whitespace separated; Fortran
     exponents such as ``0.1D+01`` accepted; ``#`` starts a comment).
@@ -122,6 +123,8 @@ def read_orbit_data(path, ndim: int):
         The data file.
     ndim : int
         The problem's dimension.
+    periodic : bool
+        Whether the data is one period of an orbit (then checked to close).
 
     Returns
     -------
@@ -134,8 +137,8 @@ def read_orbit_data(path, ndim: int):
     ------
     ConstantsError
         Naming the file (and the line): unreadable numbers, a row without
-        1 + ndim columns, t not increasing, fewer than two rows, or an orbit
-        that does not close (|u(t_end) - u(t_0)| above
+        1 + ndim columns, t not increasing, fewer than two rows, or (periodic)
+        an orbit that does not close (|u(t_end) - u(t_0)| above
         :data:`PERIODIC_GAP` times the orbit's size).
     """
     try:
@@ -168,6 +171,8 @@ def read_orbit_data(path, ndim: int):
                           "(columns t, u1..un)")
     data = np.array(rows)
     t, u = data[:, 0], data[:, 1:]
+    if not periodic:
+        return t, u
     size = float(np.max(u.max(axis=0) - u.min(axis=0)))
     gap = float(np.max(np.abs(u[-1] - u[0])))
     if not size > 0 or gap > PERIODIC_GAP * size:

@@ -305,7 +305,7 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
             # AUTO's dat=: the orbit (or BVP solution) from the user's file, the problem's parameters
             from .periodic import data_start, read_orbit_data, resolve_data_path
             path = resolve_data_path(dat, consts)
-            t_data, u_data = read_orbit_data(path, prob.ndim)
+            t_data, u_data = read_orbit_data(path, prob.ndim, periodic=periodic)
             par = np.concatenate([par, np.zeros(max(npar - len(par), 0))])
             start = data_start(t_data, u_data, ntst, ncol, par, periodic=periodic)
     else:
