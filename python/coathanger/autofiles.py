@@ -1041,7 +1041,9 @@ def format_d_record(rec: Mapping[str, Any]) -> list[str]:
     (par, l2norm, residual) per Newton iteration, or of residuals),
     ``iterations``, ``residual``, ``par`` (value of the first free
     parameter), ``l2norm``, ``ds`` (the step taken), ``next_ds``, ``tests``
-    ({name: value}), ``ty``, ``lab``, ``message``."""
+    ({name: value}), ``ty``, ``lab``, ``message``, ``eigenvalues`` or
+    ``multipliers`` with ``stable``, ``lyapunov`` (the first Lyapunov
+    coefficient at a Hopf point, printed after its eigenvalues)."""
     aliases = {"BR": "branch", "PT": "pt", "TY": "ty", "LAB": "lab",
                "NIT": "iterations", "IT": "iterations", "DS": "ds",
                "PAR": "par", "L2-NORM": "l2norm", "RESIDUAL": "residual"}
@@ -1105,6 +1107,9 @@ def format_d_record(rec: Mapping[str, Any]) -> list[str]:
         for i, x in enumerate(eig, start=1):
             L.append("%4d%6d         Eigenvalue%3d:%s%s" % (br, pt, i, fortran_es(x.real, 14, 5),
                                                         fortran_es(x.imag, 14, 5)))
+    if rec.get("lyapunov") is not None:
+        # a Hopf point's criticality (coathanger.lyapunov; AUTO prints none)
+        L.append("%4d%6d         First Lyapunov coefficient:%s" % (br, pt, fortran_es(rec["lyapunov"], 14, 5)))
     return L
 
 
@@ -1123,8 +1128,14 @@ def eigenvalue_records(diagram) -> list[dict]:
                 continue
             nun = int(b.nunstable[r]) if b.nunstable is not None else 0
             kind = "multipliers" if b.periodic else "eigenvalues"
-            out.append({"branch": b.number, "pt": abs(int(b.pt[r])), kind: lam,
-                        "stable": len(lam) - max(nun, 0)})
+            rec = {"branch": b.number, "pt": abs(int(b.pt[r])), kind: lam,
+                   "stable": len(lam) - max(nun, 0)}
+            if b.lab[r] and not b.periodic:
+                sol = next((x for x in b.solutions if x.label == b.lab[r]), None)
+                l1 = None if sol is None else sol.lyapunov
+                if l1 is not None:
+                    rec["lyapunov"] = l1
+            out.append(rec)
     return out
 
 

@@ -396,6 +396,20 @@ class Solution:
         return self.eigenvalues if self.ips == 2 else None
 
     @property
+    def lyapunov(self) -> Optional[float]:
+        """The first Lyapunov coefficient l1 at a Hopf point of equilibria
+        (an HB of IPS=1; :func:`coathanger.lyapunov.first_lyapunov_coefficient`):
+        < 0 supercritical, > 0 subcritical. None for other solutions and for
+        one read from a file (no problem to differentiate). Computed on first
+        use (it needs sympy, also for a built-in problem) and kept."""
+        if self.ips != 1 or self.ty != TY_HB or self.problem is None:
+            return None
+        if "_lyapunov" not in self.__dict__:
+            from .lyapunov import first_lyapunov_coefficient
+            self.__dict__["_lyapunov"] = first_lyapunov_coefficient(self.problem, self.u[0], self.par)
+        return self.__dict__["_lyapunov"]
+
+    @property
     def has_direction(self) -> bool:
         return self.udot is not None and self.pardot is not None
 

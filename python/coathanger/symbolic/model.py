@@ -547,6 +547,42 @@ class Model:
             }
         return self._cache["jac"]
 
+    def multilinear_forms(self):
+        """Numeric second and third derivatives of f in u, as multilinear forms.
+
+        Returns ``(B, C)``: ``B(u, par, x, y)`` (ndim,) is
+        sum_jk d2f/du_j du_k x_j y_k and ``C(u, par, x, y, z)`` (ndim,) is
+        sum_jkl d3f/du_j du_k du_l x_j y_k z_l, at the state u (ndim,) and the
+        parameters par (npar,); x, y, z (ndim,) may be complex. Built with
+        sympy once per model (directional derivatives of the Jacobian, not the
+        full tensors) and lambdified.
+        """
+        if "multilinear" not in self._cache:
+            n = self.ndim
+            u = sympy.Matrix(list(self.u))
+            x, y, z = (sympy.Matrix(sympy.symbols(f"{c}_0:{n}", seq=True)) for c in "xyz")
+            bxy = (self.jacobians()["dfdu"] * x).jacobian(u) * y
+            cxyz = bxy.jacobian(u) * z
+            L = self._lambdified()
+            args = list(self.u) + L.pars
+            prepl = L.prepl
+            b = sympy.lambdify(args + list(x) + list(y), list(bxy.xreplace(prepl)), modules="numpy",
+                               dummify=True)
+            c = sympy.lambdify(args + list(x) + list(y) + list(z), list(cxyz.xreplace(prepl)),
+                               modules="numpy", dummify=True)
+
+            def vec(vals):
+                return np.array([complex(v) for v in vals])
+
+            def form_b(uu, par, xx, yy):
+                return vec(b(*uu, *self._par_arg(par), *xx, *yy))
+
+            def form_c(uu, par, xx, yy, zz):
+                return vec(c(*uu, *self._par_arg(par), *xx, *yy, *zz))
+
+            self._cache["multilinear"] = (form_b, form_c)
+        return self._cache["multilinear"]
+
     # --------------------------------------------------- numeric evaluation
     def _lambdified(self):
         """Numeric versions of the expressions, each built on first use
@@ -640,8 +676,8 @@ class _LazyLambdas(dict):
     def __init__(self, model):
         super().__init__()
         self._m = model
-        self._pars = [sympy.Symbol(f"PAR_{k}_", real=True) for k in range(1, model.npar + 1)]
-        self._prepl = {model.p[v]: self._pars[k - 1] for k, v in model.parslots.items()}
+        self.pars = [sympy.Symbol(f"PAR_{k}_", real=True) for k in range(1, model.npar + 1)]
+        self.prepl = {model.p[v]: self.pars[k - 1] for k, v in model.parslots.items()}
 
     def __missing__(self, key):
         m = self._m
@@ -657,7 +693,7 @@ class _LazyLambdas(dict):
             args = list(m.u) if kind == "u" else list(m.u0) + list(m.u1)
             base = {"f": m.f, "bc": m.bc, "ic": m.ic}
             exprs = list(base[key]) if key in base else list(m.jacobians()[key])
-        exprs = [sympy.sympify(e).xreplace(self._prepl) for e in exprs]
-        fn = sympy.lambdify(args + self._pars, exprs, modules="numpy", dummify=True)
+        exprs = [sympy.sympify(e).xreplace(self.prepl) for e in exprs]
+        fn = sympy.lambdify(args + self.pars, exprs, modules="numpy", dummify=True)
         self[key] = fn
         return fn
