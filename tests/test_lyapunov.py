@@ -15,6 +15,9 @@ Checks, independent of the formula's implementation:
   square distance of the orbit from the Hopf point.
 """
 
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -174,3 +177,21 @@ def test_ab_cycles_leave_on_the_side_l1_says(ab_hopf_points):
             z2 = auto_l2norm(s.t, s.u - hb.u[0], s.ncol) ** 2 / 2
             assert 1e-4 < z2 < 5e-4
             assert (s.par[0] - hb.par[0]) / z2 == pytest.approx(predicted, rel=1e-2)
+
+
+def test_command_line_d_file_has_l1_at_each_hb(tmp_path, ab_hopf_points):
+    """coathanger run ab (c.ab.1, then c.ab.2 from the UZ at B = 17): one
+    l1 line per HB in the d. file, the values of the Python run."""
+    def cli(*args):
+        res = subprocess.run([sys.executable, "-m", "coathanger.cli", "run", "ab", *map(str, args)],
+                             capture_output=True, text=True, cwd=tmp_path, timeout=300)
+        assert res.returncode == 0, res.stderr
+    for name in ("c.ab.1", "c.ab.2"):
+        shutil.copy(DEMOS / name, tmp_path / name)
+    cli("-c", "c.ab.1", "--out", tmp_path)
+    shutil.copy(tmp_path / "s.ab", tmp_path / "s.start")
+    cli("-c", "c.ab.2", "-s", "s.start", "IRS=5", "--out", tmp_path)
+    lines = [x for x in (tmp_path / "d.ab").read_text().splitlines() if "First Lyapunov coefficient" in x]
+    # the d. file prints 6 digits
+    np.testing.assert_allclose([float(x.split(":")[-1]) for x in lines],
+                               [hb.lyapunov for hb in ab_hopf_points[1:]], rtol=1e-5)

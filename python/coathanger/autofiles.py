@@ -1130,13 +1130,20 @@ def eigenvalue_records(diagram) -> list[dict]:
             kind = "multipliers" if b.periodic else "eigenvalues"
             rec = {"branch": b.number, "pt": abs(int(b.pt[r])), kind: lam,
                    "stable": len(lam) - max(nun, 0)}
-            if b.lab[r] and not b.periodic:
-                sol = next((x for x in b.solutions if x.label == b.lab[r]), None)
-                l1 = None if sol is None else sol.lyapunov
-                if l1 is not None:
-                    rec["lyapunov"] = l1
+            l1 = hopf_lyapunov(b, r)
+            if l1 is not None:
+                rec["lyapunov"] = l1
             out.append(rec)
     return out
+
+
+def hopf_lyapunov(branch, row) -> Optional[float]:
+    """The first Lyapunov coefficient of row ``row`` of ``branch`` if it is a
+    labelled Hopf point of equilibria (``Solution.lyapunov``), else None."""
+    if not branch.lab[row] or getattr(branch, "periodic", False):
+        return None
+    sol = next((x for x in branch.solutions if x.label == branch.lab[row]), None)
+    return None if sol is None else sol.lyapunov
 
 
 def write_d(path: PathLike, log_lines: Iterable[Any], *,

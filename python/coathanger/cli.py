@@ -86,8 +86,10 @@ def _write(diagram, name, out, save):
     b = diagram[0]
     nit = b.columns.get("NEWTON", np.zeros(len(b), int))
     step = b.columns.get("STEP", np.full(len(b), np.nan))
-    log = [dict(BR=b.number, PT=int(pt), TY=int(ty), LAB=int(lab), NIT=int(n), DS=float(ds))
-           for pt, ty, lab, n, ds in zip(b.pt, b.ty, b.lab, nit, step)]
+    from .autofiles import hopf_lyapunov
+    log = [dict(BR=b.number, PT=int(pt), TY=int(ty), LAB=int(lab), NIT=int(n), DS=float(ds),
+                lyapunov=hopf_lyapunov(b, r))
+           for r, (pt, ty, lab, n, ds) in enumerate(zip(b.pt, b.ty, b.lab, nit, step))]
     save(diagram, name, b.constants, directory=out, log=log)
 
 
