@@ -154,9 +154,10 @@ install_subdir('python/coathanger',
   install_tag: 'python-runtime',
 )
 
-# AUTO constants files of demos/ (the auto_demos and ab_cycles scenes read them), installed
+# AUTO constants files of demos/ (the auto_demos, ab_cycles and lorenz_pd scenes read them), installed
 # beside the scenes (the package coathanger.scenes, in python/).
-install_data(files('demos/c.exp', 'demos/c.bvp', 'demos/c.lin', 'demos/c.ab.1', 'demos/c.ab.2', 'demos/c.ab.3'),
+install_data(files('demos/c.exp', 'demos/c.bvp', 'demos/c.lin', 'demos/c.ab.1', 'demos/c.ab.2', 'demos/c.ab.3',
+  'demos/c.lor.1', 'demos/c.lor.2', 'demos/c.lor.3'),
   install_dir: py.get_install_dir() / 'coathanger' / 'scenes',
   install_tag: 'python-runtime',
 )

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _scene
+from ._families import complex_pairs, stability_runs
 from .auto_demos import _constants
 
 NAME = "ab_cycles"
@@ -35,10 +36,6 @@ def _b_value(text):
 
 
 SETTINGS = {"B": _b_value}
-
-
-def _pairs(values):
-    return [[float(z.real), float(z.imag)] for z in np.asarray(values, complex)]
 
 
 def _family(name, branch, p2, periodic):
@@ -109,11 +106,11 @@ def compute(settings):
         lam = eq.eigenvalues[_row(eq, sol)]
         point = {"type": sol.ty_name, "family": families[0]["name"], "label": sol.label,
                  "p1": float(sol.par[0]), "p2": float(sol.par[1]), "max_u1": float(sol.u[0, 0]),
-                 "eigenvalues": _pairs(lam)}
+                 "eigenvalues": complex_pairs(lam)}
         if sol.ty_name == "HB":
             # the orbit of zero amplitude: period 2 pi / w, multipliers exp(lambda T)
             period = 2 * np.pi / float(np.max(lam.imag))
-            point.update(period=period, multipliers=_pairs(np.exp(lam * period)), l1=sol.lyapunov)
+            point.update(period=period, multipliers=complex_pairs(np.exp(lam * period)), l1=sol.lyapunov)
         else:
             point.update(period=None, multipliers=[])
         special.append(point)
@@ -126,23 +123,6 @@ def compute(settings):
             "families": families, "special_points": special}
 
 
-def _segments(x, y, stable):
-    """Runs of equal stability, each with its end point repeated so the curve is unbroken
-    (a point without stability, the Hopf point starting a family, drawn as the next)."""
-    out, i = [], 0
-    flags = list(stable)
-    for k in range(len(flags) - 2, -1, -1):
-        if flags[k] is None:
-            flags[k] = flags[k + 1]
-    while i < len(x):
-        j = i
-        while j + 1 < len(x) and flags[j + 1] == flags[i]:
-            j += 1
-        out.append((x[i:j + 2], y[i:j + 2], flags[i]))
-        i = j + 1
-    return out
-
-
 def _draw_families(ax, result, y_key, x_of=None, rows=None):
     colours = ["k", "C0", "C3", "C2"]
     for k, fam in enumerate(result["families"]):
@@ -152,7 +132,7 @@ def _draw_families(ax, result, y_key, x_of=None, rows=None):
         x = fam["p1"] if x_of is None else x_of(fam)
         n = len(x) if rows is None else rows(fam)
         label = fam["name"]
-        for xs, ys, st in _segments(x[:n], fam[y_key][:n], fam["stable"][:n]):
+        for xs, ys, st in stability_runs(x[:n], fam[y_key][:n], fam["stable"][:n]):
             ax.plot(xs, ys, "-" if st else "--", color=colours[k % len(colours)], lw=1.5 if st else 1.1,
                     label=label)
             label = None
