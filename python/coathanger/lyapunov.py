@@ -3,7 +3,8 @@
 Kuznetsov's invariant formula (Elements of Applied Bifurcation Theory, 3rd
 ed., section 3.5; the n-dimensional form of section 5.4): with A = f_u at
 the Hopf point, A q = i w q, A^T p = -i w p, <p, q> = 1 (<a, b> = conj(a)^T b)
-and <q, q> = 1 (Kuznetsov's and MatCont's normalisation), B and C the second
+and <q, q> = 1 (the normalisation of Kuznetsov's numerical normal forms,
+SIAM J. Numer. Anal. 36, 1999), B and C the second
 and third derivatives of f in u (multilinear forms),
 
     l1 = Re <p, C(q, q, conj q) + 2 B(q, h11) + B(conj q, h20)> / (2 w),
@@ -12,7 +13,9 @@ and third derivatives of f in u (multilinear forms),
 l1 < 0: the Hopf point is supercritical (stable small cycles on the side
 where the equilibrium is unstable); l1 > 0: subcritical. Its value depends
 on the normalisation of q (it scales with |q|^2): for the planar normal form
-x' = mu x - w y + s x r^2, y' = w x + mu y + s y r^2 it is 2 s / w.
+x' = mu x - w y + s x r^2, y' = w x + mu y + s y r^2 it is 2 s / w (with
+z = x + i y, i.e. |q|^2 = 1/2, it would be s / w; tools that report the
+coefficient c1 of z|z|^2 itself give w l1 in their normalisation).
 
 A is the compiled Jacobian; B and C come from the model's symbolic f
 (:meth:`coathanger.symbolic.Model.multilinear_forms`), so the coefficient
