@@ -15,6 +15,7 @@ Checks, independent of the formula's implementation:
   square distance of the orbit from the Hopf point.
 """
 
+import ast
 import shutil
 import subprocess
 import sys
@@ -195,3 +196,21 @@ def test_command_line_d_file_has_l1_at_each_hb(tmp_path, ab_hopf_points):
     # the d. file prints 6 digits
     np.testing.assert_allclose([float(x.split(":")[-1]) for x in lines],
                                [hb.lyapunov for hb in ab_hopf_points[1:]], rtol=1e-5)
+
+
+def test_l1_is_computed_only_when_asked_for(ab_hopf_points):
+    """A built-in run with Hopf points imports no sympy; asking for l1 does
+    (its second and third derivatives come from the model), once per solution."""
+    code = ("import sys, coathanger as ch\n"
+            f"r1 = ch.run('ab', c={str(DEMOS / 'c.ab.1')!r})\n"
+            f"fam = ch.run(r1.solutions[4], c={str(DEMOS / 'c.ab.2')!r})\n"
+            "hbs = fam('HB')\n"
+            "print(any(k.split('.')[0] == 'sympy' for k in sys.modules))\n"
+            "print(repr([h.lyapunov for h in hbs]))\n"
+            "print(any(k.split('.')[0] == 'sympy' for k in sys.modules))\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    before, values, after = res.stdout.strip().splitlines()[-3:]
+    assert before == "False" and after == "True"
+    # the values of this process's own run (the same numbers, computed apart)
+    assert ast.literal_eval(values) == [hb.lyapunov for hb in ab_hopf_points[1:]]
