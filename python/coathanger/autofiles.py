@@ -1027,7 +1027,9 @@ def format_d_record(rec: Mapping[str, Any]) -> list[str]:
     (par, l2norm, residual) per Newton iteration, or of residuals),
     ``iterations``, ``residual``, ``par`` (value of the first free
     parameter), ``l2norm``, ``ds`` (the step taken), ``next_ds``, ``tests``
-    ({name: value}), ``ty``, ``lab``, ``message``."""
+    ({name: value}), ``ty``, ``lab``, ``message``, ``eigenvalues`` or
+    ``multipliers`` with ``stable``, ``lyapunov`` (the first Lyapunov
+    coefficient at a Hopf point, printed after its eigenvalues)."""
     aliases = {"BR": "branch", "PT": "pt", "TY": "ty", "LAB": "lab",
                "NIT": "iterations", "IT": "iterations", "DS": "ds",
                "PAR": "par", "L2-NORM": "l2norm", "RESIDUAL": "residual"}
@@ -1091,6 +1093,9 @@ def format_d_record(rec: Mapping[str, Any]) -> list[str]:
         for i, x in enumerate(eig, start=1):
             L.append("%4d%6d         Eigenvalue%3d:%s%s" % (br, pt, i, fortran_es(x.real, 14, 5),
                                                         fortran_es(x.imag, 14, 5)))
+    if rec.get("lyapunov") is not None:
+        # a Hopf point's criticality (coathanger.lyapunov; AUTO prints none)
+        L.append("%4d%6d         First Lyapunov coefficient:%s" % (br, pt, fortran_es(rec["lyapunov"], 14, 5)))
     return L
 
 
@@ -1109,9 +1114,22 @@ def eigenvalue_records(diagram) -> list[dict]:
                 continue
             nun = int(b.nunstable[r]) if b.nunstable is not None else 0
             kind = "multipliers" if b.periodic else "eigenvalues"
-            out.append({"branch": b.number, "pt": abs(int(b.pt[r])), kind: lam,
-                        "stable": len(lam) - max(nun, 0)})
+            rec = {"branch": b.number, "pt": abs(int(b.pt[r])), kind: lam,
+                   "stable": len(lam) - max(nun, 0)}
+            l1 = hopf_lyapunov(b, r)
+            if l1 is not None:
+                rec["lyapunov"] = l1
+            out.append(rec)
     return out
+
+
+def hopf_lyapunov(branch, row) -> Optional[float]:
+    """The first Lyapunov coefficient of row ``row`` of ``branch`` if it is a
+    labelled Hopf point of equilibria (``Solution.lyapunov``), else None."""
+    if not branch.lab[row] or getattr(branch, "periodic", False):
+        return None
+    sol = next((x for x in branch.solutions if x.label == branch.lab[row]), None)
+    return None if sol is None else sol.lyapunov
 
 
 def write_d(path: PathLike, log_lines: Iterable[Any], *,
