@@ -38,6 +38,7 @@ engine_srcs = files(
   engine_dir / 'problem.f90',
   engine_dir / 'periodic.f90',
   engine_dir / 'collocation.f90',
+  engine_dir / 'time_stepping.f90',
   engine_dir / 'floquet.f90',
   engine_dir / 'abd_solver.f90',
   engine_dir / 'mesh.f90',

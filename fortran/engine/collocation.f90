@@ -80,7 +80,8 @@ contains
   ! Interval j's collocation residual r (ncol*ndim) and, with jacobian, its
   ! block blk (ncol*ndim rows; columns [interior nodes | left | right |
   ! free parameters], the layout of abd_system%coll).
-  subroutine interval_block(col, prob, u, par, icp, j, jacobian, r, blk)
+  ! data(:, i): the problem's data at Gauss point i of the interval.
+  subroutine interval_block(col, prob, u, par, icp, j, jacobian, r, blk, data)
     type(collocation_t), intent(in) :: col
     type(problem_t), intent(in) :: prob
     real(dp), intent(in) :: u(:,:), par(:)
@@ -88,6 +89,7 @@ contains
     logical, intent(in) :: jacobian
     real(dp), intent(out) :: r(:)
     real(dp), intent(inout) :: blk(:,:)
+    real(dp), intent(in), optional :: data(:,:)
     integer :: ndim, ncol, n, i, k, m, base, c, ijac
     real(dp) :: h, uc(prob%ndim), du(prob%ndim), f(prob%ndim)
     real(dp) :: dfdu(prob%ndim, prob%ndim), dfdp(prob%ndim, prob%npar)
@@ -100,7 +102,11 @@ contains
     do i = 1, ncol
        uc = matmul(u(:, base + 1:base + ncol + 1), col%phi(:, i))
        du = matmul(u(:, base + 1:base + ncol + 1), col%dphi(:, i))
-       call eval_func(prob, uc, par, ijac, f, dfdu, dfdp)
+       if (present(data)) then
+          call eval_func(prob, uc, par, ijac, f, dfdu, dfdp, data(:, i))
+       else
+          call eval_func(prob, uc, par, ijac, f, dfdu, dfdp)
+       end if
        r((i - 1) * ndim + 1:i * ndim) = du - h * f
        if (.not. jacobian) cycle
        do k = 0, ncol
@@ -128,7 +134,10 @@ contains
   ! blocks of sys as well (its dense rows 1:nint; the caller owns the last row).
   ! A periodic problem's one integral condition is the phase condition
   ! against phase (periodic.f90), which it then needs.
-  subroutine collocation_evaluate(col, prob, u, par, icp, jacobian, sys, r_coll, r_bc, r_dense, phase)
+  ! A problem with data (prob%ndata > 0) needs data(ndata, ncol, ntst) at the
+  ! Gauss points and data_ends(ndata, 2) at s = 0 and 1.
+  subroutine collocation_evaluate(col, prob, u, par, icp, jacobian, sys, r_coll, r_bc, r_dense, phase, &
+       data, data_ends)
     type(collocation_t), intent(in) :: col
     type(problem_t), intent(in) :: prob
     real(dp), intent(in) :: u(:,:), par(:)
@@ -137,6 +146,7 @@ contains
     type(abd_system), intent(inout) :: sys
     real(dp), intent(out) :: r_coll(:,:), r_bc(:), r_dense(:)
     type(phase_t), intent(in), optional :: phase
+    real(dp), intent(in), optional :: data(:,:,:), data_ends(:,:)
     integer :: ndim, npar, j, i, m, c, ijac, nfpar, kind, jj, nint
     real(dp) :: fb(prob%nbc), db0(prob%nbc, prob%ndim), db1(prob%nbc, prob%ndim), dbp(prob%nbc, prob%npar)
     real(dp) :: fi(max(1, prob%nint)), didu(max(1, prob%nint), prob%ndim), didp(max(1, prob%nint), prob%npar)
@@ -150,10 +160,18 @@ contains
        sys%dense_p(1:nint, :) = 0.0_dp
     end if
     do j = 1, col%ntst
-       call interval_block(col, prob, u, par, icp, j, jacobian, r_coll(:, j), sys%coll(:, :, j))
+       if (present(data)) then
+          call interval_block(col, prob, u, par, icp, j, jacobian, r_coll(:, j), sys%coll(:, :, j), data(:, :, j))
+       else
+          call interval_block(col, prob, u, par, icp, j, jacobian, r_coll(:, j), sys%coll(:, :, j))
+       end if
     end do
     db0 = 0.0_dp; db1 = 0.0_dp; dbp = 0.0_dp
-    call eval_bcnd(prob, u(:, 1), u(:, col%nnodes), par, ijac, fb, db0, db1, dbp)
+    if (present(data_ends)) then
+       call eval_bcnd(prob, u(:, 1), u(:, col%nnodes), par, ijac, fb, db0, db1, dbp, data_ends(:, 1), data_ends(:, 2))
+    else
+       call eval_bcnd(prob, u(:, 1), u(:, col%nnodes), par, ijac, fb, db0, db1, dbp)
+    end if
     r_bc = fb
     if (jacobian) then
        sys%bc(:, 1:ndim) = db0

@@ -25,6 +25,19 @@ module problem_interface
        real(c_double), intent(in) :: u(ndim), par(npar)
        real(c_double), intent(inout) :: fi(nint), didu(nint, ndim), didp(nint, npar)
      end subroutine icnd_routine
+     ! With data (values given per collocation point, not solved for).
+     subroutine dfunc_routine(ndim, u, ndata, d, npar, par, ijac, f, dfdu, dfdp) bind(c)
+       import :: c_int, c_double
+       integer(c_int), value :: ndim, ndata, npar, ijac
+       real(c_double), intent(in) :: u(ndim), d(ndata), par(npar)
+       real(c_double), intent(inout) :: f(ndim), dfdu(ndim, ndim), dfdp(ndim, npar)
+     end subroutine dfunc_routine
+     subroutine dbcnd_routine(ndim, u0, u1, ndata, d0, d1, npar, par, nbc, ijac, fb, dbdu0, dbdu1, dbdp) bind(c)
+       import :: c_int, c_double
+       integer(c_int), value :: ndim, ndata, npar, nbc, ijac
+       real(c_double), intent(in) :: u0(ndim), u1(ndim), d0(ndata), d1(ndata), par(npar)
+       real(c_double), intent(inout) :: fb(nbc), dbdu0(nbc, ndim), dbdu1(nbc, ndim), dbdp(nbc, npar)
+     end subroutine dbcnd_routine
   end interface
 
   type, public :: problem_t
@@ -41,6 +54,11 @@ module problem_interface
      procedure(func_routine), pointer, nopass :: func => null()
      procedure(bcnd_routine), pointer, nopass :: bcnd => null()
      procedure(icnd_routine), pointer, nopass :: icnd => null()
+     ! ndata > 0: f and the boundary conditions take data (time_stepping.f90),
+     ! through dfunc and dbcnd instead of func and bcnd.
+     integer :: ndata = 0
+     procedure(dfunc_routine), pointer, nopass :: dfunc => null()
+     procedure(dbcnd_routine), pointer, nopass :: dbcnd => null()
   end type problem_t
 
   ! AUTO's PAR(11): the period of a periodic orbit.
@@ -70,14 +88,17 @@ contains
 
   ! The right-hand side the collocation sees (zero for an algebraic problem,
   ! T f for a periodic one, with d/dT = f).
-  subroutine eval_func(prob, u, par, ijac, f, dfdu, dfdp)
+  subroutine eval_func(prob, u, par, ijac, f, dfdu, dfdp, d)
     type(problem_t), intent(in) :: prob
     real(dp), intent(in) :: u(:), par(:)
     integer, intent(in) :: ijac
     real(dp), intent(inout) :: f(:), dfdu(:,:), dfdp(:,:)
+    real(dp), intent(in), optional :: d(:)
     integer :: m
     real(dp) :: period
-    if (prob%algebraic) then
+    if (prob%ndata > 0) then
+       call prob%dfunc(prob%ndim, u, prob%ndata, d, prob%npar, par, ijac, f, dfdu, dfdp)
+    else if (prob%algebraic) then
        f = 0.0_dp
        dfdu = 0.0_dp
        dfdp = 0.0_dp
@@ -99,13 +120,17 @@ contains
 
   ! The boundary conditions (F(u(0),p) for an algebraic problem, u(0) - u(1)
   ! for a periodic one).
-  subroutine eval_bcnd(prob, u0, u1, par, ijac, fb, dbdu0, dbdu1, dbdp)
+  subroutine eval_bcnd(prob, u0, u1, par, ijac, fb, dbdu0, dbdu1, dbdp, d0, d1)
     type(problem_t), intent(in) :: prob
     real(dp), intent(in) :: u0(:), u1(:), par(:)
     integer, intent(in) :: ijac
     real(dp), intent(inout) :: fb(:), dbdu0(:,:), dbdu1(:,:), dbdp(:,:)
+    real(dp), intent(in), optional :: d0(:), d1(:)
     integer :: i
-    if (prob%periodic) then
+    if (prob%ndata > 0) then
+       call prob%dbcnd(prob%ndim, u0, u1, prob%ndata, d0, d1, prob%npar, par, prob%nbc, ijac, &
+            fb, dbdu0, dbdu1, dbdp)
+    else if (prob%periodic) then
        fb = u0 - u1
        dbdu0 = 0.0_dp
        dbdu1 = 0.0_dp

@@ -303,6 +303,9 @@ def generate_fortran(model: Model) -> str:
     """Source of the Fortran module ``problem_NAME`` implementing the model."""
     if not isinstance(model, Model):
         raise TypeError(f"generate_fortran needs a Model, got {type(model).__name__}")
+    if model.ndata:
+        raise ValueError(f"model {model.name!r} has data ({', '.join(model.datanames)}): "
+                         "its module comes from generate_fortran_dynamic")
     n = model.name
     J = model.jacobians()
     out = module_preamble([

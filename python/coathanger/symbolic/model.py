@@ -277,11 +277,22 @@ class Model:
         Named functionals of a solution (anything with ``t``, ``u``, ``par``).
     doc : str
         One-line description, written into generated files.
+    datanames : list of str
+        Names of data components: values given at each collocation point
+        (and at the two ends) that f, bc and update may use but Newton does
+        not solve for, such as the previous time step's state. With data, f
+        is ``f(u, p, d)``, bc is ``bc(u0, u1, p, d0, d1)`` (``d0``, ``d1``
+        the data at s = 0 and 1) and the Fortran comes from
+        :func:`coathanger.symbolic.fortran_dynamic.generate_fortran_dynamic`.
+    update : list, or callable ``update(u, p, d)``
+        With data: the data after a solve, one expression per data component
+        in the solved state, the data and the parameters (the next time
+        step's data).
     """
 
     def __init__(self, name, unames, parnames=(), f=None, bc=(), ic=(), start=None,
                  defaults=None, start_par=None, npar=None, measures=None, doc="",
-                 numeric_start=None):
+                 numeric_start=None, datanames=(), update=None):
         self.name = name
         if not isinstance(name, str) or not _FORTRAN_NAME.match(name):
             raise ValueError(f"model name {name!r} is not a valid Fortran identifier "
@@ -293,14 +304,18 @@ class Model:
         if isinstance(unames, str):
             raise ValueError(f"model {name!r}: unames must be a list of names, not a string")
         self.unames = tuple(unames)
+        if isinstance(datanames, str):
+            raise ValueError(f"model {name!r}: datanames must be a list of names, not a string")
+        self.datanames = tuple(datanames)
         self.parslots, self.npar = _normalise_parnames(name, parnames, npar)
         self.doc = doc
         self._check_names()
 
         self.u, self.u0, self.u1, self.p, self.s = symbols_for(self.unames, self.parslots)
+        self.d, self.d0, self.d1 = symbols_for(self.datanames, ())[:3]
         # name -> canonical symbol, for expressions built from user-made symbols
         self._canon = {}
-        for ss in (self.u, self.u0, self.u1, self.p):
+        for ss in (self.u, self.u0, self.u1, self.p, self.d, self.d0, self.d1):
             for sym in ss:
                 self._canon[sym.name] = sym
         self._canon[self.s.name] = self.s
@@ -309,9 +324,19 @@ class Model:
         self.start_par = dict(start_par or {})
         self._par_values(self.start_par, "start_par", base=self.defaults.copy())  # validate names
 
-        self.f = self._exprs(f, "f", (self.u, self.p), allowed=set(self.u) | set(self.p))
-        self.bc = self._exprs(bc, "bc", (self.u0, self.u1, self.p),
-                              allowed=set(self.u0) | set(self.u1) | set(self.p))
+        data = (self.d,) if self.datanames else ()
+        ends = (self.d0, self.d1) if self.datanames else ()
+        self.f = self._exprs(f, "f", (self.u, self.p) + data,
+                             allowed=set(self.u) | set(self.p) | set(self.d))
+        self.bc = self._exprs(bc, "bc", (self.u0, self.u1, self.p) + ends,
+                              allowed=set(self.u0) | set(self.u1) | set(self.p) | set(self.d0) | set(self.d1))
+        if update is not None and not self.datanames:
+            raise ValueError(f"model {name!r}: update needs declared datanames")
+        self.update = self._exprs(update, "update", (self.u, self.p, self.d),
+                                  allowed=set(self.u) | set(self.p) | set(self.d))
+        if self.datanames and len(self.update) != self.ndata:
+            raise ValueError(f"model {name!r}: update has {len(self.update)} components but there are "
+                             f"{self.ndata} data ({', '.join(self.datanames)})")
         self.ic = self._exprs(ic, "ic", (self.u, self.p), allowed=set(self.u) | set(self.p))
         if len(self.f) != self.ndim:
             raise ValueError(f"model {name!r}: f has {len(self.f)} components but there are "
@@ -352,7 +377,8 @@ class Model:
     # ------------------------------------------------------------------ checks
     def _check_names(self):
         seen = {}
-        items = [("state", n) for n in self.unames] + [("parameter", n) for n in self.parslots.values()]
+        items = ([("state", n) for n in self.unames] + [("data", n) for n in self.datanames]
+                 + [("parameter", n) for n in self.parslots.values()])
         if not self.unames:
             raise ValueError(f"model {self.name!r}: no states declared")
         for kind, n in items:
@@ -421,9 +447,10 @@ class Model:
             if bad:
                 names = ", ".join(sorted(str(b) for b in bad))
                 hint = {
-                    "f": "states and parameters",
+                    "f": "states, data and parameters",
+                    "update": "states, data and parameters",
                     "ic": "states and parameters",
-                    "bc": "u0.NAME / u1.NAME end values and parameters",
+                    "bc": "u0.NAME / u1.NAME end values (of states and data) and parameters",
                     "start": "s and parameters",
                 }[what]
                 raise ValueError(f"model {self.name!r}: {what}[{i}] = {e} uses undeclared symbol(s) {names}; "
@@ -441,8 +468,10 @@ class Model:
     def _string_names(self, what):
         """{name: symbol} a string expression of ``what`` may use."""
         names = {sym.name: sym for sym in self.p}
-        if what in ("f", "ic"):
+        if what in ("f", "ic", "update"):
             names.update((sym.name, sym) for sym in self.u)
+        if what in ("f", "update"):
+            names.update((sym.name, sym) for sym in self.d)
         elif what == "start":
             names[self.s.name] = self.s
         return names
@@ -451,12 +480,17 @@ class Model:
         """{state name: (u(0) symbol, u(1) symbol)} for boundary conditions."""
         if what != "bc":
             return {}
-        return {n: (a, b) for n, a, b in zip(self.unames, self.u0, self.u1)}
+        return {n: (a, b) for n, a, b in zip(self.unames + self.datanames, tuple(self.u0) + tuple(self.d0),
+                                             tuple(self.u1) + tuple(self.d1))}
 
     # ------------------------------------------------------------- dimensions
     @property
     def ndim(self):
         return len(self.unames)
+
+    @property
+    def ndata(self):
+        return len(self.datanames)
 
     @property
     def nbc(self):
@@ -647,6 +681,9 @@ class _LazyLambdas(dict):
         m = self._m
         if key not in self._ARGS:
             raise KeyError(key)
+        if m.ndata and key != "start":
+            raise ValueError(f"model {m.name!r} has data ({', '.join(m.datanames)}): its expressions "
+                             "are evaluated by the compiled time step, not by eval_f/eval_bc/eval_ic")
         if key == "start":
             if m.start is None or m.numeric_start:
                 self[key] = None

@@ -1,0 +1,193 @@
+"""Implicit time steps by Rothe's method (coathanger.dynamics, fortran/engine/time_stepping.f90).
+
+The damped string w_tt + c w_t = w_ss, w(0) = w(1) = 0 (problems/wave.py)
+against its exact standing waves, and against the exact solution of the
+midpoint rule in time (a rotation by 2 atan(pi dt / 2) per step of the
+sin(pi s) mode: the step BVP is solved exactly in s by a multiple of
+sin(pi s), so what remains is the collocation's error in s).
+"""
+
+import numpy as np
+import pytest
+
+from coathanger.dynamics import StepFailure, TimeStepper, compile_step_model, gauss_values
+from coathanger.engine import node_coordinates
+from coathanger.problems.wave import standing_wave, step_model
+
+
+@pytest.fixture(scope="module")
+def wave():
+    m = step_model()
+    return m, compile_step_model(m)
+
+
+def _string(wave, ntst, ncol, c=0.0, **kw):
+    """A stepper at t = 0 on the standing wave sin(pi s) at rest, and its node and Gauss coordinates."""
+    m, prob = wave
+    t = np.linspace(0.0, 1.0, ntst + 1)
+    s = node_coordinates(t, ncol)
+    w, ws, _ = standing_wave(s, 0.0, c)
+    u = np.vstack([w, ws])
+    ug, _, sg = gauss_values(t, ncol, u)
+    _, _, wt = standing_wave(sg, 0.0, c)
+    ts = TimeStepper(prob, t, ncol, m.par_vector(c=c), "dt", **kw)
+    ts.set_state(u, np.stack([ug[0], wt]), np.zeros((2, 2)))
+    return ts, s, sg
+
+
+def _gauss_weights(t, ncol):
+    """Gauss-Legendre weights of every interval (numpy's rule, independent of the engine's), (ncol, ntst)."""
+    _, w = np.polynomial.legendre.leggauss(ncol)
+    return 0.5 * w[:, None] * np.diff(t)[None, :]
+
+
+def _order(h, err):
+    return np.polyfit(np.log(h), np.log(err), 1)[0]
+
+
+def test_gauss_points_are_gauss_legendre(wave):
+    t = np.array([0.0, 0.3, 1.0])
+    _, _, sg = gauss_values(t, 3, np.zeros((1, 7)))
+    z, _ = np.polynomial.legendre.leggauss(3)
+    expect = t[:-1][None, :] + 0.5 * (z[:, None] + 1) * np.diff(t)[None, :]
+    assert np.allclose(sg, expect, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("c", [0.0, 0.7])
+def test_order_two_in_dt(wave, c):
+    # NTST = 16, NCOL = 4: the error in s (~1e-9) is far below the scheme's in t
+    T = 0.75
+    errs = []
+    dts = [0.05, 0.025, 0.0125]
+    for dt in dts:
+        ts, s, sg = _string(wave, 16, 4, c)
+        st = ts.advance(dt, int(round(T / dt)))
+        assert st.halvings == 0 and st.substeps == int(round(T / dt))
+        assert ts.time == pytest.approx(T, rel=1e-14)
+        w, _, wt = standing_wave(sg, T, c)
+        errs.append(max(np.max(abs(ts.data[0] - w)), np.max(abs(ts.data[1] - wt))))
+    p = _order(dts, errs)
+    assert 1.9 < p < 2.1, (errs, p)
+    assert errs[-1] < 1e-3
+
+
+@pytest.mark.parametrize("ncol", [2, 3])
+def test_order_in_ntst(wave, ncol):
+    dt, n = 0.05, 15
+    theta = 2 * np.arctan(np.pi * dt / 2)
+    a = np.cos(n * theta)
+    ntsts = [4, 8, 16, 32]
+    errs = []
+    for ntst in ntsts:
+        ts, s, sg = _string(wave, ntst, ncol)
+        ts.advance(dt, n)
+        errs.append(np.max(abs(ts.data[0] - a * np.sin(np.pi * sg))))
+    # at the Gauss points (where the data live) the collocation's uniform order NCOL + 1
+    p = _order(1.0 / np.array(ntsts), errs)
+    assert p > ncol + 1 - 0.25, (errs, p)
+
+
+def _energy(ts, ncol):
+    """E = 1/2 sum over Gauss points of weight (v^2 + w_s^2), w_s the derivative of the nodal w."""
+    wg = _gauss_weights(ts.t, ncol)
+    _, dw, _ = gauss_values(ts.t, ncol, ts.u[0:1])
+    return 0.5 * np.sum(wg * (ts.data[1] ** 2 + dw[0] ** 2))
+
+
+def test_energy_conserved_to_roundoff(wave):
+    # The midpoint rule keeps every quadratic invariant of a linear system;
+    # for the collocation in s that invariant is the Gauss-quadrature
+    # energy above (docs/dynamics.md derives it). Each step rounds values of
+    # size sqrt(E) with a relative error ~ eps times the step BVP's
+    # condition (~1e2 here: 4/dt^2 against 1/h^2); 100 steps, margin 10.
+    ncol, nsteps = 4, 100
+    ts, _, _ = _string(wave, 16, ncol)
+    e0 = _energy(ts, ncol)
+    energies, vmax = [e0], 0.0
+    for _ in range(nsteps):
+        ts.advance(0.05)
+        energies.append(_energy(ts, ncol))
+        vmax = max(vmax, abs(ts.data[1]).max())
+    drift = np.max(abs(np.array(energies) - e0))
+    assert drift < 10 * nsteps * 1e2 * np.finfo(float).eps * e0, drift
+    # not a trivially constant quantity: the motion moved it between v and w_s
+    assert vmax > 3.0
+
+
+def test_damped_energy_balance(wave):
+    # E(t+dt) - E(t) = -c dt sum weight V^2, V the midpoint velocity: exact for the scheme
+    ncol, c, dt = 3, 0.7, 0.04
+    ts, _, _ = _string(wave, 12, ncol, c)
+    wg = _gauss_weights(ts.t, ncol)
+    e = _energy(ts, ncol)
+    worst = 0.0
+    for _ in range(50):
+        v_old = ts.data[1].copy()
+        ts.advance(dt)
+        e_new = _energy(ts, ncol)
+        vmid = 0.5 * (v_old + ts.data[1])
+        loss = c * dt * np.sum(wg * vmid ** 2)
+        assert e_new < e
+        worst = max(worst, abs(e_new - e + loss))
+        e = e_new
+    assert worst < 10 * 1e2 * np.finfo(float).eps * _energy(_string(wave, 12, ncol, c)[0], ncol), worst
+
+
+def test_newton_failure_halves_and_reports(wave):
+    # itmax = 1: a correction is never confirmed small, so every attempt fails
+    ts, _, _ = _string(wave, 8, 3, itmax=1, max_halvings=3)
+    u0 = ts.u.copy()
+    with pytest.raises(StepFailure, match="failed after 3 halvings") as exc:
+        ts.advance(0.05, 4)
+    assert exc.value.time == 0.0 and ts.time == 0.0
+    assert np.array_equal(ts.u, u0)
+
+
+def test_failure_keeps_the_steps_done(wave):
+    ts, _, _ = _string(wave, 8, 3)
+    ts.advance(0.05, 3)
+    u3 = ts.u.copy()
+    ts.itmax = 1
+    with pytest.raises(StepFailure) as exc:
+        ts.advance(0.05, 2)
+    assert exc.value.time == pytest.approx(0.15, rel=1e-14)
+    assert np.array_equal(ts.u, u3)
+
+
+def test_bad_input(wave):
+    m, prob = wave
+    ts, _, _ = _string(wave, 8, 3)
+    with pytest.raises(ValueError, match="dt"):
+        ts.advance(0.0)
+    with pytest.raises(ValueError, match="dt"):
+        ts.advance(float("nan"))
+    with pytest.raises(ValueError, match="data has shape"):
+        ts.set_state(ts.u, np.zeros((2, 3, 7)), np.zeros((2, 2)))
+    bad = TimeStepper(prob, [0.0, 0.6, 0.5, 1.0], 3, m.par_vector(), "dt")
+    bad.set_state(np.zeros((2, 10)), np.zeros((2, 3, 3)), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match="mesh must increase"):
+        bad.advance(0.1)
+    with pytest.raises(ValueError, match="unknown parameter"):
+        TimeStepper(prob, [0.0, 1.0], 3, m.par_vector(), "tau")
+
+
+def test_model_with_data_checks():
+    from coathanger.symbolic import Model, generate_fortran
+    from coathanger.symbolic.fortran_dynamic import generate_fortran_dynamic
+    m = step_model()
+    with pytest.raises(ValueError, match="generate_fortran_dynamic"):
+        generate_fortran(m)
+    with pytest.raises(ValueError, match="eval"):
+        m.eval_f([0, 0])
+    src = generate_fortran_dynamic(m)
+    assert "wave_step_dfunc" in src and "wave_step_dupdate" in src
+    with pytest.raises(ValueError, match="update has 1 components"):
+        Model("x", ["a"], datanames=["b", "c"], parnames=["p"], f=lambda u, p, d: [d.b],
+              bc=lambda u0, u1, p, d0, d1: [u0.a], update=lambda u, p, d: [u.a])
+    with pytest.raises(ValueError, match="undeclared"):
+        Model("x", ["a"], parnames=["p"], f=["b"], bc=["a(0)"])
+    with pytest.raises(ValueError, match="update needs declared datanames"):
+        Model("x", ["a"], parnames=["p"], f=["a"], bc=["a(0)"], update=["a"])
+    # data names in strings: at points in f, at the ends in bc
+    m2 = Model("y", ["a"], datanames=["b"], parnames=["p"], f=["a + b"], bc=["a(0) - b(0)"], update=["2*a - b"])
+    assert m2.bc[0] == m2.u0.a - m2.d0.b and m2.f[0] == m2.u.a + m2.d.b
