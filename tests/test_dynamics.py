@@ -191,3 +191,120 @@ def test_model_with_data_checks():
     # data names in strings: at points in f, at the ends in bc
     m2 = Model("y", ["a"], datanames=["b"], parnames=["p"], f=["a + b"], bc=["a(0) - b(0)"], update=["2*a - b"])
     assert m2.bc[0] == m2.u0.a - m2.d0.b and m2.f[0] == m2.u.a + m2.d.b
+
+
+# ---------------------------------------------------------------- the rod
+
+@pytest.fixture(scope="module")
+def rod_step():
+    from coathanger.rod.time_step import step_model
+    m = step_model()
+    return m, compile_step_model(m)
+
+
+def _rod_at_rest(rod_step, u, mesh, ncol, par):
+    """A stepper at the discrete rest state nearest u: one step with inertia = 0 is the statics' Newton solve."""
+    from coathanger.rod.time_step import PARNAMES, rest_data
+    m, prob = rod_step
+    statics = TimeStepper(prob, mesh, ncol, par, "dt")
+    statics.par[PARNAMES.index("inertia")] = 0.0
+    ug, _, _ = gauss_values(mesh, ncol, u)
+    statics.set_state(u, rest_data(ug, par), rest_data(u[:, [0, -1]], par))
+    statics.advance(0.1)
+    rest = statics.umid.copy()
+    ug, _, _ = gauss_values(mesh, ncol, rest)
+    ts = TimeStepper(prob, mesh, ncol, par, "dt")
+    ts.set_state(rest, rest_data(ug, par), rest_data(rest[:, [0, -1]], par))
+    return ts, rest, ug
+
+
+def test_rod_step_is_the_statics_without_inertia(rod_step):
+    # the generated step's f and bc at inertia = 0 are rod.py's statics, through the stepper:
+    # from the exact helix (an exact solution of the statics) Newton moves only by the
+    # collocation's error
+    from coathanger.rod import exact
+    m, _ = rod_step
+    mesh = np.linspace(0.0, 1.0, 17)
+    s = node_coordinates(mesh, 6)
+    u = exact.helix_at_B(1, 35.0, omega=1.0).state(s)
+    par = m.par_vector(B=35.0, omega=1.0, damping=0.05, ENDBC=1.0, dt=0.05)
+    _, rest, _ = _rod_at_rest(rod_step, u, mesh, 6, par)
+    assert np.max(abs(rest - u)) < 1e-10
+
+
+def _helix_stays(rod_step, omega, t_end, dt=0.05):
+    from coathanger.rod import exact
+    m, _ = rod_step
+    mesh = np.linspace(0.0, 1.0, 17)
+    u = exact.helix_at_B(1, 35.0, omega=omega).state(node_coordinates(mesh, 6))
+    par = m.par_vector(B=35.0, omega=omega, damping=0.05, ENDBC=1.0, dt=dt)
+    ts, rest, _ = _rod_at_rest(rod_step, u, mesh, 6, par)
+    d0 = ts.data.copy()
+    config, rates = 0.0, 0.0
+    for _ in range(int(round(t_end / dt / 20))):
+        ts.advance(dt, 20)
+        # positions and directors (nodes and Gauss points); velocities, angular velocities
+        config = max(config, np.max(abs(ts.u[0:3] - rest[0:3])), np.max(abs(ts.u[9:18] - rest[9:18])),
+                     np.max(abs(ts.data[0:3] - d0[0:3])), np.max(abs(ts.data[6:15] - d0[6:15])))
+        rates = max(rates, np.max(abs(ts.data[3:6])), np.max(abs(ts.data[15:18])))
+    assert ts.time == pytest.approx(t_end, rel=1e-12)
+    return config, rates
+
+
+@pytest.mark.parametrize("omega", [0.0, 1.0])
+def test_b1_helix_is_a_steady_state(rod_step, omega):
+    # b1 at B = 35, damping 0.05 (stable at omega = 0 and 1): at rest and whirling
+    config, rates = _helix_stays(rod_step, omega, 5.0)
+    assert config < 1e-9 and rates < 1e-9, (config, rates)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("omega", [0.0, 1.0])
+def test_b1_helix_is_a_steady_state_long(rod_step, omega):
+    config, rates = _helix_stays(rod_step, omega, 100.0)
+    assert config < 1e-9 and rates < 1e-9, (config, rates)
+
+
+def _fitted_eigenvalue(q, dt):
+    """The eigenvalue of a sampled mode q_n (n, k): q_{n+1} = a q_n + b q_{n-1} fitted, its root
+    rho (Im >= 0) mapped back through the midpoint rule rho = (1 + lam dt/2) / (1 - lam dt/2)."""
+    A = np.stack([q[1:-1].ravel(), q[:-2].ravel()], axis=1)
+    (a, b), *_ = np.linalg.lstsq(A, q[2:].ravel(), rcond=None)
+    rho = np.roots([1.0, -a, -b])
+    rho = rho[np.argmax(rho.imag)]
+    return 2.0 / dt * (rho - 1.0) / (rho + 1.0)
+
+
+@pytest.mark.parametrize("B,which", [(0.0, 0), (20.0, 0), (20.0, 1)])
+def test_straight_rod_mode_has_its_eigenvalue(rod_step, B, which):
+    # A 1e-6 perturbation along an eigenvector of the direct spectrum (undamped
+    # straight rod, pin end) oscillates with its eigenvalue: the trajectory's
+    # multiplier per step, mapped back through the midpoint rule (exact for the
+    # linear phase), against the spectrum to 1e-5 relative.
+    import stability_points as sp
+    from coathanger.rod.time_step import mode_start
+    m, prob = rod_step
+    ntst, ncol, dt = 16, 6, 0.02
+    sol = sp.straight_solution(ntst, ncol, B=B)
+    spec = sp.spectrum(sol, "paper", count=8, shift=0.0, eigenfunctions=True)
+    up = [k for k in np.argsort(abs(spec.eigenvalues)) if spec.eigenvalues[k].imag > 1e-6]
+    k = up[which]
+    lam = spec.eigenvalues[k]
+    assert abs(lam.real) < 1e-10 * abs(lam)       # undamped: on the axis
+    mesh = np.linspace(0.0, 1.0, ntst + 1)
+    u = np.asarray(sol.u).T
+    v = spec.eigenfunctions[k].T
+    v = v / np.max(abs(v[0:3]))
+    ug, _, _ = gauss_values(mesh, ncol, u)
+    vg = gauss_values(mesh, ncol, v.real)[0] + 1j * gauss_values(mesh, ncol, v.imag)[0]
+    par = m.par_vector(B=B, ENDBC=0.0, dt=dt)
+    ts = TimeStepper(prob, mesh, ncol, par, "dt")
+    ts.set_state(*mode_start(u, ug, par, v, vg, lam, 1e-6))
+    q = [ts.data[0:3] - ug[0:3]]
+    for _ in range(int(round(1.5 * 2 * np.pi / abs(lam) / dt))):
+        ts.advance(dt)
+        q.append(ts.data[0:3] - ug[0:3])
+    q = np.array(q).reshape(len(q), -1)
+    assert 0.5e-6 < np.max(abs(q)) < 2e-6
+    fitted = _fitted_eigenvalue(q, dt)
+    assert abs(fitted - lam) < 1e-5 * abs(lam), (fitted, lam)

@@ -85,8 +85,9 @@ contains
     logical, intent(out) :: ok
     character(len=*), intent(out) :: why
     integer :: it, info, icp(0)
-    real(dp) :: xp(0)
+    real(dp) :: xp(0), du, du_last
     ok = .false.
+    du_last = huge(1.0_dp)
     why = ''
     nit = 0
     do it = 1, ts%itmax
@@ -112,10 +113,15 @@ contains
           return
        end if
        umid = umid - ts%dx
-       if (maxval(abs(ts%dx)) <= ts%eps * (1.0_dp + maxval(abs(umid)))) then
+       du = maxval(abs(ts%dx)) / (1.0_dp + maxval(abs(umid)))
+       ! Small time steps make the step BVP ill-conditioned (terms 1/dt^2):
+       ! roundoff then floors the corrections above eps. A correction that
+       ! has stopped shrinking (less than halved) below 1e3 eps is that floor.
+       if (du <= ts%eps .or. (it >= 3 .and. du > 0.5_dp * du_last .and. du <= 1.0e3_dp * ts%eps)) then
           ok = .true.
           return
        end if
+       du_last = du
     end do
     write (why, '(a, i0, a)') 'Newton did not converge in ', ts%itmax, ' iterations'
   end subroutine solve_step

@@ -187,7 +187,7 @@ class TimeStepper:
         self.u = _farray(u, (p.ndim, self.nnodes), "u")
         self.data = _farray(data, (p.ndata, self.ncol, self.ntst), "data")
         self.data_ends = _farray(data_ends, (p.ndata, 2), "data_ends")
-        self.umid = self.u.copy() if umid is None else _farray(umid, (p.ndim, self.nnodes), "umid")
+        self.umid = _farray(self.u if umid is None else umid, (p.ndim, self.nnodes), "umid")
         self.time = float(time)
 
     def advance(self, dt, nsteps=1) -> StepStats:
@@ -200,6 +200,10 @@ class TimeStepper:
         if int(nsteps) < 1:
             raise ValueError(f"TimeStepper.advance: nsteps = {nsteps!r} must be >= 1")
         p = self.problem
+        arrays = (self.t, self.u, self.data, self.data_ends, self.umid, self.par)
+        if not all(a.flags.f_contiguous and a.dtype == np.float64 for a in arrays):
+            raise ValueError("TimeStepper: the state arrays were replaced by arrays not in Fortran order "
+                             "(use set_state)")
         out_int = np.zeros(5, dtype=np.int32)
         out_real = np.zeros(1)
         msg = ctypes.create_string_buffer(_MESSAGE_LEN)
