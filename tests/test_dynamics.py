@@ -10,7 +10,7 @@ sin(pi s), so what remains is the collocation's error in s).
 import numpy as np
 import pytest
 
-from coathanger.dynamics import StepFailure, TimeStepper, compile_step_model, gauss_values
+from coathanger.dynamics import StepFailure, TimeStepper, compile_step_model, fitted_eigenvalue, gauss_values
 from coathanger.engine import node_coordinates
 from coathanger.problems.wave import standing_wave, step_model
 
@@ -203,19 +203,8 @@ def rod_step():
 
 
 def _rod_at_rest(rod_step, u, mesh, ncol, par):
-    """A stepper at the discrete rest state nearest u: one step with inertia = 0 is the statics' Newton solve."""
-    from coathanger.rod.time_step import PARNAMES, rest_data
-    m, prob = rod_step
-    statics = TimeStepper(prob, mesh, ncol, par, "dt")
-    statics.par[PARNAMES.index("inertia")] = 0.0
-    ug, _, _ = gauss_values(mesh, ncol, u)
-    statics.set_state(u, rest_data(ug, par), rest_data(u[:, [0, -1]], par))
-    statics.advance(0.1)
-    rest = statics.umid.copy()
-    ug, _, _ = gauss_values(mesh, ncol, rest)
-    ts = TimeStepper(prob, mesh, ncol, par, "dt")
-    ts.set_state(rest, rest_data(ug, par), rest_data(rest[:, [0, -1]], par))
-    return ts, rest, ug
+    from coathanger.rod.time_step import at_rest
+    return at_rest(rod_step[1], mesh, ncol, u, par)
 
 
 def test_rod_step_is_the_statics_without_inertia(rod_step):
@@ -273,16 +262,6 @@ def test_b1_helix_rates_long(rod_step):
     assert rates < 1e-9, rates
 
 
-def _fitted_eigenvalue(q, dt):
-    """The eigenvalue of a sampled mode q_n (n, k): q_{n+1} = a q_n + b q_{n-1} fitted, its root
-    rho (Im >= 0) mapped back through the midpoint rule rho = (1 + lam dt/2) / (1 - lam dt/2)."""
-    A = np.stack([q[1:-1].ravel(), q[:-2].ravel()], axis=1)
-    (a, b), *_ = np.linalg.lstsq(A, q[2:].ravel(), rcond=None)
-    rho = np.roots([1.0, -a, -b])
-    rho = rho[np.argmax(rho.imag)]
-    return 2.0 / dt * (rho - 1.0) / (rho + 1.0)
-
-
 @pytest.mark.parametrize("B,which", [(0.0, 0), (20.0, 0), (20.0, 1)])
 def test_straight_rod_mode_has_its_eigenvalue(rod_step, B, which):
     # A 1e-6 perturbation along an eigenvector of the direct spectrum (undamped
@@ -314,5 +293,55 @@ def test_straight_rod_mode_has_its_eigenvalue(rod_step, B, which):
         q.append(ts.data[0:3] - ug[0:3])
     q = np.array(q).reshape(len(q), -1)
     assert 0.5e-6 < np.max(abs(q)) < 2e-6
-    fitted = _fitted_eigenvalue(q, dt)
+    fitted = fitted_eigenvalue(q, dt)
     assert abs(fitted - lam) < 1e-5 * abs(lam), (fitted, lam)
+
+
+# ---------------------------------------------------------------- simulate
+
+def test_simulate_cli_fits_the_spectrum(tmp_path):
+    import json
+    from coathanger.cli import main
+    out = tmp_path / "run"
+    code = main(["simulate", "--branch", "straight", "--set", "B=20", "--perturb", "1",
+                 "--t-end", "1.6", "--dt", "0.02", "--save-every", "10", "--quiet", "--out", str(out)])
+    assert code == 0
+    summary = json.loads((out / "simulation.json").read_text())
+    assert summary["status"] == "completed" and summary["t_reached"] == pytest.approx(1.6, rel=1e-12)
+    assert summary["params"]["B"] == 20.0
+    fit = complex(*summary["linear_fit"]["lambda"])
+    lam = complex(*summary["linear_fit"]["spectrum"])
+    assert abs(fit - lam) < 1e-5 * abs(lam)
+    with np.load(out / "simulation.npz") as z:
+        assert z["u"].shape == (9, z["s"].size, 18) and z["t"][-1] == pytest.approx(1.6, rel=1e-12)
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]     # no temporaries left
+
+
+@pytest.mark.parametrize("kw,match", [({"dt": 0.0}, "dt"), ({"dt": -1.0}, "dt"),
+                                      ({"t_end": -1.0}, "past"), ({"perturb": 0}, "perturb"),
+                                      ({"amplitude": float("nan")}, "amplitude"),
+                                      ({"save_every": 0}, "save_every")])
+def test_simulate_bad_input(kw, match):
+    import coathanger
+    with pytest.raises(ValueError, match=match):
+        coathanger.simulate("straight", {"B": 20.0}, **kw)
+
+
+def test_simulate_bad_branch():
+    import coathanger
+    with pytest.raises(ValueError, match="branch"):
+        coathanger.simulate("b0x", {})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("omega", [1.0, 3.0])
+def test_damped_whirling_b1_mode_has_its_eigenvalue(omega):
+    # b1 at B = 35, damping 0.05, centring end: stable at omega = 1, past the Hopf at
+    # omega = 3; the rightmost mode decays or grows with the spectrum's eigenvalue
+    import coathanger
+    sim = coathanger.simulate("b1", {"B": 35.0, "omega": omega, "damping": 0.05}, perturb=1,
+                              amplitude=1e-6, t_end=3.0, dt=0.01)
+    fit = complex(*sim.summary["linear_fit"]["lambda"])
+    lam = complex(*sim.summary["linear_fit"]["spectrum"])
+    assert (lam.real > 0) == (omega > 2.5)
+    assert abs(fit - lam) < 1e-5 * abs(lam), (fit, lam)

@@ -64,7 +64,7 @@ module problem_interface
   ! AUTO's PAR(11): the period of a periodic orbit.
   integer, parameter, public :: period_index = 11
 
-  public :: problem_from_addresses, eval_func, eval_bcnd
+  public :: problem_from_addresses, problem_with_data, eval_func, eval_bcnd
 
 contains
 
@@ -85,6 +85,23 @@ contains
     fp = transfer(icnd_addr, fp)
     call c_f_procpointer(fp, prob%icnd)
   end subroutine problem_from_addresses
+
+  ! A problem with data (NINT = 0) from the addresses of its dfunc and dbcnd.
+  subroutine problem_with_data(prob, func_addr, bcnd_addr, ndim, ndata, nbc, npar)
+    type(problem_t), intent(out) :: prob
+    integer(c_intptr_t), intent(in) :: func_addr, bcnd_addr
+    integer, intent(in) :: ndim, ndata, nbc, npar
+    type(c_funptr) :: fp
+    prob%ndim = ndim
+    prob%ndata = ndata
+    prob%nbc = nbc
+    prob%npar = npar
+    prob%npar_model = npar
+    fp = transfer(func_addr, fp)
+    call c_f_procpointer(fp, prob%dfunc)
+    fp = transfer(bcnd_addr, fp)
+    call c_f_procpointer(fp, prob%dbcnd)
+  end subroutine problem_with_data
 
   ! The right-hand side the collocation sees (zero for an algebraic problem,
   ! T f for a periodic one, with d/dT = f).

@@ -17,7 +17,7 @@ module time_stepping
   use iso_c_binding, only: c_int, c_double, c_char, c_intptr_t, c_funptr, c_f_procpointer
   use coathanger_kinds, only: dp
   use, intrinsic :: ieee_arithmetic, only: ieee_is_nan
-  use problem_interface, only: problem_t
+  use problem_interface, only: problem_t, problem_with_data
   use collocation, only: collocation_t, collocation_setup, collocation_evaluate
   use abd_solver, only: abd_system, abd_allocate, abd_factor, abd_solve
   implicit none
@@ -243,12 +243,7 @@ contains
        call put_message(msg)
        return
     end if
-    prob%ndim = ndim; prob%nbc = nbc; prob%nint = 0; prob%npar = npar; prob%npar_model = npar
-    prob%ndata = ndata
-    fp = transfer(func_addr, fp)
-    call c_f_procpointer(fp, prob%dfunc)
-    fp = transfer(bcnd_addr, fp)
-    call c_f_procpointer(fp, prob%dbcnd)
+    call problem_with_data(prob, func_addr, bcnd_addr, ndim, ndata, nbc, npar)
     fp = transfer(update_addr, fp)
     call c_f_procpointer(fp, update)
     call stepper_setup(ts, prob, update, dt_index, ntst, ncol, t)

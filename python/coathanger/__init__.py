@@ -8,7 +8,7 @@ to generate the problem modules before the extension exists).
 
 __version__ = "0.1.0"
 
-__all__ = ["run", "run_many", "save", "load", "problem", "Model", "compile_problem", "spectrum",
+__all__ = ["run", "run_many", "save", "load", "problem", "Model", "compile_problem", "spectrum", "simulate",
            "read_constants", "BifurcationDiagram", "Branch", "Solution"]
 
 
@@ -17,6 +17,7 @@ _LAZY = {
     **dict.fromkeys(("run", "run_many", "problem", "NoConvergence", "RunError"), "runner"),
     **dict.fromkeys(("save", "load"), "autofiles"),
     **dict.fromkeys(("spectrum", "Spectrum", "SpectrumError", "SingularShiftError"), "spectral"),
+    **dict.fromkeys(("simulate", "Simulation"), "simulation"),
     "Model": "symbolic",
     "compile_problem": "compile",
     "read_constants": "constants",

@@ -1,9 +1,11 @@
-"""Command line: coathanger run (AUTO-style runs), scene, spectrum and problems.
+"""Command line: coathanger run (AUTO-style runs), scene, spectrum, simulate and problems.
 
     coathanger run PROBLEM [-c CONSTANTS] [-s SOLUTIONS] [--out DIR] [KEY=VALUE ...]
     coathanger scene NAME --out DIR [--set KEY=VALUE ...]
     coathanger scene --list
     coathanger spectrum --branch straight|bN --out DIR [--count K] [--set KEY=VALUE ...]
+    coathanger simulate --branch straight|bN --out DIR [--perturb K] [--amplitude A] [--t-end T]
+                        [--dt DT] [--set KEY=VALUE ...]
     coathanger problems
 """
 
@@ -217,6 +219,24 @@ def cmd_spectrum(args) -> int:
     return 0
 
 
+def cmd_simulate(args) -> int:
+    from .autofiles import check_output_directory
+    from .simulation import simulate
+    params, constants = parse_spectrum_settings(args.set or [])
+    check_output_directory(args.out)
+    sim = simulate(args.branch, params, perturb=None if args.perturb == 0 else args.perturb,
+                   amplitude=args.amplitude, t_end=args.t_end, dt=args.dt, save_every=args.save_every,
+                   constants=constants, out=args.out, progress=not args.quiet)
+    sm = sim.summary
+    fit = sm["linear_fit"]
+    fit_text = "" if fit is None else (f", fitted lambda = {fit['lambda'][0]:.6g}{fit['lambda'][1]:+.10g}i "
+                                       f"(spectrum {fit['spectrum'][0]:.6g}{fit['spectrum'][1]:+.10g}i)")
+    print(f"simulate {args.branch}: {sm['status']} at t = {sm['t_reached']:.6g}, {sm['steps']} steps"
+          f"{fit_text}; wrote {os.path.join(args.out, 'simulation.npz')} and "
+          f"{os.path.join(args.out, 'simulation.json')} ({sm['seconds']:.2f} s)")
+    return 0 if sm["status"] in ("completed", "interrupted") else 1
+
+
 def cmd_problems(args) -> int:
     from .problems import BUILTIN, get_model
     for name in BUILTIN:
@@ -255,7 +275,21 @@ def main(argv=None) -> int:
     spc.add_argument("--set", nargs="*", metavar="KEY=VALUE",
                      help="B, omega, T, chi, P, R, Gamma, damping (or gamma), LINBC, or constants (NTST, NCOL, ...)")
     spc.set_defaults(func=cmd_spectrum)
-    for sp in (r, sc, pr, spc):
+    sim = sub.add_parser("simulate", help="the rod in time from a branch solution plus a mode "
+                         "(simulation.npz, .json)")
+    sim.add_argument("--branch", required=True, help="straight, or bN (the N-th helical branch)")
+    sim.add_argument("--out", default=".")
+    sim.add_argument("--perturb", type=int, default=1,
+                     help="K: the K-th eigenvalue (Im >= 0) of the start's spectrum, rightmost first; 0: none")
+    sim.add_argument("--amplitude", type=float, default=1e-6)
+    sim.add_argument("--t-end", type=float, default=10.0)
+    sim.add_argument("--dt", type=float, default=0.02)
+    sim.add_argument("--save-every", type=int, default=1)
+    sim.add_argument("--quiet", action="store_true", help="no progress lines")
+    sim.add_argument("--set", nargs="*", metavar="KEY=VALUE",
+                     help="B, omega, T, chi, P, R, Gamma, damping (or gamma), LINBC, or constants (NTST, NCOL, ...)")
+    sim.set_defaults(func=cmd_simulate)
+    for sp in (r, sc, pr, spc, sim):
         sp.add_argument("--debug", action="store_true",
                         help="show the Python traceback of an error")
     # KEY=VALUE overrides may also follow the options (AUTO users write them last).

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["StepProblem", "StepFailure", "StepStats", "TimeStepper", "compile_step_model", "gauss_values"]
+__all__ = ["StepProblem", "StepFailure", "StepStats", "TimeStepper", "compile_step_model", "gauss_values",
+           "fitted_eigenvalue"]
 
 _c_int = ctypes.c_int
 _c_dbl = ctypes.c_double
@@ -221,3 +222,31 @@ class TimeStepper:
         if status != 0:
             raise StepFailure(f"at t = {self.time:.12g}: {text}", self.time)
         return stats
+
+
+def fitted_eigenvalue(q, dt):
+    """The eigenvalue of a mode sampled by the midpoint rule.
+
+    Parameters
+    ----------
+    q : array (n, k)
+        n >= 3 samples, every dt, of k quantities moving as one mode (a
+        complex pair lambda, conj(lambda)).
+    dt : float
+
+    Returns
+    -------
+    complex
+        q_{n+1} = a q_n + b q_{n-1} fitted by least squares; its root rho
+        (Im >= 0) mapped back through the midpoint rule's multiplier
+        rho = (1 + lambda dt/2) / (1 - lambda dt/2): exact for the linear phase.
+    """
+    q = np.asarray(q, dtype=float)
+    q = q.reshape(q.shape[0], -1)
+    if q.shape[0] < 3:
+        raise ValueError(f"fitted_eigenvalue needs at least 3 samples, got {q.shape[0]}")
+    A = np.stack([q[1:-1].ravel(), q[:-2].ravel()], axis=1)
+    (a, b), *_ = np.linalg.lstsq(A, q[2:].ravel(), rcond=None)
+    rho = np.roots([1.0, -a, -b]).astype(complex)
+    rho = rho[np.argmax(rho.imag)]
+    return complex(2.0 / dt * (rho - 1.0) / (rho + 1.0))

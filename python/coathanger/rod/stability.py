@@ -143,7 +143,7 @@ def solution_on_branch(branch, params, constants=None):
     return _with_par(sol, **extra)
 
 
-def point_spectrum(sol, count, *, estimate=False, refine=True, shifts=None):
+def point_spectrum(sol, count, *, estimate=False, refine=True, shifts=None, eigenfunctions=False):
     """The ``count`` eigenvalues of ``sol`` nearest the origin (a Spectrum), or nearest
     the first of ``shifts`` that is not an eigenvalue.
 
@@ -154,7 +154,8 @@ def point_spectrum(sol, count, *, estimate=False, refine=True, shifts=None):
     last = None
     for shift in _SHIFTS if shifts is None else shifts:
         try:
-            return coathanger.spectrum(sol, count=count, shift=shift, estimate=estimate, refine=refine)
+            return coathanger.spectrum(sol, count=count, shift=shift, estimate=estimate, refine=refine,
+                                       eigenfunctions=eigenfunctions)
         except SingularShiftError as exc:
             last = exc
     raise last

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..problems import rod
 
-__all__ = ["DATANAMES", "PARNAMES", "step_model", "ENDBC_CENTRE_M1", "rest_data", "mode_start"]
+__all__ = ["DATANAMES", "PARNAMES", "step_model", "ENDBC_CENTRE_M1", "rest_data", "mode_start", "at_rest"]
 
 DATANAMES = (["xo", "yo", "zo", "vx", "vy", "vz"]
              + [f"do{i}{j}" for i in (1, 2, 3) for j in (1, 2, 3)]
@@ -200,3 +200,24 @@ def mode_start(u, ug, par, v, vg, lam, amplitude):
     ends = np.asarray(u, float)[:, [0, -1]]
     _, data_ends = perturbed(ends, np.asarray(v)[:, [0, -1]])
     return u1, data, data_ends
+
+
+def at_rest(problem, mesh, ncol, u, par):
+    """A stepper at the discrete rest state nearest the rod u (18, nnodes).
+
+    One step with inertia = 0 is the statics' Newton solve on this mesh and
+    NCOL, so the start is at rest to Newton's tolerance in the discretisation.
+    Returns (stepper, rest state (18, nnodes), rest state at the Gauss points
+    (18, ncol, ntst)).
+    """
+    from ..dynamics import TimeStepper, gauss_values
+    statics = TimeStepper(problem, mesh, ncol, par, "dt")
+    statics.par[PARNAMES.index("inertia")] = 0.0
+    ug, _, _ = gauss_values(mesh, ncol, u)
+    statics.set_state(u, rest_data(ug, par), rest_data(np.asarray(u)[:, [0, -1]], par))
+    statics.advance(float(par[PARNAMES.index("dt")]))
+    rest = statics.umid.copy()
+    ug, _, _ = gauss_values(mesh, ncol, rest)
+    ts = TimeStepper(problem, mesh, ncol, par, "dt")
+    ts.set_state(rest, rest_data(ug, par), rest_data(rest[:, [0, -1]], par))
+    return ts, rest, ug

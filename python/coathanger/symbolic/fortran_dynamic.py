@@ -17,7 +17,7 @@ solve). Same printer, common subexpressions and conventions as
 
 from __future__ import annotations
 
-from .fortran import (FortranPrinter, _Block, _emit_routine, _nonzeros, _sub_header, module_preamble)
+from .fortran import _Block, _emit_routine, _nonzeros, _printer_for, _sub_header, module_preamble
 from .model import Model
 
 __all__ = ["generate_fortran_dynamic", "dynamic_routine_names"]
@@ -26,16 +26,6 @@ __all__ = ["generate_fortran_dynamic", "dynamic_routine_names"]
 def dynamic_routine_names(name) -> dict:
     """The bind(c) names of a data model's routines: {'func', 'bcnd', 'update'}."""
     return {"func": f"{name}_dfunc", "bcnd": f"{name}_dbcnd", "update": f"{name}_dupdate"}
-
-
-def _printer(model, arrays):
-    names = {}
-    for key, arr in arrays.items():
-        for i, sym in enumerate(getattr(model, key)):
-            names[sym] = f"{arr}({i + 1})"
-    for slot, sym in model.par_symbols:
-        names[sym] = f"par({slot})"
-    return FortranPrinter(names)
 
 
 def generate_fortran_dynamic(model: Model) -> str:
@@ -58,7 +48,7 @@ def generate_fortran_dynamic(model: Model) -> str:
         "! parameters: " + (", ".join(f"par({k}) = {v}" for k, v in model.parslots.items()) or "(none)"),
     ], f"problem_{n}", "c_int, c_double", list(r.values()))
 
-    pr = _printer(model, {"u": "u", "d": "d"})
+    pr = _printer_for(model, {"u": "u", "d": "d"})
     tg, ex = _nonzeros(J["dfdu"], "dfdu")
     tp, exp_ = _nonzeros(J["dfdp"], "dfdp")
     blocks = {0: [_Block(pr, "tf", [f"f({i + 1})" for i in range(model.ndim)], model.f)],
@@ -70,7 +60,7 @@ def generate_fortran_dynamic(model: Model) -> str:
     out += _emit_routine([], decls, blocks, {1: ["dfdu"], 2: ["dfdp"]}, indent="    ")
     out += [f"  end subroutine {r['func']}", ""]
 
-    pr = _printer(model, {"u0": "u0", "u1": "u1", "d0": "d0", "d1": "d1"})
+    pr = _printer_for(model, {"u0": "u0", "u1": "u1", "d0": "d0", "d1": "d1"})
     t0, e0 = _nonzeros(J["dbdu0"], "dbdu0")
     t1, e1 = _nonzeros(J["dbdu1"], "dbdu1")
     tp, exp_ = _nonzeros(J["dbdp"], "dbdp")
@@ -83,7 +73,7 @@ def generate_fortran_dynamic(model: Model) -> str:
     out += _emit_routine([], decls, blocks, {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]}, indent="    ")
     out += [f"  end subroutine {r['bcnd']}", ""]
 
-    pr = _printer(model, {"u": "u", "d": "d"})
+    pr = _printer_for(model, {"u": "u", "d": "d"})
     blocks = {0: [_Block(pr, "tn", [f"dnew({i + 1})" for i in range(model.ndata)], model.update)]}
     decls = ["integer(c_int), value :: ndim, ndata, npar",
              "real(c_double), intent(in) :: u(ndim), d(ndata), par(npar)",
