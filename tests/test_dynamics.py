@@ -345,3 +345,74 @@ def test_damped_whirling_b1_mode_has_its_eigenvalue(omega):
     lam = complex(*sim.summary["linear_fit"]["spectrum"])
     assert (lam.real > 0) == (omega > 2.5)
     assert abs(fit - lam) < 1e-5 * abs(lam), (fit, lam)
+
+
+def test_sliding_end_whirling_straight_rod_grows_with_its_eigenvalue():
+    # omega = 2, B = 20, the sliding end F(1).e2 = 0: the rightmost eigenvalue is real
+    # (the end drifts off the axis); the trajectory grows at that rate
+    import coathanger
+    sim = coathanger.simulate("straight", {"B": 20.0, "omega": 2.0, "LINBC": 2.0}, perturb=1,
+                              amplitude=1e-6, t_end=1.0, dt=0.02)
+    lam = complex(*sim.summary["linear_fit"]["spectrum"])
+    fit = complex(*sim.summary["linear_fit"]["lambda"])
+    assert lam.real > 1.0 and abs(lam.imag) < 1e-9
+    assert abs(fit - lam) < 1e-5 * abs(lam), (fit, lam)
+
+
+def test_fitted_eigenvalue_of_exact_sequences():
+    # samples of exact midpoint-rule modes: rho = (1 + lam dt/2) / (1 - lam dt/2) per step
+    dt, n = 0.1, np.arange(40)
+    for lam in (0.3 + 2.0j, -0.5 + 1.0j):
+        z = ((1 + lam * dt / 2) / (1 - lam * dt / 2)) ** n * np.exp(0.4j)
+        q = np.stack([z.real, 2 * z.real + 0.5 * z.imag], axis=1)
+        assert abs(fitted_eigenvalue(q, dt) - lam) < 1e-10 * abs(lam)
+    for lam in (0.7, -1.2):
+        r = ((1 + lam * dt / 2) / (1 - lam * dt / 2)) ** n
+        assert abs(fitted_eigenvalue(np.stack([r, -3 * r], axis=1), dt) - lam) < 1e-10 * abs(lam)
+
+
+def _midpoint_energy(ts, x_old, d_old, mesh, ncol, par, dt):
+    """Kinetic (translation, rotation) and bending energy at the step's midpoint, by Gauss
+    quadrature: rates from the positions and directors at both ends of the step."""
+    wg = _gauss_weights(mesh, ncol)
+    d = ts.data
+    P, R, G = par[4], par[5], par[6]
+    v = (d[0:3] - x_old) / dt
+    r1, r2 = (d[6:9] - d_old[0:3]) / dt, (d[9:12] - d_old[3:6]) / dt
+    M = gauss_values(mesh, ncol, ts.umid[6:9])[0]
+    K = np.array([1.0, R, G * (1 + R) / 2])[:, None, None]
+    e = 0.5 * np.sum(v ** 2, axis=0) + 0.5 * P * (R * np.sum(r1 ** 2, axis=0) + np.sum(r2 ** 2, axis=0)) \
+        + 0.5 * np.sum(M ** 2 / K, axis=0)
+    return np.sum(wg * e)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="the velocity data's unconstrained components are forced at "
+                   "second order in the amplitude and feed back (docs/dynamics.md, Known limits)")
+def test_undamped_straight_rod_energy_to_order_two(rod_step):
+    # B = omega = T = damping = 0, pin end (conservative): a mode of amplitude 5e-3;
+    # the midpoint energy's relative change over 1.2 time units should fall ~4x when dt halves
+    import stability_points as sp
+    from coathanger.rod.time_step import at_rest, mode_start
+    m, prob = rod_step
+    ntst, ncol = 16, 4
+    mesh = np.linspace(0.0, 1.0, ntst + 1)
+    sol = sp.straight_solution(ntst, ncol, B=0.0)
+    spec = sp.spectrum(sol, "paper", count=8, shift=0.0, eigenfunctions=True)
+    k = [k for k in np.argsort(abs(spec.eigenvalues)) if spec.eigenvalues[k].imag > 1e-6][0]
+    lam, v = spec.eigenvalues[k], spec.eigenfunctions[k].T
+    v = v / np.max(abs(v[0:3]))
+    vg = gauss_values(mesh, ncol, v.real)[0] + 1j * gauss_values(mesh, ncol, v.imag)[0]
+    changes = []
+    for dt in (0.02, 0.01):
+        par = m.par_vector(ENDBC=0.0, dt=dt)
+        ts, rest, ug = at_rest(prob, mesh, ncol, np.asarray(sol.u).T, par)
+        ts.set_state(*mode_start(rest, ug, par, v, vg, lam, 5e-3))
+        energies = []
+        for _ in range(int(round(1.2 / dt))):
+            x_old, d_old = ts.data[0:3].copy(), ts.data[6:12].copy()
+            ts.advance(dt)
+            energies.append(_midpoint_energy(ts, x_old, d_old, mesh, ncol, par, dt))
+        energies = np.array(energies)
+        changes.append(np.max(abs(energies - energies[0])) / energies[0])
+    assert changes[1] < 0.3 * changes[0], changes

@@ -238,7 +238,7 @@ def fitted_eigenvalue(q, dt):
     -------
     complex
         q_{n+1} = a q_n + b q_{n-1} fitted by least squares; its root rho
-        (Im >= 0) mapped back through the midpoint rule's multiplier
+        (Im >= 0; for a real mode the root that fits q_{n+1} = rho q_n) mapped back through the midpoint rule's multiplier
         rho = (1 + lambda dt/2) / (1 - lambda dt/2): exact for the linear phase.
     """
     q = np.asarray(q, dtype=float)
@@ -247,6 +247,11 @@ def fitted_eigenvalue(q, dt):
         raise ValueError(f"fitted_eigenvalue needs at least 3 samples, got {q.shape[0]}")
     A = np.stack([q[1:-1].ravel(), q[:-2].ravel()], axis=1)
     (a, b), *_ = np.linalg.lstsq(A, q[2:].ravel(), rcond=None)
-    rho = np.roots([1.0, -a, -b]).astype(complex)
-    rho = rho[np.argmax(rho.imag)]
+    roots = np.roots([1.0, -a, -b]).astype(complex)
+    if np.all(np.abs(roots.imag) <= 1e-12 * np.abs(roots)):
+        # a real mode: q_{n+1} = rho q_n fixes one root only; the other is arbitrary
+        x, y = q[:-1].ravel(), q[1:].ravel()
+        rho = roots[np.argmin([np.linalg.norm(y - r.real * x) for r in roots])].real
+    else:
+        rho = roots[np.argmax(roots.imag)]
     return complex(2.0 / dt * (rho - 1.0) / (rho + 1.0))
