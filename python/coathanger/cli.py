@@ -4,8 +4,7 @@
     coathanger scene NAME --out DIR [--set KEY=VALUE ...]
     coathanger scene --list
     coathanger spectrum --branch straight|bN --out DIR [--count K] [--set KEY=VALUE ...]
-    coathanger simulate --branch straight|bN --out DIR [--perturb K] [--amplitude A] [--t-end T]
-                        [--dt DT] [--set KEY=VALUE ...]
+    coathanger simulate --branch straight|bN --out DIR [--perturb K] [--amplitude A] [--t-end T] [--dt DT] [--set KEY=VALUE ...]
     coathanger problems
 """
 
