@@ -18,6 +18,19 @@ from reference import periodic_shooting as ps
 HERE = pathlib.Path(__file__).parent
 
 
+@pytest.mark.parametrize("name,n,p", [
+    ("hopf", 2, [0.3, 2.0]), ("bautin", 2, [-0.5, 1.0, 0.3]), ("hopf_stiff", 4, [0.3, 2.0, 8.0, 7.5]),
+    ("ab", 2, [0.15, 14.0, 3.0]), ("lor", 3, [280.0, 8 / 3, 10.0]),
+    ("tor", 3, [-0.6, 0.5, -0.6, 0.6, 0.328578, 0.933578])])
+def test_model_jacobians_match_central_differences(name, n, p):
+    f, jac = getattr(pm, name + "_f"), getattr(pm, name + "_jac")
+    u = np.random.default_rng(1).normal(size=n) * 0.5
+    h = 1e-6
+    fd = np.array([(f(u + h * e, p) - f(u - h * e, p)) / (2 * h) for e in np.eye(n)]).T
+    # central-difference error h^2 |f_uuu| / 6 + eps |f| / h, well below 1e-7 here
+    assert np.max(np.abs(fd - jac(u, p))) < 1e-7 * (1 + np.max(np.abs(jac(u, p))))
+
+
 def test_hopf_normal_form_orbit_period_multiplier():
     mu, w = 0.3, 2.0
     orb = ps.find_orbit(pm.hopf_f, pm.hopf_jac, [0.5, 0.1], 3.0, [mu, w])

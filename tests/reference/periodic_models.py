@@ -49,21 +49,20 @@ def hopf_jac(u, p):
                      [w - 2 * x * y, mu - r2 - 2 * y * y]])
 
 
-def bautin_f(u, p):
-    mu, w, c = p[0], p[1], p[2]
+def _bautin_parts(u, p):
+    """x, y, rho = r^2, h = mu + 2 rho - rho^2, the angular speed, c."""
     x, y = u
     rho = x * x + y * y
-    h = mu + 2 * rho - rho * rho
-    om = w + c * rho
+    return x, y, rho, p[0] + 2 * rho - rho * rho, p[1] + p[2] * rho, p[2]
+
+
+def bautin_f(u, p):
+    x, y, _, h, om, _ = _bautin_parts(u, p)
     return np.array([x * h - om * y, y * h + om * x])
 
 
 def bautin_jac(u, p):
-    mu, w, c = p[0], p[1], p[2]
-    x, y = u
-    rho = x * x + y * y
-    h = mu + 2 * rho - rho * rho
-    om = w + c * rho
+    x, y, rho, h, om, c = _bautin_parts(u, p)
     dh = 2 - 2 * rho  # dh/drho
     return np.array([[h + 2 * x * x * dh - 2 * c * x * y, x * 2 * y * dh - om - 2 * c * y * y],
                      [y * 2 * x * dh + om + 2 * c * x * x, h + 2 * y * y * dh + 2 * c * x * y]])

@@ -45,11 +45,9 @@ def _row(f, jac, kind, family, point, ipar, names, segments, *, test=None, how="
            "period": abs(fine.orbit.T - check.orbit.T),
            "multipliers": float(np.max(np.abs(mf - mc) / scale))}
     meas = ps.orbit_measures(f, fine.orbit, rtol=FINE, atol=FINE)
-    extra = {}
-    if fine.orbit.u0.size == 2:
-        log_mu = _liouville(f, jac, fine.orbit)
-        extra = {"liouville_log_multiplier": log_mu,
-                 "liouville_relative_difference": float(abs(mf[1].real / np.exp(log_mu) - 1))}
+    log_det = _liouville(f, jac, fine.orbit)
+    extra = {"liouville_log_det": log_det,
+             "liouville_difference": float(abs(np.sum(np.log(np.abs(mf))) - log_det))}
     return extra | {
         "type": kind, "family": family,
         "par": {nm: float(v) for nm, v in zip(names, fine.orbit.p)},
@@ -138,13 +136,14 @@ def ab_demo():
                               "closed-form trace = 0 on the equilibrium curve", p1_closed))
         print(f"ab HB p2={p2:g}: p1={p[0]:.12f} T={2 * np.pi / om:.10f}", flush=True)
         T_hb = 2 * np.pi / om
-        targets = [t for t in (2.0, 5.0, 10.0, 20.0, 50.0) if t > 1.05 * T_hb][:2]
+        targets = [t for t in (2.0, 5.0, 10.0, 20.0, 50.0, 100.0) if t > 1.05 * T_hb][:2]
         orb = ps.orbit_from_hopf(f, jac, u, p, 0, om, v, 0.01, segments=k, rtol=CONT, atol=CONT)
         st = ps.start_point(f, jac, orb, 0, rtol=CONT, atol=CONT)
         if (orb.u0 - u) @ st.tangent[:2] < 0:
             st.tangent = -st.tangent
-        br = ps.continue_orbits(f, jac, st, 0, ds=0.02, ds_max=0.5, steps=400, p_range=(0, 0.25),
-                                T_max=1.02 * targets[-1], events=("LP",), rtol=CONT, atol=CONT)
+        br = ps.continue_orbits(f, jac, st, 0, ds=0.02, ds_max=0.25, steps=120, p_range=(0, 0.25),
+                                T_max=1.02 * targets[-1], events=("LP",), min_cos=0.5,
+                                rtol=CONT, atol=CONT)
         for q in _located(br, "LP"):
             rows.append(_row(f, jac, "LP", family, q, 0, AB_NAMES, k,
                              how="fold of cycles: zero of dp/ds (Illinois in arclength)"))
@@ -159,25 +158,42 @@ def ab_demo():
             def test(q, target=target):
                 return q.orbit.T - target
 
-            h = np.linalg.norm(ps._pack(br.points[i[0]].orbit, 0) - ps._pack(base.orbit, 0))
+            h = ps.distance(br.points[i[0]].orbit, base.orbit, 0)
             q = ps.locate(f, jac, base, test, 0.0, h * 1.01, 0, rtol=CONT, atol=CONT)
             rows.append(_row(f, jac, "UZ", family, q, 0, AB_NAMES, k, test=test,
                              how=f"the orbit of period PAR(11) = {target:g} on the family"))
-        print(f"  {len(br.points)} points, T up to {periods.max():.4g}", flush=True)
+        last, before = br.points[-1], br.points[-2]
+        if last.orbit.p[0] > 0.25 >= before.orbit.p[0]:
+            # where c.ab.3 stops (UZSTOP PAR(1) = 0.25)
+            h = ps.distance(last.orbit, before.orbit, 0)
+            q = ps.locate(f, jac, before, _p1_at(0.25), 0.0, h * 1.01, 0, rtol=CONT, atol=CONT)
+            rows.append(_row(f, jac, "UZ", family, q, 0, AB_NAMES, k, test=_p1_at(0.25),
+                             how="the orbit at PAR(1) = 0.25 (c.ab.3's UZSTOP) on the family"))
+        print(f"  {len(br.points)} points, T up to {periods.max():.4g}, "
+              f"PAR(1) in [{min(q.orbit.p[0] for q in br.points):.6g}, "
+              f"{max(q.orbit.p[0] for q in br.points):.6g}]", flush=True)
     return {"equations": "u1' = -u1 + p1 (1 - u1) exp(u2), u2' = -u2 + p1 p2 (1 - u1) exp(u2) - p3 u2",
             "runs": "ab.auto: c.ab.1 (PAR(2) from 8), c.ab.2 (PAR(1) from 0 at each label), "
                     "c.ab.3 (IPS=2, ICP=[1, 11]) from every HB; UZSTOP PAR(1) = 0.25, PAR(11) = 1000",
             "points": rows}
 
 
+def _p1_at(value):
+    def test(q):
+        return q.orbit.p[0] - value
+    return test
+
+
 def _liouville(f, jac, orbit):
-    """log of the nontrivial multiplier in 2-D: int_0^T trace f_u dt (independent of the QR)."""
+    """int_0^T trace f_u dt = log |prod mu| (det of the monodromy): independent of the QR."""
+    n = orbit.u0.size
+
     def rhs(_t, y):
-        return np.concatenate([f(y[:2], orbit.p), [np.trace(jac(y[:2], orbit.p))]])
+        return np.concatenate([f(y[:n], orbit.p), [np.trace(jac(y[:n], orbit.p))]])
 
     sol = si.solve_ivp(rhs, (0, orbit.T), np.concatenate([orbit.u0, [0.0]]), method="DOP853",
                        rtol=FINE, atol=FINE)
-    return float(sol.y[2, -1])
+    return float(sol.y[n, -1])
 
 
 # ---------------------------------------------------------------------------
@@ -249,8 +265,8 @@ def tor_demo():
     if (orb.u0 - u) @ st.tangent[:3] < 0:
         st.tangent = -st.tangent
     fam1 = "tor: cycles from HB1 (run 2: IPS=2, ICP=[1, 11])"
-    br = ps.continue_orbits(f, jac, st, 0, ds=0.01, ds_max=0.05, steps=20, events=("LP", "BP"),
-                            rtol=CONT, atol=CONT)
+    br = ps.continue_orbits(f, jac, st, 0, ds=0.01, ds_max=0.05, steps=40, events=("LP", "BP"),
+                            min_cos=0.5, rtol=CONT, atol=CONT)
     for kind in ("LP", "BP"):
         for q in _located(br, kind):
             rows.append(_row(f, jac, kind, fam1, q, 0, TOR_NAMES, k,
@@ -261,8 +277,9 @@ def tor_demo():
     w = ps.branch_switch_tangent(f, jac, bp, 0, rtol=CONT, atol=CONT)
     st2 = ps.start_point(f, jac, bp.orbit, 0, tangent=w, rtol=CONT, atol=CONT)
     fam2 = "tor: the family switched at BP1 (run 3: ISW=-1)"
-    br2 = ps.continue_orbits(f, jac, st2, 0, ds=0.01, ds_max=0.05, steps=40,
-                             events=("TR", "PD"), p_range=(-0.95, -0.35), rtol=CONT, atol=CONT)
+    br2 = ps.continue_orbits(f, jac, st2, 0, ds=0.01, ds_max=0.05, steps=60,
+                             events=("TR", "PD"), p_range=(-0.95, -0.35), min_cos=0.5,
+                             rtol=CONT, atol=CONT)
     for kind in ("TR", "PD"):
         for q in _located(br2, kind):
             rows.append(_row(f, jac, kind, fam2, q, 0, TOR_NAMES, k,

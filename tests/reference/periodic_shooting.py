@@ -136,7 +136,7 @@ def _check_period(T):
         raise ValueError(f"period T must be finite and > 0, got {T!r}")
 
 
-def flow(f, jac, u0, t, p, *, ipar=None, rtol=1e-13, atol=1e-13):
+def flow(f, jac, u0, t, p, *, ipar=None, rtol=1e-13, atol=1e-13, max_evals=200000):
     """Flow, its state derivative and (optionally) its parameter derivative.
 
     Parameters
@@ -151,6 +151,9 @@ def flow(f, jac, u0, t, p, *, ipar=None, rtol=1e-13, atol=1e-13):
         Index into p of the parameter whose derivative is wanted.
     rtol, atol : float
         DOP853 tolerances.
+    max_evals : int
+        ConvergenceError beyond this many right-hand-side evaluations (a
+        Newton iterate far from the orbit can leave toward a blow-up).
 
     Returns
     -------
@@ -170,7 +173,12 @@ def flow(f, jac, u0, t, p, *, ipar=None, rtol=1e-13, atol=1e-13):
         pp[ipar] += h
         pm[ipar] -= h
 
+    calls = [0]
+
     def rhs(_t, y):
+        calls[0] += 1
+        if calls[0] > max_evals:
+            raise ConvergenceError(f"integration needs more than {max_evals} evaluations")
         u = y[:n]
         a = np.asarray(jac(u, p), dtype=float)
         parts = [np.asarray(f(u, p), dtype=float), (a @ y[n:n + n * n].reshape(n, n)).ravel()]
@@ -339,9 +347,9 @@ def _correct(f, jac, orbit, ipar, rows, *, rtol, atol, tol=1e-11, max_iter=15):
         g, a, _ = _shooting(f, jac, x, T, pv, ipar, rtol, atol)
         dz = np.linalg.solve(np.vstack([a, c]), -np.concatenate([g, c @ z - d]))
         z = z + dz
-        if not np.all(np.isfinite(z)):
-            break
         step, scale = np.max(np.abs(dz)), 1.0 + np.max(np.abs(z))
+        if not np.all(np.isfinite(z)) or (it > 2 and step > 4 * last and step > 1e-3 * scale):
+            raise ConvergenceError(f"Newton diverges (step {step:.3e} after {last:.3e})")
         # converged, or stalled at the integration's noise floor (no longer halving)
         if step <= tol * scale or (step <= np.sqrt(tol) * scale and step > 0.5 * last):
             x, T, pv = _unpack(z, shape, orbit.p, ipar)
@@ -612,7 +620,9 @@ def _step(f, jac, base, h, ipar, rtol, atol):
     orb, a, phis, it = _correct(f, jac, Orbit(x, T, pv), ipar,
                                 [phase, (base.tangent, base.tangent @ z0 + h)],
                                 rtol=rtol, atol=atol)
-    t = _tangent(a, phase[0], base.tangent)
+    # tangent with its own phase row (delta x_0 orthogonal to f(x_0)), so that
+    # tangents along the branch are comparable
+    t = _tangent(a, _phase_row(f, orb.u0, orb.p, z0.size)[0], base.tangent)
     mu = _multipliers(f, orb, phis)
     return BranchPoint(orb, t, mu, phis), it
 
@@ -720,7 +730,7 @@ def _classify(kind, point):
 
 def continue_orbits(f, jac, start, ipar, *, ds, steps, ds_min=1e-6, ds_max=None,
                     p_range=(-np.inf, np.inf), T_max=np.inf, events=EVENT_KINDS,
-                    rtol=1e-13, atol=1e-13):
+                    min_cos=0.95, rtol=1e-13, atol=1e-13):
     """Pseudo-arclength continuation of periodic orbits in p[ipar].
 
     Parameters
@@ -742,6 +752,9 @@ def continue_orbits(f, jac, start, ipar, *, ds, steps, ds_min=1e-6, ds_max=None,
         Stop once the period exceeds it.
     events : sequence of str
         Test functions to monitor (subset of EVENT_KINDS).
+    min_cos : float
+        A step is halved when the cosine between the old and new tangents
+        is below this (the corrector would otherwise jump across folds).
 
     Returns
     -------
@@ -755,6 +768,9 @@ def continue_orbits(f, jac, start, ipar, *, ds, steps, ds_min=1e-6, ds_max=None,
         base = pts[-1]
         try:
             new, it = _step(f, jac, base, h, ipar, rtol, atol)
+            # a sharp turn of the tangent: the corrector may have jumped across a fold
+            if new.tangent @ base.tangent < min_cos and h > ds_min:
+                raise ConvergenceError("tangent turned too far")
         except (ConvergenceError, np.linalg.LinAlgError, ValueError):
             h *= 0.5
             if h < ds_min:
@@ -786,6 +802,11 @@ def continue_orbits(f, jac, start, ipar, *, ds, steps, ds_min=1e-6, ds_max=None,
             h = min(1.5 * h, ds_max)
     special.sort(key=lambda s: _arclength_index(pts, s))
     return Branch(pts, special, ipar, failed)
+
+
+def distance(a, b, ipar):
+    """Euclidean distance of two orbits (same K) in the unknowns (x_0 .. x_{K-1}, T, p[ipar])."""
+    return float(np.linalg.norm(_pack(a, ipar) - _pack(b, ipar)))
 
 
 def _same_point(a, b, tol=1e-8):
