@@ -140,7 +140,15 @@ def test_reference_file_is_consistent():
         for pt in demo["points"]:
             mu = np.array([complex(*z) for z in pt["multipliers"]])
             assert abs(mu[0] - 1) < 1e-8, (name, pt["type"])
-            assert pt["period"] > 0 and pt["accuracy"] < 1e-8, (name, pt["type"])
+            assert pt["period"] > 0, (name, pt["type"])
+            if pt["type"] == "BP":
+                # At a pitchfork of cycles the orbit is fixed only to O(sqrt(residual
+                # noise ~ 1e-13)) along the other branch (the residual is quadratic
+                # there), so multipliers and period are ~1e-7; the parameter is not.
+                assert pt["accuracy_parts"]["parameter"] < 1e-8, name
+                assert pt["accuracy"] < 1e-6, name
+            else:
+                assert pt["accuracy"] < 1e-8, (name, pt["type"])
             if pt["type"] == "PD":
                 assert np.min(np.abs(mu[1:] + 1)) < 1e-6
             if pt["type"] == "TR":
@@ -153,18 +161,22 @@ MODELS = {"ab": (pm.ab_f, pm.ab_jac), "lor": (pm.lor_f, pm.lor_jac), "tor": (pm.
 @pytest.mark.slow
 @pytest.mark.parametrize("demo", sorted(MODELS))
 def test_reference_file_recomputes(demo):
-    # Each stored orbit, corrected again from its u0 at its parameters, gives
-    # the stored period and multipliers (the file matches the code).
+    # Each stored orbit returns to its u0 after its period, and its
+    # multipliers, integrated again, are the stored ones (the file matches
+    # the code). No Newton: at an LP or BP the fixed-parameter problem is
+    # singular.
     f, jac = MODELS[demo]
     data = json.loads((HERE / "reference" / "periodic_reference.json").read_text())
     for row in data["demos"][demo]["points"]:
+        p = np.array(list(row["par"].values()))
         if row["type"] == "HB":
-            lam = np.linalg.eigvals(jac(np.array(row["u"]), np.array(list(row["par"].values()))))
+            lam = np.linalg.eigvals(jac(np.array(row["u"]), p))
             assert np.min(np.abs(lam - 1j * row["omega"])) < 1e-10
             continue
-        p = np.array(list(row["par"].values()))
-        orb = ps.find_orbit(f, jac, row["u0"], row["period"], p, segments=row["segments"])
-        assert abs(orb.T - row["period"]) < 1e-9 * row["period"]
+        u0 = np.array(row["u0"])
+        orb = ps.resample(f, jac, ps.Orbit(u0[None], row["period"], p), row["segments"])
+        end = ps.flow(f, jac, orb.x[-1], row["period"] / row["segments"], p)[0]
+        assert np.max(np.abs(end - u0)) < 1e-9 * (1 + np.max(np.abs(u0))), row["type"]
         got = np.sort_complex(ps.floquet(f, jac, orb))
         want = np.sort_complex(np.array([complex(*z) for z in row["multipliers"]]))
-        assert np.max(np.abs(got - want) / np.maximum(1, np.abs(want))) < 1e-8
+        assert np.max(np.abs(got - want) / np.maximum(1, np.abs(want))) < 1e-8, row["type"]
