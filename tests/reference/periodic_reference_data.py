@@ -35,7 +35,16 @@ def _mu_list(mu):
 
 
 def _row(f, jac, kind, family, point, ipar, names, segments, *, test=None, how=""):
-    """Relocate, measure, and estimate the accuracy of one special point."""
+    """Relocate, measure, and estimate the accuracy of one special point (None if that fails)."""
+    try:
+        return _relocated_row(f, jac, kind, family, point, ipar, names, segments, test, how)
+    except (ps.ConvergenceError, ValueError) as err:
+        print(f"  {kind} near {names[ipar]} = {point.orbit.p[ipar]:.10g} not relocated: {err}",
+              flush=True)
+        return None
+
+
+def _relocated_row(f, jac, kind, family, point, ipar, names, segments, test, how):
     key = test if test is not None else kind
     fine = ps.refine(f, jac, point, key, ipar, segments=segments, rtol=FINE, atol=FINE)
     check = ps.refine(f, jac, point, key, ipar, segments=2 * segments, rtol=CHECK, atol=CHECK)
@@ -141,7 +150,7 @@ def ab_demo():
         st = ps.start_point(f, jac, orb, 0, rtol=CONT, atol=CONT)
         if (orb.u0 - u) @ st.tangent[:2] < 0:
             st.tangent = -st.tangent
-        br = ps.continue_orbits(f, jac, st, 0, ds=0.02, ds_max=0.25, steps=120, p_range=(0, 0.25),
+        br = ps.continue_orbits(f, jac, st, 0, ds=0.02, ds_max=0.25, steps=80, p_range=(0, 0.25),
                                 T_max=1.02 * targets[-1], events=("LP",), min_cos=0.5,
                                 rtol=CONT, atol=CONT)
         for q in _located(br, "LP"):
@@ -332,6 +341,8 @@ def main(argv):
         demos["lor"] = lor_demo(dat)
     if "ab" in which:
         demos["ab"] = ab_demo()
+    for demo in demos.values():
+        demo["points"] = [r for r in demo["points"] if r is not None]
     # read just before writing, so that runs of different demos merge
     data = json.loads(OUT.read_text()) if OUT.exists() else {"demos": {}}
     data["description"] = __doc__

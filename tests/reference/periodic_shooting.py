@@ -952,4 +952,9 @@ def refine(f, jac, point, kind, ipar, *, segments, rtol, atol, delta=1e-4):
         e = np.zeros(base.tangent.size)
         e[-1] = 1.0
         base.tangent = _project_on_null(f, jac, base, ipar, e, 2, rtol, atol)
-    return locate(f, jac, base, kind, -delta, delta, ipar, rtol=rtol, atol=atol)
+    for _ in range(3):
+        try:
+            return locate(f, jac, base, kind, -delta, delta, ipar, rtol=rtol, atol=atol)
+        except ValueError:  # no sign change yet: a flat test function
+            delta *= 10
+    raise ValueError(f"refine: no sign change of {kind} within arclength {delta / 10:g}")
