@@ -161,10 +161,10 @@ MODELS = {"ab": (pm.ab_f, pm.ab_jac), "lor": (pm.lor_f, pm.lor_jac), "tor": (pm.
 @pytest.mark.slow
 @pytest.mark.parametrize("demo", sorted(MODELS))
 def test_reference_file_recomputes(demo):
-    # Each stored orbit returns to its u0 after its period, and its
-    # multipliers, integrated again, are the stored ones (the file matches
-    # the code). No Newton: at an LP or BP the fixed-parameter problem is
-    # singular.
+    # Each stored orbit is an orbit (corrected again from u0 where the
+    # fixed-parameter problem is regular; at an LP or BP it is singular, and
+    # those orbits, moderately unstable, are checked by one integration), and
+    # its multipliers integrated again are the stored ones.
     f, jac = MODELS[demo]
     data = json.loads((HERE / "reference" / "periodic_reference.json").read_text())
     for row in data["demos"][demo]["points"]:
@@ -173,10 +173,14 @@ def test_reference_file_recomputes(demo):
             lam = np.linalg.eigvals(jac(np.array(row["u"]), p))
             assert np.min(np.abs(lam - 1j * row["omega"])) < 1e-10
             continue
-        u0 = np.array(row["u0"])
-        orb = ps.resample(f, jac, ps.Orbit(u0[None], row["period"], p), row["segments"])
-        end = ps.flow(f, jac, orb.x[-1], row["period"] / row["segments"], p)[0]
-        assert np.max(np.abs(end - u0)) < 1e-9 * (1 + np.max(np.abs(u0))), row["type"]
+        u0, k = np.array(row["u0"]), row["segments"]
+        orb = ps.resample(f, jac, ps.Orbit(u0[None], row["period"], p), k)
+        if row["type"] in ("LP", "BP"):
+            end = ps.flow(f, jac, orb.x[-1], row["period"] / k, p)[0]
+            assert np.max(np.abs(end - u0)) < 1e-9 * (1 + np.max(np.abs(u0))), row["type"]
+        else:
+            orb = ps.find_orbit(f, jac, orb.x, row["period"], p, segments=k)
+            assert abs(orb.T - row["period"]) < 1e-9 * row["period"], row["type"]
         got = np.sort_complex(ps.floquet(f, jac, orb))
         want = np.sort_complex(np.array([complex(*z) for z in row["multipliers"]]))
-        assert np.max(np.abs(got - want) / np.maximum(1, np.abs(want))) < 1e-8, row["type"]
+        assert np.max(np.abs(got / want - 1)) < 1e-8, row["type"]

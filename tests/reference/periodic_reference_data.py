@@ -326,7 +326,52 @@ def table(data):
     return "\n".join(lines)
 
 
+def recheck_2d_multipliers(rows, f, jac, segments=128):
+    """Multipliers of 2-D rows again with many segments, checked by Liouville.
+
+    In 2-D the nontrivial multiplier is exp(int_0^T trace f_u dt) exactly;
+    that integral, summed over the segments of the corrected orbit, is
+    independent of the periodic QR. The stored multipliers become the QR's
+    at `segments` segments and the multipliers' accuracy their relative
+    difference from exp(integral) (a contraction of 1e-18 over 8 segments
+    leaves ~1e-2 relative error in the QR's, which the absolute comparison of
+    two runs does not see).
+    """
+    for r in rows:
+        if r["type"] == "HB":
+            continue
+        p = np.array(list(r["par"].values()))
+        guess = ps.resample(f, jac, ps.Orbit(np.array(r["u0"])[None], r["period"], p), segments)
+        try:
+            orb = ps.find_orbit(f, jac, guess.x, r["period"], p, segments=segments,
+                                rtol=FINE, atol=FINE)
+        except ps.ConvergenceError:  # singular at fixed p (an LP): keep, bound by Liouville
+            r["accuracy_parts"]["multipliers"] = max(r["accuracy_parts"]["multipliers"],
+                                                     r["liouville_difference"])
+            r["accuracy"] = float(max(r["accuracy_parts"].values()))
+            continue
+        mu = _sorted(ps.floquet(f, jac, orb, rtol=FINE, atol=FINE))
+        log_mu = sum(_liouville(f, jac, ps.Orbit(x[None], orb.T / segments, p)) for x in orb.x)
+        rel = float(abs(mu[1].real / np.exp(log_mu) - 1))
+        r["multipliers"] = _mu_list(mu)
+        r["trivial_multiplier_error"] = float(abs(mu[0] - 1))
+        r["segments"] = segments
+        r["liouville_log_det"] = float(log_mu)
+        r["liouville_difference"] = float(abs(np.log(abs(mu[1])) - log_mu))
+        r["accuracy_parts"]["multipliers"] = rel
+        r["accuracy_parts"]["period"] = max(r["accuracy_parts"]["period"], abs(orb.T - r["period"]))
+        r["accuracy"] = float(max(r["accuracy_parts"].values()))
+        r["u0"] = [float(v) for v in orb.u0]
+        r["how"] += f"; multipliers: periodic QR with {segments} segments, accuracy against Liouville"
+
+
 def main(argv):
+    if argv == ["ab-recheck"]:
+        data = json.loads(OUT.read_text())
+        recheck_2d_multipliers(data["demos"]["ab"]["points"], pm.ab_f, pm.ab_jac)
+        _write_atomic(OUT, data)
+        print(table(data))
+        return
     which = set(argv) or {"ab", "lor", "tor"}
     unknown = which - {"ab", "lor", "tor"}
     if unknown:
@@ -341,6 +386,8 @@ def main(argv):
         demos["lor"] = lor_demo(dat)
     if "ab" in which:
         demos["ab"] = ab_demo()
+        demos["ab"]["points"] = [r for r in demos["ab"]["points"] if r is not None]
+        recheck_2d_multipliers(demos["ab"]["points"], pm.ab_f, pm.ab_jac)
     for demo in demos.values():
         demo["points"] = [r for r in demo["points"] if r is not None]
     # read just before writing, so that runs of different demos merge
