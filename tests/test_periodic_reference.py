@@ -18,6 +18,19 @@ from reference import periodic_shooting as ps
 HERE = pathlib.Path(__file__).parent
 
 
+@pytest.mark.parametrize("name,n,p", [
+    ("hopf", 2, [0.3, 2.0]), ("bautin", 2, [-0.5, 1.0, 0.3]), ("hopf_stiff", 4, [0.3, 2.0, 8.0, 7.5]),
+    ("ab", 2, [0.15, 14.0, 3.0]), ("lor", 3, [280.0, 8 / 3, 10.0]),
+    ("tor", 3, [-0.6, 0.5, -0.6, 0.6, 0.328578, 0.933578])])
+def test_model_jacobians_match_central_differences(name, n, p):
+    f, jac = getattr(pm, name + "_f"), getattr(pm, name + "_jac")
+    u = np.random.default_rng(1).normal(size=n) * 0.5
+    h = 1e-6
+    fd = np.array([(f(u + h * e, p) - f(u - h * e, p)) / (2 * h) for e in np.eye(n)]).T
+    # central-difference error h^2 |f_uuu| / 6 + eps |f| / h, well below 1e-7 here
+    assert np.max(np.abs(fd - jac(u, p))) < 1e-7 * (1 + np.max(np.abs(jac(u, p))))
+
+
 def test_hopf_normal_form_orbit_period_multiplier():
     mu, w = 0.3, 2.0
     orb = ps.find_orbit(pm.hopf_f, pm.hopf_jac, [0.5, 0.1], 3.0, [mu, w])
@@ -127,7 +140,15 @@ def test_reference_file_is_consistent():
         for pt in demo["points"]:
             mu = np.array([complex(*z) for z in pt["multipliers"]])
             assert abs(mu[0] - 1) < 1e-8, (name, pt["type"])
-            assert pt["period"] > 0 and pt["accuracy"] < 1e-8, (name, pt["type"])
+            assert pt["period"] > 0, (name, pt["type"])
+            if pt["type"] == "BP":
+                # At a pitchfork of cycles the orbit is fixed only to O(sqrt(residual
+                # noise ~ 1e-13)) along the other branch (the residual is quadratic
+                # there), so multipliers and period are ~1e-7; the parameter is not.
+                assert pt["accuracy_parts"]["parameter"] < 1e-8, name
+                assert pt["accuracy"] < 1e-6, name
+            else:
+                assert pt["accuracy"] < 1e-8, (name, pt["type"])
             if pt["type"] == "PD":
                 assert np.min(np.abs(mu[1:] + 1)) < 1e-6
             if pt["type"] == "TR":
@@ -140,18 +161,26 @@ MODELS = {"ab": (pm.ab_f, pm.ab_jac), "lor": (pm.lor_f, pm.lor_jac), "tor": (pm.
 @pytest.mark.slow
 @pytest.mark.parametrize("demo", sorted(MODELS))
 def test_reference_file_recomputes(demo):
-    # Each stored orbit, corrected again from its u0 at its parameters, gives
-    # the stored period and multipliers (the file matches the code).
+    # Each stored orbit is an orbit (corrected again from u0 where the
+    # fixed-parameter problem is regular; at an LP or BP it is singular, and
+    # those orbits, moderately unstable, are checked by one integration), and
+    # its multipliers integrated again are the stored ones.
     f, jac = MODELS[demo]
     data = json.loads((HERE / "reference" / "periodic_reference.json").read_text())
     for row in data["demos"][demo]["points"]:
+        p = np.array(list(row["par"].values()))
         if row["type"] == "HB":
-            lam = np.linalg.eigvals(jac(np.array(row["u"]), np.array(list(row["par"].values()))))
+            lam = np.linalg.eigvals(jac(np.array(row["u"]), p))
             assert np.min(np.abs(lam - 1j * row["omega"])) < 1e-10
             continue
-        p = np.array(list(row["par"].values()))
-        orb = ps.find_orbit(f, jac, row["u0"], row["period"], p, segments=row["segments"])
-        assert abs(orb.T - row["period"]) < 1e-9 * row["period"]
+        u0, k = np.array(row["u0"]), row["segments"]
+        orb = ps.resample(f, jac, ps.Orbit(u0[None], row["period"], p), k)
+        if row["type"] in ("LP", "BP"):
+            end = ps.flow(f, jac, orb.x[-1], row["period"] / k, p)[0]
+            assert np.max(np.abs(end - u0)) < 1e-9 * (1 + np.max(np.abs(u0))), row["type"]
+        else:
+            orb = ps.find_orbit(f, jac, orb.x, row["period"], p, segments=k)
+            assert abs(orb.T - row["period"]) < 1e-9 * row["period"], row["type"]
         got = np.sort_complex(ps.floquet(f, jac, orb))
         want = np.sort_complex(np.array([complex(*z) for z in row["multipliers"]]))
-        assert np.max(np.abs(got - want) / np.maximum(1, np.abs(want))) < 1e-8
+        assert np.max(np.abs(got / want - 1)) < 1e-8, row["type"]

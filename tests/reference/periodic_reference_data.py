@@ -35,7 +35,16 @@ def _mu_list(mu):
 
 
 def _row(f, jac, kind, family, point, ipar, names, segments, *, test=None, how=""):
-    """Relocate, measure, and estimate the accuracy of one special point."""
+    """Relocate, measure, and estimate the accuracy of one special point (None if that fails)."""
+    try:
+        return _relocated_row(f, jac, kind, family, point, ipar, names, segments, test, how)
+    except (ps.ConvergenceError, ValueError) as err:
+        print(f"  {kind} near {names[ipar]} = {point.orbit.p[ipar]:.10g} not relocated: {err}",
+              flush=True)
+        return None
+
+
+def _relocated_row(f, jac, kind, family, point, ipar, names, segments, test, how):
     key = test if test is not None else kind
     fine = ps.refine(f, jac, point, key, ipar, segments=segments, rtol=FINE, atol=FINE)
     check = ps.refine(f, jac, point, key, ipar, segments=2 * segments, rtol=CHECK, atol=CHECK)
@@ -45,11 +54,9 @@ def _row(f, jac, kind, family, point, ipar, names, segments, *, test=None, how="
            "period": abs(fine.orbit.T - check.orbit.T),
            "multipliers": float(np.max(np.abs(mf - mc) / scale))}
     meas = ps.orbit_measures(f, fine.orbit, rtol=FINE, atol=FINE)
-    extra = {}
-    if fine.orbit.u0.size == 2:
-        log_mu = _liouville(f, jac, fine.orbit)
-        extra = {"liouville_log_multiplier": log_mu,
-                 "liouville_relative_difference": float(abs(mf[1].real / np.exp(log_mu) - 1))}
+    log_det = _liouville(f, jac, fine.orbit)
+    extra = {"liouville_log_det": log_det,
+             "liouville_difference": float(abs(np.sum(np.log(np.abs(mf))) - log_det))}
     return extra | {
         "type": kind, "family": family,
         "par": {nm: float(v) for nm, v in zip(names, fine.orbit.p)},
@@ -138,13 +145,14 @@ def ab_demo():
                               "closed-form trace = 0 on the equilibrium curve", p1_closed))
         print(f"ab HB p2={p2:g}: p1={p[0]:.12f} T={2 * np.pi / om:.10f}", flush=True)
         T_hb = 2 * np.pi / om
-        targets = [t for t in (2.0, 5.0, 10.0, 20.0, 50.0) if t > 1.05 * T_hb][:2]
+        targets = [t for t in (2.0, 5.0, 10.0, 20.0, 50.0, 100.0) if t > 1.05 * T_hb][:2]
         orb = ps.orbit_from_hopf(f, jac, u, p, 0, om, v, 0.01, segments=k, rtol=CONT, atol=CONT)
         st = ps.start_point(f, jac, orb, 0, rtol=CONT, atol=CONT)
         if (orb.u0 - u) @ st.tangent[:2] < 0:
             st.tangent = -st.tangent
-        br = ps.continue_orbits(f, jac, st, 0, ds=0.02, ds_max=0.5, steps=400, p_range=(0, 0.25),
-                                T_max=1.02 * targets[-1], events=("LP",), rtol=CONT, atol=CONT)
+        br = ps.continue_orbits(f, jac, st, 0, ds=0.02, ds_max=0.25, steps=80, p_range=(0, 0.25),
+                                T_max=1.02 * targets[-1], events=("LP",), min_cos=0.5,
+                                rtol=CONT, atol=CONT)
         for q in _located(br, "LP"):
             rows.append(_row(f, jac, "LP", family, q, 0, AB_NAMES, k,
                              how="fold of cycles: zero of dp/ds (Illinois in arclength)"))
@@ -159,25 +167,42 @@ def ab_demo():
             def test(q, target=target):
                 return q.orbit.T - target
 
-            h = np.linalg.norm(ps._pack(br.points[i[0]].orbit, 0) - ps._pack(base.orbit, 0))
+            h = ps.distance(br.points[i[0]].orbit, base.orbit, 0)
             q = ps.locate(f, jac, base, test, 0.0, h * 1.01, 0, rtol=CONT, atol=CONT)
             rows.append(_row(f, jac, "UZ", family, q, 0, AB_NAMES, k, test=test,
                              how=f"the orbit of period PAR(11) = {target:g} on the family"))
-        print(f"  {len(br.points)} points, T up to {periods.max():.4g}", flush=True)
+        last, before = br.points[-1], br.points[-2]
+        if last.orbit.p[0] > 0.25 >= before.orbit.p[0]:
+            # where c.ab.3 stops (UZSTOP PAR(1) = 0.25)
+            h = ps.distance(last.orbit, before.orbit, 0)
+            q = ps.locate(f, jac, before, _p1_at(0.25), 0.0, h * 1.01, 0, rtol=CONT, atol=CONT)
+            rows.append(_row(f, jac, "UZ", family, q, 0, AB_NAMES, k, test=_p1_at(0.25),
+                             how="the orbit at PAR(1) = 0.25 (c.ab.3's UZSTOP) on the family"))
+        print(f"  {len(br.points)} points, T up to {periods.max():.4g}, "
+              f"PAR(1) in [{min(q.orbit.p[0] for q in br.points):.6g}, "
+              f"{max(q.orbit.p[0] for q in br.points):.6g}]", flush=True)
     return {"equations": "u1' = -u1 + p1 (1 - u1) exp(u2), u2' = -u2 + p1 p2 (1 - u1) exp(u2) - p3 u2",
             "runs": "ab.auto: c.ab.1 (PAR(2) from 8), c.ab.2 (PAR(1) from 0 at each label), "
                     "c.ab.3 (IPS=2, ICP=[1, 11]) from every HB; UZSTOP PAR(1) = 0.25, PAR(11) = 1000",
             "points": rows}
 
 
+def _p1_at(value):
+    def test(q):
+        return q.orbit.p[0] - value
+    return test
+
+
 def _liouville(f, jac, orbit):
-    """log of the nontrivial multiplier in 2-D: int_0^T trace f_u dt (independent of the QR)."""
+    """int_0^T trace f_u dt = log |prod mu| (det of the monodromy): independent of the QR."""
+    n = orbit.u0.size
+
     def rhs(_t, y):
-        return np.concatenate([f(y[:2], orbit.p), [np.trace(jac(y[:2], orbit.p))]])
+        return np.concatenate([f(y[:n], orbit.p), [np.trace(jac(y[:n], orbit.p))]])
 
     sol = si.solve_ivp(rhs, (0, orbit.T), np.concatenate([orbit.u0, [0.0]]), method="DOP853",
                        rtol=FINE, atol=FINE)
-    return float(sol.y[2, -1])
+    return float(sol.y[n, -1])
 
 
 # ---------------------------------------------------------------------------
@@ -249,8 +274,8 @@ def tor_demo():
     if (orb.u0 - u) @ st.tangent[:3] < 0:
         st.tangent = -st.tangent
     fam1 = "tor: cycles from HB1 (run 2: IPS=2, ICP=[1, 11])"
-    br = ps.continue_orbits(f, jac, st, 0, ds=0.01, ds_max=0.05, steps=20, events=("LP", "BP"),
-                            rtol=CONT, atol=CONT)
+    br = ps.continue_orbits(f, jac, st, 0, ds=0.01, ds_max=0.05, steps=40, events=("LP", "BP"),
+                            min_cos=0.5, rtol=CONT, atol=CONT)
     for kind in ("LP", "BP"):
         for q in _located(br, kind):
             rows.append(_row(f, jac, kind, fam1, q, 0, TOR_NAMES, k,
@@ -261,8 +286,9 @@ def tor_demo():
     w = ps.branch_switch_tangent(f, jac, bp, 0, rtol=CONT, atol=CONT)
     st2 = ps.start_point(f, jac, bp.orbit, 0, tangent=w, rtol=CONT, atol=CONT)
     fam2 = "tor: the family switched at BP1 (run 3: ISW=-1)"
-    br2 = ps.continue_orbits(f, jac, st2, 0, ds=0.01, ds_max=0.05, steps=40,
-                             events=("TR", "PD"), p_range=(-0.95, -0.35), rtol=CONT, atol=CONT)
+    br2 = ps.continue_orbits(f, jac, st2, 0, ds=0.01, ds_max=0.05, steps=60,
+                             events=("TR", "PD"), p_range=(-0.95, -0.35), min_cos=0.5,
+                             rtol=CONT, atol=CONT)
     for kind in ("TR", "PD"):
         for q in _located(br2, kind):
             rows.append(_row(f, jac, kind, fam2, q, 0, TOR_NAMES, k,
@@ -300,7 +326,52 @@ def table(data):
     return "\n".join(lines)
 
 
+def recheck_2d_multipliers(rows, f, jac, segments=128):
+    """Multipliers of 2-D rows again with many segments, checked by Liouville.
+
+    In 2-D the nontrivial multiplier is exp(int_0^T trace f_u dt) exactly;
+    that integral, summed over the segments of the corrected orbit, is
+    independent of the periodic QR. The stored multipliers become the QR's
+    at `segments` segments and the multipliers' accuracy their relative
+    difference from exp(integral) (a contraction of 1e-18 over 8 segments
+    leaves ~1e-2 relative error in the QR's, which the absolute comparison of
+    two runs does not see).
+    """
+    for r in rows:
+        if r["type"] == "HB":
+            continue
+        p = np.array(list(r["par"].values()))
+        guess = ps.resample(f, jac, ps.Orbit(np.array(r["u0"])[None], r["period"], p), segments)
+        try:
+            orb = ps.find_orbit(f, jac, guess.x, r["period"], p, segments=segments,
+                                rtol=FINE, atol=FINE)
+        except ps.ConvergenceError:  # singular at fixed p (an LP): keep, bound by Liouville
+            r["accuracy_parts"]["multipliers"] = max(r["accuracy_parts"]["multipliers"],
+                                                     r["liouville_difference"])
+            r["accuracy"] = float(max(r["accuracy_parts"].values()))
+            continue
+        mu = _sorted(ps.floquet(f, jac, orb, rtol=FINE, atol=FINE))
+        log_mu = sum(_liouville(f, jac, ps.Orbit(x[None], orb.T / segments, p)) for x in orb.x)
+        rel = float(abs(mu[1].real / np.exp(log_mu) - 1))
+        r["multipliers"] = _mu_list(mu)
+        r["trivial_multiplier_error"] = float(abs(mu[0] - 1))
+        r["segments"] = segments
+        r["liouville_log_det"] = float(log_mu)
+        r["liouville_difference"] = float(abs(np.log(abs(mu[1])) - log_mu))
+        r["accuracy_parts"]["multipliers"] = rel
+        r["accuracy_parts"]["period"] = max(r["accuracy_parts"]["period"], abs(orb.T - r["period"]))
+        r["accuracy"] = float(max(r["accuracy_parts"].values()))
+        r["u0"] = [float(v) for v in orb.u0]
+        r["how"] += f"; multipliers: periodic QR with {segments} segments, accuracy against Liouville"
+
+
 def main(argv):
+    if argv == ["ab-recheck"]:
+        data = json.loads(OUT.read_text())
+        recheck_2d_multipliers(data["demos"]["ab"]["points"], pm.ab_f, pm.ab_jac)
+        _write_atomic(OUT, data)
+        print(table(data))
+        return
     which = set(argv) or {"ab", "lor", "tor"}
     unknown = which - {"ab", "lor", "tor"}
     if unknown:
@@ -315,6 +386,10 @@ def main(argv):
         demos["lor"] = lor_demo(dat)
     if "ab" in which:
         demos["ab"] = ab_demo()
+        demos["ab"]["points"] = [r for r in demos["ab"]["points"] if r is not None]
+        recheck_2d_multipliers(demos["ab"]["points"], pm.ab_f, pm.ab_jac)
+    for demo in demos.values():
+        demo["points"] = [r for r in demo["points"] if r is not None]
     # read just before writing, so that runs of different demos merge
     data = json.loads(OUT.read_text()) if OUT.exists() else {"demos": {}}
     data["description"] = __doc__
