@@ -164,6 +164,29 @@ def test_huge_kelvin_voigt_damping_is_never_unstable():
         assert sp.check["why"]
 
 
+# BP1 of the straight rod's pencil at NTST = 16 (the engine's eigenvalue BP there).
+B_BP1 = 31.006276680299628
+
+
+def test_straight_rod_pair_splitting_from_zero_at_bp1_is_reported():
+    # Within 1e-12 of BP1 the pair +-a through 0 (a^2 ~ 1.6 (B - B_BP1)) is resolved only to
+    # rounding: Newton from either Ritz value can end at the other while both Ritz pairs are
+    # eigenpairs within the rounding bound. They are eigenvalues, not spurious. (These B are
+    # where that crossing happens with the default BLAS; the statement holds at any B.)
+    for d in np.arange(8, 15) * 3e-14:
+        sol = stability.solution_on_branch("straight", {"B": B_BP1 + d})
+        sp = coathanger.spectrum(sol, count=4, shift=SHIFT, estimate=False)
+        assert len(sp.eigenvalues) == 4 and len(sp.rejected) == 0, (d, sp.eigenvalues, sp.rejected)
+        assert np.all(sp.backward <= sp.stats["backward_bound"])
+        # |a|^2 <= 1.6 |B - B_BP1| + rounding of a^2 (~1e-12): |a| < 2e-6, here with a margin of 5
+        near = sp.eigenvalues[np.abs(sp.eigenvalues) < 1e-5]
+        # +-a: with omega = T = gamma = 0 the pencil is even in lambda
+        assert len(near) == 2 and abs(near[0] + near[1]) <= 1e-6 * max(1, abs(near[0])), near
+        # the other pair (about +-11.1i), on the axis
+        far = sp.eigenvalues[np.abs(sp.eigenvalues) >= 1e-5]
+        assert np.all(np.abs(far.real) <= AXIS_RTOL * np.abs(far)) and np.all(np.abs(far) > 10.0)
+
+
 def _cli_spectrum(tmp_path, *settings, count=None):
     argv = ["spectrum", "--branch", "straight", "--out", str(tmp_path)]
     if count is not None:

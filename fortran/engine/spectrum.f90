@@ -598,8 +598,8 @@ contains
     type(band_lu_t) :: lu
     integer :: nop, m, mmax, i, k, st, nconv, ngood, info, jm, irestart
     complex(dp), allocatable :: v(:,:), hm(:,:), theta(:), y(:,:), z(:)
-    complex(dp), allocatable :: x(:,:), lam(:), ritz(:)
-    real(dp), allocatable :: ritzres(:), eta(:)
+    complex(dp), allocatable :: x(:,:), lam(:), ritz(:), ritz_x(:,:)
+    real(dp), allocatable :: ritzres(:), eta(:), ritz_eta(:)
     integer, allocatable :: order(:), sel(:)
     real(dp) :: rcond, thmax, eta_max
     logical :: breakdown
@@ -669,7 +669,8 @@ contains
     end do
 
     ! Ritz vectors, then Newton on P(lam) v = 0 where still needed.
-    allocate (lam(ngood), eta(ngood), x(pen%n, ngood), keep(ngood), ritz(ngood))
+    allocate (lam(ngood), eta(ngood), x(pen%n, ngood), keep(ngood), ritz(ngood), &
+         ritz_eta(ngood), ritz_x(pen%n, ngood))
     eta_max = backward_bound(pen)
     do i = 1, ngood
        k = sel(i)
@@ -679,15 +680,18 @@ contains
        if (norm2c(x(:, i)) <= 1.0e-8_dp * norm2c(z)) x(:, i) = z(pen%n + 1:2 * pen%n)
        x(:, i) = x(:, i) / norm2c(x(:, i))
        eta(i) = backward_error(pen, lam(i), x(:, i))
-       ritz(i) = lam(i)
+       ritz(i) = lam(i); ritz_eta(i) = eta(i); ritz_x(:, i) = x(:, i)
        if (eta(i) > eta_max .or. (refine .and. eta(i) > backward_ok)) &
             call newton_refine(pen, lam(i), x(:, i), eta(i), res%nfactor)
     end do
-    ! Newton that ends nearer another Ritz value found that one, not this one.
+    ! Newton that ends nearer another Ritz value found that one, not this one:
+    ! the Ritz pair stands as computed, judged by its own backward error
+    ! (two close eigenvalues, e.g. a pair +-a splitting from a double 0,
+    ! are ill-conditioned: Newton from either may cross to the other while
+    ! both Ritz pairs are eigenpairs within rounding).
     do i = 1, ngood
        if (minloc(abs(ritz - lam(i)), 1) /= i) then
-          lam(i) = ritz(i)
-          eta(i) = huge(1.0_dp)
+          lam(i) = ritz(i); eta(i) = ritz_eta(i); x(:, i) = ritz_x(:, i)
        end if
     end do
     ! Spurious Ritz values: no eigenpair of P within the rounding of its residual.
