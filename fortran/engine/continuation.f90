@@ -1100,8 +1100,9 @@ contains
     real(dp) :: pa(2), pb(2), pc(2), w0
     logical :: pa_own, pb_own, pc_own
     integer :: it, side, nit
-    logical :: ok, spec_defined(nspectral), det_model, modelled, progress
+    logical :: ok, spec_defined(nspectral), det_model, modelled, progress, short
     allocate(all(ws%nevents))
+    short = .false.
     why = ''
     ok = .true.
     last_spec = 0.0_dp
@@ -1154,6 +1155,8 @@ contains
              info = 2
              exit
           end if
+          ! fewer than at x: values rejected as spurious (spectrum.f90)
+          if (xs%nfound < x%nfound) short = .true.
           call spectral_values(ws, xs, .false., spec_value, spec_defined)
           if (.not. spec_defined(ws%events(ev)%test - 4)) then
              why = 'no eigenvalue for the test at a trial point (an eigenvalue left the NEIG computed)'
@@ -1212,6 +1215,13 @@ contains
           write (why, '(a,es10.3,a)') 'the test function jumps (|value| = ', last_spec, &
                ' where the sign changes: the eigenvalue it reads changed)'
           info = 3
+          ! A jump where trials lost eigenvalues may be the event itself
+          ! read on another eigenvalue: report it, do not drop it.
+          if (short) then
+             why = 'the spectrum at a trial point had fewer eigenvalues than at the step''s start '// &
+                  '(some rejected as spurious) and the test jumped'
+             info = 2
+          end if
        end if
     end if
   end subroutine locate
