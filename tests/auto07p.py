@@ -22,6 +22,7 @@ from __future__ import annotations
 import functools
 import json
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -139,3 +140,21 @@ def run_python(code: str, *args, timeout: float = 300.0):
                              text=True, stdin=subprocess.DEVNULL, timeout=timeout)
         _check(res, "AUTO-07p's Python layer", out)
         return json.loads(out.read_text())
+
+
+_MULTIPLIER = re.compile(r"\s*(-?\d+)\s+(\d+)\s+Multiplier\s+(\d+)\s+(\S+)\s+(\S+)")
+
+
+def d_file_multipliers(d_file, branch: int, pt: int):
+    """AUTO-07p's printed Floquet multipliers of point ``pt`` of branch
+    ``branch`` (the d-file's last block for it; 6 significant digits), as a
+    complex array in AUTO's order (the trivial one first)."""
+    import numpy as np
+    found = []
+    for ln in Path(d_file).read_text().splitlines():
+        m = _MULTIPLIER.match(ln)
+        if m and abs(int(m.group(1))) == abs(branch) and int(m.group(2)) == pt:
+            if int(m.group(3)) == 1:
+                found = []
+            found.append(complex(float(m.group(4)), float(m.group(5))))
+    return np.array(found)

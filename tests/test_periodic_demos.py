@@ -294,15 +294,8 @@ def _auto_demo(auto07p, root, name, cfiles, script):
 
 def _auto_multipliers(d_file, branch, pt):
     """AUTO's printed multipliers of point pt of a branch (the d-file's last block for it)."""
-    import re
-    found = []
-    for ln in Path(d_file).read_text().splitlines():
-        m = re.match(r"\s*(-?\d+)\s+(\d+)\s+Multiplier\s+(\d+)\s+(\S+)\s+(\S+)", ln)
-        if m and abs(int(m.group(1))) == branch and int(m.group(2)) == pt:
-            if int(m.group(3)) == 1:
-                found = []
-            found.append(complex(float(m.group(4)), float(m.group(5))))
-    return np.array(found)
+    from auto07p import d_file_multipliers
+    return d_file_multipliers(d_file, branch, pt)
 
 
 def _special(diagram):
