@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import time
 from pathlib import Path
 
@@ -26,8 +27,12 @@ def busy_fraction(interval=0.5):
 
 
 def write_json(path, out):
-    """Every number of a benchmark, machine-readable (numpy scalars as numbers)."""
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w") as f:
+    """Every number of a benchmark, machine-readable (numpy scalars as numbers), written
+    atomically (a temporary file beside it, then renamed)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w") as f:
         json.dump(out, f, indent=1, default=lambda x: x.item() if hasattr(x, "item") else str(x))
+    os.replace(tmp, path)
     print(f"wrote {path}")
