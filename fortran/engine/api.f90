@@ -117,11 +117,13 @@ contains
        prob%algebraic = .true.
        prob%nbc = ndim
     else if (st%ips == 2) then
-       ! Periodic orbits of u' = f (periodic.f90): NBC = NDIM, NINT = 1.
-       if (nbc /= 0 .or. nint /= 0) then
+       ! Periodic orbits of u' = f (periodic.f90): NBC = NDIM, NINT = 1. With
+       ! conditions of its own (NBC < NDIM), the orbit is the first NDIM - NBC
+       ! components and the problem's conditions follow the orbit's.
+       if (nbc < 0 .or. nint < 0 .or. nbc >= ndim .or. (nbc == 0 .and. nint /= 0)) then
           run%status = status_input
           run%message = 'periodic orbits (IPS=2) are of a problem u'' = f(u, p) without boundary or '// &
-               'integral conditions (NBC = NINT = 0)'
+               'integral conditions (NBC = NINT = 0), or of an extended one with NBC < NDIM'
           return
        end if
        if (npar < period_index) then
@@ -130,8 +132,11 @@ contains
           return
        end if
        prob%periodic = .true.
+       prob%nphase = ndim - nbc
+       prob%nbc_model = nbc
+       prob%nint_model = nint
        prob%nbc = ndim
-       prob%nint = 1
+       prob%nint = 1 + nint
     else if (st%ips /= 4) then
        run%status = status_input
        write (run%message, '(a,i0,a)') 'IPS = ', st%ips, ' is not a problem type of the engine (1, 2 or 4)'

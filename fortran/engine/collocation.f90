@@ -147,7 +147,7 @@ contains
     real(dp), intent(out) :: r_coll(:,:), r_bc(:), r_dense(:)
     type(phase_t), intent(in), optional :: phase
     real(dp), intent(in), optional :: data(:,:,:), data_ends(:,:)
-    integer :: ndim, npar, j, i, m, c, ijac, nfpar, kind, jj, nint
+    integer :: ndim, npar, j, i, m, c, ijac, nfpar, kind, jj, nint, n
     real(dp) :: fb(prob%nbc), db0(prob%nbc, prob%ndim), db1(prob%nbc, prob%ndim), dbp(prob%nbc, prob%npar)
     real(dp) :: fi(max(1, prob%nint)), didu(max(1, prob%nint), prob%ndim), didp(max(1, prob%nint), prob%npar)
     ndim = prob%ndim; npar = prob%npar; nint = prob%nint
@@ -185,9 +185,15 @@ contains
     didu = 0.0_dp; didp = 0.0_dp
     do i = 1, col%nnodes
        if (prob%periodic) then
-          ! int (u - u_old) . u_old' dt
-          fi(1) = sum((u(:, i) - phase%uold(:, i)) * phase%upold(:, i))
-          didu(1, :) = phase%upold(:, i)
+          ! int (u - u_old) . u_old' dt over the orbit's components
+          n = prob%nphase
+          fi(1) = sum((u(1:n, i) - phase%uold(1:n, i)) * phase%upold(1:n, i))
+          didu(1, 1:n) = phase%upold(1:n, i)
+          if (nint > 1) then
+             m = prob%npar_model
+             call prob%icnd(ndim, u(:, i), m, par(1:m), nint - 1, ijac, fi(2:nint), didu(2:nint, :), &
+                  didp(2:nint, 1:m))
+          end if
        else
           call prob%icnd(ndim, u(:, i), npar, par, nint, ijac, fi, didu, didp)
        end if

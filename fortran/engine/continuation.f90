@@ -889,8 +889,9 @@ contains
        return
     end if
     if (ws%periodic) then
-       ! ISP = 0: no multipliers, no stability (AUTO's)
-       if (st%isp /= 0) call orbit_multipliers(ws, prob, st, x)
+       ! ISP = 0: no multipliers, no stability (AUTO's); an extended
+       ! system's (nphase < ndim) are no orbit's
+       if (st%isp /= 0 .and. prob%nphase == prob%ndim) call orbit_multipliers(ws, prob, st, x)
        return
     end if
     if (ws%neig <= 0) return

@@ -51,6 +51,11 @@ module problem_interface
      ! (npar, the engine's, includes the period slot).
      logical :: periodic = .false.
      integer :: npar_model = 0
+     ! A periodic problem with conditions of its own (the extended systems of
+     ! folds, period doublings and tori of cycles): the orbit is the first
+     ! nphase components (periodic, phase condition); the problem's own
+     ! nbc_model boundary and nint_model integral conditions follow.
+     integer :: nphase = 0, nbc_model = 0, nint_model = 0
      procedure(func_routine), pointer, nopass :: func => null()
      procedure(bcnd_routine), pointer, nopass :: bcnd => null()
      procedure(icnd_routine), pointer, nopass :: icnd => null()
@@ -143,19 +148,26 @@ contains
     integer, intent(in) :: ijac
     real(dp), intent(inout) :: fb(:), dbdu0(:,:), dbdu1(:,:), dbdp(:,:)
     real(dp), intent(in), optional :: d0(:), d1(:)
-    integer :: i
+    integer :: i, n, k, m
     if (prob%ndata > 0) then
        call prob%dbcnd(prob%ndim, u0, u1, prob%ndata, d0, d1, prob%npar, par, prob%nbc, ijac, &
             fb, dbdu0, dbdu1, dbdp)
     else if (prob%periodic) then
-       fb = u0 - u1
+       n = prob%nphase
+       fb(1:n) = u0(1:n) - u1(1:n)
        dbdu0 = 0.0_dp
        dbdu1 = 0.0_dp
        dbdp = 0.0_dp
-       do i = 1, prob%ndim
+       do i = 1, n
           dbdu0(i, i) = 1.0_dp
           dbdu1(i, i) = -1.0_dp
        end do
+       if (prob%nbc_model > 0) then
+          k = prob%nbc_model
+          m = prob%npar_model
+          call prob%bcnd(prob%ndim, u0, u1, m, par(1:m), k, ijac, fb(n + 1:n + k), &
+               dbdu0(n + 1:n + k, :), dbdu1(n + 1:n + k, :), dbdp(n + 1:n + k, 1:m))
+       end if
     else if (prob%algebraic) then
        call prob%func(prob%ndim, u0, prob%npar, par, ijac, fb, dbdu0, dbdp)
        dbdu1 = 0.0_dp

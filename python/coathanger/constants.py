@@ -133,7 +133,7 @@ POSITIVE_REALS = ("DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS")
 #: ISW values the engine supports: 1 (continue) and -1 (switch at a BP).
 SUPPORTED_ISW = (1, -1)
 #: Problem types whose folds ISW = 2 continues (equilibria, BVPs: coathanger.equilibria, .folds).
-FOLD_IPS = (1, 4)
+FOLD_IPS = (1, 2, 4)
 #: The engine's integers are 32-bit.
 _INT32_MAX = 2**31 - 1
 
@@ -943,7 +943,8 @@ def free_parameter_count(ips: int, ndim: int, nbc: int, nint: int, isw: int = 1)
         return 2 if isw == 2 else 1
     if ips == 2:
         # the periodic BVP: NBC = NDIM periodicity conditions, NINT = 1 phase condition
-        return 2
+        # (and an extended one's own NINT integral conditions, cycle_loci)
+        return 2 + nint
     return nbc + nint - ndim + 1
 
 
@@ -1008,11 +1009,11 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
     c["NPAR"] = max(npar, c["NPAR"]) if c.is_set("NPAR") else npar
     if c["IPS"] == 2:
         # periodic orbits: PAR(11) is the period (AUTO's slot), also named PERIOD
-        if npar >= AUTO_PERIOD_SLOT:
+        if npar >= AUTO_PERIOD_SLOT and pnames.get(AUTO_PERIOD_SLOT) != "PERIOD":
             raise err(f"IPS = 2 keeps the period in PAR({AUTO_PERIOD_SLOT}), but the problem has "
                       f"{npar} parameters (expected at most {AUTO_PERIOD_SLOT - 1})", "IPS", 2,
                       f"NPAR <= {AUTO_PERIOD_SLOT - 1}")
-        npar = AUTO_PERIOD_SLOT
+        npar = max(npar, AUTO_PERIOD_SLOT)
         c["NPAR"] = max(c["NPAR"], npar)
         pnames = {AUTO_PERIOD_SLOT: "PERIOD", **pnames}
     _check_ranges(c, err)

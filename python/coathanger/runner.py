@@ -37,6 +37,8 @@ def supported_ips(prob) -> tuple:
     """The problem types a problem can be run as: IPS=1 (equilibria of
     u' = f(u, p)) and IPS=2 (its periodic orbits) for one without boundary
     or integral conditions, else IPS=4 (a BVP)."""
+    if getattr(getattr(prob, "model", None), "cycle_locus", None):
+        return (2,)     # a locus of cycles: periodic with conditions of its own (cycle_loci)
     return (1, 2) if prob.nbc == 0 and prob.nint == 0 else (4,)
 
 
@@ -215,6 +217,10 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
             s = source if s is None else s
     elif source is not None:
         prob_source = source if prob_source is None else prob_source
+    if getattr(start_sol, "cycle_locus", None) is not None and prob_source is None:
+        # a point of a locus of cycles restarts on its base problem (coathanger.cycle_loci)
+        from .cycle_loci import restart_cycle_locus
+        return restart_cycle_locus(start_sol, c, strict=strict, **overrides)
     if prob_source is None and start_sol is not None:
         prob_source = start_sol.problem
     if prob_source is None and isinstance(s, (BifurcationDiagram, Branch)):
@@ -264,6 +270,10 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         raise ConstantsError(f"{consts.source}: dat = {dat!r}: a data file starts a periodic orbit "
                              f"(IPS = 2) or a BVP (IPS = 4), not IPS = {consts['IPS']}", key="dat",
                              value=dat)
+    if periodic and consts["ISW"] == 2:
+        # an LP, PD or TR of cycles continued in two parameters (coathanger.cycle_loci)
+        from .cycle_loci import continue_cycle_locus
+        return continue_cycle_locus(prob, start_sol, consts, strict=strict)
     if algebraic and consts["ISW"] == 2:
         # the fold or Hopf point continued in two parameters: its own extended system
         from .equilibria import continue_special
