@@ -172,7 +172,7 @@ def test_tor_three_parameters_with_the_angle_fixed(tor_start, auto_tor_loci):
     start's angle, the period growing toward the homoclinic end (AUTO ends
     in MX at period 2017 before its UZSTOP 3000; ours reaches NMX = 100 at
     period ~1560). Pinned at AUTO's periods (UZR on PAR(11)), PAR(1..3) agree
-    with AUTO's to 2e-10 relative (1.1e-10 at most, mostly 1e-12, when
+    with AUTO's to 2e-10 relative (1.5e-10 at most, mostly 1e-11, when
     written) up to period 640."""
     a6 = auto_tor_loci[2].branches[0]
     ks = [5, 10, 15, 20, 30, 40]

@@ -468,8 +468,9 @@ def test_ab_files_read_by_autos_parsers(ab_hb, tmp_path, auto07p_python):
                                rtol=1e-9)
 
 
-def test_ips2_isw2_is_refused(nf_hb):
-    with pytest.raises(ConstantsError, match="ISW = 2 is not supported"):
+def test_ips2_isw2_at_an_hb_is_refused(nf_hb):
+    """ISW = 2 with IPS = 2 continues an LP, PD or TR of cycles (test_cycle_loci), not an HB."""
+    with pytest.raises(ch.RunError, match=rf"label {nf_hb.label}, HB of IPS = 1"):
         ch.run(nf_hb, IPS=2, ICP=["mu", 11], ISW=2)
 
 

@@ -366,6 +366,10 @@ def continue_cycle_locus(problem, start_sol, consts, *, strict=False):
                            f"{icp_user} names fewer")
     else:
         kind = None if start_sol is None else start_sol.ty_name
+        if start_sol is not None and start_sol.ndim != problem.ndim:
+            raise RunError(f"ISW = 2 at label {start_sol.label} ({kind}): it has NDIM = {start_sol.ndim}, "
+                           f"problem {problem.name!r} NDIM = {problem.ndim}: a point of a locus of cycles "
+                           "read from a file? Loci restart from the solutions of their run (in memory)")
         if start_sol is None or start_sol.ips != 2 or kind not in CYCLE_KINDS:
             what = "a fresh start" if start_sol is None else \
                 f"label {start_sol.label}, {kind or 'a regular point'}" + \
