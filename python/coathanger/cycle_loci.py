@@ -136,7 +136,7 @@ def extended_problem(model: Model, kind: str):
     """
     from .folds import compiled_extension
     prob = compiled_extension(model, _build, (kind,), "cycle", (cycle_locus_model, _build))
-    prob.model.cycle_locus = (kind, model.ndim)
+    prob.cycle_locus = (kind, model.ndim)
     return prob
 
 

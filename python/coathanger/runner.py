@@ -37,7 +37,7 @@ def supported_ips(prob) -> tuple:
     """The problem types a problem can be run as: IPS=1 (equilibria of
     u' = f(u, p)) and IPS=2 (its periodic orbits) for one without boundary
     or integral conditions, else IPS=4 (a BVP)."""
-    if getattr(getattr(prob, "model", None), "cycle_locus", None):
+    if getattr(prob, "cycle_locus", None):
         return (2,)     # a locus of cycles: periodic with conditions of its own (cycle_loci)
     return (1, 2) if prob.nbc == 0 and prob.nint == 0 else (4,)
 
