@@ -90,7 +90,7 @@ def main(module, argv=None):
     p.add_argument("--out", default="out")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE")
     a = p.parse_args(argv)
-    from coathanger.cli import terminate_as_interrupt
+    from coathanger.termination import terminate_as_interrupt
     with terminate_as_interrupt():
         s = run_scene(module, a.out, parse_settings(a.set, getattr(module, "SETTINGS", None)))
     print(f"{module.NAME}: wrote {s['figure']} and {s['json']} ({s['seconds']:.2f} s)")
