@@ -2,7 +2,9 @@
 
 ``BUILTIN`` maps a problem name to its model factory; the Fortran module of
 each (``problem_NAME``) is generated at build time (tools/generate_problems.py)
-and compiled into the extension.  ``LINEARISATIONS`` maps a problem name to
+and compiled into the extension.  Each module declares its own problems in
+``MODELS`` (and ``LINEARISATIONS``, ``HOPF_SYSTEMS`` likewise): the tables
+here are built from the modules.  ``LINEARISATIONS`` maps a problem name to
 a factory ``f(model) -> Linearisation``; its module ``linear_NAME`` is
 generated into the same file and gives the problem a spectrum
 (:func:`coathanger.spectrum`).
@@ -15,40 +17,29 @@ start-up.
 """
 
 from . import ab, bvp, exp, gyrostring, lin, lor, rod, rod_eigen, tor
+from .instances import shared
 
-BUILTIN = {
-    "exp": exp.model,
-    "bvp": bvp.model,
-    "lin": lin.model,
-    "rod": rod.model,
-    "rod_int": rod.model_int,
-    "gyrostring": gyrostring.model,
-    "rod_eig30": rod_eigen.model30,
-    "rod_eig30q": rod_eigen.model30q,
-    "rod_eig42": rod_eigen.model42,
-    "ab": ab.model,
-    "lor": lor.model,
-    "tor": tor.model,
-}
+#: the modules that declare built-in problems, in the order of the listings
+MODULES = (exp, bvp, lin, rod, gyrostring, rod_eigen, ab, lor, tor)
 
 
-def _rod_linearisation(model):
-    # imported on use: coathanger.rod.linearisation imports this package
-    from ..rod.linearisation import linearisation
-    return linearisation(model)
+def _declared(attribute):
+    """{name: entry} of every module's table ``attribute`` (MODELS, ...); a
+    name declared twice is an error here, not a silent override."""
+    out = {}
+    for module in MODULES:
+        for name, entry in getattr(module, attribute, {}).items():
+            if name in out:
+                raise ValueError(f"{module.__name__}.{attribute}: {name!r} is declared twice")
+            out[name] = entry
+    return out
 
 
-LINEARISATIONS = {
-    "rod": _rod_linearisation,
-    "rod_int": _rod_linearisation,
-    "gyrostring": gyrostring.linearisation,
-}
-
+BUILTIN = _declared("MODELS")
+LINEARISATIONS = _declared("LINEARISATIONS")
 #: the complex eigen-system (coathanger.symbolic.eigensystem.complex_system) of a
 #: problem's linearisation, in which ISW = 2 at an HB continues the Hopf point
-HOPF_SYSTEMS = {"rod": "rod_eig42"}
-
-_CACHE = {}
+HOPF_SYSTEMS = _declared("HOPF_SYSTEMS")
 
 
 def names():
@@ -82,9 +73,7 @@ def get_model(name):
         factory = BUILTIN[name]
     except KeyError:
         raise ValueError(f"unknown built-in problem {name!r}; known: {', '.join(BUILTIN)}") from None
-    if name not in _CACHE:
-        _CACHE[name] = factory()
-    return _CACHE[name]
+    return shared(factory)
 
 
 def get_linearisation(name):
@@ -108,10 +97,7 @@ def get_linearisation(name):
     model = get_model(name)
     if name not in LINEARISATIONS:
         return None
-    key = ("linearisation", name)
-    if key not in _CACHE:
-        _CACHE[key] = LINEARISATIONS[name](model)
-    return _CACHE[key]
+    return shared(LINEARISATIONS[name], model)
 
 
 __all__ = ["BUILTIN", "LINEARISATIONS", "HOPF_SYSTEMS", "get_model", "get_linearisation", "names"]

@@ -32,3 +32,7 @@ def model():
         defaults={"Da": 0.0, "B": 8.0, "beta": 3.0},
         doc="reaction A -> B in a CSTR (AUTO-07p demo ab), equilibria",
     )
+
+
+#: the built-in problems this module defines (coathanger.problems.BUILTIN)
+MODELS = {"ab": model}

@@ -31,3 +31,7 @@ def model():
         defaults={"lambda": 0.0, "mean": 0.0},
         doc="nonlinear ODE eigenvalue problem (AUTO-07p demo bvp)",
     )
+
+
+#: the built-in problems this module defines (coathanger.problems.BUILTIN)
+MODELS = {"bvp": model}

@@ -34,3 +34,7 @@ def model():
         doc="Bratu's equation (AUTO-07p demo exp)",
         measures={"max_u": lambda sol: float(abs(sol.u[:, 0]).max())},
     )
+
+
+#: the built-in problems this module defines (coathanger.problems.BUILTIN)
+MODELS = {"exp": model}

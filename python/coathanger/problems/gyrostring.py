@@ -91,3 +91,9 @@ def exact_eigenvalues(Omega, mu, nmax):
             disc = np.sqrt(complex(-(Omega ** 2) - (k2 - mu)))
             out += [-1j * sgn * Omega + disc, -1j * sgn * Omega - disc]
     return np.array(out)
+
+
+#: the built-in problems this module defines (coathanger.problems.BUILTIN) and their
+#: linearisations (coathanger.problems.LINEARISATIONS)
+MODELS = {"gyrostring": model}
+LINEARISATIONS = {"gyrostring": linearisation}

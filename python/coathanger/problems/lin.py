@@ -72,3 +72,7 @@ def model():
         doc="linear BVP with exact solution u1 = PAR(1) exp(s) sin(pi s)",
         measures={"u1_mid": lambda sol: float(np.interp(0.5, sol.t, sol.u[:, 0]))},
     )
+
+
+#: the built-in problems this module defines (coathanger.problems.BUILTIN)
+MODELS = {"lin": model}

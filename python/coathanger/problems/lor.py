@@ -87,3 +87,7 @@ def write_starting_orbit(path, npoints: int = 117) -> None:
         for ti, ui in zip(t, u):
             fh.write(" ".join(f"{v: .16e}" for v in (ti, *ui)) + "\n")
     os.replace(tmp, path)
+
+
+#: the built-in problems this module defines (coathanger.problems.BUILTIN)
+MODELS = {"lor": model}

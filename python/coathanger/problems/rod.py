@@ -305,3 +305,7 @@ def model_int():
         start=straight_rod, defaults=DEFAULTS, measures=MEASURES,
         doc="quasi-stationary whirling rod, centring by the integral condition int y ds = 0",
     )
+
+
+#: the built-in problems this module defines (coathanger.problems.BUILTIN)
+MODELS = {"rod": model, "rod_int": model_int}

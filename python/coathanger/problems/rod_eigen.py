@@ -88,3 +88,27 @@ def model42():
     from ..symbolic.eigensystem import complex_system
     lin = linearisation()
     return complex_system(lin, weight=lambda u, p: weight(u, p, lin.vnames), name="rod_eig42")
+
+
+def linearisation_of(model):
+    """The linearisation of the rod's Model ``model`` (``rod`` or ``rod_int``).
+
+    Parameters
+    ----------
+    model : coathanger.symbolic.model.Model
+
+    Returns
+    -------
+    coathanger.symbolic.linear.Linearisation
+    """
+    from ..rod.linearisation import linearisation as lin
+    return lin(model)
+
+
+#: the rod's eigen-systems as built-in problems (coathanger.problems.BUILTIN), the
+#: rod's linearisations (coathanger.problems.LINEARISATIONS), and the complex
+#: eigen-system in which ISW = 2 at an HB continues the rod's Hopf points
+#: (coathanger.problems.HOPF_SYSTEMS)
+MODELS = {"rod_eig30": model30, "rod_eig30q": model30q, "rod_eig42": model42}
+LINEARISATIONS = {"rod": linearisation_of, "rod_int": linearisation_of}
+HOPF_SYSTEMS = {"rod": "rod_eig42"}

@@ -26,3 +26,7 @@ def model():
         defaults={"nu": -0.9, "beta": 0.5, "gamma": -0.6, "r": 0.6, "A3": 0.328578, "B3": 0.933578},
         doc="torus bifurcation in an electronic oscillator (AUTO-07p demo tor)",
     )
+
+
+#: the built-in problems this module defines (coathanger.problems.BUILTIN)
+MODELS = {"tor": model}

@@ -50,7 +50,8 @@ from types import SimpleNamespace
 
 import sympy
 
-from ..problems import get_model, rod
+from ..problems import rod
+from ..problems.instances import shared
 from ..symbolic import Linearisation, Model
 
 __all__ = ["VNAMES", "linearisation", "state_perturbation",
@@ -275,7 +276,8 @@ def linearisation(problem="rod"):
     2 linearised sliding F(1).e2 = 0, 3 linearised centring in M1^t).  ``rod_int``: 11 boundary conditions and the
     integral condition int_0^1 y^t ds = 0.
     """
-    model = get_model(problem) if isinstance(problem, str) else problem
+    # a name: the shared instance (coathanger.problems.get_model's), so that caches agree
+    model = shared(rod.MODELS[problem]) if problem in ("rod", "rod_int") else problem
     if not isinstance(model, Model) or model.name not in ("rod", "rod_int"):
         raise ValueError(f"linearisation: expected the problem 'rod' or 'rod_int', got {problem!r}")
     if model.name in _CACHE and _CACHE[model.name][0] is model:
