@@ -50,10 +50,12 @@ from __future__ import annotations
 import numpy as np
 import sympy
 
+from .codim2 import ExtendedRun
+from .errors import RunError
 from .symbolic import Model, symbols_for
 
 __all__ = ["adjoint_names", "multiplier_names", "SLACK", "bp_bvp_model", "adjoint_at",
-           "continue_bp_bvp", "SLACK_TOLERANCE", "NULL_TOLERANCE"]
+           "bp_locus", "SLACK_TOLERANCE", "NULL_TOLERANCE"]
 
 #: name of the slack parameter b (zero on a BP locus)
 SLACK = "bp_slack"
@@ -291,9 +293,8 @@ def check_bp_restart(start_sol, what):
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
     """
-    from .runner import RunError
     if start_sol is None or start_sol.ty_name != "BP":
         raise RunError(f"ISW = 2 {what} continues a branch point: restart from a BP (IRS = its "
                        f"label), not {'a fresh start' if start_sol is None else start_sol.ty_name or 'a regular point'}")
@@ -322,7 +323,7 @@ def bp_parameters(nfpar, bp_icp, icp):
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
         ICP and the BP run's parameters do not give nfpar + 1 parameters.
     """
     from .folds import fold_parameters
@@ -356,13 +357,12 @@ def bp_start(problem, start_sol, extended, free, bp_icp):
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
         No adjoint null vector (relative singular value above NULL_TOLERANCE):
         not a branch point of this kind.
     """
     from .folds import oriented
     from .results import Solution
-    from .runner import RunError
     w, psi_b, psi_q, ratio = adjoint_at(problem, start_sol, bp_icp)
     if not ratio < NULL_TOLERANCE:
         raise RunError(f"ISW = 2 at BP {start_sol.label}: no adjoint null vector (psi^T G_u = 0 and "
@@ -414,37 +414,33 @@ def extended_problem(model: Model, free):
                               (bp_bvp_model, adjoint_names, multiplier_names, _slots))
 
 
-def continue_bp_bvp(problem, start_sol, consts, *, strict=False):
-    """``run(bp, ISW=2, ICP=[a, b])`` for a BVP: the branch point continued.
+def bp_locus(request):
+    """The run of ``run(bp, ISW=2, ICP=[a, b])`` for a BVP: the branch point continued.
 
-    Through :func:`bp_bvp_model`. PAR overrides in ``consts`` move the point:
-    its adjoint is computed where it is run.
+    Through :func:`bp_bvp_model`. PAR overrides in the constants move the
+    point: its adjoint is computed where it is run.
 
     Parameters
     ----------
-    problem : coathanger.compile.CompiledProblem
-        The base problem, with its symbolic model.
-    start_sol : coathanger.results.Solution
-        The BP.
-    consts : dict
-        The run's constants (ICP: the locus run's).
-    strict : bool, optional
-        As for :func:`coathanger.runner.run`.
+    request : coathanger.codim2.Request
+        The base problem (with its symbolic model), the BP and the run's
+        constants (ICP: the locus run's).
 
     Returns
     -------
-    coathanger.results.BifurcationDiagram
-        The branch's solutions hold (u, w), the multipliers, b and the e_j.
+    coathanger.codim2.ExtendedRun
+        Its solutions hold (u, w), the multipliers, b and the e_j; its check
+        raises :class:`~coathanger.errors.RunError` (with the diagram) where
+        |b| reached SLACK_TOLERANCE (the points are no longer branch points).
 
     Raises
     ------
-    coathanger.runner.RunError
-        Not a BP, too few parameters, no symbolic model, no adjoint null
-        vector, or |b| reached SLACK_TOLERANCE (the points are no longer
-        branch points).
+    coathanger.errors.RunError
+        Not a BP, too few parameters, no symbolic model, or no adjoint null
+        vector.
     """
     from .constants import free_parameter_count
-    from .runner import RunError, run
+    problem, start_sol, consts = request.problem, request.point, request.constants
     check_bp_restart(start_sol, "for a BVP")
     nfpar = free_parameter_count(4, problem.ndim, problem.nbc, problem.nint)
     free, bp_icp = bp_parameters(nfpar, start_sol.icp, consts["ICP"])
@@ -469,13 +465,13 @@ def continue_bp_bvp(problem, start_sol, consts, *, strict=False):
     uzstop = {int(k): list(v) for k, v in dict(c["UZSTOP"]).items()}
     uzstop[slack_slot] = uzstop.get(slack_slot, []) + [-SLACK_TOLERANCE, SLACK_TOLERANCE]
     c["UZSTOP"] = uzstop
-    d = run(start, c=c, strict=strict)
-    branch = d[0]
-    slack = branch.par[:, slack_slot - 1]
-    if len(slack) and np.max(np.abs(slack)) >= SLACK_TOLERANCE * (1 - 1e-9):
-        at = int(np.argmax(np.abs(slack) >= SLACK_TOLERANCE * (1 - 1e-9)))
-        raise RunError(f"ISW = 2 at BP {start_sol.label}: the slack b of the BP system reached "
-                       f"{slack[at]:.3g} at point {at + 1}: the continued points are not branch points "
-                       "(ISW = 2 at a BP needs a problem whose structure, e.g. a symmetry, keeps "
-                       "them in two parameters; a generic BP needs three)", d)
-    return d
+
+    def check(d):
+        slack = d[0].par[:, slack_slot - 1]
+        if len(slack) and np.max(np.abs(slack)) >= SLACK_TOLERANCE * (1 - 1e-9):
+            at = int(np.argmax(np.abs(slack) >= SLACK_TOLERANCE * (1 - 1e-9)))
+            raise RunError(f"ISW = 2 at BP {start_sol.label}: the slack b of the BP system reached "
+                           f"{slack[at]:.3g} at point {at + 1}: the continued points are not branch points "
+                           "(ISW = 2 at a BP needs a problem whose structure, e.g. a symmetry, keeps "
+                           "them in two parameters; a generic BP needs three)", d)
+    return ExtendedRun(extended, start, c, check)

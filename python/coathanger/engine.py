@@ -54,6 +54,9 @@ _INT32 = np.iinfo(np.int32)
 #: AUTO's PAR(11), the period of a periodic orbit (IPS=2), and its name.
 PERIOD_SLOT, PERIOD_NAME = 11, "PERIOD"
 
+#: The mesh of an equilibrium (IPS=1): one interval, the lowest degree.
+ALGEBRAIC_NTST, ALGEBRAIC_NCOL = 1, 2
+
 
 def run_npar(problem, ips: int) -> int:
     """The parameters of a run: the problem's, and for periodic orbits

@@ -24,6 +24,9 @@ from __future__ import annotations
 import numpy as np
 import sympy
 
+from .codim2 import ExtendedRun
+from .engine import ALGEBRAIC_NCOL, ALGEBRAIC_NTST
+from .errors import RunError
 from .symbolic import Model
 
 
@@ -117,14 +120,30 @@ def null_vector(problem, u, par) -> np.ndarray:
     return v if v[np.argmax(abs(v))] > 0 else -v
 
 
-def continue_special(problem, start_sol, consts, *, strict=False):
-    """``run(sol, ISW=2, ICP=[a, b])`` for equilibria: the fold (sol an LP) or the
+def special_point_locus(request):
+    """The run of ``run(sol, ISW=2, ICP=[a, b])`` for equilibria: the fold (sol an LP) or the
     Hopf point (sol an HB) continued in PAR(a), PAR(b) through :func:`fold_model`
-    or :func:`hopf_model`. The branch's solutions hold the extended state on the
-    embedding's mesh; a Hopf locus' par holds c after the model's slots."""
+    or :func:`hopf_model`. The run's solutions hold the extended state on the
+    embedding's mesh; a Hopf locus' par holds c after the model's slots.
+
+    Parameters
+    ----------
+    request : coathanger.codim2.Request
+        The base problem, the LP or HB and the run's constants.
+
+    Returns
+    -------
+    coathanger.codim2.ExtendedRun
+
+    Raises
+    ------
+    coathanger.errors.RunError
+        Not an LP or HB, ICP with fewer than two parameters, or no complex
+        pair of F_u at an HB.
+    """
     from .compile import compile_problem
     from .results import Solution
-    from .runner import ALGEBRAIC_NCOL, ALGEBRAIC_NTST, RunError, run
+    problem, start_sol, consts = request.problem, request.point, request.constants
 
     kind = None if start_sol is None else start_sol.ty_name
     if kind not in ("LP", "HB"):
@@ -161,4 +180,4 @@ def continue_special(problem, start_sol, consts, *, strict=False):
         c["NPAR"] = max(int(c["NPAR"]), extended.npar)
     c["ISW"] = 1
     c["NTST"], c["NCOL"], c["IAD"] = ALGEBRAIC_NTST, ALGEBRAIC_NCOL, 0
-    return run(start, c=c, strict=strict)
+    return ExtendedRun(extended, start, c)

@@ -29,9 +29,11 @@ import os
 import numpy as np
 import sympy
 
+from .codim2 import ExtendedRun
+from .errors import RunError
 from .symbolic import Model, symbols_for
 
-__all__ = ["tangent_names", "direction_parname", "fold_bvp_model", "continue_fold_bvp",
+__all__ = ["tangent_names", "direction_parname", "fold_bvp_model", "fold_locus",
            "fold_parameters", "oriented"]
 
 
@@ -95,9 +97,8 @@ def check_lp_restart(start_sol, icp, what):
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
     """
-    from .runner import RunError
     if start_sol is None or start_sol.ty_name != "LP":
         raise RunError(f"ISW = 2 {what} continues a fold: restart from an LP (IRS = its label; or from a BP for its locus), "
                        f"not {'a fresh start' if start_sol is None else start_sol.ty_name or 'a regular point'}")
@@ -185,10 +186,9 @@ def fold_parameters(nfpar, lp_icp, icp, point="an LP", run="fold"):
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
         ICP and the LP run's parameters do not give nfpar + 1 parameters.
     """
-    from .runner import RunError
     lp_icp = [int(i) for i in lp_icp[:nfpar]]
     free = []
     for i in list(icp) + lp_icp:
@@ -312,11 +312,10 @@ def fold_start(start_sol, extended, free, moving, nfpar):
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
         The LP has no stored tangent.
     """
     from .results import Solution, auto_l2norm
-    from .runner import RunError
     if start_sol.udot is None or start_sol.pardot is None:
         raise RunError(f"ISW = 2 at LP {start_sol.label}: the solution has no tangent (a restart "
                        "from a file without one); continue to the LP again to get it")
@@ -342,35 +341,30 @@ def fold_start(start_sol, extended, free, moving, nfpar):
     return sol
 
 
-def continue_fold_bvp(problem, start_sol, consts, *, strict=False):
-    """``run(lp, ISW=2, ICP=[a, b])`` for a BVP: the fold continued.
+def fold_locus(request):
+    """The run of ``run(lp, ISW=2, ICP=[a, b])`` for a BVP: the fold continued.
 
     Through :func:`fold_bvp_model`, the LP run's other free parameters free
     too.
 
     Parameters
     ----------
-    problem : coathanger.compile.CompiledProblem
-        The base problem.
-    start_sol : coathanger.results.Solution
-        The LP.
-    consts : dict
-        The run's constants (ICP: the fold run's).
-    strict : bool, optional
-        As for :func:`coathanger.runner.run`.
+    request : coathanger.codim2.Request
+        The base problem, the LP and the run's constants (ICP: the fold
+        run's).
 
     Returns
     -------
-    coathanger.results.BifurcationDiagram
-        The branch's solutions hold (u, v) and the d_p of the extended problem.
+    coathanger.codim2.ExtendedRun
+        Its solutions hold (u, v) and the d_p of the extended problem.
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
         Not an LP, too few parameters, or no stored tangent.
     """
     from .constants import free_parameter_count
-    from .runner import run
+    problem, start_sol, consts = request.problem, request.point, request.constants
     check_lp_restart(start_sol, consts["ICP"], "for a BVP")
     nfpar = free_parameter_count(4, problem.ndim, problem.nbc, problem.nint)
     free, moving = fold_parameters(nfpar, start_sol.icp, consts["ICP"])
@@ -382,4 +376,4 @@ def continue_fold_bvp(problem, start_sol, consts, *, strict=False):
             del c[key]
     c["ISW"] = 1
     c["ICP"] = start.icp
-    return run(start, c=c, strict=strict)
+    return ExtendedRun(extended, start, c)

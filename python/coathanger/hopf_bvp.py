@@ -22,9 +22,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .codim2 import ExtendedRun
+from .errors import RunError
 from .results import Solution, auto_integral
 
-__all__ = ["hopf_system", "critical_pair", "measure", "complex_start", "continue_hopf_bvp"]
+__all__ = ["hopf_system", "critical_pair", "measure", "complex_start", "hopf_locus"]
 
 #: the fixed complex measure of the eigenfunction on a Hopf locus
 NU = 1.0 + 0.0j
@@ -35,7 +37,7 @@ COUNT = 4
 _GENERATED: dict = {}
 
 
-def hopf_system(problem, linearisation=None):
+def hopf_system(problem, linearisation=None, *, load_problem):
     """The compiled complex eigen-system of ``problem``.
 
     Generated from the user's symbolic ``linearisation`` (compiled once per
@@ -48,6 +50,9 @@ def hopf_system(problem, linearisation=None):
         The base problem.
     linearisation : coathanger.symbolic.linear.Linearisation, optional
         The user's linearisation of it.
+    load_problem : callable
+        ``load_problem(source)``: the CompiledProblem of a built-in name or a
+        Model (the runner's :func:`~coathanger.runner.problem`).
 
     Returns
     -------
@@ -55,12 +60,11 @@ def hopf_system(problem, linearisation=None):
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
         ``linearisation`` is compiled only (not symbolic), or the problem has
         no built-in system and none is given.
     """
     from .problems import HOPF_SYSTEMS
-    from .runner import RunError, problem as load_problem
     from .symbolic import Linearisation
     if linearisation is not None:
         if not isinstance(linearisation, Linearisation):
@@ -198,7 +202,6 @@ def _eigenpair(problem, start_sol, linearisation=None):
     """(lam, v): the HB's crossing eigenvalue and its eigenfunction, from the direct
     spectrum near the eigenvalue the run stored (or, for a solution read from a
     file, near the axis)."""
-    from .runner import RunError
     from .spectral import spectrum
     if start_sol.eigenvalues is not None and np.any(np.isfinite(start_sol.eigenvalues)):
         lam0 = critical_pair(start_sol.eigenvalues)
@@ -218,44 +221,39 @@ def _eigenpair(problem, start_sol, linearisation=None):
     return complex(spec.eigenvalues[k]), np.asarray(spec.eigenfunctions[k], complex)
 
 
-def continue_hopf_bvp(problem, start_sol, consts, *, strict=False, linearisation=None):
-    """``run(hb, ISW=2, ICP=[a, b])`` for a BVP: the Hopf point continued.
+def hopf_locus(request):
+    """The run of ``run(hb, ISW=2, ICP=[a, b])`` for a BVP: the Hopf point continued.
 
     In the complex eigen-system with lam_r = 0, ICP = [a, b, lam_i] (see the
     module's description).
 
     Parameters
     ----------
-    problem : coathanger.compile.CompiledProblem
-        The base problem.
-    start_sol : coathanger.results.Solution
-        The HB.
-    consts : dict
-        The run's constants (ICP: exactly two parameters).
-    strict : bool, optional
-        As for :func:`coathanger.runner.run`.
-    linearisation : coathanger.symbolic.linear.Linearisation, optional
-        The problem's linearisation, when it is not built in.
+    request : coathanger.codim2.Request
+        The base problem, the HB, the run's constants (ICP: exactly two
+        parameters), the problem's linearisation when it is not built in, and
+        the runner's problem loader.
 
     Returns
     -------
-    coathanger.results.BifurcationDiagram
-        The branch's solutions are the complex system's (base, v_i, v_r).
+    coathanger.codim2.ExtendedRun
+        Its solutions are the complex system's (base, v_i, v_r).
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
         Not an HB, ICP not two parameters, no eigen-system, or no complex
         crossing eigenvalue.
     """
-    from .runner import RunError, run
+    problem, start_sol, consts = request.problem, request.point, request.constants
+    linearisation = request.linearisation
     if start_sol is None or start_sol.ty_name != "HB":
         raise RunError("ISW = 2 at an HB continues a Hopf point: restart from an HB (IRS = its label)")
     icp = list(consts["ICP"])
     if len(icp) != 2:
         raise RunError(f"ISW = 2 at an HB of a BVP continues the Hopf point in two parameters: "
                        f"ICP = {icp} must name exactly two")
-    ext = hopf_system(problem, linearisation)
+    ext = hopf_system(problem, linearisation, load_problem=request.load_problem)
     lam, v = _eigenpair(problem, start_sol, linearisation)
     if lam.imag <= 0:
         raise RunError(f"ISW = 2 at HB {start_sol.label}: the crossing eigenvalue {lam} is not complex")
@@ -267,4 +265,4 @@ def continue_hopf_bvp(problem, start_sol, consts, *, strict=False, linearisation
             del c[key]
     c["ISW"], c["NEIG"] = 1, 0
     c["ICP"] = [int(i) for i in icp] + [slots["lam_i"]]
-    return run(start, c=c, strict=strict)
+    return ExtendedRun(ext, start, c)

@@ -22,15 +22,13 @@ import numpy as np
 
 from . import engine
 from .constants import Constants, ConstantsError, free_parameter_count, read_constants, validate
+from .engine import ALGEBRAIC_NCOL, ALGEBRAIC_NTST
+from .errors import NoConvergence, NoConvergenceWarning, RunError
 from .results import BifurcationDiagram, Branch, Solution
 
 log = logging.getLogger("coathanger")
 
 __all__ = ["run", "run_many", "problem", "NoConvergence", "RunError", "ConstantsError"]
-
-
-#: The mesh of an equilibrium (IPS=1): one interval, the lowest degree.
-ALGEBRAIC_NTST, ALGEBRAIC_NCOL = 1, 2
 
 
 def supported_ips(prob) -> tuple:
@@ -56,22 +54,6 @@ def _equilibrium_start(sol: Solution) -> "engine.Start":
     udot = None if sol.udot is None else np.repeat(np.asarray(sol.udot, float)[:1], nodes, axis=0)
     return engine.Start(t=np.linspace(0.0, 1.0, ALGEBRAIC_NTST + 1), ncol=ALGEBRAIC_NCOL, u=u,
                         par=sol.par, udot=udot, pardot=sol.pardot)
-
-
-class RunError(RuntimeError):
-    """A run could not be carried out; ``diagram`` holds what was computed."""
-
-    def __init__(self, message, diagram=None):
-        super().__init__(message)
-        self.diagram = diagram
-
-
-class NoConvergence(RunError):
-    """Newton failed at DSMIN (an MX stop) and the caller asked to be told."""
-
-
-class NoConvergenceWarning(UserWarning):
-    """A branch ended in an MX point; the branch so far is kept."""
 
 
 _PROBLEMS: dict = {}
@@ -264,22 +246,17 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         raise ConstantsError(f"{consts.source}: dat = {dat!r}: a data file starts a periodic orbit "
                              f"(IPS = 2) or a BVP (IPS = 4), not IPS = {consts['IPS']}", key="dat",
                              value=dat)
-    if algebraic and consts["ISW"] == 2:
-        # the fold or Hopf point continued in two parameters: its own extended system
-        from .equilibria import continue_special
-        return continue_special(prob, start_sol, consts, strict=strict)
-    if consts["ISW"] == 2 and start_sol is not None and start_sol.ty_name == "HB":
-        # a Hopf point of a BVP continued in its complex eigen-system (coathanger.hopf_bvp)
-        from .hopf_bvp import continue_hopf_bvp
-        return continue_hopf_bvp(prob, start_sol, consts, strict=strict, linearisation=linearisation)
-    if consts["ISW"] == 2 and start_sol is not None and start_sol.ty_name == "BP":
-        # a branch point of a BVP continued in two parameters (coathanger.branch_points)
-        from .branch_points import continue_bp_bvp
-        return continue_bp_bvp(prob, start_sol, consts, strict=strict)
     if consts["ISW"] == 2:
-        # a fold of a BVP continued in two parameters (coathanger.folds)
-        from .folds import continue_fold_bvp
-        return continue_fold_bvp(prob, start_sol, consts, strict=strict)
+        # a special point continued in two parameters: its handler (by IPS and point type,
+        # coathanger.codim2.registry) gives the extended problem's run, carried out here
+        from .codim2 import Request
+        from .codim2.registry import extended_run
+        ext = extended_run(Request(prob, start_sol, consts, linearisation=linearisation,
+                                   load_problem=problem, run=run))
+        diagram = run(ext.start, c=ext.constants, strict=strict, problem=ext.problem)
+        if ext.check is not None:
+            ext.check(diagram)
+        return diagram
     nfree = free_parameter_count(consts["IPS"], prob.ndim, prob.nbc, prob.nint)
     icp = [int(i) for i in consts["ICP"]][:nfree]
     # Equilibria are the BVP u' = 0 with NDIM conditions F(u(0), p) = 0
