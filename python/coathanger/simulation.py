@@ -94,7 +94,8 @@ def simulate(branch="straight", params=None, *, perturb=1, amplitude=1e-6, t_end
         K: the K-th eigenvalue with Im >= 0 of the start's direct spectrum,
         rightmost first (1-based); None: no perturbation.
     amplitude, t_end, dt : float
-        The perturbation's size (max |x| of the mode), the final time, the step.
+        The perturbation's size (max |x| of the mode; of a mode that leaves the
+        centreline in place, such as torsion, max |d_ij|), the final time, the step.
     save_every : int
         Keep every this many steps.
     constants : dict
@@ -139,7 +140,7 @@ def simulate(branch="straight", params=None, *, perturb=1, amplitude=1e-6, t_end
     problem = compile_step_model(model)
     ts, rest, ug = rts.at_rest(problem, mesh, ncol, u, par)
 
-    lam = None
+    lam, by_directors = None, False
     if perturb is not None and amplitude != 0.0:
         sp = stability.point_spectrum(sol, max(12, 2 * perturb + 6), eigenfunctions=True)
         keep = [k for k in range(len(sp.eigenvalues))
@@ -155,12 +156,21 @@ def simulate(branch="straight", params=None, *, perturb=1, amplitude=1e-6, t_end
         k = keep[perturb - 1]
         lam = complex(sp.eigenvalues[k])
         v = np.asarray(sp.eigenfunctions[k]).T
-        v = v / np.max(np.abs(v[0:3]))
+        size = np.max(np.abs(v[0:3]))
+        # a mode that leaves the centreline in place (torsion of the straight rod) is sized
+        # by its directors: its positions are roundoff
+        by_directors = size <= 1e-8 * np.max(np.abs(v[9:18]))
+        v = v / (np.max(np.abs(v[9:18])) if by_directors else size)
         vg = gauss_values(mesh, ncol, v.real)[0] + 1j * gauss_values(mesh, ncol, v.imag)[0]
         ts.set_state(*rts.mode_start(rest, ug, par, v, vg, lam, amplitude))
 
     nsteps = max(1, int(math.ceil(t_end / dt - 1e-9)))
-    times, states, q = [0.0], [ts.u.T.copy()], [(ts.data[0:3] - ug[0:3]).ravel()]
+
+    def perturbation():
+        if by_directors:
+            return (ts.u[9:18] - rest[9:18]).ravel()
+        return (ts.data[0:3] - ug[0:3]).ravel()
+    times, states, q = [0.0], [ts.u.T.copy()], [perturbation()]
     status, halvings, newton = "completed", 0, 0
     try:
         for n in range(1, nsteps + 1):
@@ -172,7 +182,7 @@ def simulate(branch="straight", params=None, *, perturb=1, amplitude=1e-6, t_end
             newton += st.newton
             if st.halvings:
                 print(f"simulate: t = {ts.time:.6g}: {st.message}", file=sys.stderr)
-            q.append((ts.data[0:3] - ug[0:3]).ravel())
+            q.append(perturbation())
             if n % save_every == 0 or n == nsteps:
                 state = ts.u.copy()
                 state[3:9] = ts.umid[3:9]      # forces and moments: at the midpoint
