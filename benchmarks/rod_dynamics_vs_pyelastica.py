@@ -37,8 +37,9 @@ Timings: the wall seconds of the whole call (coathanger: branch solution and
 spectrum included; PyElastica: rod set-up, its numba compilation excluded by a
 warm-up run), the minimum of --repeat; "sim/s" is simulated time per wall
 second of the stepping alone (coathanger: the call minus a one-step call).
-The summary gives, per mode and tool, the cheapest run whose error is below
---target (1e-4).
+"floor" (bending) is the Timoshenko estimate of the shear error,
+k^6 / (2 S11 (k^4 + T k^2)) with S11 the rod's shear stiffness. The summary
+gives, per mode and tool, the cheapest run whose error is below --target (1e-4).
 
     python benchmarks/rod_dynamics_vs_pyelastica.py --quick
     python benchmarks/rod_dynamics_vs_pyelastica.py --repeat 3 --json out/rod_dynamics.json
@@ -173,7 +174,7 @@ def run_coathanger(mode, T=10.0, dt=0.005, ntst=8, ncol=4, periods=2.0, amplitud
             "steps": steps, "t_end": t_end, "mu_exact": mu, "mu": lam.imag, "sigma": lam.real,
             "error": abs(lam.imag - mu) / mu, "wall": wall, "setup": setup, "stepping": wall - setup,
             # the stepping's rate, when it stands out of the set-up's noise
-            "sim_per_wall": (t_end - dt) / (wall - setup) if wall - setup > 0.05 * setup else float("nan"),
+            "sim_per_wall": (t_end - dt) / (wall - setup) if wall - setup > 0.05 * setup else None,
             "midpoint_mu": 2.0 / dt * math.atan(mu * dt / 2.0)}
 
 
@@ -264,7 +265,7 @@ def _pyelastica_once(mode, T, n, stiff, periods, cfl, amplitude, samples_per_per
             qs.append(q)
     w2 = time.perf_counter()
     return {"t": np.array(ts), "q": np.array(qs), "dt": dt, "steps": nsteps, "t_end": nsteps * dt,
-            "wall": w2 - w0, "stepping": w2 - w1}
+            "wall": w2 - w0, "stepping": w2 - w1, "shear_stiffness": float(rod.shear_matrix[0, 0, 0])}
 
 
 def run_pyelastica(mode, T=10.0, n=50, stiff=100.0, periods=2.0, cfl=0.5, amplitude=1e-5, repeat=1):
@@ -274,10 +275,14 @@ def run_pyelastica(mode, T=10.0, n=50, stiff=100.0, periods=2.0, cfl=0.5, amplit
     row = {"tool": "pyelastica", "mode": mode, "T": T, "n_elem": n, "stiff": stiff, "cfl": cfl,
            "dt": runs[0]["dt"], "steps": runs[0]["steps"], "mu_exact": mu}
     if runs[0].get("unstable"):
-        row.update(unstable=True, error=float("nan"), wall=float("nan"))
+        row.update(unstable=True, error=None, wall=None)
         return row
     lam = fit_frequency(runs[0]["t"], runs[0]["q"])
     wall = min(r["wall"] for r in runs)
+    if mode == "bending":
+        # Timoshenko: k^4 E I -> k^4 E I / (1 + k^2 E I / S11) lowers mu by about this
+        k = math.pi
+        row["shear_floor"] = 0.5 * k ** 6 / (runs[0]["shear_stiffness"] * (k ** 4 + T * k ** 2))
     row.update(t_end=runs[0]["t_end"], mu=lam.imag, sigma=lam.real, error=abs(lam.imag - mu) / mu,
                wall=wall, stepping=min(r["stepping"] for r in runs),
                sim_per_wall=runs[0]["t_end"] / min(r["stepping"] for r in runs))
@@ -310,23 +315,24 @@ def _print_coathanger(rows):
         prev[key] = r
         print(f"{r['mode']:8s} {r['NTST']:4d} {r['NCOL']:4d} {r['dt']:9.3g} {r['steps']:6d} {r['mu']:17.12f} "
               f"{r['error']:9.2e} {order:>5s} {r['sigma']:9.1e} {r['wall']:7.2f} {r['setup']:7.2f} "
-              f"{r['sim_per_wall']:8.3g}")
+              + (f"{r['sim_per_wall']:8.3g}" if r["sim_per_wall"] is not None else f"{'-':>8s}"))
 
 
 def _print_pyelastica(rows):
     print(f"{'mode':8s} {'n':>4s} {'stiff':>6s} {'dt':>9s} {'steps':>8s} {'mu fitted':>17s} "
-          f"{'rel error':>9s} {'sigma':>9s} {'wall s':>7s} {'sim/s':>8s}")
+          f"{'rel error':>9s} {'floor':>8s} {'sigma':>9s} {'wall s':>7s} {'sim/s':>8s}")
     for r in rows:
         if r.get("unstable"):
             print(f"{r['mode']:8s} {r['n_elem']:4d} {r['stiff']:6g} {r['dt']:9.3g} {r['steps']:8d}  unstable")
             continue
+        floor = f"{r['shear_floor']:8.1e}" if "shear_floor" in r else f"{'-':>8s}"
         print(f"{r['mode']:8s} {r['n_elem']:4d} {r['stiff']:6g} {r['dt']:9.3g} {r['steps']:8d} {r['mu']:17.12f} "
-              f"{r['error']:9.2e} {r['sigma']:9.1e} {r['wall']:7.2f} {r['sim_per_wall']:8.3g}")
+              f"{r['error']:9.2e} {floor} {r['sigma']:9.1e} {r['wall']:7.2f} {r['sim_per_wall']:8.3g}")
 
 
 def cheapest(rows, mode, target):
     """The run of least wall time whose error is below target, or None."""
-    ok = [r for r in rows if r["mode"] == mode and r.get("error", math.nan) < target]
+    ok = [r for r in rows if r["mode"] == mode and r.get("error") is not None and r["error"] < target]
     return min(ok, key=lambda r: r["wall"]) if ok else None
 
 
@@ -349,8 +355,11 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true", help="short ladders")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
-    if args.quick:
-        args.steps_per_period, args.ntst, args.n_elem, args.stiff = "50,100,200", "8", "25,50", "1,100"
+    if args.quick:       # shorter ladders, where not given
+        for name, short in (("steps_per_period", "50,100,200"), ("ntst", "8"), ("n_elem", "25,50"),
+                            ("stiff", "1,100")):
+            if getattr(args, name) == ap.get_default(name):
+                setattr(args, name, short)
     modes = [m for m in args.modes.split(",") if m]
     for m in modes:
         exact_frequency(m)
@@ -401,7 +410,7 @@ def main(argv=None):
         for tool in ("coathanger", "pyelastica"):
             best = cheapest(out[tool], mode, args.target)
             if best is None:
-                errs = [r["error"] for r in out[tool] if r["mode"] == mode and np.isfinite(r.get("error", np.nan))]
+                errs = [r["error"] for r in out[tool] if r["mode"] == mode and r.get("error") is not None]
                 print(f"  {mode:8s} {tool:11s} not reached" + (f" (best error {min(errs):.2e})" if errs else ""))
                 out["summary"].append({"mode": mode, "tool": tool, "reached": False})
                 continue
