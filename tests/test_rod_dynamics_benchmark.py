@@ -54,3 +54,20 @@ def test_benchmark_runs_and_skips_pyelastica_when_missing(tmp_path, monkeypatch,
     assert res["pyelastica"] == [] and res["pyelastica_skipped"] == "not installed"
     assert len(res["coathanger"]) == 1 and res["coathanger"][0]["error"] < 1e-2
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+
+
+def test_simulate_starts_a_torsion_mode_by_its_directors():
+    # the torsion mode leaves the centreline in place: sized by its directors (max |d_ij| of the
+    # mode = amplitude), and simulate's own linear fit follows the directors
+    import coathanger
+    mu = bench.exact_frequency("torsion", 10.0)
+    K = bench.coathanger_mode_index("torsion", 10.0, 8, 4, 0.002)
+    sim = coathanger.simulate("straight", {"T": 10.0}, perturb=K, amplitude=1e-6, t_end=0.2, dt=0.002,
+                              constants={"NTST": 8, "NCOL": 4})
+    assert sim.summary["status"] == "completed"
+    assert np.max(abs(sim.states[:, :, 0:2])) < 1e-15          # x, y stay on the axis
+    assert 1e-7 < np.max(abs(sim.states[:, :, 10])) <= 1e-6 * (1 + 1e-6)
+    fit = complex(*sim.summary["linear_fit"]["lambda"])
+    lam = complex(*sim.summary["linear_fit"]["spectrum"])
+    assert abs(lam - 1j * mu) < 1e-6 * mu
+    assert abs(fit - lam) < 1e-5 * abs(lam), (fit, lam)
