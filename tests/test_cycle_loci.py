@@ -262,17 +262,17 @@ def test_lor_period_doubling_locus_against_the_shooting_reference(lor_dir, ntst)
 # ------------------------------------------------------------------ bad input
 
 def test_isw2_at_a_point_of_cycles_that_is_no_lp_pd_tr(bautin_lp):
-    """A regular point, an EP, and an HB of equilibria with IPS = 2, ISW = 2:
-    a RunError naming the label and the type."""
+    """A regular point, an EP of cycles, and an HB of equilibria with IPS = 2,
+    ISW = 2: a RunError naming the type and the label (the registry's)."""
     cycles = ch.run(bautin_lp, NMX=3, NPR=1).solutions
     rg = [s for s in cycles if s.ty_name == "RG"][0]
-    with pytest.raises(RunError, match=rf"label {rg.label}, RG"):
+    with pytest.raises(RunError, match=rf"restart from an LP, a PD or a TR .*not an RG \(label {rg.label}\)"):
         ch.run(rg, ICP=[1, 2, 11], ISW=2)
     ep = [s for s in cycles if s.ty_name == "EP"][0]
-    with pytest.raises(RunError, match=rf"label {ep.label}, EP"):
+    with pytest.raises(RunError, match=rf"not an EP \(label {ep.label}\)"):
         ch.run(ep, ICP=[1, 2, 11], ISW=2)
     hb = ch.run(bautin(), IPS=1, ICP=[1], DS=0.01, DSMAX=0.1, NMX=100, RL1=0.2)("HB")[0]
-    with pytest.raises(RunError, match=rf"label {hb.label}, HB of IPS = 1"):
+    with pytest.raises(RunError, match=rf"not an HB \(label {hb.label}\)"):
         ch.run(hb, IPS=2, ICP=[1, 2, 11], ISW=2)
 
 

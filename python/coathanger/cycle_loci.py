@@ -38,9 +38,11 @@ import copy
 import numpy as np
 import sympy
 
+from .codim2 import ExtendedRun
+from .errors import RunError
 from .symbolic import Model, symbols_for
 
-__all__ = ["cycle_locus_model", "continue_cycle_locus", "CYCLE_KINDS", "THETA_SLOT", "NORM_SLOT",
+__all__ = ["cycle_locus_model", "cycle_locus", "CYCLE_KINDS", "THETA_SLOT", "NORM_SLOT",
            "DPERIOD_SLOT"]
 
 #: The special points of periodic orbits continued with ISW = 2.
@@ -246,7 +248,6 @@ def _start_solution(problem, sol, kind, extended):
     """The extended start at the special point ``sol`` and the start run's
     free parameters (with the tangent along the growing norm)."""
     from .results import Solution
-    from .runner import RunError
     n = problem.ndim
     u = np.asarray(sol.u, float)
     par = np.zeros(extended.npar)
@@ -322,33 +323,32 @@ def locus_parameters(kind, icp):
     return free
 
 
-def continue_cycle_locus(problem, start_sol, consts, *, strict=False):
-    """``run(sol, ISW=2, ICP=[a, b, 11])`` for periodic orbits (IPS=2).
+def cycle_locus(request):
+    """The run of ``run(sol, ISW=2, ICP=[a, b, 11])`` for periodic orbits (IPS=2).
 
     At an LP, PD or TR: the five-step run that generates the starting data
-    (see the module). At a point of such a run or of a locus: the locus
+    (see the module). At a point of such a run or of a locus (``cycle_locus``
+    set on it, ``locus_of`` its kind: the registry's key): the locus
     continued in ICP (completed by :func:`locus_parameters`).
 
     Parameters
     ----------
-    problem : coathanger.compile.CompiledProblem
-        The base problem.
-    start_sol : coathanger.results.Solution
-    consts : coathanger.constants.Constants
-    strict : bool, optional
+    request : coathanger.codim2.Request
+        The base problem, the point and the run's constants.
 
     Returns
     -------
-    coathanger.results.BifurcationDiagram
-        Solutions of the extended problem: (u, v) or (u, v, w).
+    coathanger.codim2.ExtendedRun
+        Its solutions are of the extended problem, (u, v) or (u, v, w), and
+        are marked for restarts (``check``, which refuses nothing).
 
     Raises
     ------
-    coathanger.runner.RunError
+    coathanger.errors.RunError
         The start is not an LP, PD or TR of periodic orbits nor a locus point,
         ICP names too few parameters, or an LP without its tangent.
     """
-    from .runner import RunError, run
+    problem, start_sol, consts = request.problem, request.point, request.constants
     prev = getattr(start_sol, "cycle_locus", None)
     icp_user = [int(i) for i in consts["ICP"]]
     c = consts.copy()
@@ -357,7 +357,7 @@ def continue_cycle_locus(problem, start_sol, consts, *, strict=False):
             del c[key]
     c["ISW"] = 1
     if prev is not None:
-        kind = prev[0]
+        kind, extended = prev[0], start_sol.problem
         start = copy.copy(start_sol)
         del start.cycle_locus       # the extended run itself is no restart of a locus
         icp = locus_parameters(kind, icp_user)
@@ -385,55 +385,11 @@ def continue_cycle_locus(problem, start_sol, consts, *, strict=False):
         icp = start.icp
         c["NMX"], c["ILP"], c["ISP"], c["PAR"] = START_STEPS, 0, 0, {}
     c["ICP"] = icp
-    diagram = run(start, c=c, strict=strict)
-    # restarts go through restart_cycle_locus: the run's constants as given (ISW = 2), the base problem
-    for sol in diagram.solutions:
-        sol.cycle_locus = (kind, problem.ndim, problem)
-        sol.constants = consts
-    return diagram
 
-
-def restart_cycle_locus(start_sol, c=None, *, strict=False, **overrides):
-    """``run(locus_point, ...)``: the locus continued from a point of an
-    earlier locus run (or of the run that generated its starting data), with
-    that run's constants (ISW = 2, its ICP) unless ``c`` is given, and
-    ``overrides``, checked against the base problem.
-
-    Parameters
-    ----------
-    start_sol : coathanger.results.Solution
-        A solution of :func:`continue_cycle_locus` (``cycle_locus`` set).
-    c : constants, optional
-        As for :func:`coathanger.runner.run`.
-    strict : bool, optional
-    **overrides
-        Constants.
-
-    Returns
-    -------
-    coathanger.results.BifurcationDiagram
-
-    Raises
-    ------
-    coathanger.runner.RunError
-        ISW other than 2.
-    """
-    from .constants import DEFAULTS, validate
-    from .runner import RunError, _base_constants, _first, supported_ips
-    kind, _, base_problem = start_sol.cycle_locus
-    if c is None and start_sol.constants is not None:
-        base = start_sol.constants.copy()
-        base["IRS"], base["PAR"], base["U"] = 0, {}, {}
-        if "ICP" in overrides and _first(overrides["ICP"]) != _first(base["ICP"]):
-            for key in ("RL0", "RL1"):
-                base[key] = DEFAULTS[key]
-    else:
-        base = _base_constants(c)
-    consts = validate(base.updated(**overrides), base_problem.ndim, base_problem.nbc, base_problem.nint,
-                      base_problem.npar, parnames=base_problem.parnames,
-                      unames=dict(enumerate(base_problem.unames, 1)), source=base.source,
-                      supported_ips=supported_ips(base_problem))
-    if consts["ISW"] != 2 or consts["IPS"] != 2:
-        raise RunError(f"label {start_sol.label} is a point of a {kind} locus of cycles: it restarts "
-                       f"with IPS = 2, ISW = 2 (the locus), not IPS = {consts['IPS']}, ISW = {consts['ISW']}")
-    return continue_cycle_locus(base_problem, start_sol, consts, strict=strict)
+    def mark(diagram):
+        # restarts go on with the base problem and this run's constants as given (ISW = 2)
+        for sol in diagram.solutions:
+            sol.cycle_locus = (kind, problem.ndim, problem)
+            sol.locus_of = kind
+            sol.constants = consts
+    return ExtendedRun(extended, start, c, mark)
