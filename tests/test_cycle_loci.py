@@ -64,8 +64,10 @@ def auto_tor_loci(auto07p, tmp_path_factory):
                "r4 = run(r3('TR1'), c='tor.4')\n"
                "r5 = run(r4('EP1'), c='tor.5')\n"
                "r6 = run(r4('EP1'), c='tor.6')\n"
-               "save(r4, 'tor4')\nsave(r5, 'tor5')\nsave(r6, 'tor6')\n")
-    return [read_diagram(root / f"b.tor{k}", root / f"s.tor{k}") for k in (4, 5, 6)]
+               "l4 = run(r2('LP1'), ICP=[1, 2, 11], ISW=2)\n"
+               "l5 = run(l4, NMX=40)\n"
+               "save(r4, 'tor4')\nsave(r5, 'tor5')\nsave(r6, 'tor6')\nsave(l5, 'lp5')\n")
+    return [read_diagram(root / f"b.{name}", root / f"s.{name}") for name in ("tor4", "tor5", "tor6", "lp5")]
 
 
 def test_tor_start_run_as_autos(tor_tr, tor_start):
@@ -185,6 +187,31 @@ def test_tor_three_parameters_with_the_angle_fixed(tor_start, auto_tor_loci):
         s = [x for x in r("UZ") if abs(x.par[10] - period) < 1e-9 * period]
         assert s, (k, period)
         np.testing.assert_allclose(s[0].par[:3], a6.par[k, :3], rtol=2e-10, atol=0)
+
+
+def test_tor_fold_of_cycles_locus_side_by_side_with_auto(auto_tor_loci):
+    """The first LP of tor's cycles (c.tor.2, label 7 in both programs)
+    continued in (PAR(1), PAR(2)): ICP = [1, 2, 11], ISW = 2 (the start run:
+    ICP = [1, 11, 14, 13], five points, EP), then the locus from its EP
+    (NMX = 40), as AUTO's run(r2('LP1'), ICP=[1, 2, 11], ISW=2) and run(l4,
+    NMX=40). Pinned at AUTO's points (UZR on PAR(2)) PAR(1) and the period agree
+    with AUTO's to 3e-11 relative (9e-12 at most when written). AUTO's run
+    then reports the locus' own fold in PAR(1) (LP 16 at PAR(2) = 0.5238);
+    ours passes it unreported (docs/loci.md, not done)."""
+    a5 = auto_tor_loci[3].branches[0]
+    lp = tor_runs()[3]("LP")[0]
+    assert lp.label == 7
+    start = ch.run(lp, ICP=[1, 2, 11], ISW=2)
+    b = start.branches[0]
+    assert b.icp == [1, 11, 14, 13] and _labelled(b) == [(5, "EP")]
+    ks = [5, 10, 15, 20]
+    r = ch.run(start, NMX=60, UZR={2: [float(a5.par[k, 1]) for k in ks]})
+    assert r.branches[0].icp == [1, 2, 11, 14]
+    for k in ks:
+        hits = [x for x in r("UZ") if abs(x.par[1] - a5.par[k, 1]) < 1e-12]
+        assert hits, k
+        np.testing.assert_allclose(hits[0].par[0], a5.par[k, 0], rtol=3e-11, atol=0)
+        np.testing.assert_allclose(hits[0].par[10], a5.par[k, 10], rtol=3e-11, atol=0)
 
 
 # ------------------------------------------------------------------ the fold of cycles, exactly
