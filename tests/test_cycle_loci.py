@@ -195,9 +195,12 @@ def test_tor_fold_of_cycles_locus_side_by_side_with_auto(auto_tor_loci):
     ICP = [1, 11, 14, 13], five points, EP), then the locus from its EP
     (NMX = 40), as AUTO's run(r2('LP1'), ICP=[1, 2, 11], ISW=2) and run(l4,
     NMX=40). Pinned at AUTO's points (UZR on PAR(2)) PAR(1) and the period agree
-    with AUTO's to 3e-11 relative (9e-12 at most when written). AUTO's run
-    then reports the locus' own fold in PAR(1) (LP 16 at PAR(2) = 0.5238);
-    ours passes it unreported (docs/loci.md, not done)."""
+    with AUTO's to 3e-11 relative (9e-12 at most when written). Both runs
+    report the locus' own fold in PAR(1) (AUTO's LP 16 at its point 26, ours
+    at point 53 with smaller steps): PAR(1) to 1e-7 relative (2.4e-8 when
+    written: stationary there), PAR(2) and the period to 1e-6 (1.4e-7; the
+    location to EPSS of a step). The pinned run does not report that fold
+    (an UZ pin on PAR(2) 0.0008 before it: an engine matter, docs/loci.md)."""
     a5 = auto_tor_loci[3].branches[0]
     lp = tor_runs()[3]("LP")[0]
     assert lp.label == 7
@@ -212,6 +215,13 @@ def test_tor_fold_of_cycles_locus_side_by_side_with_auto(auto_tor_loci):
         assert hits, k
         np.testing.assert_allclose(hits[0].par[0], a5.par[k, 0], rtol=3e-11, atol=0)
         np.testing.assert_allclose(hits[0].par[10], a5.par[k, 10], rtol=3e-11, atol=0)
+    fold_a = [k for k in range(len(a5)) if a5.ty[k] % 10 == 5 and a5.lab[k]]
+    assert len(fold_a) == 1
+    r = ch.run(start, NMX=60)
+    folds = r("LP")
+    assert len(folds) == 1
+    np.testing.assert_allclose(folds[0].par[0], a5.par[fold_a[0], 0], rtol=1e-7)
+    np.testing.assert_allclose(folds[0].par[[1, 10]], a5.par[fold_a[0], [1, 10]], rtol=1e-6)
 
 
 # ------------------------------------------------------------------ the fold of cycles, exactly
