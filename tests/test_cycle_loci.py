@@ -199,8 +199,9 @@ def test_tor_fold_of_cycles_locus_side_by_side_with_auto(auto_tor_loci):
     report the locus' own fold in PAR(1) (AUTO's LP 16 at its point 26, ours
     at point 53 with smaller steps): PAR(1) to 1e-7 relative (2.4e-8 when
     written: stationary there), PAR(2) and the period to 1e-6 (1.4e-7; the
-    location to EPSS of a step). The pinned run does not report that fold
-    (an UZ pin on PAR(2) 0.0008 before it: an engine matter, docs/loci.md)."""
+    location to EPSS of a step). That fold is a cusp of cycles (PAR(2) turns
+    there too); with pins before it our run misses it or does not locate it
+    (other step sequences: docs/loci.md), so the fold is checked unpinned."""
     a5 = auto_tor_loci[3].branches[0]
     lp = tor_runs()[3]("LP")[0]
     assert lp.label == 7
