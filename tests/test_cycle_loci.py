@@ -297,6 +297,50 @@ def test_lor_period_doubling_locus_against_the_shooting_reference(lor_dir, ntst)
     assert np.min(np.abs(mu + 1)) < 1e-9
 
 
+@pytest.fixture(scope="module")
+def auto_lor_pd(auto07p, lor_dir):
+    """AUTO-07p: c.lor.1, then ISW = 2 at its PD1 in (r, b) and the locus from
+    the start run's EP (NMX = 30), on the equations emitted from our model and
+    our lor.dat."""
+    from coathanger.autofiles import read_diagram
+    root = lor_dir / "auto_pd"
+    root.mkdir(exist_ok=True)
+    (root / "lor.dat").write_text((lor_dir / "lor.dat").read_text())
+    _auto_demo(auto07p, root, "lor", ["c.lor.1"],
+               "lor = run('lor', c='lor.1')\n"
+               "p4 = run(lor('PD1'), ICP=[1, 2, 11], ISW=2)\n"
+               "p5 = run(p4, NMX=30)\n"
+               "save(p4, 'pd4')\nsave(p5, 'pd5')\n")
+    return [read_diagram(root / f"b.{n}", root / f"s.{n}") for n in ("pd4", "pd5")]
+
+
+def test_lor_period_doubling_locus_side_by_side_with_auto(lor_dir, auto_lor_pd):
+    """The same runs in both programs: the start run (five points, EP; AUTO's
+    free parameters [1, 11, 13] are ours too, PAR(13) the norm) and the
+    locus in (r, b) from its EP, to c.lor.1's UZSTOP r = 200 in both. Pinned at
+    AUTO's points (UZR on b), r and the period agree with AUTO's to 2e-7
+    relative: the collocation's error at NTST = 20 (against the shooting
+    reference 4.4e-8 in r and 9.8e-8 in the period, above), which differs
+    between the two programs' adapted meshes (tor's orbits, at NTST = 25,
+    agree to AUTO's digits; here 1.9e-9 to 5.3e-8 when written); the two runs
+    end in UZ at r = 200 with b and the period likewise."""
+    a4, a5 = (d.branches[0] for d in auto_lor_pd)
+    pd = ch.run("lor", c=lor_dir / "c.lor.1")("PD")[0]
+    start = ch.run(pd, ICP=[1, 2, 11], ISW=2)
+    assert _labelled(start.branches[0]) == [(5, "EP")] and len(a4) == 5
+    ks = [k for k in range(1, len(a5) - 1, 3)]
+    r = ch.run(start, NMX=30, UZR={2: [float(a5.par[k, 1]) for k in ks]})
+    for k in ks:
+        hits = [x for x in r("UZ") if abs(x.par[1] - a5.par[k, 1]) < 1e-12]
+        assert hits, k
+        err = abs(hits[0].par[[0, 10]] / a5.par[k, [0, 10]] - 1)
+        assert np.all(err < 2e-7), (k, err)
+    end_o, end_a = r.branches[0].par[-1], a5.par[-1]
+    # (AUTO's UZSTOP is located to its own tolerance: r = 200.00000003)
+    assert end_o[0] == 200.0 and abs(end_a[0] - 200.0) < 1e-6
+    np.testing.assert_allclose(end_o[[1, 10]], end_a[[1, 10]], rtol=2e-7)
+
+
 # ------------------------------------------------------------------ bad input
 
 def test_isw2_at_a_point_of_cycles_that_is_no_lp_pd_tr(bautin_lp):
