@@ -127,6 +127,22 @@ f2py_outputs = custom_target('f2py-core',
 )
 
 # ---------------------------------------------------------------------------
+# The options table (python/coathanger/options.py) against the engine's
+# settings_t and check_settings, and the status table (status.py) against the
+# engine's codes: the build fails naming the field or code where they differ.
+options_check = custom_target('options-check',
+  input: ['tools/check_options.py', 'python/coathanger/options.py', engine_dir / 'settings.f90',
+    'python/coathanger/status.py'],
+  output: 'options-check.stamp',
+  command: [py, '@INPUT0@', '--options', '@INPUT1@', '--settings', '@INPUT2@', '--status', '@INPUT3@',
+    '--root', meson.current_source_dir(), '--stamp', '@OUTPUT@'],
+  depend_files: files(engine_dir / 'branch_record.f90', engine_dir / 'spectrum.f90',
+    engine_dir / 'time_stepping.f90'),
+  env: {'PYTHONDONTWRITEBYTECODE': '1'},
+  build_by_default: true,
+)
+
+# ---------------------------------------------------------------------------
 # The extension. Symbols keep default visibility so that the problem modules'
 # bind(c) routines are exported (Python looks them up with ctypes).
 core_ext = py.extension_module('_core',

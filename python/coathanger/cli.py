@@ -388,7 +388,8 @@ def error_line(exc: BaseException) -> tuple[str, int]:
     from .constants import ConstantsError
     from .engine import EngineError
     from .runner import NoConvergence, RunError
-    from .spectral import _STATUS_INPUT as SPECTRUM_INPUT, SpectrumError
+    from .spectral import SpectrumError
+    from .status import SPECTRUM
     text = " ".join(str(exc).split()) or type(exc).__name__
     if isinstance(exc, CLIError):
         return text, exc.code
@@ -396,7 +397,7 @@ def error_line(exc: BaseException) -> tuple[str, int]:
         return text, 2
     if isinstance(exc, NoConvergence):
         return f"no convergence: {text}", 1
-    if isinstance(exc, SpectrumError) and exc.status == SPECTRUM_INPUT:
+    if isinstance(exc, SpectrumError) and SPECTRUM[exc.status].bad_input:
         return text, 2
     if isinstance(exc, (RunError, EngineError)):
         return text, 1

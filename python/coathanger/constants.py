@@ -30,9 +30,10 @@ import difflib
 import math
 import os
 import re
-import sys
 from collections.abc import MutableMapping
 from typing import Any, Iterable, Mapping, Optional, Sequence, Union
+
+from .options import CONSTANTS, HUGE
 
 __all__ = [
     "ConstantsError", "Constants", "KEY_KINDS", "ALL_KEYS", "OWN_KEYS", "DEFAULTS",
@@ -61,75 +62,30 @@ class ConstantsError(ValueError):
 
 _INT = "int"
 _REAL = "real"
-KEY_KINDS: dict[str, str] = {
-    # problem / discretisation / control integers (READC ICONSTANTS)
-    **{k: _INT for k in (
-        "NDIM", "IPS", "ILP", "NTST", "NCOL", "IAD", "IADS", "ISP", "ISW",
-        "IPLT", "NBC", "NINT", "NMX", "NPR", "MXBF", "IID", "ITMX", "ITNW",
-        "NWTN", "JAC", "NPAR", "IBR", "LAB", "IIS",
-        # coathanger's own: eigenvalues of the declared linearisation at
-        # every point (stability in PT's sign, HB/HH events), 0 = off
-        "NEIG")},
-    # reals (READC RCONSTANTS)
-    **{k: _REAL for k in (
-        "DS", "DSMIN", "DSMAX", "RL0", "RL1", "A0", "A1", "EPSL", "EPSU",
-        "EPSS")},
-    "IRS": "irs",            # label number or label string ('UZ1')
-    "ICP": "icp",            # list of parameter indices or names
-    "THL": "indexed",        # {parameter: weight}
-    "THU": "indexed",        # {component: weight}
-    "U": "indexed",          # {component: value} overrides of the start
-    "PAR": "indexed",        # {parameter: value} overrides of the start
-    "UZR": "multi",          # {parameter: [values]}
-    "UZSTOP": "multi",       # {parameter: [values]}
-    "SP": "strlist",         # ['LP0', 'BP', ...]
-    "STOP": "strlist",       # ['UZ1', 'BP2', ...]
-    "unames": "names",       # {index: 'name'}
-    "parnames": "names",     # {index: 'name'}
-    "e": "str", "s": "str", "dat": "str", "sv": "str", "TY": "str",
-    # HomCont (INSTRHO); accepted, not used by coathanger
-    **{k: _INT for k in ("NUNSTAB", "NSTAB", "IEQUIB", "ITWIST", "ISTART")},
-    "IREV": "intlist", "IFIXED": "intlist", "IPSI": "intlist",
-}
+#: Every key a constants file may set and its kind (coathanger.options).
+KEY_KINDS: dict[str, str] = {name: o.kind for name, o in CONSTANTS.items()}
 ALL_KEYS: tuple[str, ...] = tuple(KEY_KINDS)
 #: The keys that are coathanger's own (AUTO-07p would refuse them).
-OWN_KEYS: tuple[str, ...] = ("NEIG",)
+OWN_KEYS: tuple[str, ...] = tuple(name for name, o in CONSTANTS.items() if o.own)
 
 #: Keys AUTO accepts that the coathanger BVP engine ignores.
-IGNORED_KEYS = frozenset({"NUNSTAB", "NSTAB", "IEQUIB", "ITWIST", "ISTART",
-                          "IREV", "IFIXED", "IPSI"})
+IGNORED_KEYS = frozenset(name for name, o in CONSTANTS.items() if o.ignored)
 
-_HUGE = sys.float_info.max * 0.99995   # AUTO: HUGE(1d0)*0.99995
+_HUGE = HUGE   # AUTO: HUGE(1d0)*0.99995
 
 #: AUTO-07p's defaults (src/main.f90 INIT, src/homcont.f90 INSTRHO, and the
 #: manual's default constants file).
-DEFAULTS: dict[str, Any] = {
-    "NDIM": 2, "IPS": 1, "IRS": 0, "ILP": 1, "ICP": [1],
-    "NTST": 20, "NCOL": 4, "IAD": 3, "ISP": 2, "ISW": 1, "IPLT": 0,
-    "NBC": 0, "NINT": 0,
-    "NMX": 0, "NPR": 0, "MXBF": 10, "IID": 2, "ITMX": 9, "ITNW": 5,
-    "NWTN": 3, "JAC": 0,
-    "EPSL": 1e-7, "EPSU": 1e-7, "EPSS": 1e-5,
-    "DS": 0.01, "DSMIN": 0.005, "DSMAX": 0.1, "IADS": 1,
-    "NPAR": 36, "THL": {}, "THU": {},
-    "RL0": -_HUGE, "RL1": _HUGE, "A0": -_HUGE, "A1": _HUGE,
-    "UZR": {}, "UZSTOP": {}, "SP": [], "STOP": [],
-    "IIS": 3, "IBR": 0, "LAB": 0, "TY": "", "NEIG": 0,
-    "U": {}, "PAR": {}, "unames": {}, "parnames": {},
-    "e": "", "s": "", "dat": "", "sv": "",
-    "NUNSTAB": -1, "NSTAB": -1, "IEQUIB": 1, "ITWIST": 0, "ISTART": 5,
-    "IREV": [], "IFIXED": [], "IPSI": [],
-}
-assert set(DEFAULTS) == set(KEY_KINDS)
+DEFAULTS: dict[str, Any] = {name: o.default for name, o in CONSTANTS.items()}
 
 #: The least value of an integer constant (validate() refuses a smaller one;
 #: the engine's check_settings refuses them again).
-INT_MINIMA: dict[str, int] = {
-    "NTST": 1, "NCOL": 2, "NMX": 0, "NPR": 0, "ITNW": 1, "NWTN": 0, "ITMX": 0,
-    "IAD": 0, "IADS": 0, "IBR": 0, "LAB": 0, "NEIG": 0,
-}
+INT_MINIMA: dict[str, int] = {name: o.minimum for name, o in CONSTANTS.items()
+                              if o.kind == _INT and o.minimum is not None}
+#: The largest value of an integer constant.
+INT_MAXIMA: dict[str, int] = {name: o.maximum for name, o in CONSTANTS.items()
+                              if o.kind == _INT and o.maximum is not None}
 #: Real constants that must be > 0 (all reals must be finite: see _real).
-POSITIVE_REALS = ("DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS")
+POSITIVE_REALS = tuple(name for name, o in CONSTANTS.items() if o.kind == _REAL and o.positive)
 #: ISW values the engine supports: 1 (continue) and -1 (switch at a BP).
 SUPPORTED_ISW = (1, -1)
 #: Problem types whose folds ISW = 2 continues (equilibria, BVPs: coathanger.equilibria, .folds).
@@ -1108,9 +1064,11 @@ def _check_ranges(c: Constants, err) -> None:
         if c[key] < low:
             raise err(f"{key} = {c[key]} (expected {key} >= {low})", key,
                       c[key], f">= {low}")
-    if c["NCOL"] > 7:
-        raise err(f"NCOL = {c['NCOL']} (expected 2 <= NCOL <= 7)", "NCOL",
-                  c["NCOL"], "2..7")
+    for key, high in INT_MAXIMA.items():
+        if c[key] > high:
+            low = INT_MINIMA[key]
+            raise err(f"{key} = {c[key]} (expected {low} <= {key} <= {high})", key,
+                      c[key], f"{low}..{high}")
     if c["ISW"] not in SUPPORTED_ISW and not (c["ISW"] == 2 and c["IPS"] in FOLD_IPS):
         raise err(f"ISW = {c['ISW']} is not supported (expected ISW = 1, "
                   "-1 to switch branches at a BP, or 2 at an LP)", "ISW", c["ISW"],

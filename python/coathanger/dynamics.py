@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .status import TIME_STEP
+
 __all__ = ["StepProblem", "StepFailure", "StepStats", "TimeStepper", "compile_step_model", "gauss_values",
            "fitted_eigenvalue"]
 
@@ -215,12 +217,12 @@ class TimeStepper:
             _ptr(out_int), _ptr(out_real), msg, _MESSAGE_LEN)
         text = msg.value.decode(errors="replace").strip()
         status = int(out_int[0])
-        if status == 2:
-            raise ValueError(f"time step: {text}")
+        if TIME_STEP[status].bad_input:
+            raise ValueError(f"time step: {TIME_STEP.message(status, text)}")
         self.time += float(out_real[0])
         stats = StepStats(int(out_int[1]), int(out_int[2]), int(out_int[3]), text)
-        if status != 0:
-            raise StepFailure(f"at t = {self.time:.12g}: {text}", self.time)
+        if status != TIME_STEP.code("ok"):
+            raise StepFailure(f"at t = {self.time:.12g}: {TIME_STEP.message(status, text)}", self.time)
         return stats
 
 

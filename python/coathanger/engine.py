@@ -30,24 +30,26 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from .constants import DEFAULTS, ConstantsError
+from .constants import ConstantsError
+from .options import ENGINE_INT_KEYS, ENGINE_OPTIONS, ENGINE_REAL_KEYS
 from .results import Branch, Solution
+from .status import RUN, fortran_text
 
 #: The settings the engine takes, passed by name (settings.f90 reads each by
-#: its name and refuses a missing or an unknown one; order does not matter).
-#: Their defaults are AUTO's, :data:`coathanger.constants.DEFAULTS`, except the
-#: two counts the runner derives from STOP (the n-th BP/LP ends the run) and
-#: IPS, which it takes from the validated constants (4 for a direct call).
-INT_KEYS = ("NTST", "NCOL", "IAD", "ISP", "ILP", "NMX", "NPR", "ITNW", "NWTN", "IADS",
-            "ITMX", "STOP_BP", "STOP_LP", "IPS", "NEIG")
-REAL_KEYS = ("DS", "DSMIN", "DSMAX", "EPSL", "EPSU", "EPSS", "RL0", "RL1", "A0", "A1")
-_DERIVED_DEFAULTS = {"STOP_BP": 0, "STOP_LP": 0, "IPS": 4}
+#: its name and refuses a missing or an unknown one; order does not matter),
+#: from the options table (:mod:`coathanger.options`). Their defaults are
+#: AUTO's, except the two counts the runner derives from STOP (the n-th BP/LP
+#: ends the run) and IPS, which it takes from the validated constants (4 for
+#: a direct call).
+INT_KEYS = ENGINE_INT_KEYS
+REAL_KEYS = ENGINE_REAL_KEYS
 
 #: Start modes of api.f90; FRESH_RESTART recomputes the tangent of a restart;
 #: HOPF starts periodic orbits (IPS=2) at a Hopf point (continuation.f90 start_hopf).
 START_FRESH, START_WITH_TANGENT, START_SWITCH, START_FRESH_RESTART, START_HOPF = 0, 1, 2, 3, 4
-#: How a run ended (branch_record.f90 status_*).
-STATUS_OK, STATUS_MX, STATUS_NAN, STATUS_INPUT, STATUS_SINGULAR, STATUS_CANCELLED = 0, 1, 2, 3, 4, 5
+#: How a run ended (the status table :data:`coathanger.status.RUN`).
+STATUS_OK, STATUS_MX, STATUS_NAN, STATUS_INPUT, STATUS_SINGULAR, STATUS_CANCELLED = (
+    RUN.code(name) for name in ("ok", "mx", "nan", "input", "singular", "cancelled"))
 
 _INT32 = np.iinfo(np.int32)
 
@@ -216,17 +218,17 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
     result = _branch_from_run(run, problem, icp, branch, settings, names, periodic=ints["IPS"] == 2)
     stats = RunStats(seconds=seconds, steps=int(run.nsteps), newton=int(run.nnewton),
                      factorisations=int(run.nfactor))
-    status, message = int(run.status), str(_text(run.message)).strip()
+    status, message = int(run.status), fortran_text(run.message).strip()
     if interrupted or status == STATUS_CANCELLED:
-        raise Interrupted(message or "interrupted", result, stats)
+        raise Interrupted(RUN.message(STATUS_CANCELLED, message), result, stats)
     if int(run.nspecfail) > 0:
         warnings.warn(SpectrumFailedWarning(
             f"the spectrum failed at {int(run.nspecfail)} point(s) (stability unknown there, no HB/HH/"
-            f"eigenvalue BP test): {str(_text(run.specwhy)).strip()}"), stacklevel=3)
+            f"eigenvalue BP test): {fortran_text(run.specwhy).strip()}"), stacklevel=3)
     if int(run.nunlocated) > 0:
         warnings.warn(EventNotLocatedWarning(
             f"{int(run.nunlocated)} event(s) seen but not located, the run went on past them; "
-            f"the first: {str(_text(run.warning)).strip()}"), stacklevel=3)
+            f"the first: {fortran_text(run.warning).strip()}"), stacklevel=3)
     return result, stats, status, message
 
 
@@ -337,16 +339,11 @@ def _settings_error(message, key, value, constants) -> ConstantsError:
 def _setting(settings, key):
     value = settings.get(key)
     if value is None:
-        value = _DERIVED_DEFAULTS[key] if key in _DERIVED_DEFAULTS else DEFAULTS[key]
+        value = ENGINE_OPTIONS[key].engine_fallback
     return value
 
 
-def _text(value):
-    if isinstance(value, bytes):
-        return value.decode(errors="replace")
-    if isinstance(value, np.ndarray):
-        return b"".join(value.ravel().tolist()).decode(errors="replace")
-    return value
+_text = fortran_text
 
 
 def _branch_from_run(run, problem, icp, number, settings, names, periodic=False):

@@ -16,11 +16,13 @@ from typing import Optional
 
 import numpy as np
 
+from .status import SPECTRUM, fortran_text
+
 __all__ = ["spectrum", "Spectrum", "SpectrumError", "SingularShiftError", "METHODS", "VERDICTS", "AXIS_RTOL"]
 
 #: method name -> api code (spectrum_api.f90)
 METHODS = {"arnoldi": 0, "dense": 1}
-_STATUS_INPUT, _STATUS_SINGULAR = 3, 4
+_STATUS_INPUT, _STATUS_SINGULAR = SPECTRUM.code("input"), SPECTRUM.code("singular")
 #: verdict code (spectrum_api.f90) -> name
 VERDICTS = {0: "undecided", 1: "stable", 2: "unstable"}
 #: Re lam > AXIS_RTOL max(1, |lam|): right of the axis (the engine's stab_rtol, docs/engine.md 5a)
@@ -189,7 +191,7 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
     seconds = time.perf_counter() - t0
     status = int(run.status)
     if status != 0:
-        msg = _text(run.message).strip()
+        msg = SPECTRUM.message(status, run.message)
         where = f"spectrum of {lin.name!r} (NTST={ntst}, NCOL={ncol})"
         if status == _STATUS_SINGULAR:
             raise SingularShiftError(f"{where}: {msg}", status)
@@ -208,7 +210,7 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
         verdict = VERDICTS[int(run.verdict)]
         npoles = int(run.npoles)
         rightmost = complex(float(run.rightmost_re), float(run.rightmost_im)) if n or npoles else None
-        chk = {"why": _text(run.message).strip(), "radius": float(run.radius),
+        chk = {"why": fortran_text(run.message).strip(), "radius": float(run.radius),
                "poles": [float(x) for x in np.array(run.pole)[:npoles]],
                "reach": [float(x) for x in np.array(run.reach)[:npoles]],
                "nright": int(run.nright), "rejected": int(run.check_nrejected),
@@ -221,10 +223,3 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
                            "backward_bound": float(run.backward_bound)},
                     verdict=verdict, rightmost=rightmost, check=chk, rejected=rejected)
 
-
-def _text(value):
-    if isinstance(value, bytes):
-        return value.decode(errors="replace")
-    if isinstance(value, np.ndarray):
-        return b"".join(value.ravel().tolist()).decode(errors="replace")
-    return str(value)
