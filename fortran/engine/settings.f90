@@ -1,10 +1,12 @@
 ! The settings of one run, as they cross from Python: each integer and real
 ! setting by its AUTO name (api.f90 passes the names with the values), read
 ! here in one place; a missing or unknown name is an error. The defaults
-! live in Python (coathanger.constants.DEFAULTS) only: settings_t has none.
-! check_settings refuses, before anything is allocated, every value the
-! engine cannot run with (the Python side checks them first, with file and
-! line; this is the engine's own guard).
+! live in Python's options table (coathanger/options.py) only: settings_t
+! has none. check_settings refuses, before anything is allocated, every value
+! the engine cannot run with (the Python side checks them first, with file
+! and line; this is the engine's own guard). tools/check_options.py parses
+! settings_t, the take_int/take_real calls and check_settings' conditions
+! at build time and compares them with the table: keep their forms.
 module settings
   use coathanger_kinds, only: dp
   use, intrinsic :: ieee_arithmetic, only: ieee_is_finite

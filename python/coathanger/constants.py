@@ -18,7 +18,8 @@ coathanger engine does not use (HomCont's) are accepted and ignored: see
 
 ``Constants`` maps every key to its value, falling back to AUTO-07p's default
 (``DEFAULTS``, from AUTO's ``main.f90``/``INIT`` and the manual's default
-constants file).  ``validate()`` checks a set of constants against a problem
+constants file). The keys, kinds, defaults and ranges are those of the
+options table, :mod:`coathanger.options` (docs/constants.md).  ``validate()`` checks a set of constants against a problem
 and returns a resolved copy (parameter names turned into 1-based indices).
 """
 
