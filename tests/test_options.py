@@ -87,6 +87,27 @@ def test_the_range_ends_are_accepted():
     validate(Constants({"NCOL": 7}), **BVP)
 
 
+RELATION_BREAKERS = {   # constants that break each relation of the table, all else in range
+    ("DSMIN", "<=", "DSMAX"): dict(DSMIN=0.2, DSMAX=0.1, DS=0.3),
+    ("DSMIN", "<=", "abs(DS)"): dict(DSMIN=0.01, DS=-0.001),
+    ("abs(DS)", "<=", "DSMAX"): dict(DS=-0.5, DSMAX=0.1),
+    ("RL0", "<", "RL1"): dict(RL0=2.0, RL1=1.0),
+    ("A0", "<", "A1"): dict(A0=1.0, A1=1.0),
+}
+
+
+@pytest.mark.parametrize("relation", options.RELATIONS, ids=lambda r: " ".join(r[:3]))
+def test_validate_holds_a_file_to_the_relations_the_table_says(relation):
+    left, op, right, in_file, _ = relation
+    c = Constants(dict(NMX=10, **RELATION_BREAKERS[(left, op, right)]), source="c.test")
+    if not in_file:
+        validate(c, **BVP)      # the runner clips DS to DSMAX
+        return
+    with pytest.raises(ConstantsError) as info:
+        validate(c, **BVP)
+    assert info.value.key in (left, right, "DS") and "c.test" in str(info.value)
+
+
 def test_every_option_has_a_meaning_and_a_valid_default():
     for o in options.OPTIONS:
         assert o.meaning.strip() and o.kind in options.KIND_MEANINGS, o.name
@@ -133,6 +154,32 @@ def test_the_build_runs_the_check(tmp_path):
     assert check.main(["--stamp", str(stamp)]) == 0 and stamp.exists()
     meson = (ROOT / "meson.build").read_text(encoding="utf-8")
     assert "tools/check_options.py" in meson and "build_by_default: true" in meson
+
+
+def _engine_breakers():
+    """(settings, key named) just outside every engine range of the table."""
+    for o in options.ENGINE_OPTIONS.values():
+        if o.kind == "int" and o.engine_low is not None:
+            yield {o.name: o.engine_low - 1}, "STOP" if o.name.startswith("STOP_") else o.name
+        if o.kind == "int" and o.maximum is not None:
+            yield {o.name: o.maximum + 1}, o.name
+        if o.kind == "real" and o.positive:
+            yield {o.name: 0.0, **({"DSMIN": 0.0} if o.name == "DSMAX" else {})}, \
+                "DSMIN" if o.name == "DSMAX" else o.name
+        if o.nonzero:
+            yield {o.name: 0.0}, o.name
+    for left, op, right, _, in_engine in options.RELATIONS:
+        if in_engine:
+            yield RELATION_BREAKERS[(left, op, right)], None
+
+
+@pytest.mark.parametrize("change, key", list(_engine_breakers()), ids=str)
+def test_the_engine_refuses_what_the_table_says_it_refuses(change, key):
+    from test_engine_contract import run_direct
+    branch, stats, status, message = run_direct(**change)
+    assert status == engine.STATUS_INPUT, (change, message)
+    if key:
+        assert message.startswith(key) or (key == "STOP" and "STOP counts" in message), message
 
 
 # ------------------------------------------------------------------ the documentation
