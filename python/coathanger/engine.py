@@ -343,7 +343,7 @@ def _setting(settings, key):
     return value
 
 
-_text = fortran_text
+_text = fortran_text     # the name tests/test_engine_contract.py reads the message with
 
 
 def _branch_from_run(run, problem, icp, number, settings, names, periodic=False):
