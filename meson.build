@@ -31,7 +31,8 @@ inc_np = include_directories(numpy_inc, f2py_inc)
 fortranobject_c = files(f2py_inc / 'fortranobject.c')
 
 # ---------------------------------------------------------------------------
-# Fortran engine (hand-written). Only api.f90 and spectrum_api.f90 are wrapped by f90wrap.
+# Fortran engine (hand-written). Only api.f90, spectrum_api.f90 and (for the type
+# of a run's record, which crosses to Python whole) branch_record.f90 are wrapped by f90wrap.
 engine_dir = 'fortran/engine'
 engine_srcs = files(
   engine_dir / 'kinds.f90',
@@ -51,7 +52,7 @@ engine_srcs = files(
   engine_dir / 'spectrum_api.f90',
 )
 # The modules wrapped by f90wrap (each gives f90wrap_FILE.f90).
-api_f90 = files(engine_dir / 'api.f90', engine_dir / 'spectrum_api.f90')
+api_f90 = files(engine_dir / 'api.f90', engine_dir / 'spectrum_api.f90', engine_dir / 'branch_record.f90')
 
 # ---------------------------------------------------------------------------
 # Generated problem modules (bind(c) routines the engine calls by address).
@@ -103,21 +104,24 @@ eigen_problem_srcs = custom_target('eigen-problem-modules',
 run_f90wrap = files('tools/run_f90wrap.py')
 f90wrap_outputs = custom_target('f90wrap',
   input: api_f90,
-  output: ['f90wrap_api.f90', 'f90wrap_spectrum_api.f90', 'core.py'],
+  output: ['f90wrap_api.f90', 'f90wrap_spectrum_api.f90', 'f90wrap_branch_record.f90', 'core.py'],
   command: [py, run_f90wrap, '--outdir', '@OUTDIR@', '--log', 'f90wrap.log',
     '--kind-map', 'kind_map_f90wrap', '--threadsafe', 'run_continuation', '--threadsafe', 'compute_spectrum',
-    '--expect', 'f90wrap_api.f90', '--expect', 'f90wrap_spectrum_api.f90', '--expect', 'core.py', '--',
+    '--expect', 'f90wrap_api.f90', '--expect', 'f90wrap_spectrum_api.f90', '--expect', 'f90wrap_branch_record.f90',
+    '--expect', 'core.py', '--',
     '--f90wrap', '-m', 'core', '--f90-mod-name', 'coathanger._core',
+    # of branch_record.f90 only the type: the engine's own routines stay unwrapped
+    '--skip', 'record_point', 'retype_last', 'record_fail', 'record_unlocated', 'l2norm',
     '-k', 'kind_map_f90wrap', '@INPUT@'],
   depend_files: run_f90wrap,
   install: true,
-  install_dir: [false, false, py.get_install_dir() / 'coathanger'],
+  install_dir: [false, false, false, py.get_install_dir() / 'coathanger'],
   install_tag: 'python-runtime',
 )
 
 # f90wrap's patched f2py, as a source generator only (no -c).
 f2py_outputs = custom_target('f2py-core',
-  input: [f90wrap_outputs[0], f90wrap_outputs[1]],
+  input: [f90wrap_outputs[0], f90wrap_outputs[1], f90wrap_outputs[2]],
   output: ['_coremodule.c', '_core-f2pywrappers.f'],
   command: [py, run_f90wrap, '--outdir', '@OUTDIR@', '--log', 'f2py.log',
     '--kind-map', 'kind_map_f2py', '--python-sigint', '--threadsafe', 'run_continuation', '--threadsafe', 'compute_spectrum',
@@ -146,7 +150,8 @@ options_check = custom_target('options-check',
 # The extension. Symbols keep default visibility so that the problem modules'
 # bind(c) routines are exported (Python looks them up with ctypes).
 core_ext = py.extension_module('_core',
-  engine_srcs, problem_srcs, eigen_problem_srcs, f90wrap_outputs[0], f90wrap_outputs[1], f2py_outputs, fortranobject_c,
+  engine_srcs, problem_srcs, eigen_problem_srcs, f90wrap_outputs[0], f90wrap_outputs[1], f90wrap_outputs[2], f2py_outputs,
+  fortranobject_c,
   include_directories: inc_np,
   dependencies: [py_dep, lapack_dep, blas_dep],
   c_args: ['-DNPY_NO_DEPRECATED_API=NPY_1_9_API_VERSION', '-Wno-unused-function',

@@ -182,6 +182,20 @@ def test_the_engine_refuses_what_the_table_says_it_refuses(change, key):
         assert message.startswith(key) or (key == "STOP" and "STOP counts" in message), message
 
 
+def test_the_record_crosses_whole():
+    """A run's record reaches Python as the engine's branch_record_t, not copied field by field."""
+    core = engine._core_api()
+    run = core.coathanger_api.continuation_run()
+    assert run.status == 0 and run.record.npoints == 0 and run.record.nsol == 0
+    api = (ROOT / "fortran" / "engine" / "api.f90").read_text(encoding="utf-8")
+    assert "type(branch_record_t) :: record" in api and "run%record%pt" not in api
+    contract = __import__("test_engine_contract")
+    branch, stats, status, message = contract.run_direct()
+    # NMX points, the steps counted by the record (its last PT), the end labelled and stored
+    assert status == engine.STATUS_OK and len(branch) == contract.GOOD["NMX"]
+    assert stats.steps == abs(int(branch.pt[-1])) and branch.solutions[-1].label == branch.lab[-1] > 0
+
+
 # ------------------------------------------------------------------ the documentation
 def test_docs_constants_md_is_the_tables_page():
     page = (ROOT / "docs" / "constants.md").read_text(encoding="utf-8")

@@ -1,5 +1,6 @@
-! The engine's face to Python (the only module wrapped by f90wrap).
-! Inputs arrive by argument; every output lands in a continuation_run value.
+! The engine's face to Python (wrapped by f90wrap, with branch_record.f90 for
+! the type of the record). Inputs arrive by argument; every output lands in a
+! continuation_run value.
 module coathanger_api
   use coathanger_kinds, only: dp
   use iso_c_binding, only: c_intptr_t
@@ -11,36 +12,15 @@ module coathanger_api
   implicit none
   private
 
+  ! What a run gives back: how it ended, its mesh, and the record itself
+  ! (branch_record.f90: the points and stored solutions, its arrays grown
+  ! past npoints and nsol; Python reads the first npoints / nsol).
   type, public :: continuation_run
      integer :: status = 0
      character(len=512) :: message = ''
      integer :: ndim = 0, npar = 0, nfpar = 0
-     integer :: npoints = 0
-     integer, allocatable :: pt(:), ty(:), lab(:), nit(:)
-     real(dp), allocatable :: par(:,:)
-     real(dp), allocatable :: l2norm(:), step(:)
-     real(dp), allocatable :: umax(:,:), umin(:,:), ustart(:,:), uend(:,:)
-     integer :: nsol = 0, nnodes = 0, ntst = 0, ncol = 0
-     integer, allocatable :: sol_lab(:), sol_ty(:), sol_pt(:)
-     real(dp), allocatable :: sol_t(:,:)
-     real(dp), allocatable :: sol_u(:,:,:)
-     real(dp), allocatable :: sol_par(:,:)
-     real(dp), allocatable :: sol_udot(:,:,:)
-     real(dp), allocatable :: sol_pardot(:,:)
-     integer :: nsteps = 0, nnewton = 0, nfactor = 0
-     ! Events seen but not located (the run went on past them), the first described.
-     integer :: nunlocated = 0
-     character(len=512) :: warning = ''
-     ! NEIG > 0: each point's eigenvalues (neig, npoints; nfound(k) of them,
-     ! -1 if its spectrum failed), its count of unstable ones (-1 unknown),
-     ! the same for the stored solutions; points whose spectrum failed.
-     integer :: neig = 0
-     real(dp), allocatable :: eig_re(:,:), eig_im(:,:)
-     integer, allocatable :: nfound(:), nunstable(:)
-     real(dp), allocatable :: sol_eig_re(:,:), sol_eig_im(:,:)
-     integer, allocatable :: sol_nfound(:)
-     integer :: nspecfail = 0
-     character(len=256) :: specwhy = ''
+     integer :: ntst = 0, ncol = 0, nnodes = 0
+     type(branch_record_t) :: record
   end type continuation_run
 
   public :: run_continuation, workspace_estimate
@@ -80,8 +60,10 @@ contains
     logical :: has_lin
     type(problem_t) :: prob
     type(settings_t) :: st
-    type(branch_record_t) :: rec
+    type(branch_record_t) :: empty
     logical :: ok
+
+    run%record = empty     ! a run value given twice starts from nothing
 
     if (nnodes0 /= ntst0 * ncol0 + 1) then
        run%status = status_input
@@ -149,42 +131,11 @@ contains
             int(lin_ic_addr, c_intptr_t), ndim, lin_npar, nlin, lin_nbc, lin_nq)
     end if
     call run_branch(prob, st, start_mode, ntst0, ncol0, t0, u0, par0, udot0, pardot0, label0, &
-         cancel, rec, lp, has_lin)
-
-    run%status = rec%status
-    run%message = rec%message
+         cancel, run%record, lp, has_lin)
+    run%status = run%record%status
+    run%message = run%record%message
     run%ndim = ndim; run%npar = npar; run%nfpar = nfpar
     run%ntst = st%ntst; run%ncol = st%ncol; run%nnodes = st%ntst * st%ncol + 1
-    run%npoints = rec%npoints
-    run%nsol = rec%nsol
-    run%nsteps = rec%nsteps; run%nnewton = rec%nnewton; run%nfactor = rec%nfactor
-    run%nunlocated = rec%nunlocated; run%warning = rec%warning
-    run%neig = rec%neig; run%nspecfail = rec%nspecfail; run%specwhy = rec%specwhy
-    if (rec%npoints > 0) then
-       run%pt = rec%pt(1:rec%npoints); run%ty = rec%ty(1:rec%npoints)
-       run%lab = rec%lab(1:rec%npoints); run%nit = rec%nit(1:rec%npoints)
-       run%par = rec%par(:, 1:rec%npoints)
-       run%l2norm = rec%l2norm(1:rec%npoints); run%step = rec%step(1:rec%npoints)
-       run%umax = rec%umax(:, 1:rec%npoints); run%umin = rec%umin(:, 1:rec%npoints)
-       run%ustart = rec%ustart(:, 1:rec%npoints); run%uend = rec%uend(:, 1:rec%npoints)
-       run%nfound = rec%nfound(1:rec%npoints); run%nunstable = rec%nunstable(1:rec%npoints)
-       if (rec%neig > 0) then
-          run%eig_re = real(rec%eig(:, 1:rec%npoints)); run%eig_im = aimag(rec%eig(:, 1:rec%npoints))
-       end if
-    end if
-    if (rec%nsol > 0) then
-       run%sol_lab = rec%sol_lab(1:rec%nsol); run%sol_ty = rec%sol_ty(1:rec%nsol)
-       run%sol_pt = rec%sol_pt(1:rec%nsol)
-       run%sol_t = rec%sol_t(:, 1:rec%nsol)
-       run%sol_u = rec%sol_u(:, :, 1:rec%nsol)
-       run%sol_par = rec%sol_par(:, 1:rec%nsol)
-       run%sol_udot = rec%sol_udot(:, :, 1:rec%nsol)
-       run%sol_pardot = rec%sol_pardot(:, 1:rec%nsol)
-       run%sol_nfound = rec%sol_nfound(1:rec%nsol)
-       if (rec%neig > 0) then
-          run%sol_eig_re = real(rec%sol_eig(:, 1:rec%nsol)); run%sol_eig_im = aimag(rec%sol_eig(:, 1:rec%nsol))
-       end if
-    end if
   end subroutine run_continuation
 
   ! What a run's workspace takes (bytes) and the most it may take: Python

@@ -25,12 +25,14 @@ module branch_record
      real(dp), allocatable :: umax(:,:), umin(:,:), ustart(:,:), uend(:,:)
      ! With NEIG > 0: each point's eigenvalues (neig, npoints; nfound of them,
      ! the rest 0) and its count of unstable ones (-1: no spectrum there).
+     ! Real and imaginary parts apart: the record crosses to Python as it is
+     ! (api.f90), and f90wrap hands a complex(dp) component back as complex64.
      integer :: neig = 0
-     complex(dp), allocatable :: eig(:,:)
+     real(dp), allocatable :: eig_re(:,:), eig_im(:,:)
      integer, allocatable :: nfound(:), nunstable(:)
      integer :: nsol = 0
      integer, allocatable :: sol_lab(:), sol_ty(:), sol_pt(:)
-     complex(dp), allocatable :: sol_eig(:,:)
+     real(dp), allocatable :: sol_eig_re(:,:), sol_eig_im(:,:)
      integer, allocatable :: sol_nfound(:)
      real(dp), allocatable :: sol_t(:,:), sol_u(:,:,:), sol_par(:,:), sol_udot(:,:,:), sol_pardot(:,:)
      integer :: status = status_ok
@@ -101,8 +103,12 @@ contains
     rec%umin(:, n) = minval(u, dim=2)
     rec%ustart(:, n) = u(:, 1)
     rec%uend(:, n) = u(:, size(u, 2))
-    rec%eig(:, n) = (0.0_dp, 0.0_dp)
-    if (nfound > 0) rec%eig(1:nfound, n) = eig(1:nfound)
+    rec%eig_re(:, n) = 0.0_dp
+    rec%eig_im(:, n) = 0.0_dp
+    if (nfound > 0) then
+       rec%eig_re(1:nfound, n) = real(eig(1:nfound))
+       rec%eig_im(1:nfound, n) = aimag(eig(1:nfound))
+    end if
     rec%nfound(n) = nfound
     rec%nunstable(n) = nunstable
     rec%nsteps = pt
@@ -156,7 +162,8 @@ contains
     rec%sol_udot(:, :, n) = udot
     rec%sol_pardot(:, n) = pdot
     ! The eigenvalues of the point stored (always the last one recorded).
-    rec%sol_eig(:, n) = rec%eig(:, rec%npoints)
+    rec%sol_eig_re(:, n) = rec%eig_re(:, rec%npoints)
+    rec%sol_eig_im(:, n) = rec%eig_im(:, rec%npoints)
     rec%sol_nfound(n) = rec%nfound(rec%npoints)
   end subroutine store_solution
 
@@ -175,16 +182,9 @@ contains
     call grow_r1(rec%l2norm); call grow_r1(rec%step)
     call grow_r2(rec%par, npar); call grow_r2(rec%umax, ndim); call grow_r2(rec%umin, ndim)
     call grow_r2(rec%ustart, ndim); call grow_r2(rec%uend, ndim)
-    call grow_i(rec%nfound); call grow_i(rec%nunstable); call grow_c2(rec%eig, rec%neig)
+    call grow_i(rec%nfound); call grow_i(rec%nunstable)
+    call grow_r2(rec%eig_re, rec%neig); call grow_r2(rec%eig_im, rec%neig)
   contains
-    subroutine grow_c2(a, m)
-      complex(dp), allocatable, intent(inout) :: a(:,:)
-      integer, intent(in) :: m
-      complex(dp), allocatable :: b(:,:)
-      allocate(b(m, cap)); b = (0.0_dp, 0.0_dp)
-      if (allocated(a)) b(:, 1:n) = a(:, 1:n)
-      call move_alloc(b, a)
-    end subroutine grow_c2
     subroutine grow_i(a)
       integer, allocatable, intent(inout) :: a(:)
       integer, allocatable :: b(:)
@@ -215,7 +215,6 @@ contains
     integer :: cap, n
     integer, allocatable :: bi(:)
     real(dp), allocatable :: b2(:,:), b3(:,:,:)
-    complex(dp), allocatable :: bc(:,:)
     n = rec%nsol
     if (allocated(rec%sol_lab)) then
        if (size(rec%sol_lab) > n) return
@@ -227,8 +226,10 @@ contains
     allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_ty(1:n); call move_alloc(bi, rec%sol_ty)
     allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_pt(1:n); call move_alloc(bi, rec%sol_pt)
     allocate(bi(cap)); bi = 0; if (n > 0) bi(1:n) = rec%sol_nfound(1:n); call move_alloc(bi, rec%sol_nfound)
-    allocate(bc(rec%neig, cap)); bc = 0; if (n > 0) bc(:, 1:n) = rec%sol_eig(:, 1:n)
-    call move_alloc(bc, rec%sol_eig)
+    allocate(b2(rec%neig, cap)); b2 = 0; if (n > 0) b2(:, 1:n) = rec%sol_eig_re(:, 1:n)
+    call move_alloc(b2, rec%sol_eig_re)
+    allocate(b2(rec%neig, cap)); b2 = 0; if (n > 0) b2(:, 1:n) = rec%sol_eig_im(:, 1:n)
+    call move_alloc(b2, rec%sol_eig_im)
     allocate(b2(ntst + 1, cap)); b2 = 0; if (n > 0) b2(:, 1:n) = rec%sol_t(:, 1:n)
     call move_alloc(b2, rec%sol_t)
     allocate(b2(npar, cap)); b2 = 0; if (n > 0) b2(:, 1:n) = rec%sol_par(:, 1:n)

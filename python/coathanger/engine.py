@@ -219,19 +219,20 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
         interrupted = _call_cancellable(core.coathanger_api.run_continuation, args, cancel)
     seconds = time.perf_counter() - t_start
     result = _branch_from_run(run, problem, icp, branch, settings, names, periodic=ints["IPS"] == 2)
-    stats = RunStats(seconds=seconds, steps=int(run.nsteps), newton=int(run.nnewton),
-                     factorisations=int(run.nfactor))
+    rec = run.record
+    stats = RunStats(seconds=seconds, steps=int(rec.nsteps), newton=int(rec.nnewton),
+                     factorisations=int(rec.nfactor))
     status, message = int(run.status), fortran_text(run.message).strip()
     if interrupted or status == STATUS_CANCELLED:
         raise Interrupted(RUN.message(STATUS_CANCELLED, message), result, stats)
-    if int(run.nspecfail) > 0:
+    if int(rec.nspecfail) > 0:
         warnings.warn(SpectrumFailedWarning(
-            f"the spectrum failed at {int(run.nspecfail)} point(s) (stability unknown there, no HB/HH/"
-            f"eigenvalue BP test): {fortran_text(run.specwhy).strip()}"), stacklevel=3)
-    if int(run.nunlocated) > 0:
+            f"the spectrum failed at {int(rec.nspecfail)} point(s) (stability unknown there, no HB/HH/"
+            f"eigenvalue BP test): {fortran_text(rec.specwhy).strip()}"), stacklevel=3)
+    if int(rec.nunlocated) > 0:
         warnings.warn(EventNotLocatedWarning(
-            f"{int(run.nunlocated)} event(s) seen but not located, the run went on past them; "
-            f"the first: {fortran_text(run.warning).strip()}"), stacklevel=3)
+            f"{int(rec.nunlocated)} event(s) seen but not located, the run went on past them; "
+            f"the first: {fortran_text(rec.warning).strip()}"), stacklevel=3)
     return result, stats, status, message
 
 
@@ -350,8 +351,11 @@ _text = fortran_text     # the name tests/test_engine_contract.py reads the mess
 
 
 def _branch_from_run(run, problem, icp, number, settings, names, periodic=False):
-    """Copy every array out of the Fortran-owned run (views die with it)."""
-    n = int(run.npoints)
+    """The Branch of a run's record (``run.record``, one branch_record_t), every
+    array copied out of Fortran's memory (views die with ``run``); the record's
+    arrays are grown past npoints and nsol, the first ones are the run's."""
+    rec = run.record
+    n = int(rec.npoints)
     unames = dict(enumerate(problem.unames, start=1))
     parnames = dict(problem.parnames)
     if periodic:
@@ -360,34 +364,40 @@ def _branch_from_run(run, problem, icp, number, settings, names, periodic=False)
         return Branch(number=number, icp=list(icp), parnames=parnames, unames=unames,
                       constants=dict(settings))
     ntst, ncol = int(run.ntst), int(run.ncol)
+    nsol = int(rec.nsol)
     solutions = []
-    for k in range(int(run.nsol)):
-        t = np.array(run.sol_t[:, k])
+    if nsol > 0:
+        sol_lab, sol_ty, sol_pt = rec.sol_lab, rec.sol_ty, rec.sol_pt
+        sol_t, sol_u, sol_par, sol_udot, sol_pardot = rec.sol_t, rec.sol_u, rec.sol_par, rec.sol_udot, \
+            rec.sol_pardot
+    for k in range(nsol):
+        t = np.array(sol_t[:, k])
         solutions.append(Solution(
-            label=int(run.sol_lab[k]), ty=int(run.sol_ty[k]), pt=int(run.sol_pt[k]), branch=number,
-            ntst=ntst, ncol=ncol, t=node_coordinates(t, ncol), u=np.array(run.sol_u[:, :, k]).T,
-            par=np.array(run.sol_par[:, k]), icp=list(icp), udot=np.array(run.sol_udot[:, :, k]).T,
-            pardot=np.array(run.sol_pardot[:, k]), unames=unames, parnames=parnames))
-    b = Branch(number=number, icp=list(icp), pt=np.array(run.pt[:n]), ty=np.array(run.ty[:n]),
-               lab=np.array(run.lab[:n]), par=np.array(run.par[:, :n]).T,
-               l2norm=np.array(run.l2norm[:n]), umax=np.array(run.umax[:, :n]).T,
-               umin=np.array(run.umin[:, :n]).T, u0=np.array(run.ustart[:, :n]).T,
-               u1=np.array(run.uend[:, :n]).T, solutions=solutions, constants=dict(settings),
+            label=int(sol_lab[k]), ty=int(sol_ty[k]), pt=int(sol_pt[k]), branch=number,
+            ntst=ntst, ncol=ncol, t=node_coordinates(t, ncol), u=np.array(sol_u[:, :, k]).T,
+            par=np.array(sol_par[:, k]), icp=list(icp), udot=np.array(sol_udot[:, :, k]).T,
+            pardot=np.array(sol_pardot[:, k]), unames=unames, parnames=parnames))
+    b = Branch(number=number, icp=list(icp), pt=np.array(rec.pt[:n]), ty=np.array(rec.ty[:n]),
+               lab=np.array(rec.lab[:n]), par=np.array(rec.par[:, :n]).T,
+               l2norm=np.array(rec.l2norm[:n]), umax=np.array(rec.umax[:, :n]).T,
+               umin=np.array(rec.umin[:, :n]).T, u0=np.array(rec.ustart[:, :n]).T,
+               u1=np.array(rec.uend[:, :n]).T, solutions=solutions, constants=dict(settings),
                parnames=parnames, unames=unames)
-    b.columns["NEWTON"] = np.array(run.nit[:n])
-    b.columns["STEP"] = np.array(run.step[:n])
-    neig = int(run.neig)
+    b.columns["NEWTON"] = np.array(rec.nit[:n])
+    b.columns["STEP"] = np.array(rec.step[:n])
+    neig = int(rec.neig)
     if neig > 0:
-        nfound = np.array(run.nfound[:n])
-        eig = (np.array(run.eig_re[:, :n]) + 1j * np.array(run.eig_im[:, :n])).T
+        nfound = np.array(rec.nfound[:n])
+        eig = (np.array(rec.eig_re[:, :n]) + 1j * np.array(rec.eig_im[:, :n])).T
         for r in range(n):
             eig[r, max(nfound[r], 0):] = np.nan
         b.eigenvalues = eig
         # PT < 0 at a stable point comes from the engine (continuation.f90 record).
-        b.nunstable = np.array(run.nunstable[:n])
-        sol_nfound = np.array(run.sol_nfound[:len(solutions)])
-        sol_eig = (np.array(run.sol_eig_re[:, :len(solutions)]) + 1j * np.array(run.sol_eig_im[:, :len(solutions)])).T
-        for k, sol in enumerate(solutions):
-            if sol_nfound[k] > 0:
-                sol.eigenvalues = sol_eig[k, :sol_nfound[k]].copy()
+        b.nunstable = np.array(rec.nunstable[:n])
+        if nsol > 0:
+            sol_nfound = np.array(rec.sol_nfound[:nsol])
+            sol_eig = (np.array(rec.sol_eig_re[:, :nsol]) + 1j * np.array(rec.sol_eig_im[:, :nsol])).T
+            for k, sol in enumerate(solutions):
+                if sol_nfound[k] > 0:
+                    sol.eigenvalues = sol_eig[k, :sol_nfound[k]].copy()
     return b
