@@ -12,8 +12,10 @@ value; for a class, has a ``Parameters`` or ``Attributes`` section if its
 ``__init__`` takes arguments or it declares annotated fields (a dataclass or
 NamedTuple). Properties need a docstring only.
 
-Usage: ``python tools/docstring_census.py [paths...]`` (default: the package);
-``-v`` lists the names that do not count.
+Usage: ``python tools/docstring_census.py [-v] [-m] [paths...]`` (default: the
+package); ``-v`` lists the names that do not count and why (no docstring, no
+Parameters, no Returns, no Attributes); ``-m`` prints one line per module
+(counts and its names that do not count).
 """
 
 import ast
@@ -63,45 +65,60 @@ def _is_property(fn):
                for d in fn.decorator_list)
 
 
-def function_ok(fn):
+def function_problem(fn):
+    """What a function's docstring lacks ('' when it counts)."""
     doc = ast.get_docstring(fn)
     if not doc:
-        return False
+        return "no docstring"
     if _is_property(fn):
-        return True
+        return ""
+    missing = []
     if _arguments(fn) and not _section(doc, "Parameters"):
-        return False
+        missing.append("Parameters")
     if _returns(fn) and not _section(doc, "Returns", "Yields"):
-        return False
-    return True
+        missing.append("Returns")
+    return "no " + ", ".join(missing) if missing else ""
+
+
+def class_problem(cls):
+    """What a class's docstring lacks ('' when it counts)."""
+    doc = ast.get_docstring(cls)
+    if not doc:
+        return "no docstring"
+    init = next((n for n in cls.body if isinstance(n, ast.FunctionDef) and n.name == "__init__"), None)
+    fields = any(isinstance(n, ast.AnnAssign) for n in cls.body)
+    if ((init is not None and _arguments(init)) or fields) and not _section(doc, "Parameters", "Attributes"):
+        return "no Parameters/Attributes"
+    return ""
+
+
+def function_ok(fn):
+    return not function_problem(fn)
 
 
 def class_ok(cls):
-    doc = ast.get_docstring(cls)
-    if not doc:
-        return False
-    init = next((n for n in cls.body if isinstance(n, ast.FunctionDef) and n.name == "__init__"), None)
-    fields = any(isinstance(n, ast.AnnAssign) for n in cls.body)
-    if (init is not None and _arguments(init)) or fields:
-        return _section(doc, "Parameters", "Attributes")
-    return True
+    return not class_problem(cls)
+
+
+def module_name(path):
+    rel = path.relative_to(ROOT.parent)
+    module = ".".join(rel.with_suffix("").parts)
+    return module[: -len(".__init__")] if module.endswith(".__init__") else module
 
 
 def census(path):
-    """Yield (qualified name, kind, ok, has a docstring) for the public names of one file."""
-    rel = path.relative_to(ROOT.parent)
-    module = ".".join(rel.with_suffix("").parts)
-    if module.endswith(".__init__"):
-        module = module[: -len(".__init__")]
+    """Yield (qualified name, kind, problem, has a docstring) for the public names of
+    one file; problem is '' when the name counts."""
+    module = module_name(path)
     tree = ast.parse(path.read_text(encoding="utf-8"))
     for node in tree.body:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and not node.name.startswith("_"):
-            yield f"{module}.{node.name}", "function", function_ok(node), bool(ast.get_docstring(node))
+            yield f"{module}.{node.name}", "function", function_problem(node), bool(ast.get_docstring(node))
         elif isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
-            yield f"{module}.{node.name}", "class", class_ok(node), bool(ast.get_docstring(node))
+            yield f"{module}.{node.name}", "class", class_problem(node), bool(ast.get_docstring(node))
             for m in node.body:
                 if isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef)) and not m.name.startswith("_"):
-                    yield (f"{module}.{node.name}.{m.name}", "method", function_ok(m),
+                    yield (f"{module}.{node.name}.{m.name}", "method", function_problem(m),
                            bool(ast.get_docstring(m)))
 
 
@@ -119,15 +136,23 @@ def files(paths):
 
 def main(argv):
     verbose = "-v" in argv
-    paths = [a for a in argv if a != "-v"] or [ROOT]
+    by_module = "-m" in argv
+    paths = [a for a in argv if a not in ("-v", "-m")] or [ROOT]
     ok = bad = documented = 0
     for f in files(paths):
-        for name, kind, good, has_doc in census(f):
-            ok += good
-            bad += not good
+        missing = []
+        total = 0
+        for name, kind, problem, has_doc in census(f):
+            total += 1
+            ok += not problem
+            bad += bool(problem)
             documented += has_doc
-            if verbose and not good:
-                print(f"  {kind:8s} {name}")
+            if problem:
+                missing.append(name.rsplit(".", 1)[-1] if kind != "method" else ".".join(name.split(".")[-2:]))
+                if verbose:
+                    print(f"  {kind:8s} {name}  ({problem})")
+        if by_module and total:
+            print(f"{module_name(f):45s} {total - len(missing):3d}/{total:<3d} {' '.join(missing)}")
     print(f"public names: {ok + bad}; with a docstring: {documented}; "
           f"with a numpydoc docstring: {ok}; without one: {bad}")
 

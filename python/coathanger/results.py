@@ -80,10 +80,21 @@ _ALL_TY_NAMES = sorted({n for n in TY_NAMES.values() if n}, key=len,
 
 
 def ty_name(code: int) -> str:
-    """AUTO's short name for a TY code ('' for 0, 'RG' for 4, 'BP' for 6...).
+    """AUTO's short name of a TY code.
 
     Codes of special points on branches of extended systems (``10*ITPST``
     added, e.g. 65 or -24) are named after their last digit, as AUTO does.
+
+    Parameters
+    ----------
+    code : int
+        A TY code (``TY_NAMES``'s keys, possibly plus ``10*ITPST``).
+
+    Returns
+    -------
+    str
+        '' for 0, 'RG' for 4, 'BP' for 6 or 1, ...; '??' for a code AUTO
+        does not know.
     """
     code = int(code)
     if code in (-32, 23, 83, 77, 87, 28, 78, 88, 13):
@@ -93,8 +104,27 @@ def ty_name(code: int) -> str:
 
 
 def ty_code(name: str, bvp: bool = True) -> int:
-    """Basic TY code of a short name: 'BP' -> 6 (BVP) or 1, 'LP' -> 5 or 2,
-    'UZ' -> -4, 'EP' -> 9, 'MX' -> -9, 'RG' -> 4, '' -> 0."""
+    """The basic TY code of a short name.
+
+    Parameters
+    ----------
+    name : str
+        An AUTO type name ('BP', 'LP', 'UZ', 'EP', 'MX', 'RG', 'HB', ..., or ''),
+        case and surrounding blanks ignored.
+    bvp : bool, optional
+        Whether the point is of a differential equation: 'BP' is then 6 and 'LP'
+        5, otherwise (algebraic problems) 1 and 2.
+
+    Returns
+    -------
+    int
+        The code: 'UZ' -> -4, 'EP' -> 9, 'MX' -> -9, 'RG' -> 4, '' -> 0, ...
+
+    Raises
+    ------
+    ValueError
+        If the name is not one of AUTO's.
+    """
     name = name.strip().upper()
     if name == "":
         return 0
@@ -113,8 +143,26 @@ def _ty_matches(code: int, name: str) -> bool:
 
 
 def parse_label_spec(spec: str) -> tuple[str, Optional[int]]:
-    """Split an AUTO label string: 'BP1' -> ('BP', 1), 'UZ' -> ('UZ', None),
-    'LPD2' -> ('LPD', 2).  Raises ValueError for anything else."""
+    """Split an AUTO label string into its type and count.
+
+    Parameters
+    ----------
+    spec : str
+        A type name of two or three letters, optionally followed by a count:
+        'BP1', 'UZ', 'LPD2'.
+
+    Returns
+    -------
+    name : str
+        The type name in upper case ('BP', 'UZ', 'LPD').
+    count : int or None
+        The count (1 = the first point of that type), None when not given.
+
+    Raises
+    ------
+    ValueError
+        If the name is not an AUTO type name, or the count is 0.
+    """
     s = spec.strip()
     m = re.fullmatch(r"([A-Za-z]{2,3})(\d*)", s)
     if not m or m.group(1).upper() not in _ALL_TY_NAMES:
@@ -141,11 +189,20 @@ def _label_of(label: Any) -> Union[int, str]:
 
 
 def normalize_names(names: Any) -> dict[int, str]:
-    """unames/parnames as AUTO's ``{index: name}`` (1-based).
+    """unames or parnames as AUTO's ``{index: name}`` mapping (1-based).
 
-    Accepts a dict (keys int or digit strings), a list of names (index =
-    position + 1, ``None`` or '' skipped), a list of ``(index, name)`` pairs,
-    or None."""
+    Parameters
+    ----------
+    names : mapping, sequence or None
+        A mapping (keys ints or digit strings), a list of names (index =
+        position + 1, None or '' skipped), a list of ``(index, name)`` pairs,
+        or None.
+
+    Returns
+    -------
+    dict of int to str
+        The names by index, sorted by index (empty for None).
+    """
     if names is None:
         return {}
     out: dict[int, str] = {}
@@ -173,9 +230,26 @@ _NC_CACHE: dict[int, np.ndarray] = {}
 
 
 def newton_cotes_weights(ncol: int) -> np.ndarray:
-    """Weights of the closed Newton-Cotes rule on NCOL+1 equally spaced points
-    of [0, 1] (AUTO's WINT; exact rationals, e.g. 7/90, 32/90, 12/90, ... for
-    NCOL=4)."""
+    """Weights of the closed Newton-Cotes rule on NCOL+1 equally spaced points of [0, 1].
+
+    This is AUTO's WINT. The weights are solved for in exact rationals (e.g.
+    7/90, 32/90, 12/90, 32/90, 7/90 for NCOL = 4) and kept per NCOL.
+
+    Parameters
+    ----------
+    ncol : int
+        The number of collocation points per mesh interval, >= 1.
+
+    Returns
+    -------
+    ndarray, shape (ncol + 1,)
+        The weights (a copy; they sum to 1).
+
+    Raises
+    ------
+    ValueError
+        If ``ncol < 1``.
+    """
     if ncol < 1:
         raise ValueError("ncol must be >= 1")
     if ncol not in _NC_CACHE:
@@ -208,10 +282,33 @@ def _interval_data(t: np.ndarray, ncol: int) -> tuple[np.ndarray, int]:
 
 
 def auto_l2norm(t, u, ncol: int, thu=None) -> float:
-    """AUTO's L2-NORM of a BVP solution (the b-file column for IPLT=0):
+    """AUTO's L2-NORM of a BVP solution (the b-file column for IPLT = 0).
+
     ``sqrt( sum_j dtm_j * sum_k w_k * sum_i THU(i) u_i(t_jk)^2 )`` with the
     Newton-Cotes weights of :func:`newton_cotes_weights` on the NCOL+1 stored
-    nodes of each mesh interval (not the Gauss points)."""
+    nodes of each mesh interval (not the Gauss points).
+
+    Parameters
+    ----------
+    t : array_like, shape (nnodes,)
+        The nodes, ``nnodes = NTST*NCOL + 1``.
+    u : array_like, shape (nnodes, ndim) or (nnodes,)
+        The profile at the nodes (one component when 1-D).
+    ncol : int
+        NCOL.
+    thu : array_like, shape (ndim,), optional
+        AUTO's THU weights of the components; all 1 by default.
+
+    Returns
+    -------
+    float
+        The norm.
+
+    Raises
+    ------
+    ValueError
+        If the number of nodes is not a multiple of NCOL plus one.
+    """
     u = np.asarray(u, dtype=float)
     if u.ndim == 1:
         u = u[:, None]
@@ -226,8 +323,31 @@ def auto_l2norm(t, u, ncol: int, thu=None) -> float:
 
 
 def auto_integral(t, u, ncol: int, i: int) -> float:
-    """AUTO's INTEGRAL U(i) (IPLT = NDIM + i): integral over [0, 1] of
-    component i (1-based) with the same quadrature as :func:`auto_l2norm`."""
+    """AUTO's INTEGRAL U(i) (IPLT = NDIM + i): the integral of component i over [0, 1].
+
+    The quadrature is that of :func:`auto_l2norm`.
+
+    Parameters
+    ----------
+    t : array_like, shape (nnodes,)
+        The nodes, ``nnodes = NTST*NCOL + 1``.
+    u : array_like, shape (nnodes, ndim)
+        The profile at the nodes.
+    ncol : int
+        NCOL.
+    i : int
+        The component, 1-based.
+
+    Returns
+    -------
+    float
+        The integral.
+
+    Raises
+    ------
+    ValueError
+        If the number of nodes is not a multiple of NCOL plus one.
+    """
     u = np.asarray(u, dtype=float)
     dtm, ntst = _interval_data(t, ncol)
     w = newton_cotes_weights(ncol)
@@ -237,7 +357,31 @@ def auto_integral(t, u, ncol: int, i: int) -> float:
 
 
 def auto_l2norm_component(t, u, ncol: int, i: int) -> float:
-    """AUTO's L2-NORM U(i) (IPLT = 2*NDIM + i)."""
+    """AUTO's L2-NORM U(i) (IPLT = 2*NDIM + i): the L2 norm of component i over [0, 1].
+
+    The quadrature is that of :func:`auto_l2norm`.
+
+    Parameters
+    ----------
+    t : array_like, shape (nnodes,)
+        The nodes, ``nnodes = NTST*NCOL + 1``.
+    u : array_like, shape (nnodes, ndim)
+        The profile at the nodes.
+    ncol : int
+        NCOL.
+    i : int
+        The component, 1-based.
+
+    Returns
+    -------
+    float
+        The norm.
+
+    Raises
+    ------
+    ValueError
+        If the number of nodes is not a multiple of NCOL plus one.
+    """
     u = np.asarray(u, dtype=float)
     dtm, ntst = _interval_data(t, ncol)
     w = newton_cotes_weights(ncol)
@@ -296,17 +440,54 @@ def _jsonable(x: Any) -> Any:
 class Solution:
     """One labelled solution, as in an AUTO s-file.
 
-    ``t`` (nnodes,), ``u`` (nnodes, ndim), ``par`` (npar,) with
-    ``par[i-1] = PAR(i)``, ``icp`` the free parameters (1-based, NFPR of them),
-    ``udot`` (nnodes, ndim) and ``pardot`` (NFPR,) the branch direction (may be
-    None).  ``isw``, ``ips``, ``npari``, ``ipriv`` are the remaining fields of
-    AUTO's s-file header; ``header_nfpr`` keeps the header's NFPR for a
-    solution read without direction (whose icp AUTO does not store).
+    The constructor converts the arrays to float and checks their sizes; the
+    names are normalised by :func:`normalize_names`.
 
-    Provenance, filled by :func:`coathanger.run` (None for a solution read
-    from a file): ``problem`` the compiled problem it solves, ``constants``
-    the validated constants of its run, ``max_label`` the largest label of
-    that run (a restart numbers its labels after it).
+    Attributes
+    ----------
+    label, ty, pt, branch : int
+        The label, TY code, point number and branch number (``pt`` positive, as
+        in AUTO's s-file; the branch's row has the stability sign).
+    ntst, ncol : int
+        The mesh intervals and collocation points per interval (``ntst = 0`` for
+        a solution without a mesh, e.g. an equilibrium).
+    t : ndarray, shape (nnodes,)
+        The nodes in [0, 1]: the mesh points plus NCOL-1 equally spaced interior
+        points per interval, ``nnodes = NTST*NCOL + 1`` when ``ntst > 0``.
+    u : ndarray, shape (nnodes, ndim)
+        The profile at the nodes.
+    par : ndarray, shape (npar,)
+        All parameters, ``par[i-1] = PAR(i)``.
+    icp : list of int
+        The free parameters (1-based, NFPR of them).
+    udot : ndarray, shape (nnodes, ndim), or None
+        The profile's part of the branch direction.
+    pardot : ndarray, shape (nfpr,), or None
+        The free parameters' part of the branch direction.
+    unames, parnames : dict of int to str
+        Names of components and parameters by 1-based index.
+    isw, ips, npari, ipriv : int
+        The remaining fields of AUTO's s-file header.
+    header_nfpr : int
+        The header's NFPR, kept for a solution read without direction (whose
+        icp AUTO does not store).
+    problem : object or None
+        The compiled problem it solves (set by :func:`coathanger.run`; None for
+        a solution read from a file).
+    constants : mapping or None
+        The validated constants of its run (None when read from a file).
+    max_label : int or None
+        The largest label of that run (a restart numbers its labels after it).
+    eigenvalues : ndarray, shape (neig,), complex, or None
+        With NEIG > 0 the NEIG eigenvalues nearest 0 of the linearisation, for
+        equilibria (IPS=1) all NDIM of F_u, for periodic orbits (IPS=2) the NDIM
+        Floquet multipliers; None if not computed or failed.
+
+    Raises
+    ------
+    ValueError
+        If ``u`` does not have a row per node, or the nodes do not number
+        ``NTST*NCOL + 1``.
     """
 
     label: int
@@ -368,14 +549,17 @@ class Solution:
     # --- sizes and names
     @property
     def ndim(self) -> int:
+        """NDIM, the number of components of ``u``."""
         return self.u.shape[1]
 
     @property
     def npar(self) -> int:
+        """The number of parameters stored in ``par``."""
         return len(self.par)
 
     @property
     def nnodes(self) -> int:
+        """The number of nodes, ``len(t)``."""
         return len(self.t)
 
     @property
@@ -386,6 +570,7 @@ class Solution:
 
     @property
     def ty_name(self) -> str:
+        """AUTO's short name of the TY code ('BP', 'UZ', ...; '' for 0)."""
         return ty_name(self.ty)
 
     @property
@@ -411,6 +596,7 @@ class Solution:
 
     @property
     def has_direction(self) -> bool:
+        """Whether the branch direction (``udot`` and ``pardot``) is known."""
         return self.udot is not None and self.pardot is not None
 
     def __repr__(self) -> str:
@@ -419,14 +605,53 @@ class Solution:
                 f"ncol={self.ncol}, ndim={self.ndim}, npar={self.npar})")
 
     def uname(self, i: int) -> str:
-        """Name of component i (1-based): its uname or 'U(i)'."""
+        """The name of a component.
+
+        Parameters
+        ----------
+        i : int
+            The component, 1-based.
+
+        Returns
+        -------
+        str
+            Its uname, or 'U(i)' when it has none.
+        """
         return self.unames.get(i, f"U({i})")
 
     def parname(self, i: int) -> str:
-        """Name of parameter i (1-based): its parname or 'PAR(i)'."""
+        """The name of a parameter.
+
+        Parameters
+        ----------
+        i : int
+            The parameter, 1-based.
+
+        Returns
+        -------
+        str
+            Its parname, or 'PAR(i)' when it has none.
+        """
         return self.parnames.get(i, f"PAR({i})")
 
     def component_index(self, key: Union[int, str]) -> int:
+        """The 1-based index of a component.
+
+        Parameters
+        ----------
+        key : int or str
+            A 1-based index, 'U(i)' or a uname.
+
+        Returns
+        -------
+        int
+            The index, in 1..ndim.
+
+        Raises
+        ------
+        KeyError
+            If no component has that index or name.
+        """
         i = _resolve(key, self.unames, "U", self.ndim)
         if i is None:
             raise KeyError(f"no solution component {key!r} (components: "
@@ -434,6 +659,23 @@ class Solution:
         return i
 
     def parameter_index(self, key: Union[int, str]) -> int:
+        """The 1-based index of a parameter.
+
+        Parameters
+        ----------
+        key : int or str
+            A 1-based index, 'PAR(i)' or a parname.
+
+        Returns
+        -------
+        int
+            The index, in 1..npar.
+
+        Raises
+        ------
+        KeyError
+            If no parameter has that index or name.
+        """
         i = _resolve(key, self.parnames, "PAR", self.npar)
         if i is None:
             raise KeyError(f"no parameter {key!r} (parameters: "
@@ -441,11 +683,43 @@ class Solution:
         return i
 
     def component(self, key: Union[int, str]) -> np.ndarray:
-        """Column of u by 1-based index, 'U(i)' or uname."""
+        """One component of the profile.
+
+        Parameters
+        ----------
+        key : int or str
+            A 1-based index, 'U(i)' or a uname.
+
+        Returns
+        -------
+        ndarray, shape (nnodes,)
+            Its values at the nodes (a view of ``u``).
+
+        Raises
+        ------
+        KeyError
+            If no component has that index or name.
+        """
         return self.u[:, self.component_index(key) - 1]
 
     def parameter(self, key: Union[int, str]) -> float:
-        """PAR value by 1-based index, 'PAR(i)' or parname."""
+        """The value of one parameter.
+
+        Parameters
+        ----------
+        key : int or str
+            A 1-based index, 'PAR(i)' or a parname.
+
+        Returns
+        -------
+        float
+            PAR(i).
+
+        Raises
+        ------
+        KeyError
+            If no parameter has that index or name.
+        """
         return float(self.par[self.parameter_index(key) - 1])
 
     def __getitem__(self, key):
@@ -474,10 +748,38 @@ class Solution:
 
     # --- measures
     def l2norm(self, thu=None) -> float:
-        """AUTO's L2-NORM of this solution (see :func:`auto_l2norm`)."""
+        """AUTO's L2-NORM of this solution (see :func:`auto_l2norm`).
+
+        Parameters
+        ----------
+        thu : array_like, shape (ndim,), optional
+            AUTO's THU weights of the components; all 1 by default.
+
+        Returns
+        -------
+        float
+            The norm.
+        """
         return auto_l2norm(self.t, self.u, self.ncol, thu)
 
     def integral(self, key: Union[int, str]) -> float:
+        """AUTO's INTEGRAL of one component over [0, 1] (see :func:`auto_integral`).
+
+        Parameters
+        ----------
+        key : int or str
+            A 1-based index, 'U(i)' or a uname.
+
+        Returns
+        -------
+        float
+            The integral.
+
+        Raises
+        ------
+        KeyError
+            If no component has that index or name.
+        """
         return auto_integral(self.t, self.u, self.ncol,
                              self.component_index(key))
 
@@ -487,9 +789,30 @@ class Solution:
         return self.t[::self.ncol] if self.ncol > 0 else self.t.copy()
 
     def copy(self) -> "Solution":
+        """A deep copy.
+
+        Returns
+        -------
+        Solution
+            The copy (arrays, names and provenance copied).
+        """
         return copy.deepcopy(self)
 
     def to_dict(self, arrays: bool = True) -> dict:
+        """Machine-readable numbers of this solution, for JSON.
+
+        Parameters
+        ----------
+        arrays : bool, optional
+            Whether to include ``t``, ``u`` (by component name) and, when known,
+            ``udot`` and ``pardot``.
+
+        Returns
+        -------
+        dict
+            The header fields, the parameters by name and the L2-NORM (None without
+            a mesh), as plain Python numbers and lists (NaN and infinities as None).
+        """
         d = {"label": self.label, "ty": self.ty, "ty_name": self.ty_name,
              "pt": self.pt, "branch": self.branch, "ntst": self.ntst,
              "ncol": self.ncol, "ndim": self.ndim, "npar": self.npar,
@@ -514,40 +837,59 @@ class Solution:
 
 @dataclass(eq=False)
 class Point:
-    """One computed point of a branch (a b-file row) and, when the point is
-    labelled and stored, its :class:`Solution`."""
+    """One computed point of a branch (a b-file row) and, when the point is labelled
+    and stored, its :class:`Solution`.
+
+    ``point["name"]`` is the value of the branch's column of that name at this
+    point (see :meth:`Branch.column`).
+
+    Attributes
+    ----------
+    branch : Branch
+        The branch the point belongs to.
+    index : int
+        Its row in the branch (0-based).
+    """
 
     branch: "Branch"
     index: int
 
     @property
     def pt(self) -> int:
+        """The point number PT (negative: stable, as in AUTO's b-file)."""
         return int(self.branch.pt[self.index])
 
     @property
     def ty(self) -> int:
+        """The TY code."""
         return int(self.branch.ty[self.index])
 
     @property
     def ty_name(self) -> str:
+        """AUTO's short name of the TY code."""
         return ty_name(self.ty)
 
     @property
     def lab(self) -> int:
+        """The label (0 when unlabelled); also ``label``."""
         return int(self.branch.lab[self.index])
 
     label = lab
 
     @property
     def par(self) -> np.ndarray:
+        """The parameters at this point, shape (npar,) (a view of the branch's row)."""
         return self.branch.par[self.index]
 
     @property
     def l2norm(self) -> float:
+        """The L2-NORM at this point."""
         return float(self.branch.l2norm[self.index])
 
     @property
     def solution(self) -> Optional[Solution]:
+        """The stored :class:`Solution` of this point, or None when it is unlabelled or not stored.
+        """
         if self.lab == 0:
             return None
         return self.branch._solution_by_label(self.lab)
@@ -579,19 +921,54 @@ def _as_2d(a, n: int, width: Optional[int], what: str) -> np.ndarray:
 class Branch:
     """One branch: a row per computed point plus the labelled solutions.
 
-    Arrays: ``pt``, ``ty``, ``lab`` (npoints,) int; ``par`` (npoints, npar);
-    ``l2norm`` (npoints,); ``umax``, ``umin``, ``u0``, ``u1`` (npoints, ndim).
-    Unknown values are NaN (e.g. parameters that a b-file does not list).
-    ``icp`` is AUTO's user ICP list (the first NFPR entries are the free
-    parameters, further ones are only printed).  ``columns`` holds extra named
-    columns, e.g. those read from a b-file ('INTEGRAL u') or measures the
-    engine supplies; :meth:`column` finds them by name.
+    Unknown values are NaN (e.g. parameters that a b-file does not list). The
+    constructor fills what is not given (``pt`` 1..n, ``ty`` and ``lab`` 0, the
+    names and sizes from the first solution) and converts the arrays.
 
-    How the branch was computed (set by :func:`coathanger.run`): ``stats``
-    (the engine's RunStats: seconds, steps, Newton iterations,
-    factorisations; None for a branch read from a file), ``status`` (the
-    engine's status code, 0 = finished normally) and ``message`` (why it
-    stopped, '' when it simply finished).
+    Attributes
+    ----------
+    number : int
+        The branch number BR.
+    icp : list of int or str
+        AUTO's user ICP list: the first NFPR entries are the free parameters,
+        further ones are only printed.
+    pt, ty, lab : ndarray, shape (npoints,), int
+        Point numbers (< 0 = stable), TY codes and labels (0 = unlabelled).
+    par : ndarray, shape (npoints, npar)
+        The parameters at every point.
+    l2norm : ndarray, shape (npoints,)
+        AUTO's L2-NORM at every point.
+    umax, umin, u0, u1 : ndarray, shape (npoints, ndim)
+        The maximum and minimum of every component over [0, 1], and its values
+        at t = 0 and t = 1.
+    solutions : list of Solution
+        The stored labelled solutions.
+    constants : mapping or None
+        The constants of the run (set by :func:`coathanger.run`).
+    parnames, unames : dict of int to str
+        Names of parameters and components by 1-based index.
+    columns : dict of str to ndarray, shape (npoints,)
+        Extra named columns, e.g. those read from a b-file ('INTEGRAL u') or
+        measures the engine supplies; :meth:`column` finds them by name.
+    stats : object or None
+        The engine's RunStats (seconds, steps, Newton iterations,
+        factorisations); None for a branch read from a file.
+    status : int
+        The engine's status code, 0 = finished normally.
+    message : str
+        Why it stopped, '' when it simply finished.
+    eigenvalues : ndarray, shape (npoints, neig), complex, or None
+        The eigenvalues at every point (NaN where fewer were found or the
+        spectrum failed); for periodic orbits (IPS=2) the NDIM Floquet
+        multipliers.
+    nunstable : ndarray, shape (npoints,), int, or None
+        The number of unstable eigenvalues (or multipliers) at every point, -1
+        when unknown.
+
+    Raises
+    ------
+    ValueError
+        If an array does not have a row per point.
     """
 
     number: int = 1
@@ -680,14 +1057,17 @@ class Branch:
 
     @property
     def npoints(self) -> int:
+        """The number of computed points (rows), also ``len(branch)``."""
         return len(self.pt)
 
     @property
     def npar(self) -> int:
+        """The number of parameters per row of ``par``."""
         return self.par.shape[1]
 
     @property
     def ndim(self) -> int:
+        """NDIM, the number of components of ``umax`` and the like."""
         return self.umax.shape[1]
 
     @property
@@ -708,6 +1088,7 @@ class Branch:
 
     @property
     def ty_names(self) -> list[str]:
+        """AUTO's short names of the TY codes, one per point."""
         return [ty_name(c) for c in self.ty]
 
     def __repr__(self) -> str:
@@ -717,13 +1098,48 @@ class Branch:
                 f"labels: {labs or 'none'}, {len(self.solutions)} solutions)")
 
     def uname(self, i: int) -> str:
+        """The name of a component.
+
+        Parameters
+        ----------
+        i : int
+            The component, 1-based.
+
+        Returns
+        -------
+        str
+            Its uname, or 'U(i)' when it has none.
+        """
         return self.unames.get(i, f"U({i})")
 
     def parname(self, i: int) -> str:
+        """The name of a parameter.
+
+        Parameters
+        ----------
+        i : int
+            The parameter, 1-based.
+
+        Returns
+        -------
+        str
+            Its parname, or 'PAR(i)' when it has none.
+        """
         return self.parnames.get(i, f"PAR({i})")
 
     def icp_indices(self) -> list[int]:
-        """ICP as 1-based indices (names resolved through parnames)."""
+        """ICP as 1-based indices, names resolved through ``parnames``.
+
+        Returns
+        -------
+        list of int
+            One index per entry of ``icp``.
+
+        Raises
+        ------
+        KeyError
+            If an entry is not a known parameter.
+        """
         out = []
         for k in self.icp:
             i = _resolve(k, self.parnames, "PAR")
@@ -735,11 +1151,26 @@ class Branch:
 
     # --- columns
     def column(self, name: Union[str, int]) -> np.ndarray:
-        """A column by name: a parameter ('lambda', 'PAR(1)', or a 1-based
-        index), 'L2-NORM', 'MAX x' / 'MIN x' (x a uname or 'U(i)'),
-        'x(0)' / 'x(1)' (the value at t=0 / t=1), 'PT', 'TY', 'TY name',
-        'LAB', 'BR', or any name in ``self.columns`` (e.g. 'INTEGRAL u' read
-        from a b-file)."""
+        """A column of the branch by name.
+
+        Parameters
+        ----------
+        name : str or int
+            A parameter ('lambda', 'PAR(1)' or a 1-based index), 'L2-NORM',
+            'MAX x' / 'MIN x' (x a uname or 'U(i)'), 'x(0)' / 'x(1)' (the value at
+            t = 0 / t = 1), 'PT', 'TY', 'TY number', 'TY name', 'LAB', 'BR', or any
+            name in ``columns`` (e.g. 'INTEGRAL u' read from a b-file).
+
+        Returns
+        -------
+        ndarray, shape (npoints,)
+            The column (object dtype for 'TY name').
+
+        Raises
+        ------
+        KeyError
+            If no column has that name; the message lists the known ones.
+        """
         if isinstance(name, str):
             if name in self.columns:
                 return self.columns[name]
@@ -776,6 +1207,14 @@ class Branch:
         return self.column(key)
 
     def column_names(self) -> list[str]:
+        """The names :meth:`column` knows, in b-file order.
+
+        Returns
+        -------
+        list of str
+            The parameters, 'L2-NORM', 'MAX x', 'MIN x', 'x(0)', 'x(1)' for every
+            component, then the extra ``columns``.
+        """
         names = [self.parname(i) for i in range(1, self.npar + 1)]
         names += ["L2-NORM"]
         names += [f"MAX {self.uname(i)}" for i in range(1, self.ndim + 1)]
@@ -786,6 +1225,23 @@ class Branch:
 
     # --- points and labels
     def point(self, index: int) -> Point:
+        """One point of the branch.
+
+        Parameters
+        ----------
+        index : int
+            The row, 0-based; negative counts from the end.
+
+        Returns
+        -------
+        Point
+            The point.
+
+        Raises
+        ------
+        IndexError
+            If the branch has no such row.
+        """
         n = len(self)
         if index < 0:
             index += n
@@ -794,21 +1250,56 @@ class Branch:
         return Point(self, index)
 
     def points(self) -> list[Point]:
+        """All points of the branch.
+
+        Returns
+        -------
+        list of Point
+            One per row, in order.
+        """
         return [Point(self, i) for i in range(len(self))]
 
     def labels(self) -> list[int]:
-        """Labels of the labelled points, in order."""
+        """The labels of the labelled points, in order.
+
+        Returns
+        -------
+        list of int
+            From the rows, or from the stored solutions for a branch without rows.
+        """
         if len(self):
             return [int(l) for l in self.lab if l != 0]
         return [s.label for s in self.solutions]
 
     def indices_of_type(self, name: str) -> list[int]:
+        """The rows whose TY has an AUTO name.
+
+        Parameters
+        ----------
+        name : str
+            A type name ('BP', 'LP', 'UZ', 'EP', 'MX', 'RG', ...), any case.
+
+        Returns
+        -------
+        list of int
+            The 0-based rows, in order (code 0 never matches).
+        """
         name = name.upper()
         return [i for i, c in enumerate(self.ty) if _ty_matches(c, name)]
 
     def points_of_type(self, name: str) -> list[Point]:
-        """Points whose TY has this AUTO name ('BP', 'LP', 'UZ', 'EP', 'MX',
-        'RG'); AUTO's ``branch("BP")`` selection."""
+        """The points whose TY has an AUTO name; AUTO's ``branch("BP")`` selection.
+
+        Parameters
+        ----------
+        name : str
+            A type name ('BP', 'LP', 'UZ', 'EP', 'MX', 'RG', ...), any case.
+
+        Returns
+        -------
+        list of Point
+            The points, in order.
+        """
         return [Point(self, i) for i in self.indices_of_type(name)]
 
     def _solution_by_label(self, label: int) -> Optional[Solution]:
@@ -818,8 +1309,29 @@ class Branch:
         return None
 
     def solution(self, label: Union[int, str]) -> Solution:
-        """The stored solution by label number or AUTO label string ('BP1' =
-        first BP of this branch)."""
+        """A stored solution of this branch.
+
+        Parameters
+        ----------
+        label : int or str
+            A label number, or an AUTO label string ('BP1' = the first BP of this
+            branch).
+
+        Returns
+        -------
+        Solution
+            The solution.
+
+        Raises
+        ------
+        KeyError
+            If there is no such label or no stored solution for it, or the string
+            names a type without a count ('BP').
+        ValueError
+            If the string is not an AUTO label.
+        TypeError
+            If the label is neither a number nor a string.
+        """
         label = _label_of(label)
         if isinstance(label, str):
             name, count = parse_label_spec(label)
@@ -853,11 +1365,31 @@ class Branch:
         return BifurcationDiagram([self]) + other
 
     def copy(self) -> "Branch":
+        """A deep copy.
+
+        Returns
+        -------
+        Branch
+            The copy, with copies of its solutions.
+        """
         return copy.deepcopy(self)
 
     def to_dict(self, solutions: bool = False) -> dict:
-        """Machine-readable numbers: every column by name, the labelled points
-        with their parameter values, and optionally the solution arrays."""
+        """Machine-readable numbers of this branch, for JSON.
+
+        Parameters
+        ----------
+        solutions : bool, optional
+            Whether to include the stored solutions (:meth:`Solution.to_dict`).
+
+        Returns
+        -------
+        dict
+            ``number``, ``icp``, ``npoints``, the names, every column by name
+            (``columns``) and the labelled points with their parameter values
+            (``labelled``), as plain Python numbers and lists (NaN and infinities as
+            None).
+        """
         cols: dict[str, Any] = {"PT": self.pt, "TY": self.ty,
                                 "TY name": self.ty_names, "LAB": self.lab}
         for i in range(1, self.npar + 1):
@@ -896,17 +1428,29 @@ class Branch:
 class BifurcationDiagram:
     """An ordered list of :class:`Branch` objects with AUTO-style access.
 
-    - ``d[i]`` the i-th branch, ``d["BP1"]`` / ``d.solution("BP1")`` the
-      first BP solution across the diagram, ``d.solution(5)`` the solution with
-      label 5;
+    - ``d[i]`` the i-th branch, ``d["BP1"]`` / ``d.solution("BP1")`` the first
+      BP solution across the diagram, ``d.solution(5)`` the solution with label
+      5;
     - ``d("BP")`` all BP solutions, ``d([2, 'UZ3'])`` a list, ``d()`` all;
     - ``d1 + d2`` concatenation, ``d.relabel()`` labels renumbered 1..N in
       branch order (AUTO's ``rl``);
     - ``d.to_dict()``, ``d.to_json()`` machine-readable numbers.
 
-    A diagram returned by :func:`coathanger.run` also says how its run ended:
-    ``status`` (0 = normally) and ``message``, and ``start_solution``, the
-    solution it was restarted from (None for a fresh start).
+    Parameters
+    ----------
+    branches : iterable of Branch, optional
+        The branches, in order.
+    status : int, optional
+        How the run that made it ended (0 = normally).
+    message : str, optional
+        Why it ended, '' when it simply finished.
+    start_solution : Solution or None, optional
+        The solution the run was restarted from (None for a fresh start).
+
+    Raises
+    ------
+    TypeError
+        If an item of ``branches`` is not a Branch.
     """
 
     def __init__(self, branches: Iterable[Branch] = (), *, status: int = 0,
@@ -920,11 +1464,35 @@ class BifurcationDiagram:
 
     # --- list behaviour
     def append(self, branch: Branch) -> None:
+        """Add a branch at the end.
+
+        Parameters
+        ----------
+        branch : Branch
+            The branch.
+
+        Raises
+        ------
+        TypeError
+            If it is not a Branch.
+        """
         if not isinstance(branch, Branch):
             raise TypeError(f"expected a Branch, got {type(branch).__name__}")
         self.branches.append(branch)
 
     def extend(self, branches: Iterable[Branch]) -> None:
+        """Add branches at the end, in order.
+
+        Parameters
+        ----------
+        branches : iterable of Branch
+            The branches.
+
+        Raises
+        ------
+        TypeError
+            If an item is not a Branch.
+        """
         for b in branches:
             self.append(b)
 
@@ -964,17 +1532,58 @@ class BifurcationDiagram:
     # --- solutions and labels
     @property
     def solutions(self) -> list[Solution]:
+        """All stored solutions, branch by branch in order."""
         return [s for b in self.branches for s in b.solutions]
 
     def labels(self) -> list[int]:
+        """The labels of all branches, branch by branch in order.
+
+        Returns
+        -------
+        list of int
+            The labels.
+        """
         return [l for b in self.branches for l in b.labels()]
 
     def points_of_type(self, name: str) -> list[Point]:
+        """The points of all branches whose TY has an AUTO name.
+
+        Parameters
+        ----------
+        name : str
+            A type name ('BP', 'LP', 'UZ', 'EP', 'MX', 'RG', ...), any case.
+
+        Returns
+        -------
+        list of Point
+            The points, branch by branch in order.
+        """
         return [p for b in self.branches for p in b.points_of_type(name)]
 
     def solution(self, label: Union[int, str]) -> Solution:
-        """A solution by label number (first match in branch order) or AUTO
-        label string ('BP1' = first BP across the diagram, 'UZ3' third UZ)."""
+        """A solution by label number or AUTO label string; also ``getLabel``.
+
+        Parameters
+        ----------
+        label : int or str
+            A label number (the first match in branch order), or an AUTO label
+            string ('BP1' = the first BP across the diagram, 'UZ3' the third UZ).
+
+        Returns
+        -------
+        Solution
+            The solution.
+
+        Raises
+        ------
+        KeyError
+            If there is no such label or no stored solution for it, or the string
+            names a type without a count ('BP').
+        ValueError
+            If the string is not an AUTO label.
+        TypeError
+            If the label is neither a number nor a string.
+        """
         label = _label_of(label)
         if isinstance(label, int):
             for b in self.branches:
@@ -1003,6 +1612,19 @@ class BifurcationDiagram:
     getLabel = solution   # AUTO's name
 
     def solutions_of_type(self, name: str) -> list[Solution]:
+        """The stored solutions of the labelled points of one type.
+
+        Parameters
+        ----------
+        name : str
+            A type name ('BP', 'LP', 'UZ', ...), any case.
+
+        Returns
+        -------
+        list of Solution
+            Branch by branch in order; labelled points without a stored solution are
+            skipped.
+        """
         name = name.upper()
         out = []
         for b in self.branches:
@@ -1033,9 +1655,21 @@ class BifurcationDiagram:
 
     # --- transformations
     def relabel(self, start: int = 1) -> "BifurcationDiagram":
-        """A copy with labels renumbered start, start+1, ... over all labelled
-        points, branch by branch in order (AUTO's ``rl``); stored solutions
-        get their point's new label."""
+        """A copy with the labels renumbered, AUTO's ``rl``.
+
+        The labelled points get start, start+1, ... branch by branch in order;
+        stored solutions get their point's new label.
+
+        Parameters
+        ----------
+        start : int, optional
+            The first new label.
+
+        Returns
+        -------
+        BifurcationDiagram
+            The relabelled copy (this diagram is unchanged).
+        """
         new = copy.deepcopy(self)
         label = start
         for b in new.branches:
@@ -1056,12 +1690,45 @@ class BifurcationDiagram:
         return new
 
     def copy(self) -> "BifurcationDiagram":
+        """A deep copy.
+
+        Returns
+        -------
+        BifurcationDiagram
+            The copy, with copies of its branches.
+        """
         return copy.deepcopy(self)
 
     def to_dict(self, solutions: bool = False) -> dict:
+        """Machine-readable numbers of every branch, for JSON.
+
+        Parameters
+        ----------
+        solutions : bool, optional
+            Whether to include the stored solutions.
+
+        Returns
+        -------
+        dict
+            ``{"branches": [...]}``, one :meth:`Branch.to_dict` per branch.
+        """
         return {"branches": [b.to_dict(solutions=solutions)
                              for b in self.branches]}
 
     def to_json(self, solutions: bool = False, **kw) -> str:
+        """:meth:`to_dict` as a JSON string.
+
+        Parameters
+        ----------
+        solutions : bool, optional
+            Whether to include the stored solutions.
+        **kw
+            Passed to :func:`json.dumps` (``indent`` is 1 unless given).
+
+        Returns
+        -------
+        str
+            The JSON text.
+        """
         kw.setdefault("indent", 1)
         return json.dumps(self.to_dict(solutions=solutions), **kw)
