@@ -144,9 +144,29 @@ def _refuse_nonfinite(data: np.ndarray, lines: Sequence[int], source: str,
 # --------------------------------------------------------------------------
 
 def fortran_es(x: float, w: int, d: int, e: Optional[int] = None) -> str:
-    """Fortran ``ESw.d`` (``ESw.dEe`` when e is given), as gfortran prints:
-    ``fortran_es(1e-7, 11, 4) == ' 1.0000E-07'``; without Ee a 3-digit
-    exponent drops the E (``-1.7976+308``), as Fortran does."""
+    """A number as Fortran's ``ESw.d`` (``ESw.dEe`` when e is given) prints it with gfortran.
+
+    ``fortran_es(1e-7, 11, 4) == ' 1.0000E-07'``; without Ee a 3-digit exponent
+    drops the E (``-1.7976+308``), as Fortran does. Non-finite values print as
+    'NaN', 'Infinity' or '-Infinity' ('Inf' when the field is too narrow).
+
+    Parameters
+    ----------
+    x : float
+        The number.
+    w : int
+        The field width (the result is right-justified in it, wider only if the
+        number does not fit).
+    d : int
+        The digits after the point.
+    e : int, optional
+        The digits of the exponent (more when it needs more).
+
+    Returns
+    -------
+    str
+        The field.
+    """
     x = float(x)
     if not math.isfinite(x):
         s = "NaN" if math.isnan(x) else ("Infinity" if x > 0 else "-Infinity")
@@ -168,7 +188,18 @@ def fortran_es(x: float, w: int, d: int, e: Optional[int] = None) -> str:
 
 
 def format19_10E3(x: float) -> str:
-    """AUTO's number format in b- and s-files: ``ES19.10E3``."""
+    """A number in AUTO's format of b- and s-files, ``ES19.10E3``.
+
+    Parameters
+    ----------
+    x : float
+        The number.
+
+    Returns
+    -------
+    str
+        19 characters.
+    """
     return fortran_es(x, 19, 10, 3)
 
 
@@ -294,8 +325,26 @@ def _amplitude(branch: Branch, iplt: int, ndm: int, unames: Mapping[int, str]
 
 def b_columns(branch: Branch, constants: Any = None
               ) -> tuple[list[str], np.ndarray]:
-    """The b-file columns AUTO writes for this branch: (19-character header
-    fields, values (npoints, ncols))."""
+    """The b-file columns AUTO writes for a branch.
+
+    PAR(ICP(1)), the IPLT measure (L2-NORM by default), MAX of the first N2
+    components (their values for equilibria, IPS=1), then PAR(ICP(2..)); N2 is
+    NDIM limited so that at most 7 columns besides PAR(ICP(1)) are printed.
+
+    Parameters
+    ----------
+    branch : Branch
+        The branch.
+    constants : Constants or mapping, optional
+        Applied on top of the branch's own constants (IPLT, IPS, names).
+
+    Returns
+    -------
+    heads : list of str
+        The 19-character header fields, one per column.
+    values : ndarray, shape (npoints, ncols)
+        The columns' values (NaN for parameters the branch does not have).
+    """
     c = _as_constants(branch.constants, constants)
     parnames = branch.parnames or c["parnames"]
     unames = branch.unames or c["unames"]
@@ -516,9 +565,26 @@ def _check_name(name: Any) -> str:
 
 
 def check_output_directory(directory: PathLike) -> str:
-    """Make ``directory`` if needed and prove it writable by creating and
-    removing a file in it, so that a run is refused before it computes.
-    Raises OSError (PermissionError, NotADirectoryError, ...) naming it."""
+    """Make a directory if needed and prove it writable.
+
+    A file is created and removed in it, so that a run is refused before it
+    computes.
+
+    Parameters
+    ----------
+    directory : str or os.PathLike
+        The directory.
+
+    Returns
+    -------
+    str
+        The directory as a string.
+
+    Raises
+    ------
+    OSError
+        PermissionError, NotADirectoryError, ... naming the directory.
+    """
     d = os.fspath(directory)
     try:
         os.makedirs(d, exist_ok=True)
@@ -537,15 +603,54 @@ def _text_of(lines: list[str]) -> str:
 
 def write_b(path: PathLike, diagram_or_branch, constants: Any = None, *,
             append: bool = False) -> None:
-    """Write a b-file (fort.7 layout) for one branch, a list of branches or a
-    diagram.  Each branch gets AUTO's header block, built from its own
-    ``constants`` with ``constants`` (if given) applied on top; names come
-    from the branch's parnames/unames (else the constants')."""
+    """Write a b-file (fort.7 layout) for one branch, a list of branches or a diagram.
+
+    Each branch gets AUTO's header block, built from its own ``constants`` with
+    ``constants`` (if given) applied on top; names come from the branch's
+    parnames/unames (else the constants'). A new file appears whole (written to
+    a temporary file, then renamed), so a kill or a full disk leaves the old one.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    diagram_or_branch : BifurcationDiagram, Branch or iterable of Branch
+        What to write.
+    constants : Constants or mapping, optional
+        Applied on top of every branch's constants.
+    append : bool, optional
+        Append to the file instead of replacing it.
+
+    Raises
+    ------
+    TypeError
+        If an item is not a Branch.
+    OSError
+        If the file cannot be written (naming it).
+    """
     _write_text(path, b_text(diagram_or_branch, constants), append=append)
 
 
 def b_text(diagram_or_branch, constants: Any = None) -> str:
-    """The text :func:`write_b` writes."""
+    """The text :func:`write_b` writes.
+
+    Parameters
+    ----------
+    diagram_or_branch : BifurcationDiagram, Branch or iterable of Branch
+        What to write.
+    constants : Constants or mapping, optional
+        Applied on top of every branch's constants.
+
+    Returns
+    -------
+    str
+        The b-file's text, a newline after every line.
+
+    Raises
+    ------
+    TypeError
+        If an item is not a Branch.
+    """
     lines: list[str] = []
     for branch in _branches_of(diagram_or_branch):
         c = _as_constants(branch.constants, constants)
@@ -755,7 +860,27 @@ def read_b(path: PathLike) -> list[Branch]:
     with PT = 1 or -1 (not counting point numbers that wrap after 9999).
     Each branch keeps the header's constants, its column names (``columns``)
     and fills ``par`` for the ICP columns, ``l2norm`` and ``umax``/``umin``
-    from 'L2-NORM' and 'MAX x' columns; everything else is NaN."""
+    from 'L2-NORM' and 'MAX x' columns; everything else is NaN.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    list of Branch
+        The branches, in file order (without solutions).
+
+    Raises
+    ------
+    AutoFileError
+        If a line is not a b-file row or header, a number is damaged or not
+        finite, or the file starts with a byte-order mark (the message names the
+        file and line).
+    OSError
+        If the file cannot be read.
+    """
     source = os.fspath(path)
     lines = _read_lines(source)
     branches: list[Branch] = []
@@ -858,14 +983,52 @@ def _solution_lines(s: Solution) -> list[str]:
 
 
 def write_s(path: PathLike, solutions, *, append: bool = False) -> None:
-    """Write an s-file (fort.8 layout) for solutions (a list, a branch or a
-    diagram).  The direction block is written when ``udot`` and ``pardot``
-    are present."""
+    """Write an s-file (fort.8 layout) for solutions.
+
+    The direction block is written when ``udot`` and ``pardot`` are present.
+    A new file appears whole, as with :func:`write_b`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    solutions : Solution, Branch, BifurcationDiagram or iterable of them
+        The solutions (those of a branch or diagram: its stored ones).
+    append : bool, optional
+        Append to the file instead of replacing it.
+
+    Raises
+    ------
+    ValueError
+        If a solution's ``pardot`` does not have one entry per free parameter.
+    TypeError
+        If an item is neither a Solution nor a Branch.
+    OSError
+        If the file cannot be written (naming it).
+    """
     _write_text(path, s_text(solutions), append=append)
 
 
 def s_text(solutions) -> str:
-    """The text :func:`write_s` writes."""
+    """The text :func:`write_s` writes.
+
+    Parameters
+    ----------
+    solutions : Solution, Branch, BifurcationDiagram or iterable of them
+        The solutions.
+
+    Returns
+    -------
+    str
+        The s-file's text.
+
+    Raises
+    ------
+    ValueError
+        If a solution's ``pardot`` does not have one entry per free parameter.
+    TypeError
+        If an item is neither a Solution nor a Branch.
+    """
     lines: list[str] = []
     for s in _solutions_of(solutions):
         if s.has_direction and len(s.icp) != len(s.pardot):
@@ -878,13 +1041,37 @@ def s_text(solutions) -> str:
 
 def read_s(path: PathLike, unames: Any = None, parnames: Any = None
            ) -> list[Solution]:
-    """Read an s-file (or fort.8), AUTO's or coathanger's, so that a run can
-    restart from a solution AUTO computed.  Headers of 16 integers (AUTO 0.9)
-    or 12 (older AUTO; IPS is then taken as 4).  Solutions stored without
-    direction get ``icp = []`` and ``udot = pardot = None``.  Empty
-    placeholder entries (NTPL = 0, which AUTO writes to carry the largest
-    label) are skipped.  ``unames``/``parnames`` are attached to every
-    solution (s-files carry no names)."""
+    """Read an s-file (or fort.8), AUTO's or coathanger's.
+
+    A run can then restart from a solution AUTO computed. Headers of 16
+    integers (AUTO 0.9) or 12 (older AUTO; IPS is then taken as 4) are read.
+    Solutions stored without direction get ``icp = []`` and
+    ``udot = pardot = None``. Empty placeholder entries (NTPL = 0, which AUTO
+    writes to carry the largest label) are skipped.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    unames, parnames : mapping or sequence, optional
+        Names attached to every solution (s-files carry none); any form
+        :func:`~coathanger.results.normalize_names` takes.
+
+    Returns
+    -------
+    list of Solution
+        The solutions, in file order.
+
+    Raises
+    ------
+    AutoFileError
+        If a header, a row or a number is damaged or missing, the nodes are
+        not the mesh NTST and NCOL describe (from 0 to 1, increasing, NCOL-1
+        equally spaced nodes per interval), or the file starts with a
+        byte-order mark (the message names the file and line).
+    OSError
+        If the file cannot be read.
+    """
     source = os.fspath(path)
     lines = _read_lines(source)
     unames = normalize_names(unames)
@@ -1020,16 +1207,26 @@ _TEST_NAMES = {"LP": "Fold Function", "BP": "BP   Function",
 
 
 def format_d_record(rec: Mapping[str, Any]) -> list[str]:
-    """Lines for one continuation step, in the spirit of AUTO's fort.9.
+    """The lines of one continuation step, in the spirit of AUTO's fort.9.
 
-    Keys (all optional; AUTO-style aliases BR, PT, TY, LAB, NIT/IT, DS, PAR,
-    L2-NORM, RESIDUAL are accepted): ``branch``, ``pt``, ``newton`` (list of
-    (par, l2norm, residual) per Newton iteration, or of residuals),
-    ``iterations``, ``residual``, ``par`` (value of the first free
-    parameter), ``l2norm``, ``ds`` (the step taken), ``next_ds``, ``tests``
-    ({name: value}), ``ty``, ``lab``, ``message``, ``eigenvalues`` or
-    ``multipliers`` with ``stable``, ``lyapunov`` (the first Lyapunov
-    coefficient at a Hopf point, printed after its eigenvalues)."""
+    Parameters
+    ----------
+    rec : mapping
+        The step. Keys (all optional; AUTO-style aliases BR, PT, TY, LAB,
+        NIT/IT, DS, PAR, L2-NORM, RESIDUAL are accepted): ``branch``, ``pt``,
+        ``newton`` (a list of (par, l2norm, residual) per Newton iteration, or of
+        residuals), ``iterations``, ``residual``, ``par`` (the value of the
+        first free parameter), ``l2norm``, ``ds`` (the step taken), ``next_ds``,
+        ``tests`` ({name: value}), ``ty``, ``lab``, ``message``,
+        ``eigenvalues`` or ``multipliers`` with ``stable``, ``lyapunov`` (the
+        first Lyapunov coefficient at a Hopf point, printed after its
+        eigenvalues).
+
+    Returns
+    -------
+    list of str
+        The lines, without newlines.
+    """
     aliases = {"BR": "branch", "PT": "pt", "TY": "ty", "LAB": "lab",
                "NIT": "iterations", "IT": "iterations", "DS": "ds",
                "PAR": "par", "L2-NORM": "l2norm", "RESIDUAL": "residual"}
@@ -1100,9 +1297,22 @@ def format_d_record(rec: Mapping[str, Any]) -> list[str]:
 
 
 def eigenvalue_records(diagram) -> list[dict]:
-    """d-file records of every point that has eigenvalues (NEIG > 0 runs):
-    AUTO's Eigenvalues/Eigenvalue lines, with |PT| and Stable = NEIG found
-    minus the unstable ones."""
+    """d-file records of every point that has eigenvalues (NEIG > 0 runs).
+
+    They print as AUTO's Eigenvalues/Eigenvalue (or Multipliers) lines, with
+    |PT| and Stable = the number found minus the unstable ones; a labelled Hopf
+    point of equilibria also gets its first Lyapunov coefficient.
+
+    Parameters
+    ----------
+    diagram : BifurcationDiagram, Branch or iterable of Branch
+        The branches.
+
+    Returns
+    -------
+    list of dict
+        One record per point, for :func:`format_d_record`.
+    """
     out = []
     for b in _branches_of(diagram):
         if getattr(b, "eigenvalues", None) is None:
@@ -1124,8 +1334,23 @@ def eigenvalue_records(diagram) -> list[dict]:
 
 
 def hopf_lyapunov(branch, row) -> Optional[float]:
-    """The first Lyapunov coefficient of row ``row`` of ``branch`` if it is a
-    labelled Hopf point of equilibria (``Solution.lyapunov``), else None."""
+    """The first Lyapunov coefficient of a row if it is a labelled Hopf point of equilibria.
+
+    Parameters
+    ----------
+    branch : Branch
+        The branch.
+    row : int
+        The row, 0-based.
+
+    Returns
+    -------
+    float or None
+        :attr:`Solution.lyapunov <coathanger.results.Solution.lyapunov>` of the
+        row's stored solution; None for an unlabelled row, a branch of periodic
+        orbits, a row without a stored solution, or a solution that is not an HB
+        of IPS=1.
+    """
     if not branch.lab[row] or getattr(branch, "periodic", False):
         return None
     sol = next((x for x in branch.solutions if x.label == branch.lab[row]), None)
@@ -1134,13 +1359,39 @@ def hopf_lyapunov(branch, row) -> Optional[float]:
 
 def write_d(path: PathLike, log_lines: Iterable[Any], *,
             append: bool = False) -> None:
-    """Write a d-file: each item is a line of text (written as is) or a
-    mapping describing one step (formatted by :func:`format_d_record`)."""
+    """Write a d-file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    log_lines : iterable
+        Each item is a line of text (written as is) or a mapping describing one
+        step (formatted by :func:`format_d_record`).
+    append : bool, optional
+        Append to the file instead of replacing it.
+
+    Raises
+    ------
+    OSError
+        If the file cannot be written (naming it).
+    """
     _write_text(path, d_text(log_lines), append=append, encoding="utf-8")
 
 
 def d_text(log_lines: Iterable[Any]) -> str:
-    """The text :func:`write_d` writes."""
+    """The text :func:`write_d` writes.
+
+    Parameters
+    ----------
+    log_lines : iterable
+        Lines of text or step records (mappings).
+
+    Returns
+    -------
+    str
+        The d-file's text.
+    """
     out: list[str] = []
     for item in log_lines:
         if isinstance(item, Mapping):
@@ -1151,7 +1402,23 @@ def d_text(log_lines: Iterable[Any]) -> str:
 
 
 def read_d(path: PathLike) -> list[str]:
-    """The lines of a d-file (AUTO's fort.9 is free-form text)."""
+    """The lines of a d-file (AUTO's fort.9 is free-form text).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    list of str
+        The lines, without newlines (undecodable bytes replaced).
+
+    Raises
+    ------
+    OSError
+        If the file cannot be read.
+    """
     with open(path, "r", encoding="utf-8", errors="replace") as f:
         return [ln.rstrip("\n") for ln in f]
 
@@ -1178,10 +1445,31 @@ def _fill_from_solution(b: Branch, row: int, s: Solution) -> None:
 
 def read_diagram(b_path: PathLike, s_path: Optional[PathLike] = None
                  ) -> BifurcationDiagram:
-    """A diagram from a b-file and (optionally) its s-file: every solution is
-    attached to the branch row with its label, matched in file order; for
-    those rows the parameters, u0/u1, umin (and missing values) are filled
-    from the solution."""
+    """A diagram from a b-file and, optionally, its s-file.
+
+    Every solution is attached to the branch row with its label, matched in
+    file order; for those rows the parameters, u0/u1, umin (and missing values)
+    are filled from the solution.
+
+    Parameters
+    ----------
+    b_path : str or os.PathLike
+        The b-file.
+    s_path : str or os.PathLike, optional
+        The s-file.
+
+    Returns
+    -------
+    BifurcationDiagram
+        The branches with their solutions.
+
+    Raises
+    ------
+    AutoFileError
+        If either file cannot be read, or the two are not from the same run (a
+        solution without a row, a labelled row without a solution, or a row whose
+        branch, type or parameters differ from its solution's).
+    """
     branches = read_b(b_path)
     sols = read_s(s_path) if s_path is not None else []
     pair = f"{os.fspath(b_path)} and {os.fspath(s_path)}" if s_path is not None else ""
@@ -1262,8 +1550,37 @@ def _check_row(b: Branch, r: int, s: Solution, mismatch) -> None:
 def save(diagram, name: str, constants: Any = None, *,
          directory: PathLike = ".", log: Optional[Iterable[Any]] = None
          ) -> tuple[str, str, str]:
-    """AUTO's ``save(r, 'name')``: write b.name, s.name and d.name.  Returns
-    the three paths."""
+    """AUTO's ``save(r, 'name')``: write b.name, s.name and d.name.
+
+    The three texts are made first (an error formatting one touches no file),
+    then the three files are written to temporary files and renamed into place.
+
+    Parameters
+    ----------
+    diagram : BifurcationDiagram, Branch or iterable of Branch
+        What to save.
+    name : str
+        The run name, the suffix of the files (no path separator).
+    constants : Constants or mapping, optional
+        Applied on top of every branch's constants in the b-file's headers.
+    directory : str or os.PathLike, optional
+        Where to write them.
+    log : iterable, optional
+        The d-file's lines or step records; by default
+        :func:`eigenvalue_records` of the diagram.
+
+    Returns
+    -------
+    tuple of str
+        The paths of the b-, s- and d-file.
+
+    Raises
+    ------
+    TypeError, ValueError
+        If the name is not a string, is empty or holds a path separator.
+    OSError
+        If a file cannot be written (naming it).
+    """
     d = os.fspath(directory)
     paths = tuple(os.path.join(d, f"{p}.{_check_name(name)}") for p in "bsd")
     # All three texts first (an error formatting one touches no file), then
@@ -1277,7 +1594,29 @@ def save(diagram, name: str, constants: Any = None, *,
 
 
 def load(name: str, *, directory: PathLike = ".") -> BifurcationDiagram:
-    """AUTO's ``loadbd('name')``: read b.name and s.name (if present)."""
+    """AUTO's ``loadbd('name')``: read b.name and, if present, s.name.
+
+    Parameters
+    ----------
+    name : str
+        The run name (no path separator).
+    directory : str or os.PathLike, optional
+        Where the files are.
+
+    Returns
+    -------
+    BifurcationDiagram
+        As :func:`read_diagram` reads it.
+
+    Raises
+    ------
+    TypeError, ValueError
+        If the name is not a string, is empty or holds a path separator.
+    AutoFileError
+        If the files cannot be read or are not from the same run.
+    FileNotFoundError
+        If there is no b.name.
+    """
     d = os.fspath(directory)
     b = os.path.join(d, f"b.{_check_name(name)}")
     s = os.path.join(d, f"s.{name}")
