@@ -40,7 +40,21 @@ _ICND_T = ctypes.CFUNCTYPE(None, _c_int, _dp, _c_int, _dp, _c_int, _c_int, _dp, 
 
 
 def info_routine_names(name) -> dict:
-    """Routines of a built-in problem's description (coathanger.symbolic.fortran_info)."""
+    """The routines of a built-in problem's compiled description.
+
+    The module :mod:`coathanger.symbolic.fortran_info` generates them.
+
+    Parameters
+    ----------
+    name : str
+        The problem's name.
+
+    Returns
+    -------
+    dict of str to str
+        The symbol names by role: 'dims', 'uname', 'parname', 'start_par' and
+        'start'.
+    """
     return {k: f"{name}_info_{k}" for k in ("dims", "uname", "parname", "start_par", "start")}
 
 
@@ -76,12 +90,24 @@ def _private_temporary_cache() -> Path:
 
 
 def cache_dir() -> Path:
-    """Where compiled problems are kept (made if needed): $COATHANGER_CACHE, else
-    $XDG_CACHE_HOME/coathanger/problems (default ~/.cache/coathanger/problems).
+    """Where compiled problems are kept, made if needed.
 
-    When the default cannot be written (a read-only HOME), a private directory under
-    the system's temporary directory is used, with a :class:`CacheWarning`. A
-    COATHANGER_CACHE that cannot be written raises OSError naming it."""
+    $COATHANGER_CACHE, else $XDG_CACHE_HOME/coathanger/problems (by default
+    ~/.cache/coathanger/problems). When the default cannot be written (a
+    read-only HOME), a private directory under the system's temporary directory
+    is used, with a :class:`CacheWarning`.
+
+    Returns
+    -------
+    pathlib.Path
+        The directory.
+
+    Raises
+    ------
+    OSError
+        If COATHANGER_CACHE is set and cannot be written (naming it), or neither
+        the default nor the temporary directory can.
+    """
     env = os.environ.get("COATHANGER_CACHE")
     if env:
         exc = _cannot_write(Path(env))
@@ -113,14 +139,54 @@ def cache_dir() -> Path:
 class CompiledProblem:
     """A problem whose routines are loaded: what the engine needs to run it.
 
-    Attributes: ``name``, ``model`` (a built-in's is built on first use:
-    it needs sympy), ``ndim``, ``nbc``, ``nint``, ``npar``, ``unames`` (tuple),
-    ``parnames`` ({slot: name}), ``func_addr``, ``bcnd_addr``, ``icnd_addr``
-    (integer addresses, for the engine's ``integer(c_intptr_t)`` arguments),
-    ``library`` (path of the shared object), ``source`` (generated Fortran or None).
+    Made by :func:`compile_problem` and :func:`builtin_problem`. A deep copy
+    is the object itself: the loaded library is shared (solutions refer to it).
 
-    ``eval_func`` / ``eval_bcnd`` / ``eval_icnd`` call the compiled routines
-    from Python (for tests and checks; the engine calls them directly).
+    Parameters
+    ----------
+    name : str
+        The problem's name; the routines are ``NAME_func``, ``NAME_bcnd`` and
+        ``NAME_icnd`` in ``lib``.
+    model : Model or None
+        The symbolic model (None for a built-in: built on first use).
+    ndim, nbc, nint, npar : int
+        The dimensions.
+    unames : sequence of str
+        The names of the components, in order.
+    parnames : mapping of int to str
+        The names of the parameters by slot (1-based).
+    lib : ctypes.CDLL
+        The loaded shared object (kept, so that it stays loaded).
+    library : str or os.PathLike
+        Its path.
+    source : str, optional
+        The generated Fortran.
+    start : tuple, optional
+        (start parameters (npar,), start routine or None) of a built-in, from
+        its compiled description.
+
+    Attributes
+    ----------
+    name : str
+        The problem's name.
+    ndim, nbc, nint, npar : int
+        The dimensions.
+    unames : tuple of str
+        The names of the components.
+    parnames : dict of int to str
+        The names of the parameters by slot.
+    func_addr, bcnd_addr, icnd_addr : int
+        The routines' addresses, for the engine's ``integer(c_intptr_t)``
+        arguments.
+    library : str
+        The path of the shared object.
+    source : str or None
+        The generated Fortran (None for a built-in).
+
+    Raises
+    ------
+    CompileError
+        If a routine is missing from the library.
     """
 
     def __deepcopy__(self, memo):
@@ -152,14 +218,39 @@ class CompiledProblem:
 
     @property
     def model(self):
+        """The symbolic model; a built-in's is built on first use (it needs sympy)."""
         if self._model is None:
             from .problems import get_model   # sympy: only when the model itself is asked for
             self._model = get_model(self.name)
         return self._model
 
     def starting_solution(self, s, par=None):
-        """(u (len(s), ndim), par (npar,)): the model's starting solution at the points s,
-        ``par`` ({name or slot: value}) overriding its starting parameters."""
+        """The model's starting solution at some points.
+
+        A built-in with a compiled start routine is evaluated without sympy;
+        otherwise :meth:`Model.starting_solution
+        <coathanger.symbolic.model.Model.starting_solution>` is.
+
+        Parameters
+        ----------
+        s : array_like, shape (npts,) or scalar
+            The points in [0, 1].
+        par : mapping, optional
+            {name or slot: value} overriding the starting parameters.
+
+        Returns
+        -------
+        u : ndarray, shape (npts, ndim)
+            The starting profile at the points.
+        par : ndarray, shape (npar,)
+            The starting parameters.
+
+        Raises
+        ------
+        ValueError
+            If a key of ``par`` is neither a parameter name nor a slot 1..npar, or a
+            value is not a real number.
+        """
         if self._start is None or self._start[1] is None:
             return self.model.starting_solution(s, par=par)
         s = np.ascontiguousarray(np.atleast_1d(np.asarray(s, dtype=float)))
@@ -201,7 +292,33 @@ class CompiledProblem:
         return u
 
     def eval_func(self, u, par, ijac=0):
-        """f (and dfdu, dfdp for ijac >= 1, 2) from the compiled routine."""
+        """The right-hand side f(u, par) and its derivatives, from the compiled routine.
+
+        For tests and checks; the engine calls the routine directly.
+
+        Parameters
+        ----------
+        u : array_like, shape (ndim,)
+            The state.
+        par : array_like, shape (npar,)
+            The parameters.
+        ijac : int, optional
+            0: f only; 1: also df/du; 2: also df/dpar.
+
+        Returns
+        -------
+        f : ndarray, shape (ndim,)
+            The right-hand side (alone when ``ijac == 0``).
+        dfdu : ndarray, shape (ndim, ndim)
+            Its Jacobian in u (when ``ijac >= 1``).
+        dfdp : ndarray, shape (ndim, npar)
+            Its derivatives in the parameters (when ``ijac >= 2``).
+
+        Raises
+        ------
+        ValueError
+            If ``u`` or ``par`` has the wrong shape.
+        """
         u, par = self._vec(u, "u"), self._par(par)
         n, p = self.ndim, self.npar
         f = np.zeros(n)
@@ -212,7 +329,31 @@ class CompiledProblem:
         return f if ijac == 0 else out[: 1 + min(int(ijac), 2)]
 
     def eval_bcnd(self, u0, u1, par, ijac=0):
-        """fb (and dbdu0, dbdu1, dbdp) from the compiled routine."""
+        """The boundary conditions fb(u0, u1, par) and their derivatives, from the compiled routine.
+
+        Parameters
+        ----------
+        u0, u1 : array_like, shape (ndim,)
+            The states at t = 0 and t = 1.
+        par : array_like, shape (npar,)
+            The parameters.
+        ijac : int, optional
+            0: fb only; 1: also the derivatives in u0 and u1; 2: also in par.
+
+        Returns
+        -------
+        fb : ndarray, shape (nbc,)
+            The residuals (alone when ``ijac == 0``).
+        dbdu0, dbdu1 : ndarray, shape (nbc, ndim)
+            Their derivatives in u0 and u1 (when ``ijac >= 1``).
+        dbdp : ndarray, shape (nbc, npar)
+            Their derivatives in the parameters (when ``ijac >= 2``).
+
+        Raises
+        ------
+        ValueError
+            If a state or ``par`` has the wrong shape.
+        """
         u0, u1, par = self._vec(u0, "u0"), self._vec(u1, "u1"), self._par(par)
         n, p, m = self.ndim, self.npar, self.nbc
         fb = np.zeros(max(m, 1))
@@ -228,7 +369,31 @@ class CompiledProblem:
         return fb[:m], d0[:m], d1[:m], dp[:m, :p]
 
     def eval_icnd(self, u, par, ijac=0):
-        """fi (and didu, didp) from the compiled routine."""
+        """The integrands of the integral conditions fi(u, par) and their derivatives, from the compiled routine.
+
+        Parameters
+        ----------
+        u : array_like, shape (ndim,)
+            The state.
+        par : array_like, shape (npar,)
+            The parameters.
+        ijac : int, optional
+            0: fi only; 1: also the derivatives in u; 2: also in par.
+
+        Returns
+        -------
+        fi : ndarray, shape (nint,)
+            The integrands (alone when ``ijac == 0``).
+        didu : ndarray, shape (nint, ndim)
+            Their derivatives in u (when ``ijac >= 1``).
+        didp : ndarray, shape (nint, npar)
+            Their derivatives in the parameters (when ``ijac >= 2``).
+
+        Raises
+        ------
+        ValueError
+            If ``u`` or ``par`` has the wrong shape.
+        """
         u, par = self._vec(u, "u"), self._par(par)
         n, p, m = self.ndim, self.npar, self.nint
         fi = np.zeros(max(m, 1))
@@ -290,11 +455,32 @@ def _compile_and_load(stem_name, what, source, workdir, fflags):
 def compile_problem(model, workdir=None, fflags=None, source=None) -> CompiledProblem:
     """Generate, compile (cached) and load a model's problem module.
 
-    ``workdir``: cache directory (default :func:`cache_dir`).  The shared
-    object is named ``problem_NAME-HASH.so``; HASH covers the generated source,
-    the compiler and its flags, so an unchanged model is compiled only once.
-    ``source``: the model's generated module, when the caller has it already
-    (generating a large model takes minutes: coathanger.folds keeps it).
+    The shared object is named ``problem_NAME-HASH.so``; HASH covers the
+    generated source, the compiler and its flags, so an unchanged model is
+    compiled only once. The compiler is $FC, else gfortran.
+
+    Parameters
+    ----------
+    model : Model
+        The symbolic model.
+    workdir : str or os.PathLike, optional
+        The cache directory (default :func:`cache_dir`).
+    fflags : list of str, optional
+        The compiler flags (default :data:`FFLAGS`).
+    source : str, optional
+        The model's generated module, when the caller has it already
+        (generating a large model takes minutes).
+
+    Returns
+    -------
+    CompiledProblem
+        The loaded problem.
+
+    Raises
+    ------
+    CompileError
+        If the compiler is missing, compiling fails (its messages are quoted) or
+        the shared object cannot be loaded.
     """
     if source is None:
         from .symbolic.fortran import generate_fortran  # sympy is imported only here
@@ -305,11 +491,30 @@ def compile_problem(model, workdir=None, fflags=None, source=None) -> CompiledPr
 
 
 def builtin_problem(name) -> CompiledProblem:
-    """A problem compiled into the extension ``coathanger._core`` (see coathanger.problems).
+    """A problem compiled into the extension ``coathanger._core``.
 
     Its dimensions, names and starting solution are read from the compiled
     module ``problem_info_NAME``: no sympy here (the model is built only if
-    asked for, ``.model``)."""
+    asked for, ``.model``). The built-ins are listed in
+    ``coathanger.problems.BUILTIN``.
+
+    Parameters
+    ----------
+    name : str
+        The problem's name.
+
+    Returns
+    -------
+    CompiledProblem
+        The problem.
+
+    Raises
+    ------
+    ValueError
+        If no built-in problem has that name.
+    CompileError
+        If the extension is not available or lacks the problem's routines.
+    """
     from .problems import BUILTIN
 
     if name not in BUILTIN:
@@ -368,13 +573,44 @@ def _read_info(lib, name):
 
 
 class CompiledLinearisation:
-    """A linearisation whose coefficient routines are loaded (for :func:`coathanger.spectrum`).
+    """A linearisation whose coefficient routines are loaded, for :func:`coathanger.spectrum`.
 
-    Attributes: ``name``, ``problem_name`` (its base model), ``ndim``,
-    ``npar``, ``nlin``, ``nbc``, ``nq``, ``vnames`` (read from the compiled
-    module), ``ode_addr``, ``bc_addr``, ``ic_addr``, ``library``, ``source``;
-    ``linearisation``: the symbolic Linearisation when it was compiled from
-    one (None for a built-in, which need not be derived again).
+    Made by :func:`compile_linearisation` and :func:`builtin_linearisation`;
+    the dimensions and names are read from the compiled module. A deep copy is
+    the object itself.
+
+    Parameters
+    ----------
+    name : str
+        The linearisation's name (the prefix of its routines).
+    problem_name : str
+        The name of its base problem.
+    lib : ctypes.CDLL
+        The loaded shared object.
+    library : str or os.PathLike
+        Its path.
+    source : str, optional
+        The generated Fortran.
+    linearisation : Linearisation, optional
+        The symbolic linearisation it was compiled from (None for a built-in,
+        which need not be derived again).
+
+    Attributes
+    ----------
+    ndim, npar : int
+        The base problem's dimensions.
+    nlin, nbc, nq : int
+        The number of perturbation variables, boundary conditions and
+        integral conditions of the linearised problem.
+    vnames : tuple of str
+        The names of the perturbation variables.
+    ode_addr, bc_addr, ic_addr : int
+        The coefficient routines' addresses.
+
+    Raises
+    ------
+    CompileError
+        If a routine is missing from the library.
     """
 
     def __deepcopy__(self, memo):
@@ -406,8 +642,30 @@ class CompiledLinearisation:
         self.vnames = tuple(names)
 
     def eval_coefficients(self, u, u0, u1, par):
-        """The compiled coefficients (for checks): dict of arrays E, L (3, nlin, nlin)
-        at u; Ba, Bb (3, nbc, nlin) at (u0, u1); Q (3, nq, nlin) at u; index 0..2 = power of lambda."""
+        """The compiled coefficients of the linearisation at a state, for checks.
+
+        Index 0..2 of the first axis is the power of the eigenvalue lambda.
+
+        Parameters
+        ----------
+        u : array_like, shape (ndim,)
+            The base state at which E, L and Q are evaluated.
+        u0, u1 : array_like, shape (ndim,)
+            The base states at t = 0 and t = 1, for Ba and Bb.
+        par : array_like, shape (npar,) or longer
+            The parameters (the first npar are used).
+
+        Returns
+        -------
+        dict of str to ndarray
+            'E' and 'L' of shape (3, nlin, nlin), 'Ba' and 'Bb' of shape
+            (3, nbc, nlin), 'Q' of shape (3, nq, nlin).
+
+        Raises
+        ------
+        ValueError
+            If a state does not have shape (ndim,).
+        """
         n, nb, nq = self.nlin, self.nbc, self.nq
         vec = [np.ascontiguousarray(x, dtype=float) for x in (u, u0, u1)]
         if any(x.shape != (self.ndim,) for x in vec):
@@ -434,7 +692,30 @@ class CompiledLinearisation:
 
 
 def compile_linearisation(lin, workdir=None, fflags=None) -> CompiledLinearisation:
-    """Generate, compile (cached, as :func:`compile_problem`) and load a Linearisation's module."""
+    """Generate, compile (cached, as :func:`compile_problem`) and load a linearisation's module.
+
+    Parameters
+    ----------
+    lin : Linearisation
+        The symbolic linearisation.
+    workdir : str or os.PathLike, optional
+        The cache directory (default :func:`cache_dir`).
+    fflags : list of str, optional
+        The compiler flags (default :data:`FFLAGS`).
+
+    Returns
+    -------
+    CompiledLinearisation
+        The loaded linearisation.
+
+    Raises
+    ------
+    TypeError
+        If ``lin`` is not a Linearisation.
+    CompileError
+        If the compiler is missing, compiling fails or the shared object cannot
+        be loaded.
+    """
     from .symbolic.fortran_linear import generate_fortran_linear
     from .symbolic.linear import Linearisation
     if not isinstance(lin, Linearisation):
@@ -445,10 +726,27 @@ def compile_linearisation(lin, workdir=None, fflags=None) -> CompiledLinearisati
 
 
 def builtin_linearisation(name) -> CompiledLinearisation:
-    """The linearisation of a built-in problem, compiled into ``coathanger._core``
-    (no sympy at run time: dimensions and names come from the compiled module).
+    """The linearisation of a built-in problem, compiled into ``coathanger._core``.
 
-    Raises ValueError when the problem declares none (coathanger.problems.LINEARISATIONS).
+    No sympy at run time: the dimensions and names come from the compiled
+    module.
+
+    Parameters
+    ----------
+    name : str
+        The problem's name.
+
+    Returns
+    -------
+    CompiledLinearisation
+        The linearisation.
+
+    Raises
+    ------
+    ValueError
+        If the problem declares none (``coathanger.problems.LINEARISATIONS``).
+    CompileError
+        If the extension is not available or lacks the routines.
     """
     from .problems import LINEARISATIONS
     if name not in LINEARISATIONS:
