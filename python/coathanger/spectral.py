@@ -28,7 +28,20 @@ AXIS_RTOL = 1e-6
 
 
 class SpectrumError(RuntimeError):
-    """The spectrum could not be computed (bad input, no convergence, LAPACK failure)."""
+    """The spectrum could not be computed (bad input, no convergence, LAPACK failure).
+
+    Parameters
+    ----------
+    message : str
+        What went wrong.
+    status : int, optional
+        The engine's status code (3: bad input).
+
+    Attributes
+    ----------
+    status : int
+        The engine's status code.
+    """
 
     def __init__(self, message, status=_STATUS_INPUT):
         super().__init__(message)
@@ -41,14 +54,43 @@ class SingularShiftError(SpectrumError):
 
 @dataclass
 class Spectrum:
-    """Eigenvalues nearest ``shift``, sorted by distance to it.
+    """Eigenvalues of a solution's linearisation nearest ``shift``, sorted by distance to it.
 
-    ``eigenvalues`` (count,) complex; ``estimate`` (count,) the distance of
-    each to the nearest eigenvalue on the mesh with every interval halved
-    (None without ``estimate``); ``backward`` (count,) backward errors
-    |P(lam) v| / ((|A0| + |lam||A1| + |lam|^2 |A2|) |v|) of the collocated
-    problem; ``eigenfunctions`` (count, nnodes, nlin) complex at the nodes
-    ``t`` (largest entry 1), or None.
+    Returned by :func:`spectrum`; ``len(spec)`` is the number found.
+
+    Attributes
+    ----------
+    eigenvalues : ndarray, shape (count,), complex
+        The eigenvalues.
+    estimate : ndarray, shape (count,), or None
+        The distance of each to the nearest eigenvalue on the mesh with every
+        interval halved (None without ``estimate``).
+    backward : ndarray, shape (count,)
+        Backward errors |P(lam) v| / ((|A0| + |lam| |A1| + |lam|^2 |A2|) |v|)
+        of the collocated problem.
+    eigenfunctions : ndarray, shape (count, nnodes, nlin), complex, or None
+        The eigenfunctions at the nodes ``t``, scaled so that the largest entry
+        is 1.
+    t : ndarray, shape (nnodes,)
+        The solution's nodes.
+    vnames : tuple of str
+        The names of the perturbation variables (nlin of them).
+    shift : complex
+        The shift.
+    method : str
+        'arnoldi' or 'dense'.
+    ntst, ncol : int
+        The mesh of the collocation.
+    order : int
+        The order of the collocated pencil (its size times its degree in lambda):
+        how many eigenvalues the discrete problem has.
+    seconds : float
+        The wall time of the computation.
+    stats : dict
+        'factorisations', 'operator_applications', 'restarts', 'degree',
+        'backward_bound'.
+    verdict, rightmost, check, rejected
+        See their own entries below.
     """
 
     eigenvalues: np.ndarray
@@ -124,27 +166,66 @@ def _linearisation_for(solution, problem, linearisation):
 def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arnoldi",
              estimate=True, refine=True, tol=1e-12, problem=None, linearisation=None,
              check=None) -> Spectrum:
-    """The ``count`` eigenvalues of the solution's linearisation nearest ``shift``
-    (fewer when Ritz values among them are spurious: ``Spectrum.rejected``).
+    """The eigenvalues of a solution's linearisation nearest a shift.
 
-    ``solution``: a :class:`~coathanger.results.Solution` (its mesh, NCOL,
-    node values and parameters are used as they are).  ``method``:
-    ``'arnoldi'`` (shift-invert Arnoldi on the banded pencil, then Newton:
-    milliseconds) or ``'dense'`` (QZ of the companion pencil: the reference,
-    seconds).  ``estimate``: also solve on the mesh with every interval
-    halved and report the distances (``Spectrum.estimate``).  ``refine``:
-    Newton on each Arnoldi eigenpair to rounding level (one factorisation
-    per step; ``False`` is about twice as fast and good to ~1e-12 relative).
-    ``tol``: relative Ritz residual at which Arnoldi stops.  ``linearisation``: a
-    Linearisation (compiled at run time) or CompiledLinearisation; by default
-    the built-in one of the solution's problem.  ``check`` (default: True for
-    ``'arnoldi'``, which only it supports): decide whether any eigenvalue lies
-    right of the imaginary axis (``Spectrum.verdict``, ``Spectrum.rightmost``)
-    by a rightmost search beyond the ``count`` reported (docs/spectrum.md,
-    "Stability verdicts").
+    The compiled core collocates the linearisation on the solution's mesh and
+    NCOL (docs/spectrum.md describes the algorithm, its cost and its
+    accuracy). Fewer than ``count`` are returned when Ritz values among them
+    are spurious (:attr:`Spectrum.rejected`).
 
-    Raises :class:`SpectrumError` (no linearisation, bad input, no convergence)
-    or :class:`SingularShiftError` (the shift is an eigenvalue).
+    Parameters
+    ----------
+    solution : Solution
+        Its mesh, NCOL, node values and parameters are used as they are.
+    count : int, optional
+        How many eigenvalues, >= 1.
+    shift : complex, optional
+        The point they are nearest.
+    eigenfunctions : bool, optional
+        Also return the eigenfunctions.
+    method : {'arnoldi', 'dense'}, optional
+        'arnoldi': shift-invert Arnoldi on the banded pencil, then Newton
+        (milliseconds); 'dense': QZ of the companion pencil (the reference,
+        seconds).
+    estimate : bool, optional
+        Also solve on the mesh with every interval halved and report the
+        distances (:attr:`Spectrum.estimate`).
+    refine : bool, optional
+        Newton on each Arnoldi eigenpair to rounding level (one factorisation
+        per step; False is about twice as fast and good to ~1e-12 relative).
+    tol : float, optional
+        The relative Ritz residual at which Arnoldi stops.
+    problem : str or CompiledProblem, optional
+        The problem whose built-in linearisation to use, when the solution
+        carries none.
+    linearisation : Linearisation or CompiledLinearisation, optional
+        The linearisation (a Linearisation is compiled at run time, once per
+        object); by default the built-in one of the solution's problem.
+    check : bool, optional
+        Decide whether any eigenvalue lies right of the imaginary axis
+        (:attr:`Spectrum.verdict`, :attr:`Spectrum.rightmost`) by a rightmost
+        search beyond the ``count`` reported (docs/spectrum.md, "Stability
+        verdicts"). Default: True for 'arnoldi', which alone supports it.
+
+    Returns
+    -------
+    Spectrum
+        The eigenvalues sorted by distance to the shift, with their estimates,
+        backward errors and, if asked, eigenfunctions and the verdict.
+
+    Raises
+    ------
+    ValueError
+        If ``count``, ``method`` or ``shift`` is invalid, or ``check`` is asked
+        with 'dense'.
+    TypeError
+        If ``solution`` is not a Solution, or ``problem`` / ``linearisation`` is
+        of the wrong kind.
+    SingularShiftError
+        If the shift is (numerically) an eigenvalue.
+    SpectrumError
+        If no linearisation is declared, the solution does not fit it, or the
+        computation fails (no convergence, LAPACK failure).
     """
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count must be a positive integer, got {count!r}")
