@@ -39,9 +39,31 @@ class Temporaries:
         self._paths: list[str] = []
 
     def beside(self, path, suffix: str = ".tmp") -> str:
-        """A new empty file in ``path``'s directory (same file system: the rename is
-        atomic), mode 0666 less the umask as for any output file.  ``suffix``:
-        ".tmp", ".png" or ".json" (matplotlib chooses the format from it)."""
+        """A new empty file in ``path``'s directory, to be renamed onto it.
+
+        It is on the same file system, so the rename is atomic, with mode 0666
+        less the umask as for any output file. Its name is recorded before the file
+        is created.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The output the temporary stands in for.
+        suffix : {'.tmp', '.png', '.json'}, optional
+            The name's ending (matplotlib chooses the format from it).
+
+        Returns
+        -------
+        str
+            The temporary file's path.
+
+        Raises
+        ------
+        ValueError
+            If the suffix is not one of those.
+        OSError
+            If the file cannot be created.
+        """
         d, base = os.path.split(os.path.abspath(os.fspath(path)))
         tmp = os.path.join(d, f".{base}.coathanger-{_host()}-{os.getpid()}-"
                               f"{secrets.token_hex(4)}{suffix}")
@@ -73,11 +95,23 @@ def _running(pid: int) -> bool:
 
 
 def remove_stale(directory) -> list[str]:
-    """Remove the temporaries a killed run left in ``directory``: only names of
-    :class:`Temporaries`' pattern, regular files owned by this user, made on this
-    host by a process that has ended (or on another host, older than
-    :data:`FOREIGN_AGE`).  Returns the paths removed; errors are ignored (a
-    temporary never stands in for an output, so one left is harmless)."""
+    """Remove the temporaries a killed run left in a directory.
+
+    Only names of :class:`Temporaries`' pattern are removed, regular files
+    owned by this user, made on this host by a process that has ended (or on
+    another host, older than :data:`FOREIGN_AGE`). Errors are ignored: a
+    temporary never stands in for an output, so one left is harmless.
+
+    Parameters
+    ----------
+    directory : str or os.PathLike
+        The directory.
+
+    Returns
+    -------
+    list of str
+        The paths removed.
+    """
     removed = []
     host, now = _host(), time.time()
     try:
