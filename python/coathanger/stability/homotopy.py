@@ -39,7 +39,18 @@ class HomotopyError(RunError):
 
 
 def eigenvalue(sol) -> complex:
-    """lam_r + i lam_i of a solution of either system (lam_r = 0 on the imaginary one)."""
+    """The eigenvalue lam_r + i lam_i a solution of either eigen-system carries.
+
+    Parameters
+    ----------
+    sol : Solution
+        A solution of the imaginary system (lam_r = 0 there) or the complex one.
+
+    Returns
+    -------
+    complex
+        lam_r + i lam_i, read from the parameters named 'lam_r' and 'lam_i'.
+    """
     names = {v: k for k, v in sol.parnames.items()}
     lr = float(sol.par[names["lam_r"] - 1]) if "lam_r" in names else 0.0
     return complex(lr, float(sol.par[names["lam_i"] - 1]))
@@ -47,18 +58,47 @@ def eigenvalue(sol) -> complex:
 
 @dataclass
 class Step:
-    """What a step produced: the diagram of its run and the solution it hands on."""
+    """What a step of the homotopy produced.
+
+    Attributes
+    ----------
+    diagram : BifurcationDiagram
+        The diagram of its run.
+    solution : Solution
+        The solution it hands on to the next step.
+    """
     diagram: object
     solution: Solution
 
 
 class EigenHomotopy:
-    """Steps 1-3 and tracing for one linearisation.
+    """Steps 1-3 of the eigenvalue homotopy, and tracing, for one linearisation.
 
-    ``lin``: the :class:`~coathanger.symbolic.Linearisation`; ``weight``: the
-    measure weight (see :mod:`~coathanger.symbolic.eigensystem`);
-    ``imaginary``/``complex_``: problems to run (built-in names or Models;
-    default: built from ``lin``).
+    Parameters
+    ----------
+    lin : Linearisation
+        The linearisation (:class:`~coathanger.symbolic.Linearisation`); its
+        model is the base problem.
+    weight : optional
+        The measure weight (see :mod:`~coathanger.symbolic.eigensystem`).
+    imaginary, complex_ : str or Model, optional
+        The imaginary and complex systems to run (built-in names or Models);
+        by default built from ``lin``.
+    constants : mapping, optional
+        Engine constants overriding :data:`DEFAULT_CONSTANTS` in every run.
+
+    Attributes
+    ----------
+    base : Model
+        The base model.
+    nbase, nlin : int
+        Its NDIM and the number of perturbation variables.
+    slots : dict of str to int
+        The parameter slots of lam_r, lam_i, nu_r and nu_i.
+    imaginary, complex : str or Model
+        The two systems.
+    constants : dict
+        The engine constants of the runs.
     """
 
     def __init__(self, lin, *, weight=None, imaginary=None, complex_=None, constants=None):
@@ -89,16 +129,57 @@ class EigenHomotopy:
         return par
 
     def odd_terms(self, base_sol) -> float:
-        """Size of the lam-odd coefficients on a base solution (0: step 1 applies)."""
+        """The size of the lam-odd coefficients of the linearisation on a base solution.
+
+        Parameters
+        ----------
+        base_sol : Solution
+            A solution of the base problem (its first nbase components are used).
+
+        Returns
+        -------
+        float
+            Their size; 0 when step 1 applies (no damping or Coriolis terms).
+        """
         return odd_terms_size(self.lin, base_sol.t, base_sol.u[:, :self.nbase], base_sol.par)
 
     # -------------------------------------------------------------- steps
     def branch_points(self, base_sol, lam_i_max, *, lam_i_min=0.0, ds=None, dsmax=None,
                       constants=None, odd_tol=1e-12):
-        """Step 1: BPs of the imaginary system in lam_i on [lam_i_min, lam_i_max].
+        """Step 1: the BPs of the imaginary system in lam_i on [lam_i_min, lam_i_max].
 
-        ``base_sol``: a Solution of the base problem (or anything with t, u,
-        par, ntst, ncol).  Returns (diagram, [BP solutions])."""
+        v_i = 0, lam_i continued with nu_i free: its branch points are the
+        eigenvalues i lam_i.
+
+        Parameters
+        ----------
+        base_sol : Solution
+            A solution of the base problem (or anything with t, u, par, ntst,
+            ncol).
+        lam_i_max : float
+            The end of the lam_i interval (RL1).
+        lam_i_min : float, optional
+            Its start.
+        ds, dsmax : float, optional
+            The first and largest step (default: 1/200 and 1/50 of the interval).
+        constants : mapping, optional
+            Engine constants overriding the homotopy's for this run.
+        odd_tol : float, optional
+            The largest size of the lam-odd terms accepted.
+
+        Returns
+        -------
+        diagram : BifurcationDiagram
+            The run.
+        bps : list of Solution
+            Its BP solutions, in order of lam_i.
+
+        Raises
+        ------
+        HomotopyError
+            If the lam-odd terms do not vanish on the base solution, or the run
+            does not end normally.
+        """
         odd = self.odd_terms(base_sol)
         if odd > odd_tol:
             raise HomotopyError(f"step 1 needs the lam-odd terms to vanish on the base solution "
@@ -116,7 +197,31 @@ class EigenHomotopy:
         return d, [s for s in d[0].solutions if s.ty_name == "BP"]
 
     def grow_imaginary(self, bp, *, nu=1.0, ds=None, constants=None):
-        """Step 2: switch at a BP of step 1 and grow v_i until nu_i = +-nu."""
+        """Step 2: switch at a BP of step 1 and grow v_i until nu_i = +-nu.
+
+        lam_i stays; the branch is a straight line (the problem is linear in v).
+
+        Parameters
+        ----------
+        bp : Solution
+            A BP solution of :meth:`branch_points`.
+        nu : float, optional
+            The target of |nu_i|, the eigenfunction's scale.
+        ds : float, optional
+            The first step (default nu / 10).
+        constants : mapping, optional
+            Engine constants overriding the homotopy's for this run.
+
+        Returns
+        -------
+        Step
+            The run and its UZ solution at nu_i = +-nu.
+
+        Raises
+        ------
+        HomotopyError
+            If the run does not end normally at a UZ point.
+        """
         c = self._c(constants)
         # The branch is a straight line (the problem is linear in v): steps may grow
         # without bound; the arclength also counts every component of v, however
@@ -131,7 +236,31 @@ class EigenHomotopy:
         return Step(d, last)
 
     def grow_real(self, sol_i, *, nu=1.0, ds=None, constants=None):
-        """Step 3: the complex system from a step-2 solution; nu_i fixed, nu_r grown to nu."""
+        """Step 3: the complex system from a step-2 solution; nu_i fixed, nu_r grown to nu.
+
+        v_r = 0 at the start; nu_r, lam_r and lam_i are free.
+
+        Parameters
+        ----------
+        sol_i : Solution
+            The solution of :meth:`grow_imaginary`.
+        nu : float, optional
+            The target of nu_r.
+        ds : float, optional
+            The first step (default nu / 10).
+        constants : mapping, optional
+            Engine constants overriding the homotopy's for this run.
+
+        Returns
+        -------
+        Step
+            The run and its UZ solution at nu_r = nu.
+
+        Raises
+        ------
+        HomotopyError
+            If the run does not end normally at a UZ point.
+        """
         u = append_zero_columns(sol_i.u, self.nlin)
         icp = [self.slots["nu_r"], self.slots["lam_r"], self.slots["lam_i"]]
         start = self._solution(sol_i, u, np.asarray(sol_i.par, float), icp, self.complex)
@@ -144,8 +273,34 @@ class EigenHomotopy:
         return Step(d, last)
 
     def trace(self, sol_c, parameter, stop, *, ds, dsmax=None, nmx=400, constants=None, **kw):
-        """Follow an eigenvalue of a complex-system solution in ``parameter`` up to
-        ``stop`` (nu_r, nu_i fixed; lam_r, lam_i free).  Keywords go to ``run``."""
+        """Follow an eigenvalue of a complex-system solution in a parameter.
+
+        nu_r and nu_i are fixed; the parameter, lam_r and lam_i are free.
+
+        Parameters
+        ----------
+        sol_c : Solution
+            A solution of the complex system (from :meth:`grow_real` or a trace).
+        parameter : str or int
+            The system parameter to continue in.
+        stop : float
+            Where to stop: RL1 when ``ds > 0``, RL0 otherwise.
+        ds : float
+            The first step; its sign is the direction.
+        dsmax : float, optional
+            The largest step (default |ds|; DSMIN is 1e-6 of it).
+        nmx : int, optional
+            The largest number of steps.
+        constants : mapping, optional
+            Engine constants overriding the homotopy's for this run.
+        **kw
+            Further constants for :func:`coathanger.run`.
+
+        Returns
+        -------
+        BifurcationDiagram
+            The run (its status is not checked here).
+        """
         icp = [parameter, "lam_r", "lam_i"]
         c = self._c(constants)
         stop_key = "RL1" if ds > 0 else "RL0"
@@ -155,7 +310,33 @@ class EigenHomotopy:
         return run(sol_c, problem=self.complex, ICP=icp, **settings)
 
     def eigenpairs(self, base_sol, lam_i_max, *, count=None, nu=1.0, constants=None, **kw):
-        """Steps 1-3 for the first ``count`` BPs: list of (BP, step-2, step-3) solutions."""
+        """Steps 1-3 for the first ``count`` BPs.
+
+        Parameters
+        ----------
+        base_sol : Solution
+            A solution of the base problem.
+        lam_i_max : float
+            The end of the lam_i interval of step 1.
+        count : int, optional
+            How many BPs (default all).
+        nu : float, optional
+            The eigenfunction's scale in steps 2 and 3.
+        constants : mapping, optional
+            Engine constants overriding the homotopy's for this run.
+        **kw
+            Further keywords for :meth:`branch_points`.
+
+        Returns
+        -------
+        list of tuple of Solution
+            (BP, step-2 solution, step-3 solution) per eigenvalue.
+
+        Raises
+        ------
+        HomotopyError
+            If a step fails.
+        """
         _, bps = self.branch_points(base_sol, lam_i_max, constants=constants, **kw)
         out = []
         for bp in bps[:count]:
@@ -165,7 +346,20 @@ class EigenHomotopy:
         return out
 
     def base_start(self, par=None, ntst=None, ncol=None):
-        """The base model's starting solution as a Solution (on a uniform mesh)."""
+        """The base model's starting solution as a Solution, on a uniform mesh.
+
+        Parameters
+        ----------
+        par : mapping, optional
+            {name or slot: value} overriding the starting parameters.
+        ntst, ncol : int, optional
+            The mesh (default the homotopy's NTST and NCOL).
+
+        Returns
+        -------
+        Solution
+            The starting solution, ``ntst*ncol + 1`` nodes.
+        """
         from ..engine import node_coordinates
         ntst = int(ntst or self.constants["NTST"])
         ncol = int(ncol or self.constants["NCOL"])
@@ -176,16 +370,40 @@ class EigenHomotopy:
 
 
 def zero_crossing(h, sol_c, parameter, lam_i_values=(0.02, 0.01, 0.005), *, constants=None):
-    """Where an imaginary pair reaches lam = 0 (and turns real): the value of
-    ``parameter`` there, from solutions pinned at small lam_i (lam_i as the
-    continuation parameter, ``parameter`` and lam_r free) and the quadratic
-    fit of ``parameter`` in lam_i^2 through them, evaluated at lam_i = 0.
+    """Where an imaginary pair reaches lam = 0 (and turns real).
 
-    (At lam = 0 itself the pair is a double eigenvalue and the imaginary and
-    the real branch of the traced system cross there: a singular point, so it
-    is not solved for directly.)  ``sol_c``: a complex-system solution on the
-    pair's branch with lam_i above max(lam_i_values).  Returns
-    (value at lam_i = 0, [(lam_i, value, lam_r)] of the pinned solutions).
+    The value of ``parameter`` there comes from solutions pinned at small
+    lam_i (lam_i the continuation parameter, ``parameter`` and lam_r free) and
+    the polynomial in lam_i^2 through them (quadratic for three), evaluated at
+    lam_i = 0. At lam = 0 itself the pair is a double eigenvalue and the
+    imaginary and the real branch of the traced system cross there: a singular
+    point, so it is not solved for directly.
+
+    Parameters
+    ----------
+    h : EigenHomotopy
+        The homotopy whose complex system is run.
+    sol_c : Solution
+        A complex-system solution on the pair's branch with lam_i above
+        max(lam_i_values).
+    parameter : str
+        The system parameter's name.
+    lam_i_values : sequence of float, optional
+        The lam_i of the pinned solutions.
+    constants : mapping, optional
+        Engine constants for the run.
+
+    Returns
+    -------
+    value : float
+        The extrapolated value of ``parameter`` at lam_i = 0.
+    rows : list of tuple of float
+        (lam_i, value, lam_r) of the pinned solutions, lam_i decreasing.
+
+    Raises
+    ------
+    HomotopyError
+        If the run does not reach every lam_i value.
     """
     c = h._c({"ILP": 0, **(constants or {})})
     vals = sorted(lam_i_values, reverse=True)
