@@ -24,12 +24,43 @@ __all__ = ["generate_fortran_dynamic", "dynamic_routine_names"]
 
 
 def dynamic_routine_names(name) -> dict:
-    """The bind(c) names of a data model's routines: {'func', 'bcnd', 'update'}."""
+    """The bind(c) names of a data model's routines.
+
+    Parameters
+    ----------
+    name : str
+        The model's name.
+
+    Returns
+    -------
+    dict of str to str
+        {'func': NAME_dfunc, 'bcnd': NAME_dbcnd, 'update': NAME_dupdate}.
+    """
     return {"func": f"{name}_dfunc", "bcnd": f"{name}_dbcnd", "update": f"{name}_dupdate"}
 
 
 def generate_fortran_dynamic(model: Model) -> str:
-    """Source of the module ``problem_NAME`` of a model with data (see the module docstring)."""
+    """The source of the module ``problem_NAME`` of a model with data.
+
+    Its three routines are described in the module's docstring.
+
+    Parameters
+    ----------
+    model : Model
+        A model declaring ``datanames`` and no integral conditions.
+
+    Returns
+    -------
+    str
+        The Fortran module.
+
+    Raises
+    ------
+    TypeError
+        If ``model`` is not a Model.
+    ValueError
+        If it declares no data, or integral conditions.
+    """
     if not isinstance(model, Model):
         raise TypeError(f"generate_fortran_dynamic needs a Model, got {type(model).__name__}")
     if not model.ndata:

@@ -731,12 +731,18 @@ class Model:
     def multilinear_forms(self):
         """Numeric second and third derivatives of f in u, as multilinear forms.
 
-        Returns ``(B, C)``: ``B(u, par, x, y)`` (ndim,) is
-        sum_jk d2f/du_j du_k x_j y_k and ``C(u, par, x, y, z)`` (ndim,) is
-        sum_jkl d3f/du_j du_k du_l x_j y_k z_l, at the state u (ndim,) and the
-        parameters par (npar,); x, y, z (ndim,) may be complex. Built with
-        sympy once per model (directional derivatives of the Jacobian, not the
-        full tensors) and lambdified.
+        Built with sympy once per model (directional derivatives of the
+        Jacobian, not the full tensors) and lambdified.
+
+        Returns
+        -------
+        B : callable
+            ``B(u, par, x, y)``, shape (ndim,) complex: sum_jk d2f/du_j du_k x_j y_k
+            at the state u (ndim,) and the parameters par (npar,); x, y (ndim,)
+            may be complex.
+        C : callable
+            ``C(u, par, x, y, z)``, shape (ndim,) complex: sum_jkl d3f/du_j du_k
+            du_l x_j y_k z_l.
         """
         if "multilinear" not in self._cache:
             n = self.ndim
