@@ -1,4 +1,4 @@
-"""Stability of the rod's equilibria from the direct spectrum (issue 7, items 5-6).
+"""Stability of the rod's equilibria from the direct spectrum.
 
 * :func:`solution_on_branch` -- the rod solution on ``'straight'`` or ``'bN'`` at given parameters.
 * :func:`spectrum_on_branch` -- its eigenvalues (what ``coathanger spectrum`` writes).
@@ -38,7 +38,23 @@ _PARNAMES = ("B", "omega", "T", "chi", "P", "R", "Gamma", "ENDBC", "damping", "L
 
 
 def parse_branch(branch) -> int:
-    """0 for 'straight', N for 'bN' (N >= 1); ValueError otherwise."""
+    """The number of a branch name.
+
+    Parameters
+    ----------
+    branch : str
+        'straight' or 'bN' (N = 1, 2, ...).
+
+    Returns
+    -------
+    int
+        0 for 'straight', N for 'bN'.
+
+    Raises
+    ------
+    ValueError
+        For any other name.
+    """
     if branch == "straight":
         return 0
     m = re.fullmatch(r"b([1-9][0-9]*)", str(branch))
@@ -57,10 +73,37 @@ def _with_par(sol, **values):
 
 
 def continue_to(sol, name, target, *, ds=0.05, dsmax=0.2, nmx=400):
-    """Continue ``sol`` in parameter ``name`` to exactly ``target`` (a UZ stop).
+    """Continue a solution in one parameter to exactly a target (a UZ stop).
 
-    The step's sign is chosen so that the parameter moves toward the target;
-    the same ``problem`` and its constants (NTST, NCOL, ...) are kept."""
+    The step's sign is chosen so that the parameter moves toward the target
+    (along the stored direction when the solution was continued in that
+    parameter); the same problem and its constants (NTST, NCOL, ...) are
+    kept.
+
+    Parameters
+    ----------
+    sol : Solution
+        A rod solution carrying its problem.
+    name : str
+        The parameter, one of the rod's (B, omega, T, ...).
+    target : float
+        Its value to reach.
+    ds, dsmax : float, optional
+        The first (at most a third of the distance) and largest step.
+    nmx : int, optional
+        The largest number of steps.
+
+    Returns
+    -------
+    Solution
+        The UZ solution at the target (``sol`` itself when it is there
+        already).
+
+    Raises
+    ------
+    RunError
+        If the continuation does not reach the target.
+    """
     i = _PARNAMES.index(name)
     p0 = float(sol.par[i])
     if p0 == float(target):
@@ -86,8 +129,32 @@ def continue_to(sol, name, target, *, ds=0.05, dsmax=0.2, nmx=400):
 
 
 def helical_start(n, params, constants=None):
-    """(branch point BP_n of the static straight rod, its B) for the parameters'
-    T, chi, P, R, Gamma (omega = 0: the branches are left in statics)."""
+    """The branch point BP_n of the static straight rod, where the helical branch b_n starts.
+
+    The straight rod is continued in B with omega = 0 (the branches are left in
+    statics) and the parameters' T, chi, P, R, Gamma.
+
+    Parameters
+    ----------
+    n : int
+        The branch, >= 1.
+    params : mapping
+        The rod's parameters (those named above are used).
+    constants : mapping, optional
+        Engine constants for the run.
+
+    Returns
+    -------
+    bp : Solution
+        The BP solution.
+    B : float
+        Its B.
+
+    Raises
+    ------
+    RunError
+        If fewer than n branch points are found.
+    """
     static = {k: params[k] for k in ("T", "chi", "P", "R", "Gamma") if k in params}
     straight = driver.straight_branch({**static, "B": 0.0, "omega": 0.0}, dict(constants or {}),
                                       nbp=n, problem="rod")
@@ -99,12 +166,36 @@ def helical_start(n, params, constants=None):
 
 
 def solution_on_branch(branch, params, constants=None):
-    """The rod solution on ``branch`` ('straight' or 'bN') at ``params``.
+    """The rod solution on a branch at given parameters.
 
-    straight: the straight rod (problem ``rod``, y(1) = 0) at the given parameters.
+    straight: the straight rod (problem ``rod``, y(1) = 0) at the parameters.
     bN: from BP_N of the static straight rod along b_N to exactly the given B
     (UZ stop), then by continuation in omega to the given omega if non-zero.
     ``damping`` and ``LINBC`` are set on the result (they do not change it).
+
+    Parameters
+    ----------
+    branch : str
+        'straight' or 'bN'.
+    params : mapping of str to float
+        Any of :data:`BRANCH_PARAMS`; the others take the driver's defaults
+        (damping 0, LINBC -1).
+    constants : mapping, optional
+        Engine constants overriding the driver's defaults.
+
+    Returns
+    -------
+    Solution
+        The solution, carrying its problem.
+
+    Raises
+    ------
+    ValueError
+        If the branch or a parameter is unknown, a value is not a finite
+        number, R or Gamma is not positive, P is negative, or B lies at or below
+        BP_N.
+    RunError
+        If a continuation fails.
     """
     n = parse_branch(branch)
     p = {**driver.DEFAULT_PARAMS, "damping": 0.0, "LINBC": -1.0, **params}
@@ -144,11 +235,35 @@ def solution_on_branch(branch, params, constants=None):
 
 
 def point_spectrum(sol, count, *, estimate=False, refine=True, shifts=None, eigenfunctions=False):
-    """The ``count`` eigenvalues of ``sol`` nearest the origin (a Spectrum), or nearest
-    the first of ``shifts`` that is not an eigenvalue.
+    """The eigenvalues of a solution nearest the first shift that is not an eigenvalue.
 
-    The shift is a small complex number, not 0: at a branch point 0 is an eigenvalue
-    and P(0) is singular; the next shift is tried if P(shift) is singular."""
+    The shift is a small complex number, not 0: at a branch point 0 is an
+    eigenvalue and P(0) is singular; the next shift is tried if P(shift) is
+    singular.
+
+    Parameters
+    ----------
+    sol : Solution
+        A rod solution carrying its problem.
+    count : int
+        How many eigenvalues.
+    estimate, refine, eigenfunctions : bool, optional
+        As for :func:`coathanger.spectrum`.
+    shifts : sequence of complex, optional
+        The shifts to try, in turn (by default three small ones off both axes).
+
+    Returns
+    -------
+    Spectrum
+        The spectrum.
+
+    Raises
+    ------
+    SingularShiftError
+        If every shift is an eigenvalue.
+    SpectrumError
+        If the spectrum cannot be computed.
+    """
     import coathanger
     from ..spectral import SingularShiftError
     last = None
@@ -162,17 +277,45 @@ def point_spectrum(sol, count, *, estimate=False, refine=True, shifts=None, eige
 
 
 def on_axis(lam):
+    """Whether eigenvalues lie on the imaginary axis: |Re lambda| <= AXIS_TOL (1 + |lambda|).
+
+    Parameters
+    ----------
+    lam : array_like, complex
+        The eigenvalues, any shape.
+
+    Returns
+    -------
+    ndarray of bool
+        The test, of ``lam``'s shape.
+    """
     lam = np.asarray(lam)
     return np.abs(lam.real) <= AXIS_TOL * (1.0 + np.abs(lam))
 
 
 def representatives(lam, symmetric=True):
-    """One eigenvalue of each pair +-lambda: Re > 0, or on the imaginary axis with Im >= 0,
-    sorted by |lambda|.  For undamped (Hamiltonian) problems the spectrum is symmetric
-    under lambda -> -lambda and lambda -> conj(lambda), so this is one eigenvalue per pair;
-    an unstable pair shows as its Re > 0 member.  ``symmetric=False`` (omega or damping
-    non-zero: lambda enters linearly and -lambda need not be an eigenvalue): the
-    half Im >= 0 instead (conjugate pairs: the problem is real), real eigenvalues once each."""
+    """One eigenvalue of each pair +-lambda, sorted by |lambda|.
+
+    For undamped (Hamiltonian) problems the spectrum is symmetric under
+    lambda -> -lambda and lambda -> conj(lambda): the representative is the
+    member with Re > 0, or on the imaginary axis the one with Im >= 0, so an
+    unstable pair shows as its Re > 0 member. Without that symmetry (omega or
+    damping non-zero: lambda enters linearly and -lambda need not be an
+    eigenvalue) the half Im >= 0 is kept instead (conjugate pairs: the problem
+    is real), real eigenvalues once each.
+
+    Parameters
+    ----------
+    lam : array_like, shape (n,), complex
+        The eigenvalues.
+    symmetric : bool, optional
+        Whether the spectrum has the +-lambda symmetry.
+
+    Returns
+    -------
+    ndarray, shape (m,), complex
+        The representatives, m <= n.
+    """
     lam = np.asarray(lam, complex)
     if not symmetric:
         out = lam[lam.imag >= -AXIS_TOL * (1.0 + np.abs(lam))]
@@ -184,13 +327,51 @@ def representatives(lam, symmetric=True):
 
 
 def is_symmetric(sol):
-    """lambda enters only as lambda^2 (no Coriolis, no damping): omega = damping = 0."""
+    """Whether lambda enters only as lambda^2 (no Coriolis, no damping).
+
+    Parameters
+    ----------
+    sol : Solution
+        A rod solution (its parameters omega and damping are read).
+
+    Returns
+    -------
+    bool
+        True when omega = damping = 0.
+    """
     return float(sol.par[1]) == 0.0 and float(sol.par[8]) == 0.0
 
 
 def lowest_pairs(sol, k, symmetric=None, **kw):
-    """The k representatives nearest 0 (computed from 2k + 6 eigenvalues); ``symmetric``
-    (default: is_symmetric(sol)) as for :func:`representatives`."""
+    """The k representatives nearest 0 of a solution's spectrum.
+
+    They are taken from its 2k + 6 eigenvalues nearest the shift (see
+    :func:`point_spectrum`).
+
+    Parameters
+    ----------
+    sol : Solution
+        A rod solution.
+    k : int
+        How many.
+    symmetric : bool, optional
+        As for :func:`representatives` (default :func:`is_symmetric` of
+        ``sol``).
+    **kw
+        Passed to :func:`point_spectrum`.
+
+    Returns
+    -------
+    reps : ndarray, shape (k,), complex
+        The representatives, by |lambda|.
+    spectrum : Spectrum
+        The spectrum they come from.
+
+    Raises
+    ------
+    RuntimeError
+        If fewer than k are found.
+    """
     sp = point_spectrum(sol, 2 * k + 6, **kw)
     reps = representatives(sp.eigenvalues, is_symmetric(sol) if symmetric is None else symmetric)
     if len(reps) < k:
@@ -199,9 +380,22 @@ def lowest_pairs(sol, k, symmetric=None, **kw):
 
 
 def connect_paths(rows):
-    """Eigenvalues per point (list of (k,) complex arrays) -> (npts, k) array whose
-    columns are paths: each point's eigenvalues assigned to the previous point's
-    by scipy.optimize.linear_sum_assignment on |lambda_a - lambda_b|."""
+    """Eigenvalues connected point to point into paths.
+
+    Each point's eigenvalues are assigned to the previous point's by
+    ``scipy.optimize.linear_sum_assignment`` on |lambda_a - lambda_b|.
+
+    Parameters
+    ----------
+    rows : sequence of array_like, each shape (k_i,), complex
+        The eigenvalues at each point.
+
+    Returns
+    -------
+    ndarray, shape (npts, k), complex
+        Column j is path j; k = min k_i (the first point's first k start the
+        paths).
+    """
     from scipy.optimize import linear_sum_assignment
     rows = [np.asarray(r, complex) for r in rows]
     k = min(len(r) for r in rows)
@@ -223,12 +417,33 @@ def _n_off_axis(reps):
 
 
 def changed_pair(more, fewer):
-    """(new, old): the eigenvalue of ``more`` (the side of an event with more pairs right
-    of the axis) that is right of the axis there and not on the other side, and its
-    counterpart in ``fewer``, on the axis.  The two sides are matched by an assignment
-    on distance: a pair right of the axis on both sides (an earlier collision's
-    quartet) is matched to itself and is not the one that changed, however close the
-    changed one is to its partner."""
+    """The eigenvalue that left the imaginary axis at an event, on both sides.
+
+    The two sides are matched by an assignment on distance: a pair right of
+    the axis on both sides (an earlier collision's quartet) is matched to
+    itself and is not the one that changed, however close the changed one is
+    to its partner.
+
+    Parameters
+    ----------
+    more : array_like, shape (k,), complex
+        The representatives on the side with more pairs right of the axis.
+    fewer : array_like, shape (k,), complex
+        Those on the other side.
+
+    Returns
+    -------
+    new : complex
+        The eigenvalue of ``more`` right of the axis whose partner in ``fewer``
+        is not.
+    old : complex
+        That partner, on the axis.
+
+    Raises
+    ------
+    RuntimeError
+        If no eigenvalue leaves the axis between the two.
+    """
     from scipy.optimize import linear_sum_assignment
     more, fewer = np.asarray(more, complex), np.asarray(fewer, complex)
     ri, ci = linear_sum_assignment(np.abs(more[:, None] - fewer[None, :]))
@@ -242,14 +457,51 @@ def changed_pair(more, fewer):
 
 def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1e-10,
                           fixed=None, max_steps=60, symmetric=True):
-    """Special points between consecutive points whose number of off-axis pairs
-    (among the k lowest) differs, located by bisection in the parameter ``name``.
+    """Special points between consecutive points whose number of off-axis pairs differs.
 
-    ``solution_at(value)`` -> a Solution at that parameter value.  Returns a list of
-    dicts: type BP (the pair passes through 0: lambda^2 crosses 0) or, when it leaves
-    the axis at Im != 0, HH (undamped: two imaginary pairs collide) / HB (damped);
-    B, omega, gamma, R and lambda of the pair at the located point, 'located':
-    'spectrum bisection', 'tolerance' (the bracket's final width)."""
+    Each is located by bisection in the parameter ``name`` on the spectrum
+    (among the k lowest representatives). In the symmetric case a sign change
+    of lambda^2 of the pair nearest 0 is a BP, and that sign is bisected (it is
+    smooth in the parameter, whereas the defective double zero eigenvalue blurs
+    the on-axis test to ~sqrt(eps)).
+
+    Parameters
+    ----------
+    values : array_like, shape (npts,)
+        The parameter at the points, in order.
+    reps_rows : sequence of ndarray, each shape (k,), complex
+        The representatives at each point (:func:`lowest_pairs`).
+    solution_at : callable
+        ``solution_at(value)`` -> a Solution at that parameter value.
+    k : int
+        How many representatives to compare.
+    name : str, optional
+        The parameter's name (the key of the located value).
+    rtol : float, optional
+        The bracket's final width relative to max(1, |value|).
+    fixed : mapping, optional
+        The other parameters, reported with each point.
+    max_steps : int, optional
+        The largest number of bisection steps.
+    symmetric : bool, optional
+        As for :func:`representatives`.
+
+    Returns
+    -------
+    list of dict
+        One per located point: 'type' (BP: the pair passes through 0; HH: two
+        imaginary pairs collide and leave the axis, undamped; HB: a pair crosses
+        Re = 0, damped), 'B', 'omega', 'gamma', 'R' (None when not among
+        ``fixed`` or ``name``), 'lambda' ([Re, |Im|] of the pair at the located
+        point), 'direction', 'located' ('spectrum bisection'), 'tolerance' (the
+        bracket's final width) and 'bisection_steps'.
+
+    Raises
+    ------
+    RuntimeError
+        If too few pairs are found at a bisection point, or no eigenvalue is
+        seen to leave the axis.
+    """
     found = []
     fixed = dict(fixed or {})
     for i in range(len(values) - 1):
@@ -323,15 +575,43 @@ def _bisect_lambda_squared(a, b, solution_at, k, rtol, max_steps):
 
 
 def spectrum_on_branch(branch, params, count=10, constants=None):
-    """What ``coathanger spectrum`` writes: a dict with 'params', 'branch',
-    'eigenvalues' ([[re, im], ...]: the ``count`` eigenvalues with Im >= 0 nearest
-    the origin, sorted by |lambda|), 'estimate' (for each, the distance to the
-    nearest eigenvalue on the mesh with every interval halved; None where the
-    refined spectrum did not converge), 'backward', and the stability verdict:
-    'verdict' ('stable', 'unstable', 'undecided'), 'why' (undecided), 'rightmost'
-    (the known eigenvalue of largest real part, reported or found by the rightmost
-    search), 'max_re' (its real part; None when undecided), 'checked' (the discs
-    searched), 'rejected' (spurious Ritz values left out), 'warnings'."""
+    """What ``coathanger spectrum`` writes: the spectrum of the rod on a branch.
+
+    Parameters
+    ----------
+    branch : str
+        'straight' or 'bN'.
+    params : mapping of str to float
+        As for :func:`solution_on_branch`.
+    count : int, optional
+        How many eigenvalues with Im >= 0, nearest the origin.
+    constants : mapping, optional
+        Engine constants.
+
+    Returns
+    -------
+    dict
+        'params' (all parameters, the problem, NTST, NCOL), 'branch',
+        'eigenvalues' ([[re, im], ...], the ``count`` with Im >= 0 nearest the
+        origin, by |lambda|), 'estimate' (for each, the distance to the nearest
+        eigenvalue on the mesh with every interval halved; None when the
+        refined mesh did not converge), 'backward', the stability verdict:
+        'verdict' ('stable', 'unstable', 'undecided'), 'why' (undecided),
+        'rightmost' (the known eigenvalue of largest real part, reported or
+        found by the rightmost search), 'max_re' (its real part; None when
+        undecided), 'checked' (the discs searched), 'rejected' (spurious Ritz
+        values left out), 'warnings' and 'shift'.
+
+    Raises
+    ------
+    ValueError
+        If ``count`` is not a positive integer, or the branch or parameters are
+        invalid.
+    RuntimeError
+        If fewer than ``count`` eigenvalues are found and none was rejected.
+    SpectrumError
+        If the spectrum cannot be computed.
+    """
     from ..spectral import SpectrumError
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count must be a positive integer, got {count!r}")
@@ -374,7 +654,15 @@ def spectrum_on_branch(branch, params, count=10, constants=None):
 
 
 def draw_spectrum(result, path):
-    """spectrum.png: the eigenvalues of ``spectrum_on_branch`` in the complex plane."""
+    """Draw the eigenvalues of :func:`spectrum_on_branch` in the complex plane.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`spectrum_on_branch` returns.
+    path : str or os.PathLike
+        The image file (spectrum.png).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
