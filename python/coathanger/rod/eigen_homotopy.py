@@ -33,30 +33,91 @@ def _lin():
 
 
 def imaginary_model():
-    """The 30-dimensional system (built-in ``rod_eig30``)."""
+    """The 30-dimensional system, the built-in ``rod_eig30``: the rod and the imaginary part of an eigenfunction.
+
+    Returns
+    -------
+    Model
+        18 + 12 states (lam = i lam_i).
+    """
     return rod_eigen.model30()
 
 
 def complex_model():
-    """The 42-dimensional system (built-in ``rod_eig42``)."""
+    """The 42-dimensional system, the built-in ``rod_eig42``: the rod and both parts of an eigenfunction.
+
+    Returns
+    -------
+    Model
+        18 + 12 + 12 states (lam = lam_r + i lam_i).
+    """
     return rod_eigen.model42()
 
 
 def rod_homotopy(constants=None) -> EigenHomotopy:
-    """EigenHomotopy on the built-in rod_eig30 / rod_eig42."""
+    """The eigenvalue homotopy on the built-in rod_eig30 and rod_eig42.
+
+    Parameters
+    ----------
+    constants : mapping, optional
+        Engine constants overriding :data:`ROD_CONSTANTS` and the homotopy's
+        defaults.
+
+    Returns
+    -------
+    EigenHomotopy
+        The homotopy of the rod's linearisation.
+    """
     return EigenHomotopy(_lin(), imaginary="rod_eig30", complex_="rod_eig42",
                          constants={**ROD_CONSTANTS, **(constants or {})})
 
 
 def straight_solution(h, **params):
-    """The straight rod (exact) at the given parameters, as a base Solution."""
+    """The straight rod (exact) at given parameters, as a base Solution.
+
+    Parameters
+    ----------
+    h : EigenHomotopy
+        The homotopy (its base model and mesh are used).
+    **params
+        The rod's parameters by name (ENDBC is 0 unless given).
+
+    Returns
+    -------
+    Solution
+        The base model's starting solution, the straight rod.
+    """
     par = {"ENDBC": 0.0, **params}
     return h.base_start(par=par)
 
 
 def unperturbed_branch_points(lam_i_max=150.0, *, constants=None, P=1e-3, R=1.0,
                               Gamma=1.0 / 1.3):
-    """Step 1 at T = gamma = omega = B = 0: (homotopy, diagram, BP solutions)."""
+    """Step 1 at T = gamma = omega = B = 0.
+
+    Parameters
+    ----------
+    lam_i_max : float, optional
+        The end of the lam_i interval.
+    constants : mapping, optional
+        Engine constants.
+    P, R, Gamma : float, optional
+        The rod's parameters.
+
+    Returns
+    -------
+    h : EigenHomotopy
+        The homotopy.
+    diagram : BifurcationDiagram
+        The run of step 1.
+    bps : list of Solution
+        Its BP solutions (the eigenvalues i lam_i).
+
+    Raises
+    ------
+    HomotopyError
+        If step 1 fails.
+    """
     h = rod_homotopy(constants)
     base = straight_solution(h, P=P, R=R, Gamma=Gamma)
     d, bps = h.branch_points(base, lam_i_max)
@@ -64,12 +125,57 @@ def unperturbed_branch_points(lam_i_max=150.0, *, constants=None, P=1e-3, R=1.0,
 
 
 def eigenpairs(h, base_sol, lam_i_max, count=None, nu=1.0):
-    """Steps 1-3 at a base solution: [(BP, step-2, step-3 solution)]."""
+    """Steps 1-3 at a base solution.
+
+    Parameters
+    ----------
+    h : EigenHomotopy
+        The homotopy.
+    base_sol : Solution
+        A solution of ``rod`` whose spectrum is imaginary and whose lam-odd
+        terms vanish (omega = damping = 0).
+    lam_i_max : float
+        The end of the lam_i interval of step 1.
+    count : int, optional
+        How many BPs (default all).
+    nu : float, optional
+        The eigenfunction's scale.
+
+    Returns
+    -------
+    list of tuple of Solution
+        (BP, step-2 solution, step-3 solution) per eigenvalue.
+
+    Raises
+    ------
+    HomotopyError
+        If a step fails.
+    """
     return h.eigenpairs(base_sol, lam_i_max, count=count, nu=nu)
 
 
 def trace_straight(h, sol_c, B_stop, *, ds=None, dsmax=None, **kw):
-    """Follow the eigenvalue of a complex-system solution in B along the straight rod."""
+    """Follow the eigenvalue of a complex-system solution in B along the straight rod.
+
+    Parameters
+    ----------
+    h : EigenHomotopy
+        The homotopy.
+    sol_c : Solution
+        A solution of the complex system on the straight rod.
+    B_stop : float
+        Where to stop.
+    ds, dsmax : float, optional
+        The first and largest step (default 1/50 and 1/10 of the distance).
+    **kw
+        Passed to :meth:`EigenHomotopy.trace
+        <coathanger.stability.homotopy.EigenHomotopy.trace>`.
+
+    Returns
+    -------
+    BifurcationDiagram
+        The run.
+    """
     B0 = float(sol_c.parameter("B"))
     span = B_stop - B0
     ds = ds or span / 50.0
@@ -77,7 +183,20 @@ def trace_straight(h, sol_c, B_stop, *, ds=None, dsmax=None, **kw):
 
 
 def first_critical_B(n=1, R=1.0):
-    """B = (n pi)^3 sqrt(R), where the n-th pair of the straight rod reaches 0 (Section 5.1)."""
+    """B = (n pi)^3 sqrt(R), where the n-th pair of the straight rod reaches 0 (Section 5.1).
+
+    Parameters
+    ----------
+    n : int, optional
+        The pair, >= 1.
+    R : float, optional
+        The rod's parameter R.
+
+    Returns
+    -------
+    float
+        That B.
+    """
     return (n * math.pi) ** 3 * math.sqrt(R)
 
 
@@ -97,9 +216,24 @@ print('B', s['B'], 'lam', s['lam_r'], s['lam_i'])
 
 
 def write_auto07p(directory, *, ntst=ROD_CONSTANTS["NTST"], ncol=ROD_CONSTANTS["NCOL"]):
-    """Write rod_eig30.f90, c.rod_eig30 (step 1), rod_eig42.f90, c.rod_eig42 (step 3)
-    and homotopy.auto (:data:`AUTO_SCRIPT`) into ``directory``: the equations of
-    the built-in problems, for AUTO-07p (``auto-07p homotopy.auto``, OMP_NUM_THREADS=1)."""
+    """Write the equations of the built-in eigen-systems for AUTO-07p.
+
+    rod_eig30.f90, c.rod_eig30 (step 1), rod_eig42.f90, c.rod_eig42 (step 3)
+    and homotopy.auto (:data:`AUTO_SCRIPT`) are written; run them with
+    ``auto-07p homotopy.auto`` (OMP_NUM_THREADS=1).
+
+    Parameters
+    ----------
+    directory : str or os.PathLike
+        Where to write them (made if needed).
+    ntst, ncol : int, optional
+        The mesh of the runs.
+
+    Returns
+    -------
+    pathlib.Path
+        The directory.
+    """
     from pathlib import Path
 
     from ..problems import get_model

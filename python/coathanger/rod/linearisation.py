@@ -102,11 +102,24 @@ def _v_symbols(suffix=""):
 
 
 def state_perturbation(u, p, v, lam):
-    """delta u (18 expressions, rod.py's state order) for the perturbation v (12).
+    """The first-order perturbation delta u of the rod's 18 states for a perturbation v.
 
-    u, p: the rod model's symbols (or any namespace with their attribute names);
-    v: 12 values in the order of VNAMES; lam: lambda.  M's perturbation is
-    (1 + damping lambda) m; the directors' is (sum_j alpha_j d_j) x d_i.
+    M's perturbation is (1 + damping lambda) m; the directors' is
+    (sum_j alpha_j d_j) x d_i.
+
+    Parameters
+    ----------
+    u, p : namespace
+        The rod model's symbols (or any namespace with their attribute names).
+    v : sequence of 12 sympy expressions
+        The perturbation, in the order of :data:`VNAMES`.
+    lam : sympy.Expr
+        lambda.
+
+    Returns
+    -------
+    list of sympy.Expr
+        18 expressions, in the state order of :mod:`coathanger.problems.rod`.
     """
     delta = sympy.Symbol("delta")
     pert, _, _ = _perturbed_end(u, p, v, lam, delta)
@@ -268,12 +281,29 @@ _EQUATIONS = {}
 
 
 def linearisation(problem="rod"):
-    """The Linearisation of ``"rod"`` or ``"rod_int"`` (a name or that Model).
+    """The Linearisation of the rod about quasi-stationary solutions.
 
     ``rod``: 12 boundary conditions, the last one selected by PAR LINBC
-    (negative: as ENDBC; 0 y^t(1) = 0, 1 linearised centring in kappa1^t,
-    2 linearised sliding F(1).e2 = 0, 3 linearised centring in M1^t).  ``rod_int``: 11 boundary conditions and the
-    integral condition int_0^1 y^t ds = 0.
+    (negative: as ENDBC; 0 y^t(1) = 0, 1 linearised centring in kappa1^t, 2
+    linearised sliding F(1).e2 = 0, 3 linearised centring in M1^t). ``rod_int``:
+    11 boundary conditions and the integral condition int_0^1 y^t ds = 0. The
+    equations are derived once (rod and rod_int share them) and the result is
+    kept per model.
+
+    Parameters
+    ----------
+    problem : str or Model, optional
+        ``"rod"`` or ``"rod_int"``, or that Model.
+
+    Returns
+    -------
+    Linearisation
+        E(lambda) v' = L(lambda) v with the 12 variables :data:`VNAMES`.
+
+    Raises
+    ------
+    ValueError
+        If the problem is neither rod nor rod_int.
     """
     model = get_model(problem) if isinstance(problem, str) else problem
     if not isinstance(model, Model) or model.name not in ("rod", "rod_int"):
