@@ -28,7 +28,20 @@ import numpy as np
 
 
 class CLIError(Exception):
-    """A failure the command line reports in one line (exit status ``code``)."""
+    """A failure the command line reports in one line.
+
+    Parameters
+    ----------
+    message : str
+        The line.
+    code : int, optional
+        The exit status (2: bad input).
+
+    Attributes
+    ----------
+    code : int
+        The exit status.
+    """
 
     def __init__(self, message, code=2):
         super().__init__(message)
@@ -53,6 +66,32 @@ def _load_problem(name: str):
 
 
 def cmd_run(args) -> int:
+    """``coathanger run``: one AUTO-style run, its b., s. and d. files written to --out.
+
+    The output directory is checked before computing; a run that fails or is
+    interrupted after computing points still writes them, then the error is
+    raised.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (with ``termination``, the
+        :func:`terminate_as_interrupt` record).
+
+    Returns
+    -------
+    int
+        The exit status: 0 when the run ended normally, 1 otherwise.
+
+    Raises
+    ------
+    CLIError
+        If no point was computed (no file is written then).
+    RunError, Interrupted
+        If the run failed or was interrupted.
+    OSError
+        If --out cannot be written.
+    """
     from .autofiles import check_output_directory, save
     from .constants import parse_overrides
     from .runner import RunError, run
@@ -100,11 +139,36 @@ def _write(diagram, name, out, save):
 
 
 def scene_names() -> list[str]:
+    """The names of the scenes, the public modules of :mod:`coathanger.scenes`.
+
+    Returns
+    -------
+    list of str
+        Sorted.
+    """
     from . import scenes
     return sorted(m.name for m in pkgutil.iter_modules(scenes.__path__) if not m.name.startswith("_"))
 
 
 def cmd_scene(args) -> int:
+    """``coathanger scene``: compute one scene (figure and JSON), or list them.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (with ``termination``, the
+        :func:`terminate_as_interrupt` record).
+
+    Returns
+    -------
+    int
+        0.
+
+    Raises
+    ------
+    CLIError
+        If no scene or an unknown one is named, or a --set item is invalid.
+    """
     if args.list:
         for name in scene_names():
             mod = importlib.import_module(f"coathanger.scenes.{name}")
@@ -136,21 +200,54 @@ SPECTRUM_ALIASES = {"gamma": "damping"}
 
 
 def linbc_values() -> dict:
-    """{LINBC: what it means}: the linearisation's last condition at s = 1."""
+    """What each value of LINBC selects: the linearisation's last condition at s = 1.
+
+    Returns
+    -------
+    dict of int to str
+        {LINBC: what it means}.
+    """
     from .rod import linearisation as lin
     return {lin.LINBC_AS_ENDBC: "as ENDBC", lin.LINBC_PIN: "pinned", lin.LINBC_CENTRE: "centred",
             lin.LINBC_SLIDE: "sliding", lin.LINBC_CENTRE_M1: "centred, M1 perturbed"}
 
 
 def linbc_centring() -> tuple:
-    """The LINBC values whose condition vanishes identically on the straight rod."""
+    """The LINBC values whose condition vanishes identically on the straight rod.
+
+    Returns
+    -------
+    tuple of int
+        The two centring conditions.
+    """
     from .rod import linearisation as lin
     return lin.LINBC_CENTRE, lin.LINBC_CENTRE_M1
 
 
 def parse_spectrum_settings(items):
-    """(rod parameters, constants) from --set KEY=VALUE: the scenes' keys, damping (or
-    gamma) and LINBC. An error names the key as typed."""
+    """The rod parameters and engine constants of --set KEY=VALUE items.
+
+    The keys are the scenes' (rod parameters and constants), damping (or its
+    alias gamma) and LINBC.
+
+    Parameters
+    ----------
+    items : list of str
+        The KEY=VALUE items.
+
+    Returns
+    -------
+    params : dict of str to float
+        The rod parameters.
+    constants : dict
+        The rest, engine constants.
+
+    Raises
+    ------
+    CLIError
+        If an item is malformed, a parameter is not a finite number, or LINBC
+        is not one of :func:`linbc_values`; the message names the key as typed.
+    """
     import ast
     from .scenes import _scene
     typed, rest = {}, []
@@ -180,6 +277,28 @@ def parse_spectrum_settings(items):
 
 
 def cmd_spectrum(args) -> int:
+    """``coathanger spectrum``: the rod's eigenvalues on a branch, spectrum.png and spectrum.json in --out.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (with ``termination``, the
+        :func:`terminate_as_interrupt` record).
+
+    Returns
+    -------
+    int
+        0.
+
+    Raises
+    ------
+    CLIError
+        If --count, --branch or a --set item is invalid, a centring LINBC is
+        asked on the straight rod, or --count exceeds the discrete problem's
+        order.
+    SpectrumError, RunError
+        If the computation fails.
+    """
     import json
     from .autofiles import check_output_directory
     from .rod import stability
@@ -226,6 +345,26 @@ def cmd_spectrum(args) -> int:
 
 
 def cmd_simulate(args) -> int:
+    """``coathanger simulate``: the rod in time from a branch solution plus a mode.
+
+    simulation.npz and simulation.json are written to --out.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (with ``termination``, the
+        :func:`terminate_as_interrupt` record).
+
+    Returns
+    -------
+    int
+        0 when the simulation completed or was interrupted, 1 otherwise.
+
+    Raises
+    ------
+    CLIError
+        If a --set item is invalid.
+    """
     from .autofiles import check_output_directory
     from .simulation import simulate
     params, constants = parse_spectrum_settings(args.set or [])
@@ -244,6 +383,19 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_problems(args) -> int:
+    """``coathanger problems``: list the built-in problems with their dimensions.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (with ``termination``, the
+        :func:`terminate_as_interrupt` record).
+
+    Returns
+    -------
+    int
+        0.
+    """
     from .problems import BUILTIN, get_model
     for name in BUILTIN:
         m = get_model(name)
@@ -252,6 +404,22 @@ def cmd_problems(args) -> int:
 
 
 def main(argv=None) -> int:
+    """The command line's entry point.
+
+    Every error becomes one line on stderr (``--debug`` shows the traceback
+    instead); SIGTERM is taken as Ctrl-C (:func:`terminate_as_interrupt`).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: 0 success, 1 a computation that failed, 2 bad input, 3
+        an internal error, 128 + the signal when interrupted.
+    """
     with terminate_as_interrupt() as termination:
         return _command(argv, termination)
 
@@ -358,11 +526,21 @@ class _Termination:
 
 @contextlib.contextmanager
 def terminate_as_interrupt():
-    """SIGTERM (sent by ``timeout``, batch schedulers, ``kill``) taken as Ctrl-C in
-    the ``with`` block: a run stops and the points computed so far are written, a
-    write under way removes its temporary files.  For command lines only (the
-    library leaves SIGTERM alone); nothing is installed off the main thread, nor
-    where SIGTERM is ignored."""
+    """SIGTERM taken as Ctrl-C in the ``with`` block.
+
+    SIGTERM is sent by ``timeout``, batch schedulers, ``kill``: a run stops and
+    the points computed so far are written, a write under way removes its
+    temporary files. For command lines only (the library leaves SIGTERM
+    alone); nothing is installed off the main thread, nor where SIGTERM is
+    ignored.
+
+    Yields
+    ------
+    termination
+        Its ``signal`` is the SIGTERM that stopped the command (None if none
+        did); ``deferred()`` is a context in which a TERM waits for the block's
+        end, so that files being written are completed.
+    """
     termination = _Termination()
     if (threading.current_thread() is not threading.main_thread()
             or signal.getsignal(signal.SIGTERM) is signal.SIG_IGN):   # ignored by who started us
@@ -381,9 +559,22 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
 
 
 def error_line(exc: BaseException) -> tuple[str, int]:
-    """(one line for the user, exit status) for an exception: 2 for bad input
-    (constants, files, expressions, parameters), 1 for a computation that
-    failed, 3 for anything unexpected (a bug: rerun with --debug)."""
+    """One line for the user and the exit status of an exception.
+
+    Parameters
+    ----------
+    exc : BaseException
+        The error.
+
+    Returns
+    -------
+    text : str
+        The line (whitespace collapsed).
+    code : int
+        2 for bad input (constants, files, expressions, parameters), 1 for a
+        computation that failed, 3 for anything unexpected (a bug: rerun with
+        --debug).
+    """
     from .autofiles import AutoFileError
     from .constants import ConstantsError
     from .engine import EngineError
