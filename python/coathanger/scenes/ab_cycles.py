@@ -92,6 +92,21 @@ def _homoclinic_end(eq, br):
 
 
 def compute(settings):
+    """The numbers of AUTO's demo ab: equilibria and the cycles of every Hopf point.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: B (one of c.ab.1's labelled values 14..18, default 17).
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'problem', 'B', 'constants' (the files run), 'families' (per
+        family: name, Da, B, period, max u1, stability per point; cycles also their
+        homoclinic 'end'), 'special_points' (HB and LP with their eigenvalues; an HB
+        also its period, multipliers and l1).
+    """
     from coathanger import run
     b_value = settings.get("B", 17.0)
     start = run("ab", c=_constants("ab.1"))
@@ -153,6 +168,15 @@ def _draw_points(ax, result, annotate):
 
 
 def draw(result, path):
+    """Draw the demo: (a) max u1 against Da, (b) the period toward the homoclinic ends.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

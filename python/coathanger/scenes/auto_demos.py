@@ -48,12 +48,29 @@ def _constants(name):
 
 
 def rl(diagram):
-    """AUTO's rl(): the labels renumbered 1, 2, ... over all branches."""
+    """AUTO's rl(): the labels renumbered 1, 2, ... over all branches.
+
+    Parameters
+    ----------
+    diagram : BifurcationDiagram
+        The diagram.
+
+    Returns
+    -------
+    BifurcationDiagram
+        A relabelled copy.
+    """
     return diagram.relabel()
 
 
 def exp_script():
-    """exp.auto: run(r1, NTST=20) restarts from the last label of r1."""
+    """AUTO's exp.auto: the Bratu branch, then run(r1, NTST=20) from r1's last label.
+
+    Returns
+    -------
+    BifurcationDiagram
+        r1 + r2.
+    """
     from coathanger import run
     r1 = run("exp", c=_constants("exp"))
     r2 = run(r1, NTST=20)
@@ -61,7 +78,13 @@ def exp_script():
 
 
 def bvp_script():
-    """bvp.auto."""
+    """AUTO's bvp.auto: the trivial branch, then a switch at each BP in both directions, relabelled.
+
+    Returns
+    -------
+    BifurcationDiagram
+        All branches, labels 1, 2, ...
+    """
     from coathanger import run
     bvp = run("bvp", c=_constants("bvp"))
     for bp in bvp("BP"):
@@ -86,7 +109,21 @@ def _log(diagram):
 
 
 def summary(exp, bvp) -> dict:
-    """The numbers of the table."""
+    """The numbers of the table.
+
+    Parameters
+    ----------
+    exp, bvp : BifurcationDiagram
+        The results of :func:`exp_script` and :func:`bvp_script`.
+
+    Returns
+    -------
+    dict
+        'exp' (the fold's lambda, its error against :data:`FOLD`, its PT, the
+        labels, the restart's NTST) and 'bvp' (the BPs' PAR(1), and per branch
+        its points, PAR(1) range, PAR(2) at the end, end type, labels and
+        largest L2-NORM).
+    """
     from coathanger.results import ty_name
     lp = exp("LP1")
     branches = []
@@ -104,6 +141,18 @@ def summary(exp, bvp) -> dict:
 
 
 def table(result) -> str:
+    """The table printed by :func:`main`.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`summary` returns.
+
+    Returns
+    -------
+    str
+        Its lines.
+    """
     e, b = result["exp"], result["bvp"]
     lines = [f"exp: LP at lambda = {e['lp']:.12f} (PT {e['lp_pt']}, error {e['lp_error']:+.1e}); "
              f"labels {e['labels'][0]}..{e['labels'][-1]}; restart with NTST={e['restart_ntst']}",
@@ -118,7 +167,25 @@ def table(result) -> str:
 
 
 def run_demos(out=None):
-    """Run both scripts; with out, save b./s./d. files there. Returns (exp, bvp, summary)."""
+    """Run both scripts and, with ``out``, save their b., s. and d. files there.
+
+    Parameters
+    ----------
+    out : str or os.PathLike, optional
+        The directory (made if needed).
+
+    Returns
+    -------
+    exp, bvp : BifurcationDiagram
+        The two results.
+    summary : dict
+        :func:`summary` of them.
+
+    Raises
+    ------
+    FileNotFoundError
+        If AUTO's constants files are neither installed nor in the source tree.
+    """
     from coathanger.autofiles import save
     exp, bvp = exp_script(), bvp_script()
     if out is not None:
@@ -130,6 +197,19 @@ def run_demos(out=None):
 
 # ---------------------------------------------------------------- scene interface
 def compute(settings):
+    """The numbers of the scene: the table's and the two diagrams'.
+
+    Parameters
+    ----------
+    settings : dict
+        Unused (AUTO's constants are run unchanged).
+
+    Returns
+    -------
+    dict
+        :func:`summary`'s, plus 'diagram' (exp: lambda and L2-NORM per branch;
+        bvp: PAR(1) and PAR(2) per branch).
+    """
     exp, bvp, result = run_demos()
     result["diagram"] = dict(
         exp=[dict(lam=b.par[:, 0].tolist(), l2=b.l2norm.tolist()) for b in exp],
@@ -138,6 +218,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw the two diagrams: exp's L2-NORM against lambda, bvp's PAR(2) against PAR(1).
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -155,6 +244,18 @@ def draw(result, path):
 
 
 def main(argv=None) -> int:
+    """``python -m coathanger.scenes.auto_demos --out DIR``: run, save and print the table.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0.
+    """
     p = argparse.ArgumentParser(description=DESCRIPTION)
     p.add_argument("--out", default="out", help="directory for b./s./d. files")
     a = p.parse_args(argv)

@@ -29,6 +29,29 @@ GRID = {"R_min": 0.353, "R_max": 0.953, "n_R": 7, "dB_min": 0.05, "dB_max": 45.0
 
 
 def compute(settings):
+    """The stability chart of b1 (omega = gamma = 0) in (R, B).
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: the grid (R_min, R_max, n_R, dB_min, dB_max, n_dB),
+        pairs, the sweep's keys (workers, executor, dask), loci (a fig20.json),
+        P, Gamma, LINBC and engine constants.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params' (with the grid and where it ran), 'chart'
+        (:func:`coathanger.rod.charts.chart_R_B`), for the default rod
+        'known_points' (the known HH points checked against the chart), and with
+        loci 'loci' and 'check' (every sign change against them).
+
+    Raises
+    ------
+    ValueError
+        If omega, damping, B, R, T or chi is set, a grid key is invalid, or
+        the loci file cannot be read.
+    """
     own, rest = _chart.pop_own(settings, SETTINGS)
     for key in ("omega", "damping", "B", "R", "T", "chi"):
         if key in rest:
@@ -55,6 +78,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw the chart: max Re lambda in (R, B) and (R, dB), the unstable boundary.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     c = result["chart"]
     n_unst = sum(bool(v) for row in c["unstable"] for v in row)
     title = (f"b1, $\\omega$ = $\\gamma$ = 0: max Re $\\lambda$ (the {c['pairs']} lowest pairs) "

@@ -30,6 +30,28 @@ GRID = {"omega_min": 0.0, "omega_max": 3.0, "n_omega": 13, "B_min": 30.0, "B_max
 
 
 def compute(settings):
+    """The stability chart of b1 (R = 1) in (omega, B), on the exact whirling helices.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: the grid (omega_min, omega_max, n_omega, B_min,
+        B_max, n_B), the sweep's keys, loci (a fig15.json), damping (default
+        :data:`GAMMA`), the other rod parameters and engine constants.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params' (with the grid and where it ran), 'chart'
+        (:func:`coathanger.rod.charts.chart_omega_B`), for the default rod and
+        damping 'known_points', and with loci 'loci' and 'check'.
+
+    Raises
+    ------
+    ValueError
+        If omega or B is set, R is not 1, a grid key is invalid, or the loci
+        file has no locus of this damping.
+    """
     own, rest = _chart.pop_own(settings, SETTINGS)
     params, consts = _scene.split(rest, {"damping": GAMMA})
     for key in ("omega", "B"):
@@ -62,6 +84,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw the chart: max Re lambda in (omega, B) and its 0 contour.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     p = result["params"]
     c = result["chart"]
     n_unst = sum(bool(v) for row in c["unstable"] for v in row)

@@ -31,6 +31,32 @@ MAX_SECANT = 12
 
 
 def compute(settings):
+    """The numbers of Fig. 5: b1..b4 at total curvature kappa(0) = 2 sqrt(2).
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values (``_scene.parse_settings``): rod parameters and engine
+        constants; what is not given takes coathanger.rod.driver's defaults.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', 'kappa_target', 'branch_points' (computed,
+        exact, relative errors, n), 'branches' (B and r per point of each b_n, and
+        how it ended), 'shapes' (per branch: B, kappa, the exact B and the relative
+        error, r, the secant trials, the profile s, x, y, z and its largest
+        deviation from the exact helix), 'caption_B', 'warnings'.
+
+    Raises
+    ------
+    ValueError
+        If the parameters are invalid or twisted (checks.validate,
+        checks.refuse_twist).
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings)
     checks.validate(params, NAME)
     checks.refuse_twist(params, NAME)
@@ -72,7 +98,20 @@ def _exact_B(n, keep):
 
 
 def kappa_of(u0, R):
-    """Total curvature sqrt(k1^2 + k2^2) at s = 0 from the moments (k1 = M1, k2 = M2/R)."""
+    """The total curvature sqrt(k1^2 + k2^2) at s = 0 from the moments (k1 = M1, k2 = M2/R).
+
+    Parameters
+    ----------
+    u0 : array_like, shape (..., 18)
+        Rod states at s = 0 (M1, M2 are components 6 and 7).
+    R : float
+        The rod's bending stiffness ratio.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        The curvature.
+    """
     u0 = np.asarray(u0)
     return np.hypot(u0[..., 6], u0[..., 7] / R)
 
@@ -143,6 +182,15 @@ def _shape(n, sol, R, keep, B_exact, trials):
 
 
 def draw(result, path):
+    """Draw Fig. 5: the four shapes in the e1-e3 and e2-e3 projections.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -24,6 +24,31 @@ B_STOP_FACTOR = 3.05
 
 
 def compute(settings):
+    """The numbers of Fig. 6: two helices on b6 at 1.2 and 3 BP6.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values (``_scene.parse_settings``): rod parameters and engine
+        constants; what is not given takes coathanger.rod.driver's defaults.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', 'branch_points' (computed, exact, relative
+        errors, n), 'branches' (b6's B and r), 'branch_point_b6', 'end' (how b6
+        ended), 'shapes' (per helix: B, kappa, r, the number of turns, the profile
+        s, x, y, z and its largest deviation from the exact helix, None for
+        R != 1), 'max_deviation', 'warnings'.
+
+    Raises
+    ------
+    ValueError
+        If the parameters are invalid or twisted, or BP6 is not positive.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings)
     checks.validate(params, NAME)
     checks.refuse_twist(params, NAME)
@@ -82,6 +107,15 @@ def _shape(sol, R, keep):
 
 
 def draw(result, path):
+    """Draw Fig. 6: the two helices in 3D over the exact ones.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

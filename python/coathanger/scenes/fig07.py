@@ -25,6 +25,29 @@ PAST_BP2 = 1.2          #: the grid ends at 1.2 (2 pi)^3 sqrt(R)
 
 
 def compute(settings):
+    """The numbers of Fig. 7: the five lowest eigenvalue pairs along the straight rod.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: rod parameters and engine constants; NPOINTS (the
+        size of the B grid, default :data:`NPOINTS`) from Python only, as
+        ``--set`` refuses it.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', the B grid and the paths of the pairs
+        (``_stability.paths_json``), 'lambda_squared' per point, the largest
+        relative imaginary part of lambda^2 and backward error, 'branch_points_exact'
+        and 'special_points' (where lambda^2 crosses 0, with n, the exact B and the
+        relative error).
+
+    Raises
+    ------
+    ValueError
+        If omega, T or chi is set (the figure is the static straight rod).
+    """
     settings = dict(settings)
     npoints = int(settings.pop("NPOINTS", NPOINTS))
     params, consts = _scene.split(settings)
@@ -57,6 +80,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw Fig. 7: imaginary and real parts of the pairs against B.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     p = result["params"]
     sps = "; ".join(f"{s['type']}{s.get('n', '')} at B = {s['B']:.10g} (exact {s['B_exact']:.10g})"
                     for s in result["special_points"])

@@ -23,8 +23,42 @@ B_END = 100.0           #: b1 is followed to this B (about 3 BP1)
 
 
 def helical_rows(n, params, consts, B_end):
-    """(B values, solutions, spectra rows, BP_n's B, largest backward error, verdicts)
-    along b_n from BP_n to B_end."""
+    """The spectra along a helical branch b_n from BP_n to B_end.
+
+    Every continuation point is kept (NPR = 1); the start and each B appear
+    once, in increasing B.
+
+    Parameters
+    ----------
+    n : int
+        The branch.
+    params : mapping
+        The rod's parameters.
+    consts : mapping
+        Engine constants.
+    B_end : float
+        Where b_n is stopped.
+
+    Returns
+    -------
+    Bs : ndarray, shape (npts,)
+        B at the points.
+    sols : list of Solution
+        The solutions.
+    rows : list of ndarray, each shape (PAIRS,), complex
+        The lowest representatives at each point.
+    B_n : float
+        BP_n's B.
+    backward : float
+        The largest backward error of the spectra.
+    verdicts : list of str
+        The stability verdict at each point.
+
+    Raises
+    ------
+    RunError
+        If b_n cannot be reached.
+    """
     bp, B_n = stability.helical_start(n, params, consts)
     d = driver.helical_branch(bp, n, B_stop=B_end, constants={**consts, "NPR": 1})
     sols = [d.start_solution] + [s for s in d[0].solutions if s.pt != d.start_solution.pt
@@ -37,6 +71,30 @@ def helical_rows(n, params, consts, B_end):
 
 
 def compute(settings):
+    """The numbers of Fig. 8: the five lowest pairs along the straight rod to BP1, then along b1.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: rod parameters (B: where b1 ends, default
+        :data:`B_END`) and engine constants.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', the B values and paths of both parts, 'segments'
+        (the index ranges of 'straight' and 'b1'), 'branch_point', the exact one,
+        'max_re_b1', 'stable_b1' (every pair on the axis and no verdict other than
+        stable), 'verdicts_b1', 'max_backward_error', 'special_points' on b1.
+
+    Raises
+    ------
+    ValueError
+        If omega, T or chi is set.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings)
     if params["omega"] != 0.0 or params["T"] != 0.0 or params["chi"] != 0.0:
         raise ValueError(f"{NAME} is the static rod of the paper: do not --set omega, T or chi")
@@ -64,6 +122,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw Fig. 8: imaginary parts of the pairs, straight part solid, b1 dashed.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     seg = result["segments"]
     p = result["params"]
     _stability.draw_paths(result, path, "B", "B", panels=("im",), segments=[

@@ -22,6 +22,29 @@ B_END = 600.0     #: b2 is followed from BP2 = 248 to this B
 
 
 def compute(settings):
+    """The numbers of Fig. 9: the five lowest pairs along b2.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: rod parameters (B: where b2 ends, default
+        :data:`B_END`) and engine constants.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', the B values and paths, 'branch_point' and the
+        exact one, 'unstable_pairs' (off-axis pairs per point), 'unstable_b2',
+        'verdicts_b2', 'max_backward_error', 'special_points'.
+
+    Raises
+    ------
+    ValueError
+        If omega, T or chi is set.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings)
     if params["omega"] != 0.0 or params["T"] != 0.0 or params["chi"] != 0.0:
         raise ValueError(f"{NAME} is the static rod of the paper: do not --set omega, T or chi")
@@ -44,6 +67,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw Fig. 9: imaginary and positive real parts of the pairs against B.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     p = result["params"]
     _stability.draw_paths(result, path, "B", "B", positive_re=True, title=(
         f"b2 from BP2 = {result['branch_point']:.6g} (R = {p['R']:g}): unstable pairs along b2: "

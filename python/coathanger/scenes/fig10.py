@@ -31,7 +31,30 @@ HOPF_PAPER = 1.75     #: Section 6.2: Hopf point on b1 at B = 35 for gamma = 0.0
 
 
 def compute(settings):
-    """The radius against omega (compute_radius) and the Hopf points of the spectrum."""
+    """The numbers of Fig. 10: :func:`compute_radius` and the Hopf points of the spectrum.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: rod parameters (B: the load, default :data:`B_FIX`;
+        damping: for the Hopf points only) and engine constants.
+
+    Returns
+    -------
+    dict
+        What :func:`compute_radius` returns, plus 'gamma', 'special_points' (the
+        Hopf points along the omega continuation, for both last conditions) and
+        'stability' (per condition: LINBC, name, stable at omega = 0, the unstable
+        omega).
+
+    Raises
+    ------
+    ValueError
+        If omega is set, or the parameters are invalid.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     out = compute_radius(settings)
     params, consts = _scene.split(settings)
     gamma = float(settings.get("damping", _whirl.GAMMA))   # damping: the Hopf points only
@@ -43,7 +66,31 @@ def compute(settings):
 
 
 def compute_radius(settings):
-    """The continuation in omega and its radius against Appendix B (no spectrum)."""
+    """The continuation in omega of b1 at fixed B and its radius against Appendix B (no spectrum).
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: rod parameters (B: the load, default :data:`B_FIX`)
+        and engine constants.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', the branch point (computed, exact, relative error),
+        'b1_end', 'warnings', 'branches' (b1's B and r), 'omega', 'r' and 'r_exact'
+        along the continuation, 'max_error', 'r_at_B_omega0', 'hopf_paper', 'ends'
+        (how each leg ended).
+
+    Raises
+    ------
+    ValueError
+        If omega is set, the first branch point is not b1's, or B lies below
+        it.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings)
     B_fix = float(params["B"]) if params["B"] else B_FIX
     params["damping"] = 0.0
@@ -104,6 +151,15 @@ def compute_radius(settings):
 
 
 def draw(result, path):
+    """Draw Fig. 10: r/L against omega over the exact helices, with the Hopf points.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -34,6 +34,31 @@ def _exact_radius(n, B, keep):
 
 
 def compute(settings):
+    """The numbers of Fig. 11: the whirling rod's straight branch, three branch points and b1..b3.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values (``_scene.parse_settings``): rod parameters and engine
+        constants; what is not given takes coathanger.rod.driver's defaults.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', 'branch_points' (computed, the paper's for its
+        parameters, exact, n, relative errors), 'warnings', 'branches' (per b_n: B,
+        r, the exact r, the largest radius error and relative error in B, the
+        points and how it ended, the helix errors), 'max_radius_error',
+        'straight'.
+
+    Raises
+    ------
+    ValueError
+        If the parameters are invalid, anisotropic or twisted.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings, scene_params={"omega": 2.0})
     checks.validate(params, NAME, isotropic=True)
     checks.refuse_twist(params, NAME)
@@ -82,6 +107,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw Fig. 11: r/L against B over the exact helices, with the branch points.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -22,6 +22,29 @@ OMEGA_MAX = 3.0
 
 
 def compute(settings):
+    """The numbers of Fig. 12: the five lowest pairs on b1 at fixed B, undamped, against omega.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: rod parameters (B: the load, default :data:`B_FIX`)
+        and engine constants.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', the omega values and paths of the pairs,
+        'max_abs_re_per_point', 'max_backward_error', 'special_points' (pairs
+        leaving the imaginary axis, bisected in omega).
+
+    Raises
+    ------
+    ValueError
+        If omega is set.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings)
     B_fix = float(params["B"]) if params["B"] else B_FIX
     if params["omega"] != 0.0:
@@ -53,6 +76,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw Fig. 12: imaginary and real parts of the pairs against omega.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     p = result["params"]
     _stability.draw_paths(result, path, "omega", "$\\omega$", title=(
         f"b1 at B = {p['B']:g}, $\\gamma$ = 0 (R = {p['R']:g}): first five pairs against $\\omega$"))

@@ -16,6 +16,28 @@ DESCRIPTION = "b1 at B = 35, gamma = 0.05: imaginary parts of the first five eig
 
 
 def compute(settings):
+    """The numbers of Figs. 13 and 14: the five lowest eigenvalues on b1 at fixed B, damped, against omega.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: rod parameters (B: the load; damping, default 0.05)
+        and engine constants.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', what ``_whirl.sweep`` returns (per last
+        condition: the paths and the Hopf points), 'hopf_paper'.
+
+    Raises
+    ------
+    ValueError
+        If omega is set.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings, {"damping": _whirl.GAMMA})
     B_fix = float(params["B"]) if params["B"] else _whirl.B_FIX
     if params["omega"] != 0.0:
@@ -28,6 +50,20 @@ def compute(settings):
 
 
 def title(result, what):
+    """The figures' title: what is drawn and the Hopf points of each last condition.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    what : str
+        'imaginary parts' or 'real parts'.
+
+    Returns
+    -------
+    str
+        Two lines.
+    """
     p = result["params"]
     hb = "; ".join(f"{c['name'].split(',')[0]}: HB at omega = "
                    + (", ".join(f"{sp['omega']:.5g}" for sp in c["special_points"] if sp["type"] == "HB")
@@ -38,6 +74,15 @@ def title(result, what):
 
 
 def draw(result, path):
+    """Draw Fig. 13: the imaginary parts, one panel per last condition.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     _whirl.draw_conditions(result, path, "im", title(result, "imaginary parts"))
 
 

@@ -13,6 +13,15 @@ compute = fig13.compute
 
 
 def draw(result, path):
+    """Draw Fig. 14: the real parts of fig13's computation, one panel per last condition.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     _whirl.draw_conditions(result, path, "re", fig13.title(result, "real parts"))
 
 

@@ -47,6 +47,29 @@ PAPER = {"omega": 1.75, "B": 35.0, "gamma": 0.05, "where": "Section 6.2: 'around
 
 
 def compute(settings):
+    """The numbers of Fig. 15: the Hopf loci of b1 in (omega, B) for each damping.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values; only LINBC may differ from the defaults.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'LINBC', 'LINBC_name', 'loci' (:func:`locus_entry` per
+        locus, :func:`undamped` for gamma = 0), with the default condition also
+        'LINBC_centre_M1' and 'loci_centre_M1'; 'paper', 'problem', 'NTST', 'NCOL',
+        'scan' (the loads and whirl rates the Hopf points are searched at).
+
+    Raises
+    ------
+    ValueError
+        If a rod parameter other than LINBC is set.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, _ = _scene.split(settings)
     fixed = {k: params[k] for k in ("T", "chi", "P", "R", "Gamma")}
     if fixed != {k: _scene.DEFAULT_PARAMS[k] for k in fixed} or params["omega"] or params["B"]:
@@ -63,7 +86,19 @@ def compute(settings):
 
 
 def loci_of(linbc):
-    """The loci of every gamma for one last condition (gamma = 0: omega = 0)."""
+    """The loci of every damping for one last condition.
+
+    Parameters
+    ----------
+    linbc : float
+        The last condition (LINBC).
+
+    Returns
+    -------
+    list of dict
+        :func:`undamped` first, then :func:`locus_entry` of every locus of each
+        gamma > 0 in :data:`GAMMAS`.
+    """
     out = [undamped(linbc)]
     for g in GAMMAS[1:]:
         out.extend(locus_entry(L, linbc) for L in loci.hopf_loci(g, linbc))
@@ -71,7 +106,23 @@ def loci_of(linbc):
 
 
 def locus_entry(L, linbc):
-    """fig15.json's entry of a HopfLocus ``L`` (the issue's keys and the details)."""
+    """fig15.json's entry of a Hopf locus.
+
+    Parameters
+    ----------
+    L : HopfLocus
+        A locus of :func:`coathanger.rod.loci.hopf_loci`.
+    linbc : float
+        Its last condition.
+
+    Returns
+    -------
+    dict
+        'gamma', 'LINBC', the points ('omega', 'B', 'lam_i', 'theta'), its ends
+        by kind ('ends' on the pitchfork, 'zero_ends', 'unlocated_ends',
+        'end_B1_rel_error', 'end_kinds', 'closed'), 'start', 'points',
+        'seconds', 'method'.
+    """
     return {"gamma": L.gamma, "LINBC": linbc, "omega": L.omega.tolist(), "B": L.B.tolist(),
             "lam_i": L.lam_i.tolist(), "theta": L.theta.tolist(),
             "ends": [[e.omega, e.B] for e in L.ends if e.kind == "pitchfork"],
@@ -84,8 +135,29 @@ def locus_entry(L, linbc):
 
 
 def undamped(linbc):
-    """gamma = 0: omega = 0 from the pitchfork B_1(0) = pi^3 up (loci.undamped_locus: the
-    lowest pair on the axis at omega = 0, Re lam crossing 0 there with non-zero slope)."""
+    """The locus at gamma = 0: omega = 0 from the pitchfork B_1(0) = pi^3 up.
+
+    It is checked on the direct spectrum at :data:`UNDAMPED_B`
+    (:func:`coathanger.rod.loci.undamped_locus`): the lowest pair on the axis at
+    omega = 0, Re lam crossing 0 there with non-zero slope.
+
+    Parameters
+    ----------
+    linbc : float
+        The last condition.
+
+    Returns
+    -------
+    dict
+        The entry, as :func:`locus_entry`'s keys where they apply, plus
+        're_at_omega0' and 'dre_domega' at each load.
+
+    Raises
+    ------
+    RuntimeError
+        If omega = 0 is not a Hopf locus there (Re lam not 0 to 1e-8, or a slope
+        that is not positive).
+    """
     u = loci.undamped_locus(UNDAMPED_B, linbc=linbc)
     if np.max(np.abs(u["re0"])) > 1e-8 or np.min(u["slope"]) <= 0:
         raise RuntimeError(f"fig15: gamma = 0, omega = 0 is not a Hopf locus here: Re lam = "
@@ -99,6 +171,15 @@ def undamped(linbc):
 
 
 def draw(result, path):
+    """Draw Fig. 15: the loci in (omega, B) over B_1(omega), one panel per last condition.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -55,7 +55,22 @@ def _variation(t, v):
 
 
 def profile_deviation(sol, R):
-    """(radius variation, curvature variation, radius variation about e3) of a labelled solution."""
+    """How far a labelled solution is from a centred helix, from its profile.
+
+    Parameters
+    ----------
+    sol : Solution
+        A rod solution.
+    R : float
+        The rod's bending stiffness ratio.
+
+    Returns
+    -------
+    tuple of float
+        The relative variations (max - min)/mean over s of the distance from the
+        supports' axis (about ybar = int y ds), of the total curvature, and of
+        the distance from e3.
+    """
     t, u = np.asarray(sol.t, float), sol.u
     x, y = u[:, 0], u[:, 1]
     ybar = _mean(t, y)
@@ -65,7 +80,24 @@ def profile_deviation(sol, R):
 
 
 def point_deviation(branch, R):
-    """Amplitudes and their anisotropies at every point, from umax/umin."""
+    """The amplitudes and their anisotropies at every point of a branch, from umax/umin.
+
+    Parameters
+    ----------
+    branch : Branch
+        A rod branch.
+    R : float
+        The rod's bending stiffness ratio.
+
+    Returns
+    -------
+    X, Y : ndarray, shape (npoints,)
+        max|x| and (max y - min y)/2.
+    xy_anisotropy : ndarray, shape (npoints,)
+        1 - min/max of (X, Y).
+    curvature_anisotropy : ndarray, shape (npoints,)
+        1 - min/max of (max|k1|, max|k2|).
+    """
     mx, mn = branch.umax, branch.umin
     X = np.maximum(mx[:, 0], -mn[:, 0])
     Y = 0.5 * (mx[:, 1] - mn[:, 1])
@@ -76,13 +108,51 @@ def point_deviation(branch, R):
 
 
 def linear_mode_limits(R):
-    """Limits of (point-data, profile) measures at the branch point (linear mode, ratio sqrt(R))."""
+    """The limits of the deviation measures at the branch point (the linear mode, axis ratio sqrt(R)).
+
+    Parameters
+    ----------
+    R : float
+        The rod's bending stiffness ratio.
+
+    Returns
+    -------
+    point_data : float
+        1 - sqrt(R).
+    profiles : float
+        (1 - sqrt(R)) / ((2/pi) E(1 - R)), E the complete elliptic integral.
+    """
     from scipy.special import ellipe
     q = math.sqrt(R)
     return 1.0 - q, (1.0 - q) / (2.0 / math.pi * float(ellipe(1.0 - R)))
 
 
 def compute(settings):
+    """The numbers of Fig. 17: the static anisotropic rod's branch points, b1..b3 and their distance from helices.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: rod parameters (R default :data:`R_PAPER`), engine
+        constants (NPR: the labelled profiles).
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', 'branch_points' (computed, the paper's at its R,
+        formula, relative errors), 'warnings', 'branches' (per b_n: B, max|x|, the
+        y half-width, points, how it ended), 'helix_deviation' (per b_n: the
+        profile measures at the labelled points and the point-data measures at
+        every point), 'linear_mode_limit', 'straight'.
+
+    Raises
+    ------
+    ValueError
+        If omega, T or chi is set, or the parameters are invalid.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings, scene_params={"R": R_PAPER})
     R = params["R"]
     if params["omega"] != 0.0 or params["T"] != 0.0 or params["chi"] != 0.0:
@@ -133,6 +203,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw Fig. 17: the bifurcation diagram and the distance from helices along b1..b3.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

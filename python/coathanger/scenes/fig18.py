@@ -30,13 +30,49 @@ HH_PAPER = (23.26, 23.39, 23.76, 54.79)
 
 
 def b_grid(B_1, B_end):
-    """User points: every 0.04 up to BP1 + 1.5 (three collisions there), then every 1."""
+    """The user points along b1: every 0.04 up to BP1 + 1.5 (three collisions there), then every 1.
+
+    Parameters
+    ----------
+    B_1 : float
+        BP1's B.
+    B_end : float
+        The last load.
+
+    Returns
+    -------
+    list of float
+        The loads, increasing.
+    """
     fine = np.arange(B_1 + 0.01, B_1 + 1.5, 0.04)
     coarse = np.arange(math.ceil(B_1 + 1.5), B_end + 1e-9, 1.0)
     return [float(b) for b in np.concatenate([fine, coarse])]
 
 
 def compute(settings):
+    """The numbers of Figs. 18 and 19: the K_PAIRS lowest pairs along b1 of the anisotropic rod, and its HH points.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: rod parameters (R default :data:`R_PAPER`; B: the
+        last load, default :data:`B_END`) and engine constants.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params', the B values and paths (each with 'collides'),
+        'branch_point' and the exact one, 'colliding_paths', 'other_paths',
+        'hh_paper', 'max_backward_error', 'special_points'.
+
+    Raises
+    ------
+    ValueError
+        If omega or damping is set.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     params, consts = _scene.split(settings, {"R": R_PAPER})
     if params["omega"] != 0.0 or params["damping"] != 0.0:
         raise ValueError(f"{NAME} is the paper's stationary undamped rod: do not --set omega or damping")
@@ -70,14 +106,38 @@ def compute(settings):
 
 
 def marked(result, group):
-    """The special points drawn in the panels of ``group`` ([(index, path)]): those of
-    its pairs (each point names its paths)."""
+    """The special points drawn in a group of panels: those of its pairs.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    group : list of tuple
+        (index, path) of the paths drawn there.
+
+    Returns
+    -------
+    list of dict
+        The special points that name one of those paths.
+    """
     names = {p["name"] for _, p in group}
     return [sp for sp in result["special_points"] if names & set(sp["paths"])]
 
 
 def draw_selected(result, path, collides, title):
-    """|Im| and Re of the colliding paths (collides=True), or Im of the others."""
+    """Draw the colliding paths (|Im| and Re) or the others (Im).
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file.
+    collides : bool
+        Which paths.
+    title : str
+        The figure's title.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -111,6 +171,15 @@ def draw_selected(result, path, collides, title):
 
 
 def draw(result, path):
+    """Draw Fig. 18: the pairs that collide, with the HH points.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     p = result["params"]
     hh = ", ".join(f"{sp['B']:.5g}" for sp in result["special_points"] if sp["type"] == "HH")
     draw_selected(result, path, True, (

@@ -13,6 +13,15 @@ compute = fig18.compute
 
 
 def draw(result, path):
+    """Draw Fig. 19: the pairs of fig18's computation that stay on the imaginary axis.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     p = result["params"]
     fig18.draw_selected(result, path, False, (
         f"b1, R = {p['R']:g}, $\\omega$ = $\\gamma$ = 0: the pairs that stay on the imaginary axis\n"

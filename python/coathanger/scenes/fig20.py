@@ -46,6 +46,29 @@ DEFAULT_SEEDS = tuple(range(len(hh_loci.SEEDS)))
 
 
 def compute(settings):
+    """The numbers of Fig. 20: the Hamiltonian-Hopf loci of b1 in (R, B).
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values: R (the start, default hh_loci.R_PAPER), engine
+        constants and seeds (indices into hh_loci.SEEDS, default all).
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params' (the start R, the problem, the seeds), 'branch_point',
+        'hh_points' (at the start R), 'loci' (each locus' points, ends and stops),
+        'ends_vs_pitchfork' (B / (pi^3 sqrt(R)) - 1 at each end).
+
+    Raises
+    ------
+    ValueError
+        If omega or damping is set, or seeds is malformed.
+    RuntimeError
+        If a continuation does not reach what the figure needs (the message says
+        where it ended).
+    """
     settings = dict(settings)
     seeds = tuple(hh_loci.SEEDS[i] for i in settings.pop("seeds", DEFAULT_SEEDS))
     params, consts = _scene.split(settings, {"R": hh_loci.R_PAPER})
@@ -70,6 +93,15 @@ def _closed(lo):
 
 
 def draw(result, path):
+    """Draw Fig. 20: the loci over the pitchfork curves, the unstable regions shaded.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

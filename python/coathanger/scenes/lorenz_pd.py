@@ -33,6 +33,21 @@ FEIGENBAUM_DELTA = 4.669201609102990
 
 
 def compute(settings):
+    """The numbers of AUTO's demo lor: the Lorenz cycles' period doublings PD1, PD2, PD3.
+
+    Parameters
+    ----------
+    settings : dict
+        Unused (the demo's constants files are run unchanged).
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'problem', 'constants', 'families' (per period: r, period,
+        max x, stability), 'special_points' (the PDs with their multipliers),
+        'orbits' (the PD orbits' t, x, z), 'feigenbaum_ratio' (None with fewer than
+        three PDs) and 'feigenbaum_delta'.
+    """
     from coathanger import run
     from coathanger.problems.lor import write_starting_orbit
     with tempfile.TemporaryDirectory() as tmp:
@@ -69,6 +84,15 @@ def compute(settings):
 
 
 def draw(result, path):
+    """Draw the demo: (a) max x against r with the PDs, (b) the orbits at the PDs.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
