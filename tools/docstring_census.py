@@ -15,7 +15,9 @@ NamedTuple). Properties need a docstring only.
 Usage: ``python tools/docstring_census.py [-v] [-m] [paths...]`` (default: the
 package); ``-v`` lists the names that do not count and why (no docstring, no
 Parameters, no Returns, no Attributes); ``-m`` prints one line per module
-(counts and its names that do not count).
+(counts and its names that do not count), ``-i`` only the modules with names
+that do not count. Paths outside the package (tools/, benchmarks/) are named
+relative to the repository.
 """
 
 import ast
@@ -100,8 +102,18 @@ def class_ok(cls):
     return not class_problem(cls)
 
 
+def _relative(path):
+    """``path`` relative to python/ (the package), else to the repository (tools/, benchmarks/)."""
+    for base in (ROOT.parent, ROOT.parent.parent):
+        try:
+            return path.relative_to(base)
+        except ValueError:
+            continue
+    return Path(path.name)
+
+
 def module_name(path):
-    rel = path.relative_to(ROOT.parent)
+    rel = _relative(path)
     module = ".".join(rel.with_suffix("").parts)
     return module[: -len(".__init__")] if module.endswith(".__init__") else module
 
@@ -126,7 +138,7 @@ def files(paths):
     for p in paths:
         p = Path(p).resolve()
         for f in sorted(p.rglob("*.py")) if p.is_dir() else [p]:
-            parts = f.relative_to(ROOT.parent).parts
+            parts = _relative(f).parts
             if any(s.startswith("_") and s != "__init__.py" for s in parts):
                 continue
             if f.name in ("core.py",):  # f90wrap's generated shadow module
@@ -136,8 +148,9 @@ def files(paths):
 
 def main(argv):
     verbose = "-v" in argv
-    by_module = "-m" in argv
-    paths = [a for a in argv if a not in ("-v", "-m")] or [ROOT]
+    by_module = "-m" in argv or "-i" in argv
+    incomplete = "-i" in argv
+    paths = [a for a in argv if a not in ("-v", "-m", "-i")] or [ROOT]
     ok = bad = documented = 0
     for f in files(paths):
         missing = []
@@ -151,7 +164,7 @@ def main(argv):
                 missing.append(name.rsplit(".", 1)[-1] if kind != "method" else ".".join(name.split(".")[-2:]))
                 if verbose:
                     print(f"  {kind:8s} {name}  ({problem})")
-        if by_module and total:
+        if by_module and total and (missing or not incomplete):
             print(f"{module_name(f):45s} {total - len(missing):3d}/{total:<3d} {' '.join(missing)}")
     print(f"public names: {ok + bad}; with a docstring: {documented}; "
           f"with a numpydoc docstring: {ok}; without one: {bad}")
