@@ -68,7 +68,19 @@ def _is_property(fn):
 
 
 def function_problem(fn):
-    """What a function's docstring lacks ('' when it counts)."""
+    """What a function's docstring lacks.
+
+    Parameters
+    ----------
+    fn : ast.FunctionDef or ast.AsyncFunctionDef
+        The function.
+
+    Returns
+    -------
+    str
+        '' when it counts, else 'no docstring' or 'no Parameters, Returns'
+        (what is missing).
+    """
     doc = ast.get_docstring(fn)
     if not doc:
         return "no docstring"
@@ -83,7 +95,18 @@ def function_problem(fn):
 
 
 def class_problem(cls):
-    """What a class's docstring lacks ('' when it counts)."""
+    """What a class's docstring lacks.
+
+    Parameters
+    ----------
+    cls : ast.ClassDef
+        The class.
+
+    Returns
+    -------
+    str
+        '' when it counts, else 'no docstring' or 'no Parameters/Attributes'.
+    """
     doc = ast.get_docstring(cls)
     if not doc:
         return "no docstring"
@@ -95,10 +118,34 @@ def class_problem(cls):
 
 
 def function_ok(fn):
+    """Whether a function's docstring counts as numpydoc.
+
+    Parameters
+    ----------
+    fn : ast.FunctionDef or ast.AsyncFunctionDef
+        The function.
+
+    Returns
+    -------
+    bool
+        True when :func:`function_problem` finds nothing missing.
+    """
     return not function_problem(fn)
 
 
 def class_ok(cls):
+    """Whether a class's docstring counts as numpydoc.
+
+    Parameters
+    ----------
+    cls : ast.ClassDef
+        The class.
+
+    Returns
+    -------
+    bool
+        True when :func:`class_problem` finds nothing missing.
+    """
     return not class_problem(cls)
 
 
@@ -113,14 +160,38 @@ def _relative(path):
 
 
 def module_name(path):
+    """The dotted module name of a source file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file (absolute).
+
+    Returns
+    -------
+    str
+        e.g. 'coathanger.results', 'coathanger.rod' for its ``__init__.py``,
+        'tools.docstring_census'.
+    """
     rel = _relative(path)
     module = ".".join(rel.with_suffix("").parts)
     return module[: -len(".__init__")] if module.endswith(".__init__") else module
 
 
 def census(path):
-    """Yield (qualified name, kind, problem, has a docstring) for the public names of
-    one file; problem is '' when the name counts."""
+    """The public names of one file and whether each counts.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The source file (read with ``ast``; nothing is imported).
+
+    Yields
+    ------
+    tuple
+        (qualified name, kind: 'function', 'class' or 'method', problem: ''
+        when the name counts, else what it lacks, has a docstring: bool).
+    """
     module = module_name(path)
     tree = ast.parse(path.read_text(encoding="utf-8"))
     for node in tree.body:
@@ -135,6 +206,22 @@ def census(path):
 
 
 def files(paths):
+    """The source files to count under some paths.
+
+    Files in a private module or package (a path component starting with an
+    underscore, ``__init__.py`` excepted) and f90wrap's generated core.py are
+    left out.
+
+    Parameters
+    ----------
+    paths : iterable of str or os.PathLike
+        Files or directories (searched recursively).
+
+    Yields
+    ------
+    pathlib.Path
+        The files, sorted within each directory.
+    """
     for p in paths:
         p = Path(p).resolve()
         for f in sorted(p.rglob("*.py")) if p.is_dir() else [p]:
@@ -147,6 +234,13 @@ def files(paths):
 
 
 def main(argv):
+    """Print the counts (and with -v, -m or -i the names that do not count).
+
+    Parameters
+    ----------
+    argv : list of str
+        The options and paths (the package by default).
+    """
     verbose = "-v" in argv
     by_module = "-m" in argv or "-i" in argv
     incomplete = "-i" in argv

@@ -38,6 +38,22 @@ def _import_package():
 
 
 def main(argv):
+    """Write the generated Fortran of the built-in problems.
+
+    ``generate_problems.py OUTDIR [NAME ...]`` writes problem_NAME.f90 for the
+    named problems (default all) into OUTDIR; ``--list`` prints the file names.
+
+    Parameters
+    ----------
+    argv : list of str
+        ``sys.argv``: the program name, then the arguments.
+
+    Returns
+    -------
+    int
+        0, or 2 for a bad command line or an unknown problem (the reason on
+        stderr).
+    """
     BUILTIN, generate = _import_package()
     args = argv[1:]
     if args == ["--list"]:

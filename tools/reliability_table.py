@@ -27,6 +27,13 @@ COLUMNS = ("Area", "Case", "Command", "Expected outcome", "Test")
 
 
 def cases():
+    """The reliability cases, tests/reliability_cases.py's ``CASES``.
+
+    Returns
+    -------
+    list
+        The cases (area, case, command, expected, test).
+    """
     spec = importlib.util.spec_from_file_location("reliability_cases", ROOT / "tests" / "reliability_cases.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
@@ -38,7 +45,18 @@ def _cell(text: str) -> str:
 
 
 def rows(observed=None) -> list[str]:
-    """The table's lines; with ``observed`` ({node id: outcome}) an Observed column."""
+    """The table's lines.
+
+    Parameters
+    ----------
+    observed : dict of str to str, optional
+        {test id: outcome}; when given, an Observed column is added.
+
+    Returns
+    -------
+    list of str
+        The header, the rule and one line per case (Markdown pipe table).
+    """
     head = COLUMNS + (("Observed",) if observed is not None else ())
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for c in cases():
@@ -60,7 +78,17 @@ def _strip_observed(line: str) -> str:
 
 
 def run_tests() -> dict[str, str]:
-    """{case test id: outcome} from one pytest run of every case's test."""
+    """Run every case's test once with pytest and collect the outcomes.
+
+    A case naming a function without [...] covers all its parameters: passed
+    only if every one passed.
+
+    Returns
+    -------
+    dict of str to str
+        {case test id: outcome} ('passed', 'FAILED', 'skipped (why)', 'not
+        collected', or a count of those that did not pass).
+    """
     ids = sorted({c.test for c in cases()})
     with tempfile.TemporaryDirectory() as tmp:
         xml = os.path.join(tmp, "junit.xml")
@@ -105,6 +133,19 @@ def _commit() -> str:
 
 
 def render(observed) -> str:
+    """The document with its table rendered from the cases and their outcomes.
+
+    Parameters
+    ----------
+    observed : dict of str to str
+        {test id: outcome}, as :func:`run_tests` returns.
+
+    Returns
+    -------
+    str
+        The whole of docs/reliability.md, the table between its markers stamped
+        with the date and commit.
+    """
     text = DOC.read_text() if DOC.exists() else f"# Reliability\n\n{BEGIN}\n{END}\n"
     before, rest = text.split(BEGIN, 1)
     _, after = rest.split(END, 1)
@@ -115,7 +156,14 @@ def render(observed) -> str:
 
 
 def check() -> list[str]:
-    """Differences between the document's table and the case list (Observed ignored)."""
+    """The differences between the document's table and the case list (Observed ignored).
+
+    Returns
+    -------
+    list of str
+        One line per difference; empty when the document is rendered from the
+        list.
+    """
     text = DOC.read_text()
     if BEGIN not in text or END not in text:
         return [f"{DOC}: no {BEGIN} ... {END} block"]
@@ -131,6 +179,18 @@ def check() -> list[str]:
 
 
 def main(argv=None) -> int:
+    """Render docs/reliability.md, or with --check compare it with the case list.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0; with --check 1 when the document differs.
+    """
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--check", action="store_true", help="only check the document against the case list")
     a = p.parse_args(argv)

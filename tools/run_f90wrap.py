@@ -68,6 +68,19 @@ def _is_path(arg):
 
 
 def main(argv=None):
+    """Run f90wrap (or its f2py) in --outdir, check the expected outputs and apply the edits.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``); see the module's docstring.
+
+    Returns
+    -------
+    int
+        0 on success, 1 when the tool failed, an expected output is missing or
+        stale, or an edit did not find what it expects (the reason on stderr).
+    """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--outdir", required=True, help="directory to run in")
     parser.add_argument("--expect", action="append", default=[],
@@ -149,8 +162,23 @@ def _subroutine_re(routine):
 
 
 def mark_threadsafe(paths, routines):
-    """Add `!f2py threadsafe` after `implicit none` of each routine's wrapper
-    (in whichever of the generated files holds it)."""
+    """Add ``!f2py threadsafe`` after ``implicit none`` of each routine's wrapper.
+
+    The wrapper is looked for in whichever of the generated files holds it; one
+    already marked is left alone.
+
+    Parameters
+    ----------
+    paths : list of str
+        The generated f90wrap_*.f90 files (rewritten in place).
+    routines : list of str
+        The wrapped routines' names.
+
+    Raises
+    ------
+    PatchError
+        If a routine has no wrapper, or its wrapper no ``implicit none``.
+    """
     texts = {}
     for path in paths:
         with open(path) as fh:
@@ -180,6 +208,18 @@ SIGINT_RESTORE = "PyOS_setsig(SIGINT, _npy_sig_save);"
 
 
 def remove_sigint_trap(path):
+    """Remove f90wrap's SIGINT longjmp handler from the C wrapper module, so that Ctrl-C stays Python's.
+
+    Parameters
+    ----------
+    path : str
+        The generated _coremodule.c (rewritten in place).
+
+    Raises
+    ------
+    PatchError
+        If the handler is not installed and restored where expected.
+    """
     with open(path) as fh:
         text = fh.read()
     installs = text.count(SIGINT_INSTALL)
@@ -193,6 +233,20 @@ def remove_sigint_trap(path):
 
 
 def check_threadsafe(path, routines):
+    """Check that each routine's C wrapper releases the GIL.
+
+    Parameters
+    ----------
+    path : str
+        The generated _coremodule.c.
+    routines : list of str
+        The routines' names.
+
+    Raises
+    ------
+    PatchError
+        If a routine has no C wrapper, or its wrapper does not release the GIL.
+    """
     with open(path) as fh:
         text = fh.read()
     for routine in routines:
