@@ -16,7 +16,8 @@ Usage: ``python tools/docstring_census.py [-v] [-m] [paths...]`` (default: the
 package); ``-v`` lists the names that do not count and why (no docstring, no
 Parameters, no Returns, no Attributes); ``-m`` prints one line per module
 (counts and its names that do not count), ``-i`` only the modules with names
-that do not count. Paths outside the package (tools/, benchmarks/) are named
+that do not count; ``-p`` lists the functions whose Parameters section
+leaves out an argument or names one they do not take. Paths outside the package (tools/, benchmarks/) are named
 relative to the repository.
 """
 
@@ -65,6 +66,66 @@ def _is_property(fn):
     return any(isinstance(d, ast.Name) and d.id in ("property", "cached_property")
                or isinstance(d, ast.Attribute) and d.attr in ("setter", "cached_property")
                for d in fn.decorator_list)
+
+
+def documented_parameters(doc):
+    """The names a docstring's Parameters section documents.
+
+    Parameters
+    ----------
+    doc : str
+        The docstring (as ``ast.get_docstring`` gives it: dedented).
+
+    Returns
+    -------
+    set of str
+        The names, stars stripped ('a, b : int' gives 'a' and 'b').
+    """
+    m = re.search(r"^Parameters\s*\n-{3,}\s*\n(.*?)(?=^\S[^\n]*\n-{3,}[ \t]*$|\Z)", doc, re.M | re.S)
+    if not m:
+        return set()
+    names = set()
+    for line in m.group(1).splitlines():
+        if line and not line[0].isspace():
+            head = line.split(" : ")[0]
+            names.update(n.strip().lstrip("*") for n in head.split(",") if n.strip())
+    return names
+
+
+def parameter_mismatch(fn, method=False):
+    """The arguments a function's Parameters section leaves out and the names it has in excess.
+
+    Parameters
+    ----------
+    fn : ast.FunctionDef or ast.AsyncFunctionDef
+        The function.
+    method : bool, optional
+        Whether it is a method (its first argument, self or cls, is not
+        documented).
+
+    Returns
+    -------
+    str
+        '' when they agree (or there is no Parameters section), else e.g.
+        'undocumented: x; not arguments: y'.
+    """
+    doc = ast.get_docstring(fn)
+    if not doc or not _section(doc, "Parameters"):
+        return ""
+    a = fn.args
+    args = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
+    if method and args and args[0] in ("self", "cls"):
+        args = args[1:]
+    args += [x.arg for x in (a.vararg, a.kwarg) if x is not None]
+    have = documented_parameters(doc)
+    out = []
+    missing = [x for x in args if x not in have]
+    extra = sorted(have - set(args))
+    if missing:
+        out.append("undocumented: " + ", ".join(missing))
+    if extra:
+        out.append("not arguments: " + ", ".join(extra))
+    return "; ".join(out)
 
 
 def function_problem(fn):
@@ -205,6 +266,24 @@ def census(path):
                            bool(ast.get_docstring(m)))
 
 
+def _functions(path):
+    """(qualified name, node, is a method taking self or cls) of the public functions
+    and methods of one file."""
+    module = module_name(path)
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and not node.name.startswith("_"):
+            yield f"{module}.{node.name}", node, False
+        elif isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+            for m in node.body:
+                if isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef)) and not m.name.startswith("_"):
+                    yield f"{module}.{node.name}.{m.name}", m, not _is_static(m)
+
+
+def _is_static(fn):
+    return any(isinstance(d, ast.Name) and d.id == "staticmethod" for d in fn.decorator_list)
+
+
 def files(paths):
     """The source files to count under some paths.
 
@@ -242,9 +321,17 @@ def main(argv):
         The options and paths (the package by default).
     """
     verbose = "-v" in argv
+    check_parameters = "-p" in argv
     by_module = "-m" in argv or "-i" in argv
     incomplete = "-i" in argv
-    paths = [a for a in argv if a not in ("-v", "-m", "-i")] or [ROOT]
+    paths = [a for a in argv if a not in ("-v", "-m", "-i", "-p")] or [ROOT]
+    if check_parameters:
+        for f in files(paths):
+            for name, node, method in _functions(f):
+                bad = parameter_mismatch(node, method)
+                if bad:
+                    print(f"  {name}: {bad}")
+        return
     ok = bad = documented = 0
     for f in files(paths):
         missing = []
