@@ -44,10 +44,26 @@ C1, C2 = DEMOS / "c.ab.1", DEMOS / "c.ab.2"
 
 
 def residual(kind, p2, p3, u1):
-    """The defining equation of the special point at (PAR(2), PAR(3)), u1 on the
-    closed-form branch: d log PAR(1)/du1 for a fold, trace F_u for a Hopf point.
-    (A residual, not a distance in u1: near the cusp of the fold locus u1 is
-    square-root sensitive to the parameters, which both codes print to 11 digits.)"""
+    """The defining equation of the special point at (PAR(2), PAR(3)), u1 on the closed-form branch.
+
+    d log PAR(1)/du1 for a fold, trace F_u for a Hopf point. It is a residual,
+    not a distance in u1: near the cusp of the fold locus u1 is square-root
+    sensitive to the parameters, which both codes print to 11 digits.
+
+    Parameters
+    ----------
+    kind : {'LP', 'HB'}
+        The locus.
+    p2, p3 : float
+        PAR(2) and PAR(3).
+    u1 : float
+        The state's first component.
+
+    Returns
+    -------
+    float
+        The residual's absolute value.
+    """
     if kind == "LP":
         return abs(1 / u1 + 1 / (1 - u1) - p2 / (1 + p3))
     u2 = p2 * u1 / (1 + p3)
@@ -57,6 +73,23 @@ def residual(kind, p2, p3, u1):
 
 
 def ours(kind, nmx, repeat):
+    """coathanger's locus: the best wall time of ``repeat`` runs and the largest residual.
+
+    Parameters
+    ----------
+    kind : {'LP', 'HB'}
+        The locus.
+    nmx : int
+        The number of locus points (NMX).
+    repeat : int
+        How many timed runs (the generated module is compiled by an untimed one
+        first).
+
+    Returns
+    -------
+    dict
+        'seconds', 'points', 'max_residual'.
+    """
     start = ch.run("ab", c=str(C1))
     fam = ch.run(start.solutions[5], c=str(C2))
     sp = fam(kind)[0]
@@ -72,6 +105,27 @@ def ours(kind, nmx, repeat):
 
 
 def autos(kind, nmx, repeat):
+    """AUTO-07p's locus on the equations coathanger emits: the best wall time and the largest residual.
+
+    Parameters
+    ----------
+    kind : {'LP', 'HB'}
+        The locus.
+    nmx : int
+        The number of locus points (NMX).
+    repeat : int
+        How many timed runs.
+
+    Returns
+    -------
+    dict
+        'seconds', 'points', 'max_residual'.
+
+    Raises
+    ------
+    AutoFailed
+        If AUTO-07p's script fails.
+    """
     root = Path(tempfile.mkdtemp(prefix="auto07p-ab-loci-"))
     (root / "ab.f90").write_text(generate_auto07p(get_model("ab")))
     shutil.copy(C1, root / "c.ab.1")
@@ -90,6 +144,10 @@ def autos(kind, nmx, repeat):
 
 
 def main():
+    """Run the benchmark and print its table (the load before and after is recorded).
+
+    The options are parsed from the command line; see the module's docstring.
+    """
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--nmx", type=int, default=200)
     ap.add_argument("--repeat", type=int, default=3)

@@ -52,12 +52,28 @@ TIGHT = {"EPSL": 1e-11, "EPSU": 1e-11, "EPSS": 1e-9}
 
 
 def sine_model():
+    """The model u'' + lam L^2 sin u = 0, u(0) = u(1) = 0 of tests/test_branch_points.py.
+
+    Returns
+    -------
+    Model
+        SINE.
+    """
     from test_branch_points import SINE
     return SINE
 
 
 #: name: (model, first-run constants, BP label, locus ICP (slots), locus settings, B(p) / exact)
 def cases():
+    """The loci to compare.
+
+    Returns
+    -------
+    dict of str to tuple
+        name: (model, the first run's constants, the BP's label, the locus's ICP
+        (slots), the locus's settings, a function of the parameters (npar,) whose
+        exact value on the locus is 1).
+    """
     sine = sine_model()
     rod = get_model("rod")
     locus = dict(NMX=30, DS=0.1, DSMAX=0.5)
@@ -77,6 +93,32 @@ def cases():
 
 
 def ours(model, first, label, icp, locus, ratio, repeat):
+    """coathanger's locus: the best wall time of ``repeat`` runs, the largest error and the start's cost.
+
+    Parameters
+    ----------
+    model : Model
+        The problem (the rod runs as the built-in).
+    first : dict
+        The constants of the run to the BP.
+    label : str
+        The BP's label ('BP1').
+    icp : list of int
+        The locus's free parameters.
+    locus : dict
+        Its settings (NMX, DS, DSMAX).
+    ratio : callable
+        ``ratio(par)``: 1 on the exact locus.
+    repeat : int
+        How many timed runs.
+
+    Returns
+    -------
+    dict
+        'seconds', 'points', 'max_error', 'start_seconds' (the adjoint by
+        shooting), 'engine_seconds', 'ends' (the first free parameter at the
+        first and last point).
+    """
     problem = "rod" if model.name == "rod" else model
     d = ch.run(problem, **first)
     bp = d(label)
@@ -98,6 +140,24 @@ def ours(model, first, label, icp, locus, ratio, repeat):
 
 
 def autos(model, first, label, icp, locus, ratio, repeat):
+    """AUTO-07p's locus on the equations coathanger emits.
+
+    Parameters
+    ----------
+    model, first, label, icp, locus, ratio, repeat
+        As for :func:`ours`.
+
+    Returns
+    -------
+    dict
+        'seconds', 'start_seconds' (its BP-start run), 'points', 'max_error',
+        'ends'.
+
+    Raises
+    ------
+    AutoFailed
+        If AUTO-07p's script fails.
+    """
     root = Path(tempfile.mkdtemp(prefix=f"auto07p-bp-{model.name}-"))
     (root / f"{model.name}.f90").write_text(generate_auto07p(model))
     (root / f"c.{model.name}").write_text(auto07p_constants(model, first))
@@ -131,6 +191,10 @@ def autos(model, first, label, icp, locus, ratio, repeat):
 
 
 def main():
+    """Run the benchmark and print its table (the load before and after is recorded).
+
+    The options are parsed from the command line; see the module's docstring.
+    """
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--only", default=None, help="run the cases whose name contains this")

@@ -44,6 +44,13 @@ RUN = {"DS": 0.2, "DSMAX": 3.0, "NMX": 400, "NPR": 1}
 
 
 def start():
+    """The start of the Hopf locus: b1 at B_START with its Hopf eigenpair, as a rod_eig42 solution.
+
+    Returns
+    -------
+    Solution
+        The extended start (:func:`coathanger.rod.loci.extended_start`).
+    """
     (w, lam), = loci.hopf_points_at_B(B_START, GAMMA, [2.0, 3.0])
     base = loci.b1_solution(w, B_START, gamma=GAMMA)
     sp = loci._spectrum(base, 6, loci.SHIFT, eigenfunctions=True)
@@ -52,10 +59,32 @@ def start():
 
 
 def constants():
+    """The locus's engine constants: coathanger.rod.loci's, with EPSL = EPSU = 1e-9.
+
+    Returns
+    -------
+    dict
+        The constants.
+    """
     return {**loci.CONSTANTS, "EPSL": 1e-9, "EPSU": 1e-9}
 
 
 def ours(st, repeat):
+    """coathanger's locus to B_STOP: the best wall time, and the direct spectrum checked along it.
+
+    Parameters
+    ----------
+    st : Solution
+        The start (:func:`start`).
+    repeat : int
+        How many timed runs.
+
+    Returns
+    -------
+    dict
+        'seconds', 'points', 'seconds_per_point', 'end_type', 'omega_at_B_stop',
+        'lam_i_at_B_stop', 'max_dist_to_direct_eigenvalue', 'max_abs_re_direct'.
+    """
     from coathanger.runner import run
     best, br = np.inf, None
     for _ in range(repeat):
@@ -82,6 +111,22 @@ def ours(st, repeat):
 
 
 def auto(st, repeat):
+    """AUTO-07p's locus from the same start, on the equations coathanger emits.
+
+    Parameters
+    ----------
+    st : Solution
+        The start (written to AUTO's s-file).
+    repeat : int
+        How many timed runs (the build is untimed).
+
+    Returns
+    -------
+    dict
+        'seconds', 'points', 'seconds_per_point', 'end_type', 'omega_at_B_stop',
+        'B_end', 'lam_i_at_B_stop', 'total_times', 'workdir'; only 'skipped'
+        (why) when AUTO-07p is not available.
+    """
     from coathanger.autofiles import write_s
     from coathanger.problems import get_model
     from coathanger.symbolic import auto07p_constants, generate_auto07p
@@ -120,6 +165,13 @@ _emit(points=len(r[0]), end=s['TY name'], omega=s['omega'], B=s['B'], lam_i=s['l
 
 
 def main(argv=None):
+    """Run the benchmark and print its lines.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``): --repeat, --no-auto, --json.
+    """
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--repeat", type=int, default=2)
     p.add_argument("--no-auto", action="store_true")

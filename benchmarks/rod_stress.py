@@ -38,6 +38,15 @@ def _p(x, f=".2e"):
 
 
 def report(name, r):
+    """Print one case's result.
+
+    Parameters
+    ----------
+    name : str
+        The case (a key of CASES).
+    r : dict
+        What the case returned.
+    """
     print(f"\n== {name}")
     if name == "b6_far":
         print(f"  b6 from BP6 = {r['BP6']:.6f} to B = {r['B_end']:.1f} ({r['B_end_over_BP6']:.2f} x BP6), "
@@ -113,6 +122,18 @@ def report(name, r):
 
 
 def main(argv=None):
+    """Run the cases (all, or those of --only) and print their results.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``): --only, --json.
+
+    Returns
+    -------
+    dict
+        The results by case, with the git state.
+    """
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--only", nargs="*", choices=list(CASES), help="run only these cases")
     p.add_argument("--json", metavar="PATH")

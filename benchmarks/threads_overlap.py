@@ -19,13 +19,39 @@ from coathanger.scenes import _scene
 
 
 def starts():
+    """The straight rod's first two branch points, the starts of the two runs.
+
+    Returns
+    -------
+    bps : list of Solution
+        BP1 and BP2.
+    consts : dict
+        The scenes' default engine constants.
+    """
     params, consts = _scene.split({})
     straight = driver.straight_branch(params, dict(consts), nbp=2)
     return straight.branch_points[:2], consts
 
 
 def timed(fn):
-    """fn with its engine calls' wall intervals recorded."""
+    """Call ``fn`` with the wall intervals of its engine calls recorded.
+
+    The engine's call is wrapped for the duration of the call, then restored.
+
+    Parameters
+    ----------
+    fn : callable
+        Called without arguments.
+
+    Returns
+    -------
+    result
+        What ``fn`` returns.
+    wall : float
+        Its wall time.
+    spans : list of tuple of float
+        (start, end) of every engine call, from the start of ``fn``.
+    """
     spans = []
     original = engine._call_cancellable
 
@@ -46,6 +72,10 @@ def timed(fn):
 
 
 def main():
+    """Run both branches one after the other and with run_many, and print the engine calls' overlap.
+
+    Whether the results are bit-identical is printed too.
+    """
     p = argparse.ArgumentParser()
     p.add_argument("--repeat", type=int, default=3)
     a = p.parse_args()
