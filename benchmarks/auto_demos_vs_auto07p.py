@@ -83,11 +83,34 @@ BVP_SWITCH = {"ISW": -1, "DSMAX": 10, "UZR": {2: [-6.0, -3.0, 3.0, 6.0]},
 from _common import busy_fraction  # noqa: E402
 
 def log(*a):
+    """Print to stderr, flushed.
+
+    Parameters
+    ----------
+    *a
+        What to print.
+    """
     print(*a, file=sys.stderr, flush=True)
 
 
 def demo_constants(name):
-    """(text, where it came from) of the demo constants file for exp or bvp."""
+    """The demo's constants file, and where it came from.
+
+    The project's demos/ first, then a local AUTO-07p checkout, then the
+    values written out in this script.
+
+    Parameters
+    ----------
+    name : {'exp', 'bvp'}
+        The demo.
+
+    Returns
+    -------
+    text : str
+        The constants file.
+    source : str
+        Where it came from.
+    """
     p = ROOT / "demos" / f"c.{name}"
     if p.exists():
         return p.read_text(), str(p.relative_to(ROOT))
@@ -100,6 +123,24 @@ def demo_constants(name):
 # ------------------------------------------------------------- coathanger
 
 def ch_case(case, cfile, repeat):
+    """coathanger on one case: engine and call times (the least of ``repeat``), the work and the error.
+
+    Parameters
+    ----------
+    case : {'exp', 'bvp', 'bvp-demo'}
+        The case (bvp-demo: also the switches at every BP, both ways).
+    cfile : str
+        The constants file.
+    repeat : int
+        The number of timed repetitions (after a warm-up).
+
+    Returns
+    -------
+    dict
+        'tool', 'engine_s', 'call_s', 'steps', 'factorisations', 'runs',
+        'error' (exp: the fold's; bvp: the largest of the BPs'; None when not
+        found), 'found', 'engine_all', 'call_all'.
+    """
     import coathanger as ch
 
     def once():
@@ -143,8 +184,24 @@ def ch_case(case, cfile, repeat):
 
 
 def exp_budget(cfile, repeat):
-    """Where coathanger's factorisations go on Bratu: the demo constants, then without
-    locating the fold (ILP=0), without the UZ points (UZR={}), without both."""
+    """Where coathanger's factorisations go on Bratu, with and without the located points.
+
+    The demo constants, then without locating the fold (ILP=0), without the
+    UZ points (UZR={}), without both.
+
+    Parameters
+    ----------
+    cfile : str
+        The constants file.
+    repeat : int
+        The number of runs per variant (the fastest is kept).
+
+    Returns
+    -------
+    list of dict
+        Per variant: 'variant', 'engine_s', 'steps', 'newton',
+        'factorisations', 'lp_error'.
+    """
     import coathanger as ch
     variants = [("c.exp as is (LP + 12 UZ located)", {}),
                 ("ILP=0 (no LP location)", {"ILP": 0}),
@@ -170,7 +227,22 @@ def exp_budget(cfile, repeat):
 # ------------------------------------------------------------------- AUTO
 
 def auto_script(case, name, repeat):
-    """AUTO Python script body: warm-up/compile run, then `repeat` timed repetitions."""
+    """The body of AUTO's Python script: a warm-up (compile) run, then ``repeat`` timed repetitions.
+
+    Parameters
+    ----------
+    case : {'exp', 'bvp', 'bvp-demo'}
+        The case.
+    name : str
+        The equations' and constants' name.
+    repeat : int
+        The number of timed repetitions.
+
+    Returns
+    -------
+    str
+        The script's body (for ``_auto07p.run_script``).
+    """
     sw = BVP_SWITCH
     if case == "bvp-demo":
         body = f"""
@@ -209,6 +281,37 @@ _emit(first_wall=first_wall, walls=_bench['runs'], npoints=len(r[0]), runs_per_r
 
 
 def auto_case(case, equations, constants_text, label, repeat, exe_repeat, keep=None):
+    """AUTO-07p on one case: times, work and error.
+
+    Parameters
+    ----------
+    case : {'exp', 'bvp', 'bvp-demo'}
+        The case.
+    equations : str
+        The Fortran of the equations.
+    constants_text : str
+        The constants file.
+    label : str
+        What the equations are (in the row's 'tool').
+    repeat : int
+        The number of timed repetitions of the script.
+    exe_repeat : int
+        The number of timed runs of the bare executable (not for bvp-demo).
+    keep : str or os.PathLike, optional
+        Where to keep the work directory (by default it is removed).
+
+    Returns
+    -------
+    dict
+        'tool', 'call_s', 'engine_s' (from AUTO's Total Time), 'compile_and_first_s',
+        'steps', 'runs', 'workdir', 'call_all', 'engine_all', 'exe_s' and
+        'exe_total_time_s' (exp and bvp), 'error', 'found'.
+
+    Raises
+    ------
+    AutoFailed
+        If AUTO-07p's script fails.
+    """
     from coathanger.autofiles import read_s
     name = "bvp" if case.startswith("bvp") else "exp"
     workdir = Path(tempfile.mkdtemp(prefix=f"auto07p-{case}-", dir=keep))
@@ -243,10 +346,32 @@ def auto_case(case, equations, constants_text, label, repeat, exe_repeat, keep=N
 # ------------------------------------------------------------------- main
 
 def fmt(v, spec="{:.4g}"):
+    """A number for the table, '-' for None.
+
+    Parameters
+    ----------
+    v : float or None
+        The number.
+    spec : str, optional
+        Its format.
+
+    Returns
+    -------
+    str
+        The text.
+    """
     return "-" if v is None else spec.format(v)
 
 
 def main(argv=None):
+    """Run the cases with both codes and print the tables.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``): --quick, --json, --repeat,
+        --cases and the others of the parser.
+    """
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--quick", action="store_true", help="fewer repetitions, no full bvp demo")
     p.add_argument("--json", metavar="PATH", help="write all numbers to PATH")

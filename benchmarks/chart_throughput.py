@@ -27,13 +27,46 @@ from coathanger.rod import charts  # noqa: E402
 
 
 def omega_B_grid(cells):
-    """About ``cells`` cells above B_1(omega): omega in [0.5, 3], B in [35, 80]."""
+    """About ``cells`` cells above B_1(omega): omega in [0.5, 3], B in [35, 80].
+
+    Parameters
+    ----------
+    cells : int
+        The number of cells wanted.
+
+    Returns
+    -------
+    omega : list of float
+        The whirl rates.
+    B : list of float
+        The loads (about sqrt(cells / 2) of them).
+    """
     n_b = max(1, int(round(np.sqrt(cells / 2))))
     n_w = max(1, int(round(cells / n_b)))
     return list(np.linspace(0.5, 3.0, n_w)), list(np.linspace(35.0, 80.0, n_b))
 
 
 def run_chart(kind, grid, executor, workers):
+    """One chart on one executor, and its wall time.
+
+    Parameters
+    ----------
+    kind : {'omega_B', 'R_B'}
+        The chart.
+    grid : tuple of list of float
+        Its two axes.
+    executor : str or concurrent.futures.Executor
+        As :func:`coathanger.sweep.sweep` takes it.
+    workers : int or None
+        The number of workers.
+
+    Returns
+    -------
+    chart : dict
+        The chart.
+    seconds : float
+        Its wall time.
+    """
     t0 = time.perf_counter()
     if kind == "omega_B":
         chart = charts.chart_omega_B(*grid, 0.05, executor=executor, workers=workers, progress=False)
@@ -43,9 +76,24 @@ def run_chart(kind, grid, executor, workers):
 
 
 def compiled_fraction(repeat=6):
-    """For omega-B cells in this process: the CPU time of the compiled spectrum call (GIL
-    released) over the CPU time of the whole cell (building the helix, the call, the
-    verdict).  CPU time (process_time): wall time on a loaded machine is mostly waiting."""
+    """The share of an omega-B cell's CPU time spent in the compiled spectrum call (GIL released).
+
+    CPU time (process_time), not wall time: on a loaded machine the wall time
+    is mostly waiting.
+
+    Parameters
+    ----------
+    repeat : int, optional
+        The number of cells timed.
+
+    Returns
+    -------
+    fraction : float
+        The compiled call's CPU time over the cells' (building the helix, the
+        call, the verdict).
+    per_cell : float
+        The CPU seconds per cell.
+    """
     import coathanger
     from coathanger import core
     inner = [0.0]
@@ -73,8 +121,22 @@ def compiled_fraction(repeat=6):
 
 
 def compiled_fraction_R_B(R, B):
-    """For one R-B column in this process: the CPU time inside the two compiled calls
-    (run_continuation, compute_spectrum: both release the GIL) over the column's CPU time."""
+    """The share of one R-B column's CPU time spent in the two compiled calls (continuation and spectra).
+
+    Parameters
+    ----------
+    R : float
+        The column's R.
+    B : list of float
+        Its loads.
+
+    Returns
+    -------
+    fraction : float
+        The compiled calls' CPU time over the column's.
+    seconds : float
+        The column's CPU seconds.
+    """
     from coathanger import core
     inner = [0.0]
     saved = {}
@@ -103,6 +165,22 @@ def compiled_fraction_R_B(R, B):
 
 
 def dask_executor(workers, processes):
+    """A local dask cluster and its client.
+
+    Parameters
+    ----------
+    workers : int
+        The number of workers (one thread each).
+    processes : bool
+        Processes or threads.
+
+    Returns
+    -------
+    cluster : distributed.LocalCluster
+        The cluster (close it after the client).
+    client : distributed.Client
+        Its client.
+    """
     import logging
     from distributed import Client, LocalCluster
     # the nanny's warnings and tracebacks when it stops a worker at close() are not results
@@ -113,7 +191,20 @@ def dask_executor(workers, processes):
 
 
 def differences(ref, values):
-    """How two charts' [max_re, lambda, unstable] differ: cells, largest differences."""
+    """How two charts' values differ.
+
+    Parameters
+    ----------
+    ref, values : list
+        [max_re, lambda, unstable] of each chart, grids of the same shape.
+
+    Returns
+    -------
+    dict
+        'cells' (how many differ), 'max_re' and 'lambda' (the largest
+        differences; infinite when a cell failed in one only), 'verdicts' (how
+        many changed).
+    """
     out = {"cells": 0, "max_re": 0.0, "lambda": 0.0, "verdicts": 0}
     for i, row in enumerate(ref[0]):
         for j, a in enumerate(row):
@@ -132,6 +223,13 @@ def differences(ref, values):
 
 
 def main(argv=None):
+    """Compute one chart on every executor, check they agree, and print the table.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``): --kind, --cells, --only, --json.
+    """
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kind", choices=("omega_B", "R_B"), default="omega_B")
     ap.add_argument("--cells", type=int, default=32, help="omega-B cells (R_B: 4 columns of 5)")

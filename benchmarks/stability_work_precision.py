@@ -61,7 +61,24 @@ CPU = {}
 
 
 def best_of(repeat, fn, key=None):
-    """(min wall seconds over ``repeat`` calls, the last result); CPU[key] the min CPU seconds."""
+    """The least wall time of ``repeat`` calls and the last result.
+
+    Parameters
+    ----------
+    repeat : int
+        The number of calls.
+    fn : callable
+        Called without arguments.
+    key : str, optional
+        When given, the least CPU time is kept in ``CPU[key]``.
+
+    Returns
+    -------
+    seconds : float
+        The least wall time.
+    result
+        What the last call returned.
+    """
     best, cpu, out = np.inf, np.inf, None
     for _ in range(repeat):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -74,18 +91,56 @@ def best_of(repeat, fn, key=None):
 
 
 def closed_forms(count):
+    """The lowest exact eigenvalues of the unperturbed rod (Section 5.2).
+
+    Parameters
+    ----------
+    count : int
+        How many.
+
+    Returns
+    -------
+    ndarray, shape (count,), complex
+        i mu for the lowest frequencies of x-bending, y-bending and torsion.
+    """
     mus = np.concatenate([exact.x_bending_frequencies(6), exact.y_bending_frequencies(6),
                           exact.torsion_frequencies(3)])
     return 1j * np.sort(mus)[:count]
 
 
 def rel_error(got, want):
+    """The largest relative distance from a wanted eigenvalue to the nearest one computed.
+
+    Parameters
+    ----------
+    got : array_like, shape (m,), complex
+        The computed eigenvalues.
+    want : array_like, shape (k,), complex
+        The reference ones.
+
+    Returns
+    -------
+    float
+        max over ``want`` of min |got - w| / |w|.
+    """
     got = np.asarray(got)
     return max(np.min(np.abs(got - w)) / abs(w) for w in want)
 
 
 def problems(count_exact=6):
-    """name -> (base Solution maker (ntst, ncol), end, reference eigenvalues, lam_i_max)."""
+    """The problems of the comparison.
+
+    Parameters
+    ----------
+    count_exact : int, optional
+        How many exact eigenvalues of the unperturbed rod.
+
+    Returns
+    -------
+    dict of str to tuple
+        name: (a maker of the base solution from (ntst, ncol), the end
+        condition, the reference eigenvalues, lam_i_max of the homotopy).
+    """
     exact_lam = closed_forms(count_exact)
     ref_b1 = sp.upper(sp.spectrum(sp.helix_solution(1, 35.0, 64, 6), "centre", count=16).eigenvalues)[:4]
     return {
@@ -95,6 +150,21 @@ def problems(count_exact=6):
 
 
 def part_a(ladder, repeat):
+    """Part a: the direct spectrum on a ladder of meshes: time and error.
+
+    Parameters
+    ----------
+    ladder : list of tuple of int
+        (NTST, NCOL) pairs.
+    repeat : int
+        The number of timed calls (the least is kept).
+
+    Returns
+    -------
+    list of dict
+        One row per problem and mesh: 'problem', 'method', 'NTST', 'NCOL',
+        'seconds', 'cpu', 'error', 'count'.
+    """
     rows = []
     for name, (make, end, want, _) in problems().items():
         for ntst, ncol in ladder:
@@ -108,6 +178,21 @@ def part_a(ladder, repeat):
 
 
 def part_b(ladder, repeat):
+    """Part b: the homotopy's steps 1 and 2 on a ladder of meshes: time and error.
+
+    Parameters
+    ----------
+    ladder : list of tuple of int
+        (NTST, NCOL) pairs.
+    repeat : int
+        The number of timed calls.
+
+    Returns
+    -------
+    list of dict
+        One row per problem and mesh, the keys of :func:`part_a`'s (error None
+        when no eigenvalue is found).
+    """
     from coathanger.rod import eigen_homotopy as eh
     from coathanger.stability.homotopy import eigenvalue
     rows = []
@@ -132,7 +217,22 @@ def part_b(ladder, repeat):
 
 
 def part_c(repeat, with_auto=True):
-    """Steps 1-3 and the trace in B (straight rod, lowest pair): coathanger vs AUTO-07p."""
+    """Part c: steps 1-3 and the trace in B (straight rod, lowest pair): coathanger against AUTO-07p.
+
+    Parameters
+    ----------
+    repeat : int
+        The number of timed runs (the least is kept).
+    with_auto : bool, optional
+        Whether to run AUTO-07p.
+
+    Returns
+    -------
+    dict
+        'coathanger' and 'auto07p' (the time of each step, the BPs, the trace's
+        points and end), 'ratio_auto_over_coathanger'; 'auto07p' holds only
+        'skipped' when AUTO-07p is not available.
+    """
     from coathanger.rod import eigen_homotopy as eh
     from coathanger.stability.homotopy import eigenvalue
     out = {}
@@ -197,6 +297,13 @@ _emit(bps=len(bps), bp_lam=[b['lam_i'] for b in bps], trace_points=len(r4[0]), B
 
 
 def table(rows):
+    """Print the rows of parts a and b as a Markdown table.
+
+    Parameters
+    ----------
+    rows : list of dict
+        What :func:`part_a` and :func:`part_b` return.
+    """
     print(f"\n| problem | method | NTST | NCOL | wall s (min) | CPU s (min) | max rel. error |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:
@@ -206,6 +313,14 @@ def table(rows):
 
 
 def main(argv=None):
+    """Run the parts asked for and print their tables (the load before and after is recorded).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``): --quick, --repeat, --parts,
+        --no-auto, --json.
+    """
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="a short ladder, repeat 1")
     p.add_argument("--repeat", type=int, default=3, help="minimum of N runs for every timing")
