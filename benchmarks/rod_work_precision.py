@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Work against precision for the rod's Fig. 4 diagram: coathanger, AUTO-07p, SciPy.
 
-The computation is demos/fig04.py's ``compute()`` -- the straight rod from
+The computation is the Fig. 4 scene's (coathanger.scenes.fig04) -- the straight rod from
 B = 0 with its six branch points (ENDBC = 0: y(1) = 0, ISP = 2, STOP BP6),
 then at each BP a switch (ISW = -1, 3 steps, DS = DSMAX = 0.05) and a restart
 with the centring condition (PAR(8) = ENDBC = 1) up to the B where the exact
@@ -90,12 +90,40 @@ KEEP = ("T", "omega", "chi", "P", "R", "Gamma")
 from _common import write_json  # noqa: E402
 
 def b_max(nbp=NBP, R=1.0):
-    """RL1 of the straight branch, as driver.straight_branch."""
+    """RL1 of the straight branch, as coathanger.rod.driver.straight_branch sets it.
+
+    Parameters
+    ----------
+    nbp : int, optional
+        The number of branch points wanted.
+    R : float, optional
+        The rod's R.
+
+    Returns
+    -------
+    float
+        1.08 (nbp pi)^3 sqrt(R) + 50.
+    """
     return 1.08 * (nbp * PI) ** 3 * math.sqrt(R) + 50.0
 
 
 def weights(n, Bn):
-    """THL/THU of driver.helical_branch, by AUTO index (B = PAR(1); F = U(4..6), M = U(7..9))."""
+    """THL/THU of coathanger.rod.driver.helical_branch, by AUTO index (B = PAR(1); F = U(4..6), M = U(7..9)).
+
+    Parameters
+    ----------
+    n : int
+        The branch.
+    Bn : float
+        Its branch point's B.
+
+    Returns
+    -------
+    thl : dict of int to float
+        {1: 1/Bn^2}.
+    thu : dict of int to float
+        1/Bn^2 for the forces, 1/(n pi)^2 for the moments.
+    """
     thl = {1: 1.0 / Bn ** 2}
     thu = {i: 1.0 / Bn ** 2 for i in (4, 5, 6)}
     thu.update({i: 1.0 / (n * PI) ** 2 for i in (7, 8, 9)})
@@ -103,23 +131,83 @@ def weights(n, Bn):
 
 
 def b_stop(n):
+    """Where b_n is stopped: the B at which the exact helix has r = 0.99/(n pi).
+
+    Parameters
+    ----------
+    n : int
+        The branch.
+
+    Returns
+    -------
+    float
+        That B (the default rod).
+    """
     return driver.stop_for_radius(n, 0.99, **{k: driver.DEFAULT_PARAMS[k] for k in KEEP})
 
 
 def r_errors(n, B, r):
-    """|r| - exact along a branch: array of absolute errors."""
+    """The radius errors along a branch, against the exact helices.
+
+    Parameters
+    ----------
+    n : int
+        The branch.
+    B : array_like, shape (npts,)
+        The loads.
+    r : array_like, shape (npts,)
+        The computed radii (their absolute values are compared).
+
+    Returns
+    -------
+    ndarray, shape (npts,)
+        | |r| - exact.radius(n, B) |.
+    """
     ex = np.array([exact.radius(n, float(b)) for b in B])
     return np.abs(np.abs(np.asarray(r, float)) - ex)
 
 
 def bp_rel_error(n, B):
+    """The relative error of the n-th branch point, |B / (n pi)^3 - 1|.
+
+    Parameters
+    ----------
+    n : int
+        The branch point.
+    B : float
+        Its computed B.
+
+    Returns
+    -------
+    float
+        The error.
+    """
     return abs(float(B) / (n * PI) ** 3 - 1.0)
 
 
 def summarise(bps, rerr, steps, nbp=NBP, nbranch=None):
-    """Common row fields from the BP values (list, may be short) and per-branch r errors.
+    """A row's common fields from the branch points and the per-branch radius errors.
 
-    The maxima are None unless all nbp BPs were found and all nbranch branches computed."""
+    Parameters
+    ----------
+    bps : list of float
+        The branch points found (may be fewer than nbp).
+    rerr : list of float
+        The largest radius error of each branch computed.
+    steps : int or None
+        The continuation steps.
+    nbp : int, optional
+        The branch points wanted.
+    nbranch : int, optional
+        The branches wanted (default nbp).
+
+    Returns
+    -------
+    dict
+        'bps', 'bp_err', 'r_err', 'nbp', 'steps', 'max_bp_err' and 'max_r_err'
+        (None unless all nbp branch points were found and all nbranch branches
+        computed, with finite errors).
+    """
     nbranch = nbp if nbranch is None else nbranch
     bp_err = [bp_rel_error(n, b) for n, b in enumerate(bps, 1)]
     return {"bps": [float(b) for b in bps], "bp_err": bp_err, "r_err": rerr,
@@ -133,7 +221,24 @@ def summarise(bps, rerr, steps, nbp=NBP, nbranch=None):
 # ---------------------------------------------------------------------------
 
 def coathanger_fig04(ntst, ncol, nbp=NBP, branches=None):
-    """fig04's compute() with NTST, NCOL set; returns a row dict (engine and wall seconds)."""
+    """The Fig. 4 computation with coathanger at one NTST, NCOL.
+
+    Parameters
+    ----------
+    ntst, ncol : int
+        The mesh.
+    nbp : int, optional
+        The branch points (and branches) computed.
+    branches : iterable of int, optional
+        The branches to follow (default 1..nbp).
+
+    Returns
+    -------
+    dict
+        'tool', 'NTST', 'NCOL', 'engine' and 'wall' seconds, the straight
+        branch's, 'branches' (per b_n: engine, wall, steps, points, end type, end
+        B, r error), 'messages', and :func:`summarise`'s fields.
+    """
     params = dict(driver.DEFAULT_PARAMS)
     consts = {**driver.DEFAULT_CONSTANTS, "NTST": ntst, "NCOL": ncol}
     keep = {k: params[k] for k in KEEP}
@@ -177,7 +282,16 @@ def coathanger_fig04(ntst, ncol, nbp=NBP, branches=None):
 
 
 def coathanger_demo_fig04():
-    """demos/fig04.py's own compute() at its defaults (NTST=16, NCOL=6), wall time."""
+    """The Fig. 4 scene's own compute() at its defaults, and its wall time.
+
+    It imports ``fig04`` from demos/, where the scene no longer is (it is
+    coathanger.scenes.fig04): the default run of :func:`main` fails there.
+
+    Returns
+    -------
+    dict
+        'tool', 'NTST', 'NCOL', 'wall', and :func:`summarise`'s fields.
+    """
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "demos"))
     import fig04  # noqa: E402
     t0 = time.perf_counter()
@@ -207,6 +321,18 @@ END SUBROUTINE PVLS"""
 
 
 def auto_equations():
+    """The rod's equations for AUTO-07p, as coathanger emits them, with a PVLS storing x(0), y(0) in PAR(11), PAR(12).
+
+    Returns
+    -------
+    str
+        The Fortran file.
+
+    Raises
+    ------
+    RuntimeError
+        If the emitted file has no empty PVLS stub to replace.
+    """
     from coathanger.problems import get_model
     from coathanger.symbolic.auto07p import generate_auto07p
     src = generate_auto07p(get_model("rod"))
@@ -217,6 +343,18 @@ def auto_equations():
 
 
 def auto_constants(ntst, ncol):
+    """AUTO-07p's constants of the straight branch at one mesh (coathanger.rod.driver's values).
+
+    Parameters
+    ----------
+    ntst, ncol : int
+        The mesh.
+
+    Returns
+    -------
+    str
+        The constants file c.rod, with the names of PAR(11) and PAR(12).
+    """
     from coathanger.problems import get_model
     from coathanger.symbolic.auto07p import auto07p_constants
     c = driver.DEFAULT_CONSTANTS
@@ -275,7 +413,23 @@ _emit(**info)
 
 
 class AutoRod:
-    """A work directory with the rod's AUTO-07p executable built once."""
+    """A work directory with the rod's AUTO-07p executable built once.
+
+    Parameters
+    ----------
+    workdir : str or os.PathLike, optional
+        The directory (default a new temporary one).
+
+    Attributes
+    ----------
+    dir : pathlib.Path
+        The work directory.
+
+    Raises
+    ------
+    AutoUnavailable
+        If AUTO-07p is not available.
+    """
 
     def __init__(self, workdir=None):
         import _auto07p
@@ -289,6 +443,24 @@ class AutoRod:
         _auto07p.run_script(self.dir, 'run(e="rod", c="rod", NMX=1, STOP=[])\n_emit()')
 
     def fig04(self, ntst, ncol, nbp=NBP, branches=None):
+        """The Fig. 4 computation with AUTO-07p at one NTST, NCOL (same strategy as coathanger's).
+
+        Parameters
+        ----------
+        ntst, ncol : int
+            The mesh.
+        nbp : int, optional
+            The branch points computed.
+        branches : iterable of int, optional
+            The branches to follow (default 1..nbp).
+
+        Returns
+        -------
+        dict
+            'tool', 'NTST', 'NCOL', 'engine' and 'wall' seconds, the straight
+            branch's, 'branches' (per b_n: engine, wall, steps, points, end type, end
+            B, r error), 'messages', and :func:`summarise`'s fields.
+        """
         from coathanger.autofiles import read_b
         branches = list(range(1, nbp + 1) if branches is None else branches)
         for f in self.dir.glob("[bsd].*"):
@@ -343,12 +515,43 @@ class AutoRod:
 # ---------------------------------------------------------------------------
 
 def scipy_b1(tol, f0=1.05, npts=100, mesh="fresh", nodes=41, start="exact", max_nodes=20000):
-    """Natural-parameter continuation of b1 with solve_bvp; returns a row dict.
+    """Natural-parameter continuation of b1 with SciPy's solve_bvp.
 
-    ``silent_jumps`` counts solves reported as converged (status 0) whose
-    radius is off the exact b1 helix by more than half of it (the straight
-    rod, or a straight rod translated along e2, which also satisfies the
-    centring condition k1 y = 1 - d33^2 since both sides vanish)."""
+    ``silent_jumps`` counts solves reported as converged (status 0) whose radius
+    is off the exact b1 helix by more than half of it (the straight rod, or a
+    straight rod translated along e2, which also satisfies the centring
+    condition k1 y = 1 - d33^2 since both sides vanish).
+
+    Parameters
+    ----------
+    tol : float
+        solve_bvp's tolerance.
+    f0 : float, optional
+        The first load, f0 BP1.
+    npts : int, optional
+        The number of equal steps in B up to b1's stop.
+    mesh : {'fresh', 'carry'}, optional
+        Each solve starts on a uniform mesh of ``nodes`` nodes ('fresh') or on
+        the previous solve's own mesh ('carry').
+    nodes : int, optional
+        The uniform mesh's nodes.
+    start : {'exact', 'straight', 'random'}, optional
+        The first guess: the exact helix, the straight rod with y bumped by
+        1e-2 cos(pi s), or the straight rod plus 1e-2 noise.
+    max_nodes : int, optional
+        solve_bvp's max_nodes.
+
+    Returns
+    -------
+    dict
+        The settings, 'seconds', 'max_r_err', 'failed', 'silent_jumps',
+        'off_branch', 'nodes' (min and max), 'first_off', 'r_first', 'r_last'.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``start``.
+    """
     from scipy.integrate import solve_bvp
     from coathanger.rod import numeric as eq
     bp1 = exact.branch_point(1)
@@ -396,7 +599,20 @@ def scipy_b1(tol, f0=1.05, npts=100, mesh="fresh", nodes=41, start="exact", max_
 # ---------------------------------------------------------------------------
 
 def pareto(rows, tkey, ekey):
-    """Rows not dominated in (time, error): sorted by time, strictly decreasing error."""
+    """The rows not dominated in (time, error).
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows.
+    tkey, ekey : str
+        The keys of the time and the error.
+
+    Returns
+    -------
+    list of dict
+        Sorted by time, the error strictly decreasing.
+    """
     ok = [r for r in rows if r.get(ekey) is not None and np.isfinite(r.get(tkey, np.nan))]
     ok.sort(key=lambda r: (r[tkey], r[ekey]))
     front, best = [], math.inf
@@ -408,11 +624,41 @@ def pareto(rows, tkey, ekey):
 
 
 def cheapest_below(rows, tkey, ekey, level):
+    """The fastest row whose error is at most ``level``.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows.
+    tkey, ekey : str
+        The keys of the time and the error.
+    level : float
+        The error level.
+
+    Returns
+    -------
+    dict or None
+        The row, None when none reaches the level.
+    """
     c = [r for r in rows if r.get(ekey) is not None and r[ekey] <= level and np.isfinite(r[tkey])]
     return min(c, key=lambda r: r[tkey]) if c else None
 
 
 def fmt(x, spec=".2e"):
+    """A number for the tables: '-' for None, 'nan' for a non-finite float.
+
+    Parameters
+    ----------
+    x : float or None
+        The number.
+    spec : str, optional
+        Its format.
+
+    Returns
+    -------
+    str
+        The text.
+    """
     if x is None:
         return "-"
     if isinstance(x, float) and not np.isfinite(x):
@@ -421,6 +667,15 @@ def fmt(x, spec=".2e"):
 
 
 def print_table(rows, title):
+    """Print rows of :func:`coathanger_fig04` or :meth:`AutoRod.fig04` under a title.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows.
+    title : str
+        The title.
+    """
     print(f"\n{title}")
     print(f"{'NTST':>4} {'NCOL':>4} {'engine s':>9} {'wall s':>8} {'r error':>9} {'BP error':>9} "
           f"{'steps':>5} {'BPs':>3}  notes")
@@ -431,14 +686,43 @@ def print_table(rows, title):
 
 
 def best_of(fn, repeat, *a, **kw):
-    """Run fn repeat times; keep the row of the fastest (engine) run, with all timings listed."""
+    """Run a row maker ``repeat`` times and keep the row of the fastest run (engine time), with all timings.
+
+    Parameters
+    ----------
+    fn : callable
+        Returns a row.
+    repeat : int
+        The number of runs (at least 1).
+    *a, **kw
+        Passed to ``fn``.
+
+    Returns
+    -------
+    dict
+        The fastest row, with 'engine_all', 'wall_all' and the least 'wall'.
+    """
     return _best([fn(*a, **kw) for _ in range(max(1, repeat))])
 
 
 def best_interleaved(runs, repeat):
-    """runs: [(fn, args, on_error)]; each run ``repeat`` times, taking turns (A B A B ...:
-    on a shared machine both tools see the same load); the best row of each, as best_of.
-    on_error(exc) gives the row of a run that raised (None: raise)."""
+    """Several row makers run ``repeat`` times each, taking turns, the best row of each kept.
+
+    A B A B ...: on a shared machine both tools see the same load.
+
+    Parameters
+    ----------
+    runs : list of tuple
+        (fn, args, on_error): ``on_error(exc)`` gives the row of a run that
+        raised (None: raise).
+    repeat : int
+        The number of rounds (at least 1).
+
+    Returns
+    -------
+    list of dict
+        The best row of each maker, as :func:`best_of` keeps it.
+    """
     rows = [[] for _ in runs]
     for _ in range(max(1, repeat)):
         for k, (fn, args, on_error) in enumerate(runs):
@@ -461,7 +745,13 @@ def _best(rows):
 
 
 def git_state():
-    """HEAD and the files modified in the work tree (the engine is rebuilt from the work tree)."""
+    """HEAD and the files modified in the work tree (the engine is rebuilt from the work tree).
+
+    Returns
+    -------
+    dict
+        'head' and 'modified'; empty when git cannot be run.
+    """
     import subprocess
     root = Path(__file__).resolve().parents[1]
     try:
@@ -475,6 +765,19 @@ def git_state():
 
 
 def main(argv=None):
+    """Run the comparison over the NTST x NCOL ladder and print the tables.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``): --quick, --ntst, --ncol,
+        --repeat, --no-auto, --no-scipy, --json.
+
+    Returns
+    -------
+    dict
+        Every number (also written with --json).
+    """
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true",
                    help=f"NTST {QUICK_NTSTS} x NCOL {QUICK_NCOLS}; SciPy tol 1e-4, 1e-6 only")
