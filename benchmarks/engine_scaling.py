@@ -78,11 +78,33 @@ BLAS_VARIANTS = {
 from _common import busy_fraction  # noqa: E402
 
 def log(*a):
+    """Print to stderr, flushed.
+
+    Parameters
+    ----------
+    *a
+        What to print.
+    """
     print(*a, file=sys.stderr, flush=True)
 
 
 def table(rows, cols, fmt=None):
-    """Plain-text table: rows are dicts, cols (key, header) pairs."""
+    """A plain-text table of dicts, right-aligned columns.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows.
+    cols : list of tuple of str
+        (key, header) pairs, in order.
+    fmt : dict of str to str, optional
+        A format per key; a missing or None value prints as '-'.
+
+    Returns
+    -------
+    str
+        The header, a rule and one line per row.
+    """
     fmt = fmt or {}
     head = [h for _, h in cols]
     body = []
@@ -105,7 +127,19 @@ def table(rows, cols, fmt=None):
 
 
 def mapped_libraries(patterns=("blas", "lapack", "openblas", "mkl", "blis")):
-    """Shared objects of this process whose path contains one of patterns."""
+    """The shared objects mapped into this process whose path contains one of the patterns.
+
+    Parameters
+    ----------
+    patterns : tuple of str, optional
+        Lower-case substrings of the paths.
+
+    Returns
+    -------
+    list of str
+        The paths, in /proc/self/maps order, each once (empty when it cannot be
+        read).
+    """
     seen = []
     try:
         with open("/proc/self/maps") as fh:
@@ -120,6 +154,20 @@ def mapped_libraries(patterns=("blas", "lapack", "openblas", "mkl", "blis")):
 
 
 def openblas_corename(paths):
+    """The kernels and configuration of the first OpenBLAS among some libraries.
+
+    Parameters
+    ----------
+    paths : list of str
+        Shared objects.
+
+    Returns
+    -------
+    core : str or None
+        openblas_get_corename() (None when no OpenBLAS answers).
+    config : str or None
+        openblas_get_config().
+    """
     for p in paths:
         if "openblas" in os.path.basename(p).lower():
             try:
@@ -135,7 +183,15 @@ def openblas_corename(paths):
 
 
 def blas_info():
-    """Which BLAS/LAPACK the extension coathanger._core actually uses in this process."""
+    """Which BLAS/LAPACK the extension coathanger._core uses in this process.
+
+    Returns
+    -------
+    dict
+        'extension', 'loaded' (the BLAS/LAPACK libraries mapped, numpy's own
+        left out), 'ldd', 'alternatives', 'openblas_core', 'openblas_config',
+        'env' (the variables that choose them), 'numpy_blas'.
+    """
     import coathanger._core as core  # noqa: F401  (loads liblapack/libblas)
     so = core.__file__
     libs = [p for p in mapped_libraries() if "numpy" not in p and "scipy_openblas" not in p]
@@ -164,6 +220,18 @@ def blas_info():
 
 
 def blas_label(info):
+    """A short name of the BLAS in use.
+
+    Parameters
+    ----------
+    info : dict
+        What :func:`blas_info` returns.
+
+    Returns
+    -------
+    str
+        'reference BLAS', 'OpenBLAS (... kernels)' or the libraries' paths.
+    """
     libs = [os.path.realpath(p) for p in info["loaded"] if "libblas" in p or "openblas" in p]
     name = "reference BLAS" if any("/blas/" in p for p in libs) else \
         ("OpenBLAS" if any("openblas" in p for p in libs) else ", ".join(libs) or "?")
@@ -173,6 +241,13 @@ def blas_label(info):
 
 
 def machine_info():
+    """The machine: CPU, count, Python, numpy, load.
+
+    Returns
+    -------
+    dict
+        'cpu', 'ncpu', 'python', 'numpy', 'loadavg', 'busy_before'.
+    """
     cpu = platform.processor()
     try:
         with open("/proc/cpuinfo") as fh:
@@ -189,18 +264,59 @@ def machine_info():
 # ------------------------------------------------------------ flop counts
 
 def lu_flops(m, n):
-    """LU with partial pivoting of an m x n panel (m >= n): m n^2 - n^3/3."""
+    """The flops of an LU with partial pivoting of an m x n panel (m >= n): m n^2 - n^3/3.
+
+    Parameters
+    ----------
+    m, n : int
+        The panel's size.
+
+    Returns
+    -------
+    float
+        The flops.
+    """
     return m * n * n - n ** 3 / 3.0
 
 
 def panel_flops(m, n, nrest, nd):
-    """eliminate_panel: LU of m x n, dtrsm + dgemm on nrest columns, nd dense rows."""
+    """The flops of one condensation panel: LU of m x n, dtrsm and dgemm on nrest columns, nd dense rows.
+
+    Parameters
+    ----------
+    m, n : int
+        The panel's size.
+    nrest : int
+        The columns the elimination is applied to.
+    nd : int
+        The dense (bordering) rows.
+
+    Returns
+    -------
+    float
+        The flops.
+    """
     return (lu_flops(m, n) + n * n * nrest + 2.0 * (m - n) * n * nrest
             + n * n * nd + 2.0 * nd * n * nrest)
 
 
 def factor_flops(ndim, ntst, ncol, nfpar=1, ndense=1):
-    """Flops of one abd_factor (fortran/engine/abd_solver.f90), by stage."""
+    """The flops of one factorisation of the almost block diagonal system, by stage.
+
+    Parameters
+    ----------
+    ndim, ntst, ncol : int
+        The problem's size and mesh.
+    nfpar : int, optional
+        The free parameters.
+    ndense : int, optional
+        The dense rows.
+
+    Returns
+    -------
+    dict of str to float
+        'condensation', 'mesh', 'final' and 'total'.
+    """
     n, m, ny = (ncol - 1) * ndim, ncol * ndim, 2 * ndim + nfpar
     cond = ntst * panel_flops(m, n, ny, ndense)
     mesh = max(ntst - 1, 0) * panel_flops(2 * ndim, ndim, ny, ndense)
@@ -210,7 +326,22 @@ def factor_flops(ndim, ntst, ncol, nfpar=1, ndense=1):
 
 
 def solve_flops(ndim, ntst, ncol, nfpar=1, ndense=1):
-    """Flops of one abd_solve (forward, final dgetrs, back substitution)."""
+    """The flops of one solve with the factorised system (forward, final dgetrs, back substitution).
+
+    Parameters
+    ----------
+    ndim, ntst, ncol : int
+        The problem's size and mesh.
+    nfpar : int, optional
+        The free parameters.
+    ndense : int, optional
+        The dense rows.
+
+    Returns
+    -------
+    float
+        The flops.
+    """
     n, m, ny = (ncol - 1) * ndim, ncol * ndim, 2 * ndim + nfpar
     fwd = ntst * (n * n + 2.0 * (m - n) * n + 2.0 * ndense * n) \
         + max(ntst - 1, 0) * (ndim * ndim + 2.0 * ndim * ndim + 2.0 * ndense * ndim)
@@ -222,7 +353,25 @@ def solve_flops(ndim, ntst, ncol, nfpar=1, ndense=1):
 # --------------------------------------------------------------- problems
 
 def chain_model(ndim, coupling=1.0):
-    """NDIM/2 Bratu oscillators coupled in a chain (u_0 = u_{N+1} = 0), Dirichlet BCs."""
+    """NDIM/2 Bratu oscillators coupled in a chain (u_0 = u_{N+1} = 0), Dirichlet conditions.
+
+    Parameters
+    ----------
+    ndim : int
+        The model's NDIM, even.
+    coupling : float, optional
+        The default of the coupling c.
+
+    Returns
+    -------
+    Model
+        ``bchainNDIM``, parameters lam and c.
+
+    Raises
+    ------
+    ValueError
+        If NDIM is odd.
+    """
     import sympy
     from coathanger.symbolic import Model
     if ndim % 2:
@@ -254,6 +403,18 @@ _CHAINS = {}
 
 
 def chain(ndim):
+    """:func:`chain_model` of one size, made once per process.
+
+    Parameters
+    ----------
+    ndim : int
+        The model's NDIM, even.
+
+    Returns
+    -------
+    Model
+        The model.
+    """
     if ndim not in _CHAINS:
         _CHAINS[ndim] = chain_model(ndim)
     return _CHAINS[ndim]
@@ -265,6 +426,21 @@ CHAIN_SETTINGS = dict(ICP=["lam"], NTST=20, NCOL=4, IADS=0, DS=0.05, DSMAX=0.05,
 
 
 def timed_run(source, **kw):
+    """One run and its times.
+
+    Parameters
+    ----------
+    source : str or CompiledProblem
+        The problem.
+    **kw
+        The run's constants.
+
+    Returns
+    -------
+    tuple
+        (engine seconds, wall seconds, the RunStats, the status, the process's
+        CPU seconds: run() computes in a worker thread).
+    """
     import coathanger as ch
     # the process's CPU time: run() computes in a worker thread (engine.py)
     c0 = time.process_time()
@@ -277,7 +453,33 @@ def timed_run(source, **kw):
 
 
 def per_step(source, settings, n0, k, reps):
-    """Steady cost of one step: best-of-reps runs with NMX = n0 and n0 + k, differenced."""
+    """The steady cost of one continuation step: best-of-reps runs with NMX = n0 and n0 + k, differenced.
+
+    Parameters
+    ----------
+    source : str or CompiledProblem
+        The problem.
+    settings : dict
+        The runs' constants.
+    n0 : int
+        The first run's NMX.
+    k : int
+        The extra steps of the second.
+    reps : int
+        The runs of each (the fastest is kept).
+
+    Returns
+    -------
+    dict
+        'step_s', 'step_cpu_s', 'factorisations_per_step', 'newton_per_step',
+        'run_engine_s', 'run_wall_s', 'python_overhead_s', 'steps',
+        'factorisations', 'time_per_factorisation_s', 'status'.
+
+    Raises
+    ------
+    RuntimeError
+        If the second run made no extra steps.
+    """
     runs1 = [timed_run(source, NMX=n0, **settings) for _ in range(reps)]
     runs2 = [timed_run(source, NMX=n0 + k, **settings) for _ in range(reps)]
     e1, w1, s1, _, _ = min(runs1, key=lambda r: r[0])
@@ -300,6 +502,21 @@ def per_step(source, settings, n0, k, reps):
 # ----------------------------------------------------------------- part a
 
 def part_a(ntsts, n0, k, reps):
+    """Part a: the time per step of the rod against NTST.
+
+    Parameters
+    ----------
+    ntsts : list of int
+        The meshes.
+    n0, k, reps : int
+        As for :func:`per_step`.
+
+    Returns
+    -------
+    list of dict
+        :func:`per_step`'s rows with 'ntst', 'step_per_ntst_us',
+        'factor_mflop' and 'gflops_incl_assembly'.
+    """
     import coathanger as ch
     ch.run("rod", NMX=3, NTST=10, **ROD_SETTINGS)   # load / warm up
     rows = []
@@ -320,6 +537,21 @@ def part_a(ntsts, n0, k, reps):
 # ----------------------------------------------------------------- part b
 
 def part_b(ndims, n0, k, reps):
+    """Part b: the time per step of the coupled chain against NDIM (NTST = 20, NCOL = 4).
+
+    Parameters
+    ----------
+    ndims : list of int
+        The sizes (even).
+    n0, k, reps : int
+        As for :func:`per_step`.
+
+    Returns
+    -------
+    list of dict
+        :func:`per_step`'s rows with 'ndim', 'compile_s', 'factor_mflop',
+        'factor_s_est', 'gflops_incl_assembly', 'step_per_ndim3_ns'.
+    """
     from coathanger.compile import compile_problem
     rows = []
     for nd in ndims:
@@ -354,6 +586,27 @@ def _blas_dgemm(lib):
 
 
 def dgemm_rate_ctypes(path, n, min_time=0.3):
+    """The dgemm rate of a BLAS library called through ctypes, checked against numpy's product.
+
+    Parameters
+    ----------
+    path : str
+        The library.
+    n : int
+        The matrices' size.
+    min_time : float, optional
+        The least total time of the timed calls.
+
+    Returns
+    -------
+    float
+        GFlop/s of the fastest call.
+
+    Raises
+    ------
+    RuntimeError
+        If the product is wrong.
+    """
     lib = ctypes.CDLL(path)
     f = _blas_dgemm(lib)
     rng = np.random.default_rng(1)
@@ -378,6 +631,20 @@ def dgemm_rate_ctypes(path, n, min_time=0.3):
 
 
 def dgemm_rate_numpy(n, min_time=0.3):
+    """numpy's matrix product rate.
+
+    Parameters
+    ----------
+    n : int
+        The matrices' size.
+    min_time : float, optional
+        The least total time of the timed calls.
+
+    Returns
+    -------
+    float
+        GFlop/s of the fastest call.
+    """
     rng = np.random.default_rng(1)
     a, b = rng.standard_normal((n, n)), rng.standard_normal((n, n))
     np.dot(a, b)
@@ -391,6 +658,18 @@ def dgemm_rate_numpy(n, min_time=0.3):
 
 
 def system_blas_path(info):
+    """The system BLAS the extension loaded.
+
+    Parameters
+    ----------
+    info : dict
+        What :func:`blas_info` returns.
+
+    Returns
+    -------
+    str
+        Its path, or 'libblas.so.3' when none is mapped.
+    """
     for p in info["loaded"]:
         if os.path.basename(p).startswith("libblas.so"):
             return p
@@ -398,6 +677,22 @@ def system_blas_path(info):
 
 
 def part_c(info, sizes=(200, 1000), numpy_too=True):
+    """Part c: dgemm rates of numpy and of the system BLAS.
+
+    Parameters
+    ----------
+    info : dict
+        What :func:`blas_info` returns.
+    sizes : tuple of int, optional
+        The matrices' sizes.
+    numpy_too : bool, optional
+        Whether to time numpy's as well.
+
+    Returns
+    -------
+    dict
+        'numpy' and 'system' ({size: GFlop/s}), 'system_path'.
+    """
     out = {"numpy": {}, "system": {}}
     if numpy_too:
         for n in sizes:
@@ -542,12 +837,36 @@ end program phase_timing
 
 
 def driver_cache_dir():
+    """Where the phase-timing drivers are kept: $XDG_CACHE_HOME/coathanger/bench-driver.
+
+    Returns
+    -------
+    pathlib.Path
+        The directory (not made here).
+    """
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return Path(base) / "coathanger" / "bench-driver"
 
 
 def build_driver(model):
-    """Compile (cached) the phase-timing driver for a model against the engine sources."""
+    """Compile (cached) the phase-timing driver for a model against the engine's sources.
+
+    Parameters
+    ----------
+    model : Model
+        The problem.
+
+    Returns
+    -------
+    pathlib.Path
+        The executable.
+
+    Raises
+    ------
+    RuntimeError
+        If the compiler is missing or the build fails (the engine's interfaces
+        may have changed).
+    """
     from coathanger.symbolic import generate_fortran
     fc = os.environ.get("FC") or "gfortran"
     if shutil.which(fc) is None:
@@ -582,6 +901,33 @@ def build_driver(model):
 
 
 def run_driver(model, ntst, ncol, icp, par_over=None, nrep=50):
+    """Time the engine's phases on a model's starting solution with the compiled driver.
+
+    Parameters
+    ----------
+    model : Model
+        The problem.
+    ntst, ncol : int
+        The mesh.
+    icp : list of int
+        The free parameters (slots).
+    par_over : dict, optional
+        {name: value} overriding the starting parameters.
+    nrep : int, optional
+        The repetitions of each phase.
+
+    Returns
+    -------
+    dict
+        Per phase {'min', 'mean', 'cpu_min'} seconds; '_kernels' (the LAPACK and
+        BLAS calls of one condensation panel) and '_warnings' when the driver
+        printed any.
+
+    Raises
+    ------
+    RuntimeError
+        If the driver fails.
+    """
     from coathanger import engine
     exe = build_driver(model)
     t = np.linspace(0.0, 1.0, ntst + 1)
@@ -610,6 +956,24 @@ def run_driver(model, ntst, ncol, icp, par_over=None, nrep=50):
 
 
 def part_d(cases, step_times, nrep):
+    """Part d: the phases of one step (assembly, factorisation, solves, ...) and their shares.
+
+    Parameters
+    ----------
+    cases : list of tuple
+        (kind 'rod' or 'chain', size: NTST of the rod or NDIM of the chain).
+    step_times : dict
+        {(kind, size): :func:`per_step`'s row} from parts a and b, for the
+        shares of a step.
+    nrep : int
+        The repetitions of each phase.
+
+    Returns
+    -------
+    list of dict
+        One row per case: the phases' milliseconds and GFlop/s, the panel's
+        kernels and, when the step's time is known, the shares.
+    """
     from coathanger.problems import get_model
     rows = []
     for kind, size in cases:
@@ -669,6 +1033,19 @@ def part_d(cases, step_times, nrep):
 # ----------------------------------------------------------------- part e
 
 def part_e(args):
+    """Part e: parts a, c and d again under each BLAS variant, in a subprocess each.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (e_ntst, reps, k, clock).
+
+    Returns
+    -------
+    list of dict
+        One row per variant: the BLAS, dgemm rates, the rod's step times and
+        factorisation; 'error' when the subprocess failed.
+    """
     rows = []
     for variant, env_extra in BLAS_VARIANTS.items():
         if variant == "reference" and not Path("/usr/lib/x86_64-linux-gnu/blas/libblas.so.3").exists():
@@ -701,10 +1078,31 @@ def part_e(args):
 # ------------------------------------------------------------------ main
 
 def parse_list(s, typ=int):
+    """A comma-separated list.
+
+    Parameters
+    ----------
+    s : str
+        The text.
+    typ : callable, optional
+        The items' conversion.
+
+    Returns
+    -------
+    list
+        The items.
+    """
     return [typ(x) for x in str(s).split(",") if x.strip()]
 
 
 def main(argv=None):
+    """Run the parts asked for and print their tables (the machine's load is recorded).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``); see ``--help``.
+    """
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true", help="fewer sizes, repetitions and steps")
