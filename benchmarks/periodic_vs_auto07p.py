@@ -122,14 +122,44 @@ CHAIN_CONSTANTS = {"IPS": 2, "IRS": 0, "ICP": [1, 11], "NCOL": 4, "IAD": 3, "ISP
 
 
 def log(*a):
+    """Print to stderr, flushed.
+
+    Parameters
+    ----------
+    *a
+        What to print.
+    """
     print(*a, file=sys.stderr, flush=True)
 
 
 def fmt(v, spec="{:.3g}"):
+    """A number for the tables: '-' for None or a non-finite float.
+
+    Parameters
+    ----------
+    v : float or None
+        The number.
+    spec : str, optional
+        Its format.
+
+    Returns
+    -------
+    str
+        The text.
+    """
     return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else spec.format(v)
 
 
 def print_table(head, rows):
+    """Print a table, columns left-aligned to their widest entry.
+
+    Parameters
+    ----------
+    head : list of str
+        The headers.
+    rows : list of list of str
+        The rows.
+    """
     w = [max(len(x) for x in col) for col in zip(head, *rows)]
     print("  ".join(h.rjust(n) for h, n in zip(head, w)))
     print("  ".join("-" * n for n in w))
@@ -140,7 +170,23 @@ def print_table(head, rows):
 # ---------------------------------------------------------------- the chain
 
 def chain_model(ndim):
-    """The chain of ndim / 2 coupled Hopf oscillators (module docstring) as a coathanger Model."""
+    """The chain of ndim / 2 coupled Hopf oscillators with shear (the module's docstring) as a Model.
+
+    Parameters
+    ----------
+    ndim : int
+        NDIM, even and at least 2.
+
+    Returns
+    -------
+    Model
+        ``cyc_chainNDIM`` with CHAIN_PAR's parameters.
+
+    Raises
+    ------
+    ValueError
+        If NDIM is odd or below 2.
+    """
     from coathanger.symbolic import Model
     if ndim < 2 or ndim % 2:
         raise ValueError(f"chain: NDIM = {ndim}, must be even and at least 2")
@@ -164,12 +210,33 @@ def chain_model(ndim):
 
 
 def chain_period(mu):
-    """The exact period of the chain's in-phase orbit."""
+    """The exact period of the chain's in-phase orbit, 2 pi / (omega + b mu).
+
+    Parameters
+    ----------
+    mu : float
+        The parameter mu.
+
+    Returns
+    -------
+    float
+        The period.
+    """
     return 2 * math.pi / (CHAIN_PAR["omega"] + CHAIN_PAR["b"] * mu)
 
 
 def write_chain_orbit(path, ndim, npoints=101):
-    """The exact in-phase orbit at CHAIN_PAR's mu as a data file (t, u1 .. u_ndim), atomically."""
+    """The exact in-phase orbit at CHAIN_PAR's mu as a data file (t, u1 .. u_ndim), written atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    ndim : int
+        NDIM.
+    npoints : int, optional
+        The rows, over one period.
+    """
     mu = CHAIN_PAR["mu"]
     period = chain_period(mu)
     t = np.linspace(0.0, period, npoints)
@@ -181,7 +248,20 @@ def write_chain_orbit(path, ndim, npoints=101):
 
 
 def chain_multipliers(ndim, mu):
-    """The exact Floquet multipliers of the in-phase orbit at mu, by decreasing modulus."""
+    """The exact Floquet multipliers of the in-phase orbit at mu, by decreasing modulus.
+
+    Parameters
+    ----------
+    ndim : int
+        NDIM.
+    mu : float
+        The parameter mu.
+
+    Returns
+    -------
+    ndarray, shape (ndim,)
+        exp(-l_j T) and exp(-(l_j + 2 mu) T), l_j = 4 k sin^2(pi j / 2n).
+    """
     n = ndim // 2
     period = chain_period(mu)
     lam = 4 * CHAIN_PAR["k"] * np.sin(np.pi * np.arange(n) / (2 * n)) ** 2
@@ -189,7 +269,22 @@ def chain_multipliers(ndim, mu):
 
 
 def chain_multiplier_error(ndim, mu, got):
-    """Largest difference of the moduli (sorted) from the exact multipliers (all |mu| <= 1)."""
+    """The largest difference of the moduli (sorted) from the exact multipliers.
+
+    Parameters
+    ----------
+    ndim : int
+        NDIM.
+    mu : float
+        The parameter mu.
+    got : array_like, shape (ndim,), complex
+        The computed multipliers.
+
+    Returns
+    -------
+    float or None
+        The difference; None when the counts differ.
+    """
     got = np.sort(np.abs(np.asarray(got)))[::-1]
     want = chain_multipliers(ndim, mu)
     if len(got) != len(want):
@@ -198,7 +293,18 @@ def chain_multiplier_error(ndim, mu, got):
 
 
 def chain_error(par):
-    """Largest relative period error over a branch's rows, par (rows, npar)."""
+    """The largest relative period error over a branch's rows.
+
+    Parameters
+    ----------
+    par : array_like, shape (rows, npar)
+        The branch's parameters (mu is PAR(1), the period PAR(11)).
+
+    Returns
+    -------
+    float
+        max |T - T_exact(mu)| / T_exact(mu).
+    """
     par = np.asarray(par, float)
     exact = np.array([chain_period(m) for m in par[:, 0]])
     return float(np.max(np.abs(par[:, 10] - exact) / exact))
@@ -221,9 +327,24 @@ def _largest_nontrivial(mu):
 
 
 def demo_reference(name, sol):
-    """The reference at the demo's target and at target (1 + REF_DELTA), seeded by a
-    coathanger solution ``sol`` near the target: {'x': [...], 'y': [...], 'mu': [...]}
-    (the fixed coordinate, the measured one, |largest nontrivial multiplier|)."""
+    """The shooting reference at the demo's target and at target (1 + REF_DELTA).
+
+    Seeded by a coathanger solution near the target; when the period is the
+    fixed coordinate, PAR(1) is found by the secant method.
+
+    Parameters
+    ----------
+    name : {'ab', 'lor', 'tor'}
+        The demo.
+    sol : Solution
+        coathanger's UZ solution near the target.
+
+    Returns
+    -------
+    dict
+        'x' (the fixed coordinate), 'y' (the measured one), 'mu' (|largest
+        nontrivial multiplier|), two values each; 'segments', 'tol', 'par'.
+    """
     from scipy.optimize import root_scalar
     from reference import periodic_models as pm
     from reference import periodic_shooting as ps
@@ -262,15 +383,45 @@ def demo_reference(name, sol):
 
 
 def reference_at(ref, x):
-    """The reference's measured coordinate and |mu| at x (linear through its two points)."""
+    """The reference's measured coordinate and |mu| at x, linear through its two points.
+
+    Parameters
+    ----------
+    ref : dict
+        What :func:`demo_reference` returns.
+    x : float
+        The fixed coordinate.
+
+    Returns
+    -------
+    y : float
+        The measured coordinate.
+    mu : float
+        |largest nontrivial multiplier|.
+    """
     (xa, xb), (ya, yb), (ma, mb) = ref["x"], ref["y"], ref["mu"]
     s = (x - xa) / (xb - xa)
     return ya + s * (yb - ya), ma + s * (mb - ma)
 
 
 def other_parameters_differ(ref, par):
-    """A message if a tool's parameters other than PAR(1) are not the reference's (to 1e-10
-    relative: AUTO's s-file prints 11 significant digits)."""
+    """A message if a tool's parameters other than PAR(1) are not the reference's.
+
+    The tolerance is 1e-10 relative: AUTO's s-file prints 11 significant
+    digits.
+
+    Parameters
+    ----------
+    ref : dict
+        What :func:`demo_reference` returns.
+    par : array_like, shape (npar,)
+        The tool's parameters.
+
+    Returns
+    -------
+    str or None
+        The message, None when they agree.
+    """
     want = np.asarray(ref["par"][1:])
     got = np.asarray(par[1:len(ref["par"])], float)
     bad = np.abs(got - want) > 1e-10 * np.maximum(1.0, np.abs(want))
@@ -280,8 +431,24 @@ def other_parameters_differ(ref, par):
 
 
 def fill_errors(row, name, ref, sol, mu_abs):
-    """Put into ``row`` the UZ solution's fixed and measured coordinates and |mu|, and their
-    errors: the measured one relative, |mu|'s relative to max(1, |mu|)."""
+    """Put into a row the UZ solution's coordinates and |mu|, and their errors.
+
+    The measured coordinate's error is relative, |mu|'s relative to
+    max(1, |mu|).
+
+    Parameters
+    ----------
+    row : dict
+        The row (updated).
+    name : {'ab', 'lor', 'tor'}
+        The demo.
+    ref : dict
+        What :func:`demo_reference` returns.
+    sol : Solution
+        The UZ solution.
+    mu_abs : float or None
+        Its |largest nontrivial multiplier|.
+    """
     case = DEMO_CASES[name]
     x, y = float(sol.par[case["fixed"]]), float(sol.par[case["measured"]])
     yr, mr = reference_at(ref, x)
@@ -293,8 +460,24 @@ def fill_errors(row, name, ref, sol, mu_abs):
 
 
 def demo_uz(name, diagram, row):
-    """The run's UZ at the demo's target and its row in the branch, or (None, None) with a
-    message in ``row``."""
+    """The run's UZ at the demo's target and its row in the branch.
+
+    Parameters
+    ----------
+    name : {'ab', 'lor', 'tor'}
+        The demo.
+    diagram : BifurcationDiagram
+        The run.
+    row : dict
+        The row; a message is put in it when there is no such UZ.
+
+    Returns
+    -------
+    sol : Solution or None
+        The UZ solution.
+    index : int or None
+        Its row.
+    """
     case = DEMO_CASES[name]
     uz = [s for s in diagram.solutions if s.ty_name == "UZ"
           and abs(s.par[case["fixed"]] - case["target"]) <= 1e-3 * abs(case["target"])]
@@ -307,8 +490,25 @@ def demo_uz(name, diagram, row):
 # ---------------------------------------------------------------- coathanger
 
 def demo_overrides(name, ntst, eps):
-    """What both tools change in the demo's constants: NTST, the UZ at the target, the
-    demo's own overrides, and EPSL = EPSU = eps unless eps is None (the file's)."""
+    """What both tools change in the demo's constants.
+
+    NTST, the UZ at the target, the demo's own overrides, and EPSL = EPSU = eps
+    unless eps is None (the file's).
+
+    Parameters
+    ----------
+    name : {'ab', 'lor', 'tor'}
+        The demo.
+    ntst : int
+        NTST.
+    eps : float or None
+        EPSL = EPSU.
+
+    Returns
+    -------
+    dict
+        The overrides.
+    """
     case = DEMO_CASES[name]
     over = {"NTST": ntst, "UZR": {case["fixed"] + 1: [case["target"]]}, **case["over"]}
     if eps is not None:
@@ -317,7 +517,13 @@ def demo_overrides(name, ntst, eps):
 
 
 class CoathangerDemos:
-    """The demos' starts (the HBs of ab and tor; lor's data file), made once."""
+    """The demos' starts (the HBs of ab and tor; lor's data file), made once.
+
+    Parameters
+    ----------
+    workdir : str or os.PathLike
+        Where lor's data file and constants are written.
+    """
 
     def __init__(self, workdir):
         import coathanger as ch
@@ -332,6 +538,26 @@ class CoathangerDemos:
         self.tor_hb = ch.run("tor", c=str(DEMOS / "c.tor.1"))("HB")[0]
 
     def run(self, name, ntst, eps):
+        """One run of a demo.
+
+        Parameters
+        ----------
+        name : {'ab', 'lor', 'tor'}
+            The demo.
+        ntst : int
+            NTST.
+        eps : float or None
+            EPSL = EPSU (None: the file's).
+
+        Returns
+        -------
+        diagram : BifurcationDiagram
+            The run.
+        wall : float
+            Its wall time.
+        warnings : list of str
+            The warnings it gave.
+        """
         ch = self.ch
         over = demo_overrides(name, ntst, eps)
         c = str(DEMOS / DEMO_CASES[name]["constants"])
@@ -346,7 +572,26 @@ class CoathangerDemos:
         return d, wall, [f"{w.category.__name__}: {w.message}"[:300] for w in caught]
 
     def row(self, name, ntst, eps, ref_holder):
-        """One timed run: a row (engine, wall, points, the UZ's values and errors)."""
+        """One timed run of a demo as a row; the reference is computed on the first.
+
+        Parameters
+        ----------
+        name : {'ab', 'lor', 'tor'}
+            The demo.
+        ntst : int
+            NTST.
+        eps : float or None
+            EPSL = EPSU.
+        ref_holder : dict
+            {demo: reference}, filled on first use.
+
+        Returns
+        -------
+        dict
+            'tool', 'demo', 'NTST', 'eps', 'engine', 'wall', 'points', 'end', and at
+            the UZ (:func:`fill_errors`) 'x', 'y', 'mu_abs', 'err', 'mu_err'; a
+            'message' when something is missing.
+        """
         case = DEMO_CASES[name]
         d, wall, caught = self.run(name, ntst, eps)
         b = d.branches[0]
@@ -366,6 +611,24 @@ class CoathangerDemos:
 
 
 def coathanger_chain(ndim, ntst, workdir):
+    """coathanger on the chain from its exact orbit: one run of 20 steps in mu.
+
+    Parameters
+    ----------
+    ndim : int
+        NDIM.
+    ntst : int
+        NTST.
+    workdir : str or os.PathLike
+        Where the data file is written (once).
+
+    Returns
+    -------
+    dict
+        'tool', 'NDIM', 'NTST', 'engine', 'wall', 'points', 'err' (the largest
+        relative period error), 'mu_err' (the multipliers' at the last point),
+        'end'.
+    """
     import coathanger as ch
     model = chain_model(ndim)
     dat = Path(workdir) / f"chain{ndim}.dat"
@@ -387,7 +650,33 @@ def coathanger_chain(ndim, ntst, workdir):
 # ------------------------------------------------------------------- AUTO
 
 class AutoDir:
-    """A directory with one problem's AUTO-07p executable built (by an untimed first script)."""
+    """A directory with one problem's AUTO-07p executable built (by an untimed first script).
+
+    Parameters
+    ----------
+    name : str
+        The problem's name (its equations are NAME.f90).
+    equations : str
+        The Fortran of the equations.
+    files : dict of str to str
+        Further files (constants, data) by name.
+    prep : str
+        The first script's body.
+    root : str or os.PathLike
+        Where the directory is made.
+
+    Attributes
+    ----------
+    name : str
+        The problem's name.
+    dir : pathlib.Path
+        The directory.
+
+    Raises
+    ------
+    AutoUnavailable
+        If AUTO-07p is not available.
+    """
 
     def __init__(self, name, equations, files, prep, root):
         ok, why = _auto07p.available()
@@ -401,7 +690,25 @@ class AutoDir:
         _auto07p.run_script(self.dir, prep + "\n_emit()\n")
 
     def timed(self, start, constants, over):
-        """One run() with AUTO's constants file c.`constants` and keyword overrides ``over``."""
+        """One run() with AUTO's constants file and keyword overrides, timed.
+
+        Parameters
+        ----------
+        start : str
+            The start's arguments in AUTO's script, with a trailing comma
+            ("e='lor', " or "loadbd('hb')('HB1'), ").
+        constants : str
+            The constants file's suffix (c.NAME).
+        over : dict
+            The overrides.
+
+        Returns
+        -------
+        diagram : BifurcationDiagram
+            AUTO's b- and s-file, read.
+        times : dict
+            'engine' (AUTO's Total Time) and 'wall'.
+        """
         from coathanger.autofiles import read_diagram
         for f in self.dir.glob("[bsd].out"):
             f.unlink()
@@ -414,7 +721,18 @@ class AutoDir:
 
 
 def auto_demo_dirs(root):
-    """AUTO-07p directories for ab, lor, tor (coathanger's emitted equations, the demos' files)."""
+    """AUTO-07p directories for ab, lor and tor (coathanger's emitted equations, the demos' files).
+
+    Parameters
+    ----------
+    root : str or os.PathLike
+        Where they are made.
+
+    Returns
+    -------
+    dict of str to AutoDir
+        By demo.
+    """
     from coathanger.problems import get_model
     from coathanger.problems.lor import write_starting_orbit
     from coathanger.symbolic import generate_auto07p
@@ -436,6 +754,28 @@ def auto_demo_dirs(root):
 
 
 def auto_demo_row(adir, name, ntst, eps, ref_holder):
+    """One timed AUTO-07p run of a demo as a row.
+
+    Parameters
+    ----------
+    adir : AutoDir
+        The demo's directory.
+    name : {'ab', 'lor', 'tor'}
+        The demo.
+    ntst : int
+        NTST.
+    eps : float or None
+        EPSL = EPSU.
+    ref_holder : dict
+        {demo: reference} (coathanger's runs compute it).
+
+    Returns
+    -------
+    dict
+        'tool', 'demo', 'NTST', 'eps', 'engine', 'wall', 'points', 'end', and at
+        the UZ (:func:`fill_errors`) 'x', 'y', 'mu_abs', 'err', 'mu_err'; a
+        'message' when something is missing.
+    """
     case = DEMO_CASES[name]
     over = {**demo_overrides(name, ntst, eps), "JAC": 1}
     start = {"ab": "loadbd('hb')('HB1'), ", "tor": "loadbd('hb')('HB1'), ", "lor": "e='lor', "}[name]
@@ -457,6 +797,20 @@ def auto_demo_row(adir, name, ntst, eps, ref_holder):
 
 
 def auto_chain_dir(ndim, root):
+    """An AUTO-07p directory for the chain of one size, with its data file.
+
+    Parameters
+    ----------
+    ndim : int
+        NDIM.
+    root : str or os.PathLike
+        Where it is made.
+
+    Returns
+    -------
+    AutoDir
+        The directory.
+    """
     from coathanger.symbolic import auto07p_constants, generate_auto07p
     model = chain_model(ndim)
     c = dict(CHAIN_CONSTANTS, NTST=CHAIN_NTST_AT, dat=model.name)
@@ -468,6 +822,24 @@ def auto_chain_dir(ndim, root):
 
 
 def auto_chain(adir, ndim, ntst):
+    """AUTO-07p on the chain: one timed run.
+
+    Parameters
+    ----------
+    adir : AutoDir
+        The chain's directory.
+    ndim : int
+        NDIM.
+    ntst : int
+        NTST.
+
+    Returns
+    -------
+    dict
+        'tool', 'NDIM', 'NTST', 'engine', 'wall', 'points', 'err' (the largest
+        relative period error), 'mu_err' (the multipliers' at the last point),
+        'end'.
+    """
     d, t = adir.timed(f"e='{adir.name}', ", adir.name, {"NTST": ntst})
     b = d.branches[0]
     mult = d_file_multipliers(adir.dir / "d.out", b.number, abs(int(b.pt[-1])))
@@ -480,14 +852,45 @@ def auto_chain(adir, ndim, ntst):
 # ------------------------------------------------------------ taking turns
 
 def failed_row(tool, exc, **key):
+    """The row of a run that raised.
+
+    Parameters
+    ----------
+    tool : str
+        The tool.
+    exc : Exception
+        What it raised.
+    **key
+        The setting's keys.
+
+    Returns
+    -------
+    dict
+        NaN times, no points, and the failure as 'message'.
+    """
     return {"tool": tool, **key, "engine": float("nan"), "wall": float("nan"), "points": 0,
             "message": f"failed: {type(exc).__name__}: {exc}"[:400]}
 
 
 def interleaved(runs, repeat):
-    """runs: [(tool, fn)]; each fn() ``repeat`` times, taking turns (A B A B ...: both tools see
-    the same load). The row of each tool's fastest run (engine), with every timing listed, and
-    the load average before and after."""
+    """Several tools' runs taking turns, the fastest row of each kept.
+
+    A B A B ...: both tools see the same load. A run that raises gives a
+    :func:`failed_row`.
+
+    Parameters
+    ----------
+    runs : list of tuple
+        (tool, fn): ``fn()`` returns a row.
+    repeat : int
+        The rounds.
+
+    Returns
+    -------
+    list of dict
+        Per tool the row of its fastest run (engine time), with 'engine_all',
+        'wall_all', 'per_point' and 'load' (the load average before and after).
+    """
     load0 = os.getloadavg()[0]
     rows = {tool: [] for tool, _ in runs}
     for _ in range(repeat):
@@ -513,8 +916,24 @@ def interleaved(runs, repeat):
 
 
 def run_setting(runs, repeat, label, **key):
-    """:func:`interleaved`, each row given the setting's ``key`` (where a failed run left it
-    out), and one line of progress with the load."""
+    """:func:`interleaved`, each row given the setting's keys, and one line of progress with the load.
+
+    Parameters
+    ----------
+    runs : list of tuple
+        (tool, fn) pairs.
+    repeat : int
+        The rounds.
+    label : str
+        The setting, for the progress line.
+    **key
+        The setting's keys (kept where a failed run left them out).
+
+    Returns
+    -------
+    list of dict
+        The rows.
+    """
     got = interleaved(runs, repeat)
     for r in got:
         for k, v in key.items():
@@ -526,7 +945,20 @@ def run_setting(runs, repeat, label, **key):
 
 
 def slopes(rows, key):
-    """d log(time per point) / d log(key) between successive rows."""
+    """d log(time per point) / d log(key) between successive rows.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The rows, in increasing ``key``.
+    key : str
+        'NDIM' or 'NTST'.
+
+    Returns
+    -------
+    list of float or None
+        None first and where a time is not positive and finite.
+    """
     out = [None]
     for a, b in zip(rows, rows[1:]):
         ok = all(math.isfinite(r["per_point"]) and r["per_point"] > 0 for r in (a, b))
@@ -535,7 +967,20 @@ def slopes(rows, key):
 
 
 def equal_accuracy(rows, levels=LEVELS):
-    """Per error level: the least time per point over the rows with err <= level (or None)."""
+    """Per error level: the least time per point over the rows that reach it.
+
+    Parameters
+    ----------
+    rows : list of dict
+        One tool's rows of one demo.
+    levels : sequence of float, optional
+        The error levels.
+
+    Returns
+    -------
+    dict of str to dict or None
+        {level: {'NTST', 'eps', 'per_point'}}, None where no row reaches it.
+    """
     out = {}
     for lev in levels:
         ok = [r for r in rows if r.get("err") is not None and r["err"] <= lev and math.isfinite(r["per_point"])]
@@ -546,6 +991,18 @@ def equal_accuracy(rows, levels=LEVELS):
 
 
 def load_span(rows):
+    """The least and largest load average recorded in some rows.
+
+    Parameters
+    ----------
+    rows : list of dict
+        Rows with 'load'.
+
+    Returns
+    -------
+    tuple of float
+        (min, max); NaNs when none is recorded.
+    """
     flat = [x for r in rows for x in r.get("load", [])]
     return (min(flat), max(flat)) if flat else (float("nan"), float("nan"))
 
@@ -553,6 +1010,19 @@ def load_span(rows):
 # ------------------------------------------------------------------- main
 
 def main(argv=None):
+    """Run parts 1 and 2 with both tools and print the tables (the load is printed throughout).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default ``sys.argv[1:]``): --quick, --repeat, --demos,
+        --eps, --no-chain, --no-auto, --json.
+
+    Returns
+    -------
+    dict
+        Every number (also written with --json).
+    """
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="short ladders (a correctness check, not timings)")
     p.add_argument("--repeat", type=int, default=None, help="repeats per setting, at least 3 (default 5, quick 3)")
