@@ -1,4 +1,4 @@
-"""Chart throughput (issue 9 item 6): cells per second of the stability charts with 1 and
+"""Chart throughput: cells per second of the stability charts with 1 and
 2 workers, on a process pool, a thread pool, in-process, and on a local Dask cluster when
 Dask is installed; and how much of a cell's time is spent in the compiled calls (which
 release the GIL: the bound on what threads can gain).
