@@ -12,13 +12,18 @@ value; for a class, has a ``Parameters`` or ``Attributes`` section if its
 ``__init__`` takes arguments or it declares annotated fields (a dataclass or
 NamedTuple). Properties need a docstring only.
 
-Usage: ``python tools/docstring_census.py [-v] [-m] [paths...]`` (default: the
-package); ``-v`` lists the names that do not count and why (no docstring, no
-Parameters, no Returns, no Attributes); ``-m`` prints one line per module
-(counts and its names that do not count), ``-i`` only the modules with names
-that do not count; ``-p`` lists the functions whose Parameters section
-leaves out an argument or names one they do not take. Paths outside the package (tools/, benchmarks/) are named
-relative to the repository.
+Usage: ``python tools/docstring_census.py [-v] [-m] [-i] [-p] [paths...]``
+(default: the package):
+
+- ``-v`` lists the names that do not count and why (no docstring, no
+  Parameters, no Returns, no Attributes);
+- ``-m`` prints one line per module: its counts and the names that do not
+  count; ``-i`` only the modules with such names;
+- ``-p`` lists the functions whose Parameters section leaves out an argument
+  or names one they do not take (tests/test_docstrings.py requires none).
+
+Paths outside the package (tools/, benchmarks/) are named relative to the
+repository.
 """
 
 import ast
@@ -266,9 +271,19 @@ def census(path):
                            bool(ast.get_docstring(m)))
 
 
-def _functions(path):
-    """(qualified name, node, is a method taking self or cls) of the public functions
-    and methods of one file."""
+def public_functions(path):
+    """The public functions and methods of one file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The source file (read with ``ast``).
+
+    Yields
+    ------
+    tuple
+        (qualified name, node, whether it is a method taking self or cls).
+    """
     module = module_name(path)
     tree = ast.parse(path.read_text(encoding="utf-8"))
     for node in tree.body:
@@ -313,7 +328,8 @@ def files(paths):
 
 
 def main(argv):
-    """Print the counts (and with -v, -m or -i the names that do not count).
+    """Print the counts (with -v, -m or -i the names that do not count; with -p the
+    Parameters sections that do not match their signatures, instead).
 
     Parameters
     ----------
@@ -327,7 +343,7 @@ def main(argv):
     paths = [a for a in argv if a not in ("-v", "-m", "-i", "-p")] or [ROOT]
     if check_parameters:
         for f in files(paths):
-            for name, node, method in _functions(f):
+            for name, node, method in public_functions(f):
                 bad = parameter_mismatch(node, method)
                 if bad:
                     print(f"  {name}: {bad}")
