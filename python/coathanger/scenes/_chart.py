@@ -14,6 +14,23 @@ from coathanger.rod import charts
 
 
 def number(text):
+    """A --set value as a finite number.
+
+    Parameters
+    ----------
+    text : str
+        The value as typed.
+
+    Returns
+    -------
+    float
+        The number.
+
+    Raises
+    ------
+    ValueError
+        If it is not a finite number.
+    """
     try:
         v = ast.literal_eval(text)
     except (ValueError, SyntaxError):
@@ -24,6 +41,23 @@ def number(text):
 
 
 def count(text):
+    """A --set value as a positive integer.
+
+    Parameters
+    ----------
+    text : str
+        The value as typed.
+
+    Returns
+    -------
+    int
+        The count.
+
+    Raises
+    ------
+    ValueError
+        If it is not a positive integer.
+    """
     v = number(text)
     if v != int(v) or v < 1:
         raise ValueError("not a positive integer")
@@ -31,12 +65,46 @@ def count(text):
 
 
 def executor_name(text):
+    """A --set executor's name.
+
+    Parameters
+    ----------
+    text : str
+        The value as typed.
+
+    Returns
+    -------
+    str
+        'process', 'thread' or 'serial'.
+
+    Raises
+    ------
+    ValueError
+        For anything else.
+    """
     if text not in ("process", "thread", "serial"):
         raise ValueError("give process, thread or serial")
     return text
 
 
 def path(text):
+    """A --set path (not empty).
+
+    Parameters
+    ----------
+    text : str
+        The value as typed.
+
+    Returns
+    -------
+    str
+        The path.
+
+    Raises
+    ------
+    ValueError
+        If it is empty.
+    """
     if not text:
         raise ValueError("empty path")
     return text
@@ -52,12 +120,50 @@ COMMON_SETTINGS = {
 
 
 def pop_own(settings, own):
-    """(the scene's own settings, the rest: rod parameters and constants)."""
+    """The scene's own settings apart from the rest.
+
+    Parameters
+    ----------
+    settings : mapping
+        The --set values.
+    own : iterable of str
+        The scene's own keys.
+
+    Returns
+    -------
+    own : dict
+        The scene's settings.
+    rest : dict
+        The rest: rod parameters and constants.
+    """
     mine = {k: settings[k] for k in own if k in settings}
     return mine, {k: v for k, v in settings.items() if k not in own}
 
 
 def grid(lo, hi, n, name, geometric=False):
+    """One axis of a chart's grid.
+
+    Parameters
+    ----------
+    lo, hi : float
+        Its ends.
+    n : int
+        Its points.
+    name : str
+        The axis, for the message.
+    geometric : bool, optional
+        Geometric spacing (then lo > 0).
+
+    Returns
+    -------
+    list of float
+        The n values (lo alone when n = 1).
+
+    Raises
+    ------
+    ValueError
+        If n < 1, lo >= hi with n > 1, or lo <= 0 for a geometric grid.
+    """
     if n < 1 or (n > 1 and not hi > lo) or (geometric and lo <= 0):
         raise ValueError(f"{name} grid: need {name}_min < {name}_max{' and min > 0' if geometric else ''}"
                          f" and n >= 1 (got {lo:g}, {hi:g}, {n})")
@@ -68,8 +174,24 @@ def grid(lo, hi, n, name, geometric=False):
 
 @contextlib.contextmanager
 def executor_for(own):
-    """(executor, workers, a description) from the scene's settings; a Dask client made here
-    is closed at the end."""
+    """The executor of a chart from the scene's settings; a Dask client made here is closed at the end.
+
+    Parameters
+    ----------
+    own : mapping
+        The scene's own settings (workers, executor, dask).
+
+    Yields
+    ------
+    tuple
+        (executor: a name or a concurrent.futures executor, workers or None, a
+        description).
+
+    Raises
+    ------
+    ValueError
+        If dask and executor are both set, or Dask is not installed.
+    """
     workers = own.get("workers")
     if "dask" not in own:
         yield own.get("executor", "process"), workers, own.get("executor", "process")
@@ -96,8 +218,21 @@ def executor_for(own):
 
 
 def known_checks(chart, points):
-    """Each known point (name, (x, y), axis) with whether the chart's neighbouring cells
-    bracket it along that axis (None when it lies outside the grid)."""
+    """Each known point with whether the chart's neighbouring cells bracket it along an axis.
+
+    Parameters
+    ----------
+    chart : dict
+        The chart (its 'X' and 'Y' grids).
+    points : list of tuple
+        (name, (x, y), axis 'x' or 'y').
+
+    Returns
+    -------
+    list of dict
+        'name', 'x', 'y', 'axis', 'bracketed' (None when the point lies outside
+        the grid).
+    """
     X, Y = np.asarray(chart["X"], float), np.asarray(chart["Y"], float)
     out = []
     for name, (x, y), axis in points:
@@ -136,11 +271,26 @@ def _cell_edges(chart, ykind):
 
 
 def draw(result, path, title, *, boundary="max_re", xlabel, panels=(("B", "linear"),)):
-    """The chart coloured by max Re lambda (diverging about 0), its stability boundary,
-    the buckling curve, the loci or known points.  ``boundary``: 'max_re' (the 0 contour
-    of max Re, for damped charts) or 'indicator' (the 1/2 contour of unstable = 1: the
-    undamped spectra are on the axis to rounding when stable).  ``panels``: (y, scale)
-    with y 'B' or 'dB' (B minus the buckling load)."""
+    """Draw the chart coloured by max Re lambda, its stability boundary, the buckling curve, the loci or known points.
+
+    Parameters
+    ----------
+    result : dict
+        The scene's result ('chart', and optionally 'loci' and
+        'known_points').
+    path : str or os.PathLike
+        The image file.
+    title : str
+        The figure's title.
+    boundary : {'max_re', 'indicator'}, optional
+        The 0 contour of max Re (damped charts), or the 1/2 contour of the
+        unstable indicator (undamped spectra are on the axis to rounding when
+        stable).
+    xlabel : str
+        The x axis' label.
+    panels : tuple of tuple, optional
+        (y, scale) per panel, y 'B' or 'dB' (B minus the buckling load).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.colors as mcolors

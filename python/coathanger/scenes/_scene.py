@@ -22,9 +22,27 @@ CONSTANT_KEYS = ("NTST", "NCOL", "IAD", "EPSL", "EPSU", "EPSS", "ITNW", "NWTN", 
 
 
 def parse_settings(items, own=None) -> dict:
-    """KEY=VALUE strings: rod parameters (B, omega, T, chi, P, R, Gamma) or constants;
-    ``own``: a scene's own keys, {key: converter(text) -> value} (its ``SETTINGS``),
-    a converter raising ValueError with what it expected."""
+    """The values of --set KEY=VALUE items.
+
+    Parameters
+    ----------
+    items : list of str
+        The items.
+    own : mapping, optional
+        A scene's own keys, {key: converter(text) -> value} (its SETTINGS); a
+        converter raises ValueError with what it expected.
+
+    Returns
+    -------
+    dict
+        The values by key (rod parameters and constants as Python literals).
+
+    Raises
+    ------
+    ValueError
+        If an item is not KEY=VALUE, the key is unknown, or the value is
+        invalid (the message names the item).
+    """
     own = own or {}
     out = {}
     for item in items:
@@ -49,7 +67,24 @@ def parse_settings(items, own=None) -> dict:
 
 
 def split(settings, scene_params=None, scene_constants=None):
-    """(rod parameters, constants) for a scene: defaults, the scene's own, --set."""
+    """The rod parameters and constants of a scene: the defaults, the scene's own, then --set.
+
+    Parameters
+    ----------
+    settings : mapping
+        The --set values.
+    scene_params : mapping, optional
+        The scene's own parameter defaults.
+    scene_constants : mapping, optional
+        The scene's own constants.
+
+    Returns
+    -------
+    params : dict
+        The rod parameters.
+    consts : dict
+        The engine constants.
+    """
     params = {**DEFAULT_PARAMS, **(scene_params or {})}
     consts = {**DEFAULT_CONSTANTS, **(scene_constants or {})}
     for k, v in settings.items():
@@ -58,6 +93,30 @@ def split(settings, scene_params=None, scene_constants=None):
 
 
 def run_scene(module, out, settings) -> dict:
+    """Compute a scene, time it, and write NAME.json and NAME.png into a directory.
+
+    The output directory is checked before the computation. Both files are made
+    in full under temporary names, then renamed into place.
+
+    Parameters
+    ----------
+    module : module
+        The scene (NAME, compute, draw).
+    out : str or os.PathLike
+        The output directory (made if needed).
+    settings : dict
+        The --set values, for ``compute``.
+
+    Returns
+    -------
+    dict
+        'figure' and 'json' (the paths) and 'seconds' (of ``compute``).
+
+    Raises
+    ------
+    OSError
+        If the directory cannot be written.
+    """
     # An unwritable --out is refused before the computation, not after it.
     check_output_directory(out)
     t0 = time.perf_counter()

@@ -17,15 +17,53 @@ PAIRS = 5          #: the paper's "first five pairs"
 
 
 def spectra(solutions, k=PAIRS, symmetric=True):
-    """The k lowest pairs at each solution: list of (k,) complex arrays, and the largest
-    estimate-free backward error seen (the spectra are computed without the NTST/2 check)."""
+    """The k lowest representatives at each solution, and the largest backward error.
+
+    The spectra are computed without refinement and without the
+    NTST/2 estimate.
+
+    Parameters
+    ----------
+    solutions : sequence of Solution
+        Rod solutions.
+    k : int, optional
+        The representatives per point.
+    symmetric : bool, optional
+        As for :func:`coathanger.rod.stability.representatives`.
+
+    Returns
+    -------
+    rows : list of ndarray, each shape (k,), complex
+        The representatives at each solution.
+    backward : float
+        The largest backward error seen.
+    """
     rows, backward, _ = spectra_and_verdicts(solutions, k, symmetric)
     return rows, backward
 
 
 def spectra_and_verdicts(solutions, k=PAIRS, symmetric=True):
-    """As :func:`spectra`, and each point's stability verdict (Spectrum.verdict: 'stable',
-    'unstable', 'undecided', from the rightmost search beyond the k pairs)."""
+    """As :func:`spectra`, and each point's stability verdict.
+
+    Parameters
+    ----------
+    solutions : sequence of Solution
+        Rod solutions.
+    k : int, optional
+        The representatives per point.
+    symmetric : bool, optional
+        As for :func:`coathanger.rod.stability.representatives`.
+
+    Returns
+    -------
+    rows : list of ndarray, each shape (k,), complex
+        The representatives at each solution.
+    backward : float
+        The largest backward error seen.
+    verdicts : list of str
+        Spectrum.verdict at each point ('stable', 'unstable', 'undecided',
+        from the rightmost search beyond the k pairs).
+    """
     rows, backward, verdicts = [], 0.0, []
     for sol in solutions:
         reps, sp = stability.lowest_pairs(sol, k, symmetric=symmetric, refine=False)
@@ -36,7 +74,23 @@ def spectra_and_verdicts(solutions, k=PAIRS, symmetric=True):
 
 
 def nearest_solution_continuer(values, solutions, name):
-    """solution_at(p): the computed solution nearest p continued in ``name`` to exactly p."""
+    """A function giving the solution at any parameter value, from the nearest computed one.
+
+    Parameters
+    ----------
+    values : array_like, shape (npts,)
+        The parameter at the computed solutions.
+    solutions : sequence of Solution
+        The computed solutions.
+    name : str
+        The parameter.
+
+    Returns
+    -------
+    callable
+        ``solution_at(p)``: the computed solution nearest p continued in
+        ``name`` to exactly p (:func:`coathanger.rod.stability.continue_to`).
+    """
     values = np.asarray(values, float)
 
     def solution_at(p):
@@ -46,7 +100,23 @@ def nearest_solution_continuer(values, solutions, name):
 
 
 def paths_json(values, rows, name):
-    """The plotted numbers: the parameter and, per path, Re and Im of its eigenvalue."""
+    """The plotted numbers: the parameter and, per path, Re and Im of its eigenvalue.
+
+    Parameters
+    ----------
+    values : array_like, shape (npts,)
+        The parameter at the points.
+    rows : sequence of ndarray, each shape (k,), complex
+        The representatives at each point, connected into paths here.
+    name : str
+        The parameter's key in the result.
+
+    Returns
+    -------
+    dict
+        ``name`` (the values), 'paths' (per path: 'name', 're', 'im', npts
+        each), 'max_re', 'paths_note'.
+    """
     paths = stability.connect_paths(rows)
     return {name: [float(v) for v in values],
             "paths": [{"name": f"pair {j + 1}", "re": paths[:, j].real.tolist(),
@@ -64,11 +134,29 @@ def _right_of_axis(path, i):
 
 
 def name_special_paths(special, values, paths, name):
-    """Give each special point ``"paths"``: the names of the paths (paths_json's) it
-    belongs to, those that are right of the imaginary axis on one side of it only
-    (the grid points around its ``name`` value): an HH's two colliding pairs, a
-    Hopf's or a BP's crossing eigenvalue (of several, those nearest its lambda).  At
-    a grid point where no path changes side, the path nearest its lambda there."""
+    """Give each special point the names of the paths it belongs to.
+
+    Those are the paths right of the imaginary axis on one side of it only (at
+    the grid points around its value): an HH's two colliding pairs, a Hopf's or
+    a BP's crossing eigenvalue (of several, those nearest its lambda, within a
+    factor 2). Where no path changes side, the path nearest its lambda there.
+
+    Parameters
+    ----------
+    special : list of dict
+        The special points (each gets 'paths').
+    values : array_like, shape (npts,)
+        The parameter at the grid points, increasing.
+    paths : list of dict
+        :func:`paths_json`'s paths.
+    name : str
+        The parameter's key in each special point.
+
+    Returns
+    -------
+    list of dict
+        ``special``, updated in place.
+    """
     values = np.asarray(values, float)
     for sp in special:
         at = float(sp[name])
@@ -90,14 +178,46 @@ def name_special_paths(special, values, paths, name):
 
 
 def fixed_params(params):
+    """The parameters reported with each special point.
+
+    Parameters
+    ----------
+    params : mapping
+        The rod's parameters.
+
+    Returns
+    -------
+    dict
+        'B', 'omega', 'damping' (0 when absent) and 'R'.
+    """
     return {"B": params["B"], "omega": params["omega"], "damping": params.get("damping", 0.0),
             "R": params["R"]}
 
 
 def draw_paths(result, path, name, label, *, panels=("im", "re"), title="", segments=None,
                positive_re=False):
-    """Im (and Re) of every path against the parameter, special points marked.
-    ``segments``: [(start, stop, label)] index ranges drawn in different styles (fig08)."""
+    """Draw Im (and Re) of every path against the parameter, special points marked.
+
+    Parameters
+    ----------
+    result : dict
+        A scene's result: the parameter's values, 'paths', and optionally
+        'special_points' and 'branch_points_exact'.
+    path : str or os.PathLike
+        The image file.
+    name : str
+        The parameter's key ('B' or 'omega').
+    label : str
+        Its axis label.
+    panels : tuple of str, optional
+        'im' and/or 're', one panel each.
+    title : str, optional
+        The figure's title.
+    segments : list of tuple, optional
+        [(start, stop, label)] index ranges drawn in different styles.
+    positive_re : bool, optional
+        Draw only the real parts right of the axis.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -35,8 +35,26 @@ CROSSING_COUNT = 12
 
 
 def omega_solutions(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX):
-    """(omegas, solutions): b1 at B = B_fix (omega = 0) continued in omega both ways,
-    every continuation point kept (NPR = 1), sorted by omega."""
+    """b1 at B = B_fix (omega = 0) continued in omega both ways, every continuation point kept (NPR = 1).
+
+    Parameters
+    ----------
+    params : mapping
+        The rod's parameters.
+    consts : mapping
+        Engine constants.
+    B_fix : float, optional
+        The load.
+    omega_max : float, optional
+        omega runs over [-omega_max, omega_max].
+
+    Returns
+    -------
+    omegas : ndarray, shape (npts,)
+        omega at the solutions, increasing.
+    solutions : list of Solution
+        The solutions, in that order.
+    """
     start = stability.solution_on_branch("b1", {**params, "B": B_fix, "omega": 0.0}, consts)
     sols = {0.0: start}
     for sign in (-1, +1):
@@ -48,8 +66,22 @@ def omega_solutions(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX):
 
 
 def sample(omegas, step=OMEGA_STEP):
-    """Indices of the continuation points nearest a uniform grid of spacing ``step``
-    (with omega = 0 and both ends): the spectra are drawn there only."""
+    """The continuation points nearest a uniform omega grid, where the spectra are drawn.
+
+    omega = 0 and both ends are always kept.
+
+    Parameters
+    ----------
+    omegas : array_like, shape (npts,)
+        omega at the points, increasing.
+    step : float, optional
+        The grid's spacing.
+
+    Returns
+    -------
+    list of int
+        The indices, increasing.
+    """
     omegas = np.asarray(omegas, float)
     grid = np.arange(np.ceil(omegas[0] / step), np.floor(omegas[-1] / step) + 1) * step
     idx = {int(np.argmin(np.abs(omegas - g))) for g in grid}
@@ -58,16 +90,36 @@ def sample(omegas, step=OMEGA_STEP):
 
 
 def damped_rows(solutions, k=_stability.PAIRS, count=DAMPED_COUNT):
-    """With damping: per point, the underdamped pairs (Im > 0, by |lambda|, at most k - 1)
-    and then the real eigenvalues with the largest real parts, k in all (list of (k,)
-    complex arrays), and the largest backward error.
+    """With damping: per point the underdamped pairs, then the rightmost real eigenvalues, k in all.
 
-    Kelvin-Voigt damping leaves b1 at B = 35, gamma = 0.05 four underdamped pairs; the
-    fifth of the undamped pairs is overdamped (two real eigenvalues, the slower the
-    rightmost real one); the rest of the spectrum is real, accumulating at -1/gamma
-    and going to -infinity.  Ordering all of them by |lambda| would put the
-    accumulation point's real eigenvalues (|lambda| ~ 20) before the third and fourth
-    pairs (docs/stability-scenes.md)."""
+    The underdamped pairs (Im > 0, by |lambda|, at most k - 1) come first:
+    Kelvin-Voigt damping leaves b1 at B = 35, gamma = 0.05 four of them; the
+    fifth undamped pair is overdamped (two real eigenvalues); the rest of the
+    spectrum is real, accumulating at -1/gamma. Ordering all by |lambda|
+    would put the accumulation point's eigenvalues (|lambda| ~ 20) before the
+    third and fourth pairs.
+
+    Parameters
+    ----------
+    solutions : sequence of Solution
+        Rod solutions with damping.
+    k : int, optional
+        The eigenvalues per point.
+    count : int, optional
+        The eigenvalues computed per point.
+
+    Returns
+    -------
+    rows : list of ndarray, each shape (k,), complex
+        The eigenvalues at each point.
+    backward : float
+        The largest backward error.
+
+    Raises
+    ------
+    RuntimeError
+        If fewer than k are found at a point.
+    """
     rows, backward = [], 0.0
     for sol in solutions:
         sp = stability.point_spectrum(sol, count, refine=False)
@@ -92,10 +144,25 @@ def damped_rows(solutions, k=_stability.PAIRS, count=DAMPED_COUNT):
 
 
 def underdamped(lam, n):
-    """(pairs, doubtful): the eigenvalues with Im > 0 whose conjugate is among ``lam``,
-    by |lambda|, at most ``n``; ``doubtful``: one without its conjugate came before
-    the n-th.  The problem is real: a complex eigenvalue without its conjugate
-    (within 1e-6 relative) is a spurious Ritz value or one computed inaccurately."""
+    """The eigenvalues with Im > 0 whose conjugate is among ``lam``, by |lambda|.
+
+    The problem is real: a complex eigenvalue without its conjugate (within
+    1e-6 relative) is a spurious Ritz value or one computed inaccurately.
+
+    Parameters
+    ----------
+    lam : array_like, shape (m,), complex
+        The eigenvalues.
+    n : int
+        At most this many.
+
+    Returns
+    -------
+    pairs : ndarray, shape (<= n,), complex
+        The upper members of the pairs.
+    doubtful : bool
+        Whether one without its conjugate came before the n-th.
+    """
     lam = np.asarray(lam, complex)
     tol = 1e-6 * (1.0 + np.abs(lam))
     upper = np.flatnonzero(lam.imag > tol)
@@ -115,15 +182,36 @@ def _crossing_re(sol, near):
 
 
 def locate_crossings(omegas, rows, solution_at, fixed, *, rtol=1e-11, max_steps=30):
-    """With damping: where an eigenvalue crosses Re = 0 between consecutive points
-    (the number right of the axis changes), located by Illinois false position on
-    Re lambda of the crossing eigenvalue (smooth in omega), not on the count, whose
-    on-axis tolerance would bias the point by AXIS_TOL / (dRe/domega).
+    """With damping: where an eigenvalue crosses Re = 0 between consecutive points.
 
-    HB if the crossing eigenvalue is complex, BP if real.  A change next to omega = 0
-    where lambda = 0 is an eigenvalue (the sliding end's rigid translation, which
-    becomes the slot drift lambda ~ omega for omega != 0) is that point: omega = 0,
-    not bisected."""
+    Located by Illinois false position on Re lambda of the crossing eigenvalue
+    (smooth in omega), not on the count, whose on-axis tolerance would bias the
+    point by AXIS_TOL / (dRe/domega). HB if the crossing eigenvalue is complex,
+    BP if real. A change next to omega = 0 where lambda = 0 is an eigenvalue
+    (the sliding end's rigid translation) is that point: omega = 0, not
+    bisected.
+
+    Parameters
+    ----------
+    omegas : array_like, shape (npts,)
+        omega at the points.
+    rows : sequence of ndarray, each shape (k,), complex
+        :func:`damped_rows`'s eigenvalues at each point.
+    solution_at : callable
+        ``solution_at(omega)`` -> a Solution there.
+    fixed : mapping
+        B, damping and R, reported with each point.
+    rtol : float, optional
+        The bracket's final width relative to max(1, |omega|).
+    max_steps : int, optional
+        The largest number of steps.
+
+    Returns
+    -------
+    list of dict
+        Per crossing: 'type', 'B', 'omega', 'gamma', 'R', 'lambda' ([Re, |Im|]),
+        'direction', 'located', 'tolerance', 'steps'.
+    """
     found = []
     omegas = np.asarray(omegas, float)
     at_zero = [i for i, (w, r) in enumerate(zip(omegas, rows)) if w == 0.0 and np.min(np.abs(r)) < 1e-6]
@@ -175,7 +263,18 @@ def locate_crossings(omegas, rows, solution_at, fixed, *, rtol=1e-11, max_steps=
 
 
 def conditions_for(params):
-    """The LINBC values to compute: the one asked for (default: the paper's), then the sliding end."""
+    """The last conditions to compute: the one asked for (default the paper's), then the sliding end.
+
+    Parameters
+    ----------
+    params : mapping
+        The rod's parameters (LINBC).
+
+    Returns
+    -------
+    list of tuple
+        (LINBC, its name), one or two.
+    """
     first = float(params["LINBC"])
     out = [(first, dict(CONDITIONS).get(first, f"LINBC = {first:g}"))]
     if first != lin.LINBC_SLIDE:
@@ -184,8 +283,31 @@ def conditions_for(params):
 
 
 def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, paths=True):
-    """The spectrum along omega for each end condition: {'omega', 'conditions': [...],
-    'special_points': [...]} (special points of every condition, each tagged with its LINBC)."""
+    """The spectrum along omega for each last condition, and the special points.
+
+    Parameters
+    ----------
+    params : mapping
+        The rod's parameters (damping, LINBC).
+    consts : mapping
+        Engine constants.
+    B_fix : float, optional
+        The load.
+    omega_max : float, optional
+        omega runs over [-omega_max, omega_max].
+    k : int, optional
+        The eigenvalues per point.
+    paths : bool, optional
+        Whether to include the paths of the eigenvalues.
+
+    Returns
+    -------
+    dict
+        'omega' (the sampled points), 'conditions' (per LINBC: 'name',
+        'special_points', 'stable_at_omega0', 'unstable_omega' and, with paths,
+        the paths), 'special_points' (all, each tagged with its LINBC),
+        'max_backward_error'.
+    """
     gamma = float(params["damping"])
     all_omegas, all_sols = omega_solutions(params, consts, B_fix, omega_max)
     keep = sample(all_omegas)
@@ -235,14 +357,36 @@ def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, 
 
 
 def hopf_points(result):
-    """The HB points of each condition, by LINBC."""
+    """The HB points of each last condition.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`sweep` returns.
+
+    Returns
+    -------
+    dict of float to list of dict
+        {LINBC: its HB points}.
+    """
     return {c["LINBC"]: [sp for sp in c["special_points"] if sp["type"] == "HB"]
             for c in result["conditions"]}
 
 
 def draw_conditions(result, path, part, title):
-    """One panel per end condition: Im (part='im') or Re (part='re') of every path
-    against omega, special points marked."""
+    """Draw one panel per last condition: Im or Re of every path against omega, special points marked.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`sweep` returns, with paths.
+    path : str or os.PathLike
+        The image file.
+    part : {'im', 're'}
+        What is drawn.
+    title : str
+        The figure's title.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
