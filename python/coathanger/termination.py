@@ -44,11 +44,20 @@ class _Termination:
 
 @contextlib.contextmanager
 def terminate_as_interrupt():
-    """SIGTERM (sent by ``timeout``, batch schedulers, ``kill``) taken as Ctrl-C in
-    the ``with`` block: a run stops and the points computed so far are written, a
-    write under way removes its temporary files.  For command lines only (the
-    library leaves SIGTERM alone); nothing is installed off the main thread, nor
-    where SIGTERM is ignored."""
+    """SIGTERM taken as Ctrl-C in the ``with`` block.
+
+    SIGTERM is sent by ``timeout``, batch schedulers, ``kill``: a run stops and
+    the points computed so far are written, a write under way removes its
+    temporary files. For command lines only (the library leaves SIGTERM alone);
+    nothing is installed off the main thread, nor where SIGTERM is ignored.
+
+    Yields
+    ------
+    termination
+        Its ``signal`` is the SIGTERM that stopped the command (None if none
+        did); ``deferred()`` is a context in which a TERM waits for the block's
+        end, so that files being written are completed.
+    """
     termination = _Termination()
     if (threading.current_thread() is not threading.main_thread()
             or signal.getsignal(signal.SIGTERM) is signal.SIG_IGN):   # ignored by who started us
