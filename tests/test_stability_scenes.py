@@ -159,3 +159,9 @@ def test_scene_shapes(tmp_path, scene, name):
         assert res["stable_b1"]
     if scene == "fig09":
         assert res["unstable_b2"]
+
+
+def test_point_spectrum_refuses_an_empty_list_of_shifts():
+    # no shift to try is the caller's slip: said as such, not a bare TypeError
+    with pytest.raises(ValueError, match="shifts is empty"):
+        stability.point_spectrum(None, 4, shifts=[])

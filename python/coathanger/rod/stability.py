@@ -259,6 +259,8 @@ def point_spectrum(sol, count, *, estimate=False, refine=True, shifts=None, eige
 
     Raises
     ------
+    ValueError
+        If ``shifts`` is empty.
     SingularShiftError
         If every shift is an eigenvalue.
     SpectrumError
@@ -266,8 +268,11 @@ def point_spectrum(sol, count, *, estimate=False, refine=True, shifts=None, eige
     """
     import coathanger
     from ..spectral import SingularShiftError
+    shifts = _SHIFTS if shifts is None else list(shifts)
+    if not shifts:
+        raise ValueError("point_spectrum: shifts is empty (give at least one shift, or None for the defaults)")
     last = None
-    for shift in _SHIFTS if shifts is None else shifts:
+    for shift in shifts:
         try:
             return coathanger.spectrum(sol, count=count, shift=shift, estimate=estimate, refine=refine,
                                        eigenfunctions=eigenfunctions)
