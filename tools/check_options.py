@@ -30,7 +30,19 @@ CONSTANTS_MD = ROOT / "docs" / "constants.md"
 
 
 def load_options(path: Path = OPTIONS_PY, name: str = "coathanger_options_table"):
-    """The options module (or another module of the package that imports none of it), from its file."""
+    """Import a module of the package that imports none of it, from its file.
+
+    Parameters
+    ----------
+    path : Path
+        The module's file (python/coathanger/options.py or status.py).
+    name : str
+        The name it is registered under in ``sys.modules``.
+
+    Returns
+    -------
+    module
+    """
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module       # dataclasses look their module up
@@ -79,7 +91,18 @@ def _block(lines: list[str], start: re.Pattern, end: re.Pattern, what: str) -> l
 
 
 def settings_fields(text: str) -> dict[str, str]:
-    """The scalar fields of settings_t: {name: 'int' or 'real'} (allocatable ones left out)."""
+    """The scalar fields of ``settings_t`` (allocatable ones left out).
+
+    Parameters
+    ----------
+    text : str
+        The source of settings.f90.
+
+    Returns
+    -------
+    dict
+        {field name, lower case: 'int' or 'real'}.
+    """
     lines = _logical_lines(text)
     body = _block(lines, re.compile(r"type\s*,\s*public\s*::\s*settings_t\b", re.I),
                   re.compile(r"end\s+type\b", re.I), "type settings_t")
@@ -94,7 +117,7 @@ def settings_fields(text: str) -> dict[str, str]:
     return fields
 
 
-def settings_names(text: str) -> dict[str, tuple[str, str]]:
+def _settings_names(text: str) -> dict[str, tuple[str, str]]:
     """settings_from_names' reads: {NAME: ('int' or 'real', field)}."""
     out = {}
     for kind, name, field in re.findall(r"call\s+take_(int|real)\s*\(\s*'(\w+)'\s*,\s*st%(\w+)\s*\)",
@@ -151,11 +174,24 @@ def _requirement(left, op, right):
 
 
 def check_settings_requirements(text: str) -> dict[tuple, str]:
-    """What check_settings requires of the settings: {(left, op, right): the branch's text}.
+    """What ``check_settings`` requires of the scalar settings.
 
     A branch ``if (COND)`` refuses when COND holds: a comparison in it is
     the negation of a requirement, one under ``.not.`` the requirement itself.
-    Comparisons about the start (``ntst0``, ``t0``...) are not settings.
+    Comparisons about the start (``ntst0``, ``t0``...) and the arrays (ICP,
+    THL, UZR) are left out.
+
+    Parameters
+    ----------
+    text : str
+        The source of settings.f90.
+
+    Returns
+    -------
+    dict
+        {(left, operator, right): the condition it came from}, a setting's
+        name upper case (``abs(DS)`` for its absolute value), the right a
+        number or a setting; between two settings the smaller is on the left.
     """
     lines = _logical_lines(text)
     body = _block(lines, re.compile(r"subroutine\s+check_settings\b", re.I),
@@ -182,7 +218,7 @@ def check_settings_requirements(text: str) -> dict[tuple, str]:
     return found
 
 
-def finite_checks(text: str) -> set[str]:
+def _finite_checks(text: str) -> set[str]:
     """The settings check_settings requires to be finite (ieee_is_finite(st%x))."""
     lines = _logical_lines(text)
     body = " ".join(_block(lines, re.compile(r"subroutine\s+check_settings\b", re.I),
@@ -190,14 +226,14 @@ def finite_checks(text: str) -> set[str]:
     return {m.upper() for m in re.findall(r"ieee_is_finite\s*\(\s*st%(\w+)\s*\)", body, re.I)}
 
 
-def refusal_names(text: str) -> list[tuple[str, str]]:
+def _refusal_names(text: str) -> list[tuple[str, str]]:
     """(key named in the message, field in the call) of every refuse_int/refuse_real."""
     return [(name, field.upper()) for name, field in
             re.findall(r"call\s+refuse_(?:int|real)\s*\(\s*'(\w+)'\s*,\s*st%(\w+)", text, re.I)]
 
 
 # ------------------------------------------------------------------ the comparison
-def expected_requirements(opts) -> dict[tuple, str]:
+def _expected_requirements(opts) -> dict[tuple, str]:
     """What the table says check_settings must require: {(left, op, right): the option}."""
     want = {}
     implied_positive = {right for left, op, right, _, in_engine in opts.RELATIONS
@@ -229,7 +265,20 @@ def _says(req) -> str:
 
 
 def disagreements(opts, settings_text: str) -> list[str]:
-    """Every way settings.f90 and the options table differ, each naming the field."""
+    """Every way settings.f90 and the options table differ.
+
+    Parameters
+    ----------
+    opts : module
+        The options table, :mod:`coathanger.options`.
+    settings_text : str
+        The source of settings.f90.
+
+    Returns
+    -------
+    list of str
+        One sentence per disagreement, naming the field (empty: they agree).
+    """
     out = []
     fields = settings_fields(settings_text)
     for name, o in opts.ENGINE_OPTIONS.items():
@@ -244,7 +293,7 @@ def disagreements(opts, settings_text: str) -> list[str]:
         if field.upper() not in opts.ENGINE_OPTIONS:
             out.append(f"settings_t field {field} ({kind}) is not an engine setting of the options "
                        "table (add it to python/coathanger/options.py with engine=True)")
-    names = settings_names(settings_text)
+    names = _settings_names(settings_text)
     for name, o in opts.ENGINE_OPTIONS.items():
         if name not in names:
             out.append(f"settings_from_names does not read {name} (take_{o.kind}('{name}', "
@@ -258,7 +307,7 @@ def disagreements(opts, settings_text: str) -> list[str]:
             out.append(f"settings_from_names reads {name} into st%{field}, not an engine setting of the "
                        "options table")
     have = check_settings_requirements(settings_text)
-    want = expected_requirements(opts)
+    want = _expected_requirements(opts)
     for req, name in want.items():
         if req not in have:
             other = sorted(_says(r) for r in have if r[0] == req[0] and r[1][0] == req[1][0])
@@ -269,17 +318,17 @@ def disagreements(opts, settings_text: str) -> list[str]:
         if req not in want:
             out.append(f"check_settings checks {_says(req)} for field {_field(req[0])} "
                        f"({cond.strip()}), which the options table does not say")
-    finite = finite_checks(settings_text)
+    finite = _finite_checks(settings_text)
     for name in opts.ENGINE_REAL_KEYS:
         if name not in finite:
             out.append(f"check_settings does not check that field {name.lower()} is finite")
-    for key, field in refusal_names(settings_text):
+    for key, field in _refusal_names(settings_text):
         if key != field:
             out.append(f"check_settings refuses field {field.lower()} with a message naming {key}")
     return out
 
 
-def fortran_parameters(text: str, prefix: str) -> dict[str, int]:
+def _fortran_parameters(text: str, prefix: str) -> dict[str, int]:
     """The integer parameters named prefix* in a Fortran source: {name without prefix: value}."""
     out = {}
     for line in _logical_lines(text):
@@ -293,11 +342,24 @@ def fortran_parameters(text: str, prefix: str) -> dict[str, int]:
 
 
 def status_disagreements(status_module, root: Path = ROOT) -> list[str]:
-    """Where the status tables (coathanger/status.py) and the Fortran codes differ."""
+    """Where the status tables and the engine's status codes differ.
+
+    Parameters
+    ----------
+    status_module : module
+        :mod:`coathanger.status`.
+    root : Path
+        The source tree the tables' Fortran files are read from.
+
+    Returns
+    -------
+    list of str
+        One sentence per disagreement, naming the code (empty: they agree).
+    """
     out = []
     for table in status_module.TABLES:
         source = root / table.source
-        codes = fortran_parameters(source.read_text(encoding="utf-8"), table.prefix)
+        codes = _fortran_parameters(source.read_text(encoding="utf-8"), table.prefix)
         for s in table:
             name = table.prefix + s.name
             if s.name not in codes:
@@ -312,7 +374,8 @@ def status_disagreements(status_module, root: Path = ROOT) -> list[str]:
     return out
 
 
-def docs_disagreement(opts, path: Path = CONSTANTS_MD) -> list[str]:
+def _docs_disagreement(opts, path: Path = CONSTANTS_MD) -> list[str]:
+    """docs/constants.md against the page the table gives."""
     text = path.read_text(encoding="utf-8") if path.exists() else ""
     if text != opts.constants_markdown():
         return [f"{path.relative_to(ROOT)} is not the options table's page "
@@ -321,6 +384,18 @@ def docs_disagreement(opts, path: Path = CONSTANTS_MD) -> list[str]:
 
 
 def main(argv=None) -> int:
+    """The command line (see the module's docstring).
+
+    Parameters
+    ----------
+    argv : list of str or None
+        The arguments (None: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0 when everything agrees, else 1 (the disagreements on stderr).
+    """
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--write-docs", action="store_true", help="rewrite docs/constants.md")
     ap.add_argument("--stamp", help="write this file when everything agrees (the build's target)")
@@ -336,7 +411,7 @@ def main(argv=None) -> int:
     problems += status_disagreements(load_options(Path(args.status), "coathanger_status_table"),
                                      Path(args.root))
     if not args.stamp:
-        problems += docs_disagreement(opts)
+        problems += _docs_disagreement(opts)
     for p in problems:
         print(f"options table vs engine: {p}", file=sys.stderr)
     if problems:

@@ -265,7 +265,22 @@ assert all(o.kind in KIND_MEANINGS for o in OPTIONS)
 
 
 def option(name: str) -> Option:
-    """The :class:`Option` named ``name`` (KeyError if there is none)."""
+    """The :class:`Option` named ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A key of a constants file or an engine setting (STOP_BP).
+
+    Returns
+    -------
+    Option
+
+    Raises
+    ------
+    KeyError
+        If the table has no such option.
+    """
     for o in OPTIONS:
         if o.name == name:
             return o

@@ -75,17 +75,52 @@ class StatusTable:
         return iter(self.statuses)
 
     def code(self, name: str) -> int:
-        """The code of the status named ``name`` (KeyError if none)."""
+        """The code of a status.
+
+        Parameters
+        ----------
+        name : str
+            The status's name ('ok', 'input', ...).
+
+        Returns
+        -------
+        int
+            Its code (KeyError if the table has no such status).
+        """
         return self._by_name[name].code
 
     def message(self, code: int, text="") -> str:
-        """The engine's message ``text`` (bytes, a character array or str), or the status's meaning."""
+        """What to tell the user of a call that ended with ``code``.
+
+        Parameters
+        ----------
+        code : int
+            The status the engine returned.
+        text : bytes, array of bytes or str
+            The engine's message (a Fortran character value).
+
+        Returns
+        -------
+        str
+            The message, stripped, or the status's meaning if it is empty.
+        """
         text = fortran_text(text).strip()
         return text or self[code].meaning
 
 
 def fortran_text(value) -> str:
-    """A Fortran character value as f90wrap returns it (bytes, an array of bytes or str) as str."""
+    """A Fortran character value as a str.
+
+    Parameters
+    ----------
+    value : bytes, array of bytes or str
+        As f90wrap returns a character component.
+
+    Returns
+    -------
+    str
+        Decoded (undecodable bytes replaced), trailing blanks kept.
+    """
     if isinstance(value, bytes):
         return value.decode(errors="replace")
     if isinstance(value, np.ndarray):
