@@ -96,12 +96,12 @@ def settings_fields(text: str) -> dict[str, str]:
     Parameters
     ----------
     text : str
-        The source of settings.f90.
+        What settings.f90 holds.
 
     Returns
     -------
     dict
-        {field name, lower case: 'int' or 'real'}.
+        Each field's name, lower case, and its kind, 'int' or 'real'.
     """
     lines = _logical_lines(text)
     body = _block(lines, re.compile(r"type\s*,\s*public\s*::\s*settings_t\b", re.I),
