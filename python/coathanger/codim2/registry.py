@@ -8,7 +8,7 @@
 
 from __future__ import annotations
 
-from .. import branch_points, equilibria, folds, hopf_bvp
+from .. import branch_points, cycle_loci, equilibria, folds, hopf_bvp
 from ..errors import RunError
 
 __all__ = ["HANDLERS", "handler", "extended_run"]
@@ -20,6 +20,9 @@ HANDLERS = {
     (4, "LP"): folds.fold_locus,
     (4, "BP"): branch_points.bp_locus,
     (4, "HB"): hopf_bvp.hopf_locus,
+    (2, "LP"): cycle_loci.cycle_locus,
+    (2, "PD"): cycle_loci.cycle_locus,
+    (2, "TR"): cycle_loci.cycle_locus,
 }
 
 #: the problem types as the messages name them
@@ -52,7 +55,8 @@ def handler(ips: int, point):
         No handler for that problem and point type: the message lists the
         point types that have one.
     """
-    kind = None if point is None else point.ty_name
+    # a point of a locus (locus_of: the kind continued) goes on with that locus' handler
+    kind = None if point is None else getattr(point, "locus_of", None) or point.ty_name
     found = HANDLERS.get((ips, kind))
     if found is not None:
         return found
@@ -62,6 +66,8 @@ def handler(ips: int, point):
         raise RunError(f"ISW = 2 {what}: no special point of IPS = {ips} is continued in two parameters")
     listing = kinds[0] if len(kinds) == 1 else ", ".join(kinds[:-1]) + " or " + kinds[-1]
     given = "a fresh start" if point is None else _with_article(kind) if kind else "a regular point"
+    if getattr(point, "label", None) is not None:
+        given += f" (label {point.label})"
     raise RunError(f"ISW = 2 {what} continues a special point in two parameters: restart from "
                    f"{listing} (IRS = its label), not {given}")
 
