@@ -30,14 +30,35 @@ FRACTION = 0.99       # branches stop at r = FRACTION / |n pi + chi|
 # Steps on the helical branches (arclength in the driver's natural units, a
 # branch is about 8 long): every point is a converged collocation solution
 # checked against the exact helix, so the step only has to keep Newton
-# converging on the right branch; 0.3 growing to 0.8 takes about 20 steps
-# per branch instead of 38 at the driver's 0.02..0.2, errors unchanged
-# (docs/performance.md, section 7).
-STEPS = {"DS": 0.3, "DSMAX": 0.8}
+# converging on the right branch. The step grows while Newton needs at most
+# ITNW/2 iterations; the chord iterations to EPSU = 1e-10 take 5-6 at any
+# step (each about a tenth of a factorisation), so ITNW = 12 lets the step
+# reach 1.6: 12 steps per branch (17 at ITNW 9, DSMAX 0.8; 38 at the
+# driver's 0.02..0.2), errors unchanged (docs/performance.md, section 8).
+STEPS = {"DS": 0.3, "DSMAX": 1.6, "ITNW": 12}
+# The mesh of a helical branch: its error depends on NTST / Omega (Omega =
+# n pi + chi turns per length; b6's error at NTST 24 is b4's at 16), so each
+# branch gets NTST = HELIX_NTST_PER_PI |Omega| / pi intervals (at least
+# HELIX_NTST_MIN) of NCOL = HELIX_NCOL points: profile error ~1.2e-10 on
+# every branch (NCOL 6 needs ~7 per pi for the same, at more cost), r within
+# 1e-12. The straight branch keeps the driver's mesh (its BPs are within
+# 4e-12). An NTST or NCOL given with --set applies to every run instead.
+HELIX_NTST_PER_PI = 5.0
+HELIX_NTST_MIN = 4
+HELIX_NCOL = 7
+
+
+def helix_mesh(n, chi, settings):
+    """NTST, NCOL of helical branch n: --set's if given, else scaled with Omega."""
+    if "NTST" in settings or "NCOL" in settings:
+        return {}
+    ntst = max(HELIX_NTST_MIN, math.ceil(HELIX_NTST_PER_PI * abs(n * math.pi + chi) / math.pi - 1e-9))
+    return {"NTST": ntst, "NCOL": HELIX_NCOL}
 
 
 def compute(settings):
-    params, consts = _scene.split(settings, scene_constants=STEPS)
+    params, consts = _scene.split(settings)
+    helix_consts = {**consts, **{k: v for k, v in STEPS.items() if k not in settings}}
     checks.validate(params, NAME, isotropic=True)
     report = checks.Report(NAME)
     keep = checks.exact_params(params)
@@ -52,21 +73,22 @@ def compute(settings):
         # b = 0: B(theta) constant (n = 0, T = 0), the branch is stopped by its radius
         stop = ({"B_stop": driver.stop_for_radius(n, FRACTION, **keep)}
                 if abs(b) > 1e-9 * max(1.0, abs(a)) else {"r_stop": r_lim})
-        jobs.append((bp, n, r_lim, stop))
+        mesh = helix_mesh(n, params["chi"], settings)
+        jobs.append((bp, n, r_lim, stop, mesh))
     # The helical branches are independent: computed in threads (the engine
     # releases the GIL; its calls overlap only with a thread-safe BLAS, see
     # engine.engine_calls), reported in order as if sequential.
     pool = ThreadPoolExecutor(max_workers=max(1, min(len(jobs), os.cpu_count() or 1)))
     try:
-        futures = [pool.submit(driver.helical_branch, bp, n, constants=dict(consts), **stop)
-                   for bp, n, _, stop in jobs]
+        futures = [pool.submit(driver.helical_branch, bp, n, constants={**helix_consts, **mesh}, **stop)
+                   for bp, n, _, stop, mesh in jobs]
         for future in futures:
             future.exception()
     finally:
         # On Ctrl-C the branches not yet started are dropped (the running ones end first).
         pool.shutdown(wait=True, cancel_futures=True)
     branches = []
-    for (bp, n, r_lim, stop), future in zip(jobs, futures):
+    for (bp, n, r_lim, stop, mesh), future in zip(jobs, futures):
         name = f"b{n}"
         exc = future.exception()
         if exc is not None:   # reported, the other branches go on
@@ -76,6 +98,7 @@ def compute(settings):
         br = d[0]
         r = driver.radius(br)
         entry = {"n": n, "B": br.par[:, 0].tolist(), "r": np.abs(r).tolist(), "r_limit": r_lim,
+                 "NTST": mesh.get("NTST", consts["NTST"]), "NCOL": mesh.get("NCOL", consts["NCOL"]),
                  **stop}
         entry.update(checks.check_branch_end(br, name, report, radius=r, **stop))
         entry.update(checks.helix_errors(br, n, params, name, report))
