@@ -324,7 +324,7 @@ def helix_errors(branch, n, params, name, report, *, tol=HELIX_TOL):
     return out
 
 
-def checked_straight_branch(params, constants, nbp, report):
+def checked_straight_branch(params, constants, nbp, report, *, pieces=False):
     """The straight branch up to its nbp-th branch point, each BP matched to its n.
 
     Without a formula the BPs are numbered 1, 2, ... in order of B (reported
@@ -340,6 +340,9 @@ def checked_straight_branch(params, constants, nbp, report):
         Number of branch points.
     report : Report
         Where deviations are reported.
+    pieces : bool, optional
+        Steps growing with the expected BPs' gaps
+        (:func:`coathanger.rod.driver.step_pieces`) when their values are known.
 
     Returns
     -------
@@ -353,7 +356,13 @@ def checked_straight_branch(params, constants, nbp, report):
     if expected is not None and expected:
         top, B0 = expected[-1][1], params.get("B", 0.0)
         B_max = 1.08 * top + 0.05 * (top - B0) + 1.0
-    straight = driver.straight_branch(params, dict(constants), nbp=nbp, B_max=B_max)
+    if pieces and B_max is not None:
+        # (the gap after the last BP too: no step may cross it and the next)
+        ahead = expected_branch_points(params, params.get("B", 0.0), nbp + 1)
+        plan = driver.step_pieces(params.get("B", 0.0), [B for _, B in ahead], B_max)
+        straight = driver.straight_branch_pieces(params, dict(constants), pieces=plan, nbp=nbp)
+    else:
+        straight = driver.straight_branch(params, dict(constants), nbp=nbp, B_max=B_max)
     matched = match_branch_points([bp.par[0] for bp in straight.branch_points], expected, report)
     if expected is None:
         for k, m in enumerate(matched, start=1):

@@ -183,6 +183,106 @@ def straight_branch(params, constants=None, *, B_max=None, nbp=6, problem=None) 
     return StraightBranch(d, [s for s in d[0].solutions if s.ty_name == "BP"])
 
 
+def step_pieces(B0, expected, B_max, fraction=0.5, merge=2.0):
+    """Pieces of the straight branch with their own largest step, from the expected BPs.
+
+    Two branch points inside one step cancel in the determinant's sign, so a
+    step must stay below the gap to the next BP; the gaps grow (as n^2 for
+    B_n ~ (n pi)^3), so a single DSMAX below the first gap wastes steps
+    further on. A piece ends halfway between two expected BPs, and its
+    steps are at most ``fraction`` of the smallest gap next to a BP inside
+    it; neighbouring gaps within a factor ``merge`` share a piece.
+
+    Parameters
+    ----------
+    B0 : float
+        Start of the branch.
+    expected : list of float
+        The expected branch points above B0, increasing.
+    B_max : float
+        End of the last piece.
+    fraction, merge : float, optional
+
+    Returns
+    -------
+    list of (float, float)
+        (end B, DSMAX) per piece, in order.
+    """
+    bs = [b for b in expected if b > B0]
+    if len(bs) < 2:
+        return [(B_max, math.inf)]
+    gaps = [b - a for a, b in zip(bs, bs[1:])]
+    pieces, smallest = [], gaps[0]
+    for k, gap in enumerate(gaps):
+        end = 0.5 * (bs[k] + bs[k + 1])
+        if end >= B_max:
+            break
+        if gap > merge * smallest:
+            # BP k+1 starts a new piece: the old one ends halfway before it
+            pieces.append((end, fraction * smallest))
+            smallest = gap
+        else:
+            smallest = min(smallest, gap)
+    pieces.append((B_max, fraction * smallest))
+    return pieces
+
+
+def straight_branch_pieces(params, constants=None, *, pieces, nbp=6, problem=None) -> StraightBranch:
+    """:func:`straight_branch` as consecutive runs, each with its own largest step.
+
+    Each piece restarts at the end (EP at its bound) of the one before and
+    starts with its largest step (the straight rod is solved exactly by the
+    predictor); the pieces are joined into one branch.
+
+    Parameters
+    ----------
+    params, constants, nbp, problem
+        As :func:`straight_branch`.
+    pieces : list of (float, float)
+        (end B, largest step in B) per piece (:func:`step_pieces`); the last
+        end is B_max. The step in arclength is scaled by sqrt(THL of B); a
+        DS given in the constants caps each piece's first step.
+
+    Returns
+    -------
+    StraightBranch
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        A piece computed no point.
+    """
+    constants = {**DEFAULT_CONSTANTS, **(constants or {})}
+    constants.pop("DSMAX_STRAIGHT", None)
+    # Steps are arclength, at least sqrt(THL_B) |dB|: a bound on dB is one on
+    # the arclength scaled by that weight.
+    thl = constants.get("THL") or {}
+    scale = math.sqrt(float(thl.get("B", thl.get(1, 1.0)))) if isinstance(thl, dict) else 1.0
+    pieces = [(end, scale * dsmax) for end, dsmax in pieces]
+    given_ds = abs(constants["DS"]) if "DS" in constants else math.inf
+    end, dsmax = pieces[0]
+    first = straight_branch(params, {**constants, "DSMAX_STRAIGHT": dsmax, "DS": min(dsmax, given_ds)},
+                            B_max=end, nbp=nbp, problem=problem)
+    d, parts = first.diagram, [first.diagram[0]]
+    found = len(first.branch_points)
+    keep = {k: v for k, v in constants.items() if k not in ("DSMAX", "DS")}
+    for end, dsmax in pieces[1:]:
+        b = parts[-1]
+        if found >= nbp or d.status != 0 or not b.solutions or b.ty_names[-1] != "EP":
+            break
+        d = run(b.solutions[-1], **_merged(dict(DS=min(dsmax, given_ds), DSMAX=dsmax, RL1=end, NMX=2000,
+                                                 STOP=[f"BP{nbp - found}"]), keep))
+        if not len(d[0]):
+            raise RunError(f"the straight rod: no point computed after B = {b.par[-1, 0]:g}: "
+                           f"{d.message}", d)
+        parts.append(d[0])
+        found += sum(1 for s in d[0].solutions if s.ty_name == "BP")
+    joined = _join(parts)
+    d.branches[0] = joined
+    d.status, d.message = joined.status, joined.message
+    return StraightBranch(d, [s for s in joined.solutions if s.ty_name == "BP"])
+
+
 def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=None,
                    direction=1, nmx=400):
     """The helical branch b_n from its branch point ``bp`` up to B = B_stop.

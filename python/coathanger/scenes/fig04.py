@@ -63,7 +63,7 @@ def compute(settings):
     report = checks.Report(NAME)
     keep = checks.exact_params(params)
     nbp = NBP + (params["chi"] != 0.0)
-    straight, matched = checks.checked_straight_branch(params, consts, nbp, report)
+    straight, matched = checks.checked_straight_branch(params, consts, nbp, report, pieces=True)
     expected = checks.expected_branch_points(params, params["B"], nbp)
     jobs = []
     for bp, m in zip(straight.branch_points, matched):
