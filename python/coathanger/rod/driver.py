@@ -284,7 +284,7 @@ def straight_branch_pieces(params, constants=None, *, pieces, nbp=6, problem=Non
 
 
 def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=None,
-                   direction=1, nmx=400):
+                   direction=1, nmx=400, leave=(2, 0.05)):
     """The helical branch b_n from its branch point ``bp`` up to B = B_stop.
 
     n is the branch's number in Appendix B (Omega = n pi + chi), used for the
@@ -312,6 +312,9 @@ def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=N
         Side of the pitchfork taken when leaving a pinned straight rod.
     nmx : int, optional
         Largest number of points.
+    leave : (int, float), optional
+        Steps and their length (the driver's arclength) of the pinned run
+        leaving the straight rod (chi = omega = 0), before the centring.
 
     Returns
     -------
@@ -359,7 +362,8 @@ def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=N
     if pinned:
         # Far enough from the straight rod that the centring condition is
         # well conditioned (it degenerates as the amplitude goes to zero).
-        leave = run(bp, ISW=-1, DS=direction * 0.05, DSMAX=0.05, **(common | {"NMX": 3}))
+        steps, length = leave
+        leave = run(bp, ISW=-1, DS=direction * length, DSMAX=length, **(common | {"NMX": steps + 1}))
         # Centre it at the same B (one corrected point, kept as its EP), then
         # continue the centred branch from there along its own tangent.
         _check(leave, f"leaving BP{n} with y(1) = 0")

@@ -46,6 +46,9 @@ STEPS = {"DS": 0.3, "DSMAX": 1.6, "ITNW": 12}
 HELIX_NTST_PER_PI = 5.0
 HELIX_NTST_MIN = 4
 HELIX_NCOL = 7
+# Leaving a pinned BP (chi = omega = 0) before the centring: one step of 0.1
+# instead of the driver's two of 0.05 (the same distance, one factorisation less).
+LEAVE = (1, 0.1)
 
 
 def helix_mesh(n, chi, settings):
@@ -80,7 +83,8 @@ def compute(settings):
     # engine.engine_calls), reported in order as if sequential.
     pool = ThreadPoolExecutor(max_workers=max(1, min(len(jobs), os.cpu_count() or 1)))
     try:
-        futures = [pool.submit(driver.helical_branch, bp, n, constants={**helix_consts, **mesh}, **stop)
+        futures = [pool.submit(driver.helical_branch, bp, n, constants={**helix_consts, **mesh},
+                               leave=LEAVE, **stop)
                    for bp, n, _, stop, mesh in jobs]
         for future in futures:
             future.exception()
