@@ -284,7 +284,7 @@ def straight_branch_pieces(params, constants=None, *, pieces, nbp=6, problem=Non
 
 
 def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=None,
-                   direction=1, nmx=400, leave=(2, 0.05)):
+                   direction=1, nmx=400, leave=(2, 0.05), centre_in_branch=False):
     """The helical branch b_n from its branch point ``bp`` up to B = B_stop.
 
     n is the branch's number in Appendix B (Omega = n pi + chi), used for the
@@ -315,6 +315,10 @@ def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=N
     leave : (int, float), optional
         Steps and their length (the driver's arclength) of the pinned run
         leaving the straight rod (chi = omega = 0), before the centring.
+    centre_in_branch : bool, optional
+        Centre the helix by the branch run's own starting Newton (at fixed B,
+        ENDBC changed) instead of a separate one-point run: two
+        factorisations fewer; ``d.start_solution`` is then None.
 
     Returns
     -------
@@ -364,9 +368,15 @@ def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=N
         # well conditioned (it degenerates as the amplitude goes to zero).
         steps, length = leave
         leave = run(bp, ISW=-1, DS=direction * length, DSMAX=length, **(common | {"NMX": steps + 1}))
+        _check(leave, f"leaving BP{n} with y(1) = 0")
+    if pinned and centre_in_branch:
+        # A new ENDBC: the branch run starts with Newton at fixed B and is
+        # oriented to increasing B, as the separate centring run below.
+        start = leave[0].solutions[-1]
+        first = dict(PAR={"ENDBC": float(rod_model.ENDBC_CENTRE)}, ICP=["B"], DS=ds)
+    elif pinned:
         # Centre it at the same B (one corrected point, kept as its EP), then
         # continue the centred branch from there along its own tangent.
-        _check(leave, f"leaving BP{n} with y(1) = 0")
         centred = run(leave[0].solutions[-1], PAR={"ENDBC": float(rod_model.ENDBC_CENTRE)},
                       ICP=["B"], DS=0.02, DSMAX=dsmax, **(common | {"NMX": 1}))
         _check(centred, f"centring the helix next to BP{n}")
@@ -378,7 +388,7 @@ def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=N
         d = run(start, DS=first.pop("DS"), DSMAX=dsmax, **first, **common)
     else:
         d = _run_to_radius(start, r_stop, first, dsmax, common, nmx)
-    if pinned:
+    if pinned and not centre_in_branch:
         d.start_solution = start
     return d
 

@@ -47,7 +47,8 @@ HELIX_NTST_PER_PI = 5.0
 HELIX_NTST_MIN = 4
 HELIX_NCOL = 7
 # Leaving a pinned BP (chi = omega = 0) before the centring: one step of 0.1
-# instead of the driver's two of 0.05 (the same distance, one factorisation less).
+# instead of the driver's two of 0.05 (the same distance, one factorisation
+# less), and the centring done by the branch run's own start (two fewer).
 LEAVE = (1, 0.1)
 
 
@@ -84,7 +85,7 @@ def compute(settings):
     pool = ThreadPoolExecutor(max_workers=max(1, min(len(jobs), os.cpu_count() or 1)))
     try:
         futures = [pool.submit(driver.helical_branch, bp, n, constants={**helix_consts, **mesh},
-                               leave=LEAVE, **stop)
+                               leave=LEAVE, centre_in_branch=True, **stop)
                    for bp, n, _, stop, mesh in jobs]
         for future in futures:
             future.exception()
