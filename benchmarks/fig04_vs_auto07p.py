@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """fig04 as the scene computes it against AUTO-07p at its best, at equal accuracy.
 
-    python benchmarks/fig04_vs_auto07p.py [--repeat N] [--quick] [--json PATH]
+    python benchmarks/fig04_vs_auto07p.py [--repeat N] [--quick] [--level E] [--json PATH]
 
 coathanger: ``coathanger.scenes.fig04.compute({})`` at the scene's defaults
 (its own strategy: per-branch meshes, long helical steps, the straight
@@ -17,8 +17,9 @@ OMP_NUM_THREADS=1): the same diagram (straight rod, six BPs, ISW=-1 at
 each, centring restart, branch to r = 0.99/(n pi)) over a ladder of
 settings, and the cheapest that reaches the error level is "AUTO tuned":
 
-* uniform meshes NTST x NCOL for every run, and the scene's own per-branch
-  mesh (NTST = 5 n on b_n, NCOL 7, from the centring restart on: AUTO's
+* uniform meshes NTST x NCOL (16 x 6, 16 x 7, 20 x 6, 24 x 6) for every
+  run, and the scene's own per-branch mesh (NTST = 5 n on b_n, NCOL 7,
+  from the centring restart on: AUTO's
   switch at a BP does not leave the straight rod on another mesh; the
   straight branch at NTST 16, NCOL 6; ``perbranch``);
 * helical steps DS/DSMAX 0.02/0.2 (the driver's) and the scene's 0.3/1.6 with
@@ -115,7 +116,7 @@ _emit(**info)
 def auto_settings(quick):
     """(name, straight mesh, per-branch meshes, DS, DSMAX, ITNW) of AUTO's ladder."""
     per = [(5 * n, 7) for n in range(1, 7)]
-    uniform = [(16, 7), (20, 6), (24, 6)] if not quick else [(16, 7)]
+    uniform = [(16, 6), (16, 7), (20, 6), (24, 6)] if not quick else [(16, 7)]
     out = []
     for ds, dsmax, itnw in ((0.02, 0.2, 9), (0.3, 1.6, 12)):
         out.append((f"perbranch 5n x 7, DSMAX {dsmax}", (16, 6), per, ds, dsmax, itnw))
