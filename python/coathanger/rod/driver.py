@@ -201,7 +201,10 @@ def step_pieces(B0, expected, B_max, fraction=0.5, merge=2.0):
         The expected branch points above B0, increasing.
     B_max : float
         End of the last piece.
-    fraction, merge : float, optional
+    fraction : float, optional
+        Largest step as a fraction of the smallest gap.
+    merge : float, optional
+        Gaps within this factor of the piece's smallest share the piece.
 
     Returns
     -------
@@ -236,7 +239,13 @@ def straight_branch_pieces(params, constants=None, *, pieces, nbp=6, problem=Non
 
     Parameters
     ----------
-    params, constants, nbp, problem
+    params : dict
+        As :func:`straight_branch`.
+    constants : dict, optional
+        As :func:`straight_branch` (``DSMAX_STRAIGHT`` is replaced by the pieces').
+    nbp : int, optional
+        As :func:`straight_branch`.
+    problem : str, optional
         As :func:`straight_branch`.
     pieces : list of (float, float)
         (end B, largest step in B) per piece (:func:`step_pieces`); the last

@@ -53,7 +53,23 @@ LEAVE = (1, 0.1)
 
 
 def helix_mesh(n, chi, settings):
-    """NTST, NCOL of helical branch n: --set's if given, else scaled with Omega."""
+    """NTST, NCOL of helical branch n: scaled with Omega unless --set gives either.
+
+    Parameters
+    ----------
+    n : int
+        Branch number (Omega = n pi + chi).
+    chi : float
+        Twist of the supports.
+    settings : dict
+        The scene's --set values.
+
+    Returns
+    -------
+    dict
+        ``{"NTST": ..., "NCOL": ...}``, or {} when settings give NTST or NCOL
+        (then they apply to every run).
+    """
     if "NTST" in settings or "NCOL" in settings:
         return {}
     ntst = max(HELIX_NTST_MIN, math.ceil(HELIX_NTST_PER_PI * abs(n * math.pi + chi) / math.pi - 1e-9))
