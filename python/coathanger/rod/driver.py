@@ -183,8 +183,117 @@ def straight_branch(params, constants=None, *, B_max=None, nbp=6, problem=None) 
     return StraightBranch(d, [s for s in d[0].solutions if s.ty_name == "BP"])
 
 
+def step_pieces(B0, expected, B_max, fraction=0.5, merge=2.0):
+    """Pieces of the straight branch with their own largest step, from the expected BPs.
+
+    Two branch points inside one step cancel in the determinant's sign, so a
+    step must stay below the gap to the next BP; the gaps grow (as n^2 for
+    B_n ~ (n pi)^3), so a single DSMAX below the first gap wastes steps
+    further on. A piece ends halfway between two expected BPs, and its
+    steps are at most ``fraction`` of the smallest gap next to a BP inside
+    it; neighbouring gaps within a factor ``merge`` share a piece.
+
+    Parameters
+    ----------
+    B0 : float
+        Start of the branch.
+    expected : list of float
+        The expected branch points above B0, increasing.
+    B_max : float
+        End of the last piece.
+    fraction : float, optional
+        Largest step as a fraction of the smallest gap.
+    merge : float, optional
+        Gaps within this factor of the piece's smallest share the piece.
+
+    Returns
+    -------
+    list of (float, float)
+        (end B, DSMAX) per piece, in order.
+    """
+    bs = [b for b in expected if b > B0]
+    if len(bs) < 2:
+        return [(B_max, math.inf)]
+    gaps = [b - a for a, b in zip(bs, bs[1:])]
+    pieces, smallest = [], gaps[0]
+    for k, gap in enumerate(gaps):
+        end = 0.5 * (bs[k] + bs[k + 1])
+        if end >= B_max:
+            break
+        if gap > merge * smallest:
+            # BP k+1 starts a new piece: the old one ends halfway before it
+            pieces.append((end, fraction * smallest))
+            smallest = gap
+        else:
+            smallest = min(smallest, gap)
+    pieces.append((B_max, fraction * smallest))
+    return pieces
+
+
+def straight_branch_pieces(params, constants=None, *, pieces, nbp=6, problem=None) -> StraightBranch:
+    """:func:`straight_branch` as consecutive runs, each with its own largest step.
+
+    Each piece restarts at the end (EP at its bound) of the one before and
+    starts with its largest step (the straight rod is solved exactly by the
+    predictor); the pieces are joined into one branch.
+
+    Parameters
+    ----------
+    params : dict
+        As :func:`straight_branch`.
+    constants : dict, optional
+        As :func:`straight_branch` (``DSMAX_STRAIGHT`` is replaced by the pieces').
+    nbp : int, optional
+        As :func:`straight_branch`.
+    problem : str, optional
+        As :func:`straight_branch`.
+    pieces : list of (float, float)
+        (end B, largest step in B) per piece (:func:`step_pieces`); the last
+        end is B_max. The step in arclength is scaled by sqrt(THL of B); a
+        DS given in the constants caps each piece's first step.
+
+    Returns
+    -------
+    StraightBranch
+
+    Raises
+    ------
+    coathanger.runner.RunError
+        A piece computed no point.
+    """
+    constants = {**DEFAULT_CONSTANTS, **(constants or {})}
+    constants.pop("DSMAX_STRAIGHT", None)
+    # Steps are arclength, at least sqrt(THL_B) |dB|: a bound on dB is one on
+    # the arclength scaled by that weight.
+    thl = constants.get("THL") or {}
+    scale = math.sqrt(float(thl.get("B", thl.get(1, 1.0)))) if isinstance(thl, dict) else 1.0
+    pieces = [(end, scale * dsmax) for end, dsmax in pieces]
+    given_ds = abs(constants["DS"]) if "DS" in constants else math.inf
+    end, dsmax = pieces[0]
+    first = straight_branch(params, {**constants, "DSMAX_STRAIGHT": dsmax, "DS": min(dsmax, given_ds)},
+                            B_max=end, nbp=nbp, problem=problem)
+    d, parts = first.diagram, [first.diagram[0]]
+    found = len(first.branch_points)
+    keep = {k: v for k, v in constants.items() if k not in ("DSMAX", "DS")}
+    for end, dsmax in pieces[1:]:
+        b = parts[-1]
+        if found >= nbp or d.status != 0 or not b.solutions or b.ty_names[-1] != "EP":
+            break
+        d = run(b.solutions[-1], **_merged(dict(DS=min(dsmax, given_ds), DSMAX=dsmax, RL1=end, NMX=2000,
+                                                 STOP=[f"BP{nbp - found}"]), keep))
+        if not len(d[0]):
+            raise RunError(f"the straight rod: no point computed after B = {b.par[-1, 0]:g}: "
+                           f"{d.message}", d)
+        parts.append(d[0])
+        found += sum(1 for s in d[0].solutions if s.ty_name == "BP")
+    joined = _join(parts)
+    d.branches[0] = joined
+    d.status, d.message = joined.status, joined.message
+    return StraightBranch(d, [s for s in joined.solutions if s.ty_name == "BP"])
+
+
 def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=None,
-                   direction=1, nmx=400):
+                   direction=1, nmx=400, leave=(2, 0.05), centre_in_branch=False):
     """The helical branch b_n from its branch point ``bp`` up to B = B_stop.
 
     n is the branch's number in Appendix B (Omega = n pi + chi), used for the
@@ -212,6 +321,13 @@ def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=N
         Side of the pitchfork taken when leaving a pinned straight rod.
     nmx : int, optional
         Largest number of points.
+    leave : (int, float), optional
+        Steps and their length (the driver's arclength) of the pinned run
+        leaving the straight rod (chi = omega = 0), before the centring.
+    centre_in_branch : bool, optional
+        Centre the helix by the branch run's own starting Newton (at fixed B,
+        ENDBC changed) instead of a separate one-point run: two
+        factorisations fewer; ``d.start_solution`` is then None.
 
     Returns
     -------
@@ -259,10 +375,17 @@ def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=N
     if pinned:
         # Far enough from the straight rod that the centring condition is
         # well conditioned (it degenerates as the amplitude goes to zero).
-        leave = run(bp, ISW=-1, DS=direction * 0.05, DSMAX=0.05, **(common | {"NMX": 3}))
+        steps, length = leave
+        leave = run(bp, ISW=-1, DS=direction * length, DSMAX=length, **(common | {"NMX": steps + 1}))
+        _check(leave, f"leaving BP{n} with y(1) = 0")
+    if pinned and centre_in_branch:
+        # A new ENDBC: the branch run starts with Newton at fixed B and is
+        # oriented to increasing B, as the separate centring run below.
+        start = leave[0].solutions[-1]
+        first = dict(PAR={"ENDBC": float(rod_model.ENDBC_CENTRE)}, ICP=["B"], DS=ds)
+    elif pinned:
         # Centre it at the same B (one corrected point, kept as its EP), then
         # continue the centred branch from there along its own tangent.
-        _check(leave, f"leaving BP{n} with y(1) = 0")
         centred = run(leave[0].solutions[-1], PAR={"ENDBC": float(rod_model.ENDBC_CENTRE)},
                       ICP=["B"], DS=0.02, DSMAX=dsmax, **(common | {"NMX": 1}))
         _check(centred, f"centring the helix next to BP{n}")
@@ -274,7 +397,7 @@ def helical_branch(bp, n, *, B_stop=None, r_stop=None, constants=None, problem=N
         d = run(start, DS=first.pop("DS"), DSMAX=dsmax, **first, **common)
     else:
         d = _run_to_radius(start, r_stop, first, dsmax, common, nmx)
-    if pinned:
+    if pinned and not centre_in_branch:
         d.start_solution = start
     return d
 
