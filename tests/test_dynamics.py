@@ -387,8 +387,6 @@ def _midpoint_energy(ts, x_old, d_old, mesh, ncol, par, dt):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the velocity data's unconstrained components are forced at "
-                   "second order in the amplitude and feed back (docs/dynamics.md, Known limits)")
 def test_undamped_straight_rod_energy_to_order_two(rod_step):
     # B = omega = T = damping = 0, pin end (conservative): a mode of amplitude 5e-3;
     # the midpoint energy's relative change over 1.2 time units should fall ~4x when dt halves

@@ -157,10 +157,10 @@ def simulate(branch="straight", params=None, *, perturb=1, amplitude=1e-6, t_end
         v = np.asarray(sp.eigenfunctions[k]).T
         v = v / np.max(np.abs(v[0:3]))
         vg = gauss_values(mesh, ncol, v.real)[0] + 1j * gauss_values(mesh, ncol, v.imag)[0]
-        ts.set_state(*rts.mode_start(rest, ug, par, v, vg, lam, amplitude))
+        ts.set_state(*rts.mode_start(rest, ug, par, v, vg, lam, amplitude, mesh=mesh))
 
     nsteps = max(1, int(math.ceil(t_end / dt - 1e-9)))
-    times, states, q = [0.0], [ts.u.T.copy()], [(ts.data[0:3] - ug[0:3]).ravel()]
+    times, states, q = [0.0], [ts.u[:18].T.copy()], [(ts.data[0:3] - ug[0:3]).ravel()]
     status, halvings, newton = "completed", 0, 0
     try:
         for n in range(1, nsteps + 1):
@@ -174,7 +174,7 @@ def simulate(branch="straight", params=None, *, perturb=1, amplitude=1e-6, t_end
                 print(f"simulate: t = {ts.time:.6g}: {st.message}", file=sys.stderr)
             q.append((ts.data[0:3] - ug[0:3]).ravel())
             if n % save_every == 0 or n == nsteps:
-                state = ts.u.copy()
+                state = ts.u[:18].copy()      # rod.py's states (the rates are in ts.data)
                 state[3:9] = ts.umid[3:9]      # forces and moments: at the midpoint
                 times.append(ts.time)
                 states.append(state.T.copy())
