@@ -414,3 +414,118 @@ def test_undamped_straight_rod_energy_to_order_two(rod_step):
         energies = np.array(energies)
         changes.append(np.max(abs(energies - energies[0])) / energies[0])
     assert changes[1] < 0.3 * changes[0], changes
+
+
+# ---------------------------------------------------------------- energy balance of the rod
+
+def _rod_energy(ts, par):
+    """H = int 1/2 |v|^2 + 1/2 w.I w + 1/2 sum K_i kappa_i^2 ds - B A + T z(0) at the data's time.
+
+    By Gauss quadrature of the data: velocity v, angular velocity w (I = P diag(1, R, 1 + R) in
+    the director frame), curvatures from the directors and their s-derivatives; A = 1/2 int
+    e3.(x x x') ds (x' = d3) the area whose rate B A' is the magnetic load's power
+    (docs/dynamics.md derives H and which end conditions keep it).
+    """
+    from coathanger.rod.time_step import PARNAMES
+    P, R, G, B, T = (par[PARNAMES.index(n)] for n in ("P", "R", "Gamma", "B", "T"))
+    d = ts.data
+    wg = _gauss_weights(ts.t, ts.ncol)
+    D = [d[6:9], d[9:12], d[12:15]]
+    S = [d[18:21], d[21:24], d[24:27]]
+    kappa = [0.5 * (np.sum(S[(i + 1) % 3] * D[(i + 2) % 3], 0) - np.sum(S[(i + 2) % 3] * D[(i + 1) % 3], 0))
+             for i in range(3)]
+    K = (1.0, R, G * (1 + R) / 2)
+    wb = [np.sum(d[15:18] * Di, 0) for Di in D]
+    inertia = (P, P * R, P * (1 + R))
+    e = 0.5 * np.sum(d[3:6] ** 2, 0) + 0.5 * sum(inertia[i] * wb[i] ** 2 + K[i] * kappa[i] ** 2 for i in range(3))
+    area = 0.5 * (d[0] * d[13] - d[1] * d[12])
+    return float(np.sum(wg * (e - B * area)) + T * ts.data_ends[2, 0])
+
+
+def _rod_dissipation(ts, par, kappa_old, dt):
+    """gamma int sum K_i kappa_t_i^2 at the last step's midpoint, kappa_t = 2 (kappa_mid - kappa_old)/dt."""
+    from coathanger.rod.time_step import PARNAMES
+    R, G, gam = (par[PARNAMES.index(n)] for n in ("R", "Gamma", "damping"))
+    K = np.array([1.0, R, G * (1 + R) / 2])[:, None, None]
+    c = 2 * gam / dt
+    Mg = gauss_values(ts.t, ts.ncol, ts.umid)[0][6:9]
+    kmid = (Mg / K + c * kappa_old) / (1 + c)
+    kt = 2 * (kmid - kappa_old) / dt
+    return float(gam * np.sum(_gauss_weights(ts.t, ts.ncol) * np.sum(K * kt ** 2, 0)))
+
+
+def _data_curvature(ts):
+    d = ts.data
+    D = [d[6:9], d[9:12], d[12:15]]
+    S = [d[18:21], d[21:24], d[24:27]]
+    return np.array([0.5 * (np.sum(S[(i + 1) % 3] * D[(i + 2) % 3], 0) - np.sum(S[(i + 2) % 3] * D[(i + 1) % 3], 0))
+                     for i in range(3)])
+
+
+def _straight_rod_run(rod_step, dt, t_end, amplitude, ntst=16, ncol=4, **params):
+    """A mode of the straight rod (pin end) started with amplitude; energies and dissipations per step."""
+    import stability_points as sp
+    from coathanger.rod.time_step import at_rest, mode_start
+    m, prob = rod_step
+    mesh = np.linspace(0.0, 1.0, ntst + 1)
+    sol = sp.straight_solution(ntst, ncol, **{k: v for k, v in params.items() if k != "damping"})
+    spec = sp.spectrum(sol, "paper", count=8, shift=0.0, eigenfunctions=True)
+    k = [k for k in np.argsort(abs(spec.eigenvalues)) if spec.eigenvalues[k].imag > 1e-6][0]
+    lam, v = spec.eigenvalues[k], spec.eigenfunctions[k].T
+    v = v / np.max(abs(v[0:3]))
+    vg = gauss_values(mesh, ncol, v.real)[0] + 1j * gauss_values(mesh, ncol, v.imag)[0]
+    par = m.par_vector(ENDBC=0.0, dt=dt, **params)
+    ts, rest, ug = at_rest(prob, mesh, ncol, np.asarray(sol.u).T, par)
+    h_rest = _rod_energy(ts, par)
+    ts.set_state(*mode_start(rest, ug, par, v, vg, lam, amplitude))
+    energies, losses = [_rod_energy(ts, par) - h_rest], []
+    for _ in range(int(round(t_end / dt))):
+        kappa_old = _data_curvature(ts)
+        ts.advance(dt)
+        energies.append(_rod_energy(ts, par) - h_rest)
+        losses.append(dt * _rod_dissipation(ts, par, kappa_old, dt))
+    return np.array(energies), np.array(losses)
+
+
+def _energy_change(energies):
+    return np.max(abs(energies - energies[0])) / energies[0]
+
+
+def test_rod_energy_conserved_to_order_two_short(rod_step):
+    # undamped, omega = B = 0, tension T = 2 (its potential T z(0)), pin end: conservative; the
+    # discrete energy H (by quadrature of the data) moves by O(dt^2): a quarter per halving
+    changes = [_energy_change(_straight_rod_run(rod_step, dt, 0.6, 5e-3, T=2.0)[0]) for dt in (0.04, 0.02)]
+    assert changes[1] < 0.3 * changes[0] and changes[1] < 1e-3, changes
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("params", [{}, {"T": 2.0}])
+def test_rod_energy_conserved_to_order_two(rod_step, params):
+    dts = np.array([0.04, 0.02, 0.01])
+    changes = [_energy_change(_straight_rod_run(rod_step, dt, 1.2, 5e-3, **params)[0]) for dt in dts]
+    order = _order(dts, changes)
+    assert 1.8 < order < 2.3, (changes, order)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="with the magnetic load (B = 20) H moves by 1.8e-6 relative at "
+                   "amplitude 5e-3, the same at every dt and NTST (docs/dynamics.md, Known limits)")
+def test_rod_energy_with_magnetic_load_to_order_two(rod_step):
+    changes = [_energy_change(_straight_rod_run(rod_step, dt, 0.6, 5e-3, B=20.0)[0]) for dt in (0.04, 0.02)]
+    assert changes[1] < 0.3 * changes[0], changes
+
+
+def test_damped_rod_energy_decays_by_the_dissipation(rod_step):
+    # damping 0.02, T = 2, pin end: H decreases at every step, and each step's decrease is dt
+    # times the dissipation gamma int sum K_i kappa_t_i^2 at the midpoint up to O(dt^3) (a
+    # second-order scheme's local error): an eighth per halving of dt
+    residuals = []
+    for dt in (0.04, 0.02):
+        energies, losses = _straight_rod_run(rod_step, dt, 0.6, 5e-3, T=2.0, damping=0.02)
+        drops = -np.diff(energies)
+        assert np.all(drops > 0), drops
+        assert energies[0] - energies[-1] > 0.1 * energies[0]      # not a trivially small loss
+        residuals.append(np.max(abs(drops - losses)))
+        total = abs(np.sum(drops - losses)) / np.sum(losses)
+    assert residuals[1] < 0.15 * residuals[0], residuals
+    assert total < 1e-3, total
