@@ -255,8 +255,8 @@ def test_b1_helix_shape_long(rod_step, omega):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the midpoint rule's velocity data drift in the directions the "
-                   "constraints do not see: ~5e-8 by t = 100 (docs/dynamics.md, Known limits)")
+@pytest.mark.xfail(strict=True, reason="the angular-velocity data drift (2.5e-8 by t = 100, the velocity "
+                   "2e-10): undamped high modes near rho = -1 collect roundoff (docs/dynamics.md, Known limits)")
 def test_b1_helix_rates_long(rod_step):
     _, rates = _helix_stays(rod_step, 1.0, 100.0)
     assert rates < 1e-9, rates
@@ -529,3 +529,39 @@ def test_damped_rod_energy_decays_by_the_dissipation(rod_step):
         total = abs(np.sum(drops - losses)) / np.sum(losses)
     assert residuals[1] < 0.15 * residuals[0], residuals
     assert total < 1e-3, total
+
+
+def test_magnetic_load_has_the_area_potential(rod_step):
+    # the load B d3 x e3 on the midpoint directors does, over each step, the work
+    # int f . (x(t+dt) - x(t)) = B (A(t+dt) - A(t)), A = 1/2 int e3.(x x x') (x' = d3 in the data):
+    # exact for the scheme (the ends move along lines through the axis: no boundary term)
+    import stability_points as sp
+    from coathanger.rod.time_step import at_rest, mode_start
+    m, prob = rod_step
+    ntst, ncol, dt, B = 16, 4, 0.02, 20.0
+    mesh = np.linspace(0.0, 1.0, ntst + 1)
+    sol = sp.straight_solution(ntst, ncol, B=B)
+    spec = sp.spectrum(sol, "paper", count=8, shift=0.0, eigenfunctions=True)
+    k = [k for k in np.argsort(abs(spec.eigenvalues)) if spec.eigenvalues[k].imag > 1e-6][0]
+    lam, v = spec.eigenvalues[k], spec.eigenfunctions[k].T
+    v = v / np.max(abs(v[0:3]))
+    vg = gauss_values(mesh, ncol, v.real)[0] + 1j * gauss_values(mesh, ncol, v.imag)[0]
+    par = m.par_vector(ENDBC=0.0, dt=dt, B=B)
+    ts, rest, ug = at_rest(prob, mesh, ncol, np.asarray(sol.u).T, par)
+    ts.set_state(*mode_start(rest, ug, par, v, vg, lam, 5e-3))
+    wg = _gauss_weights(mesh, ncol)
+
+    def area(d):
+        return np.sum(wg * 0.5 * (d[0] * d[13] - d[1] * d[12]))
+
+    worst, largest = 0.0, 0.0
+    for _ in range(30):
+        x0, a0 = ts.data[0:3].copy(), area(ts.data)
+        ts.advance(dt)
+        d3 = gauss_values(mesh, ncol, ts.umid)[0][15:18]
+        f = B * np.stack([d3[1], -d3[0], np.zeros_like(d3[0])])
+        work = np.sum(wg * np.sum(f * (ts.data[0:3] - x0), axis=0))
+        worst = max(worst, abs(work - B * (area(ts.data) - a0)))
+        largest = max(largest, abs(work))
+    # roundoff of sums of ~100 products of size B |x| |d3| ~ 20 * 5e-3
+    assert largest > 1e-7 and worst < 1e3 * np.finfo(float).eps * B * 5e-3, (worst, largest)
