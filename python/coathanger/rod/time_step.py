@@ -5,31 +5,40 @@ The PDE in the rotating frame is the linearisation's (docs/linearisation.md)::
     u_s = rod.rhs(u, p, k=kappa) + inertia(u_t, u_tt),   M_i = K_i (kappa_i + damping kappa_i_t)
 
 with rod.rhs, rod.py's boundary conditions and the linearisation's inertia
-terms (translational, rotary, Coriolis) used as they are. The step's
-unknowns are rod.py's 18 states at the midpoint t + dt/2; the data, at each
-Gauss point and at the ends, are the values at t of
+terms (translational, rotary, Coriolis) used as they are. The step's 24
+unknowns (UNAMES) are rod.py's 18 states at the midpoint t + dt/2, the
+velocity V at t + dt (``vn1..vn3``) and the impulse J of its projection
+(``j1..j3``). The data, at each Gauss point and at the ends, are the values at t of
 
     xo, yo, zo       the position X
     vx, vy, vz       its velocity X_t
     do11 .. do33     the directors d_i
     wo1, wo2, wo3    the angular velocity w (e-frame): d_i_t = w x d_i
-    ko1, ko2, ko3    the curvatures kappa
+    ds11 .. ds33     the directors' s-derivatives (the old curvature is read from them)
 
 The midpoint rule gives the rates at t + dt/2 from the unknowns:
 X_t = 2 (X - Xo)/dt, X_tt = 2 (X_t - V)/dt; d_i_t = 2 (d_i - do_i)/dt,
 d_i_tt = 2 (d_i_t - wo x do_i)/dt; kappa = (M/K + c ko)/(1 + c) with
-c = 2 damping/dt (the Kelvin-Voigt law at the midpoint). The data at
-t + dt are 2 (midpoint) - (old) of each, the angular velocity's midpoint
-value being w = 1/2 sum_i d_i x d_i_t. (Carrying the three components of w
-rather than the nine of d_i_t leaves the rates no components off the
-rotations, which nothing would hold in place.)
+c = 2 damping/dt (the Kelvin-Voigt law at the midpoint), ko the curvature
+of the old directors. The rates at t + dt are the midpoint rule's
+V* = 2 X_t - Vo, W* = 2 w_mid - wo (w_mid = 1/2 sum_i d_i x d_i_t)
+projected, in the kinetic metric, on fields compatible with the directors
+d3n = 2 d3 - do3 at t + dt:
+
+    V' = W x d3n,   J' = (V* - V)/P,   W = W* + I'^-1 (J x d3n)   (I = P I' = P diag(1, R, 1 + R))
+
+J is P^-1 times the force impulse that removes the incompatible part, the
+end conditions the velocity forms of the kinematic ones and J's natural
+ones. The other data at t + dt are 2 (midpoint) - (old), the directors'
+s-derivatives 2 f_d(U) - ds (those of the nodal 2 U - u(t)).
 
 Parameters: rod.py's (slots 1-10), 11 ``dt`` and 12 ``inertia`` (1; 0
 drops every time-derivative term, so that one "step" is a Newton solve of
 the statics on the stepper's mesh: a start exactly at rest in the
-discretisation). The last end condition is ENDBC's (rod.py: 0 pin y(1) = 0,
-1 centring with the curvature kappa_1 of (eq:radius), 2 sliding), and 3 the
-centring condition with rod.py's statics form k1 = M1 (as LINBC 3).
+discretisation). P > 0 is required. The last end condition is ENDBC's
+(rod.py: 0 pin y(1) = 0, 1 centring with the curvature kappa_1 of
+(eq:radius), 2 sliding), and 3 the centring condition with rod.py's statics
+form k1 = M1 (as LINBC 3).
 """
 
 from __future__ import annotations
@@ -337,7 +346,20 @@ def _check_par(par):
 
 
 def with_rates(u, v=None):
-    """The step's states (24, ...) from rod.py's u (18, ...): velocity v (3, ...) (default 0), zero impulse."""
+    """The step's states from rod.py's, with a velocity and a zero impulse.
+
+    Parameters
+    ----------
+    u : array (18, ...) or (24, ...)
+        rod.py's states (rows past 18 are ignored).
+    v : array (3, ...), optional
+        The velocity at the same points (default zero).
+
+    Returns
+    -------
+    array (24, ...)
+        States in the order of UNAMES.
+    """
     u = np.asarray(u, dtype=float)[:NROD]
     v = np.zeros_like(u[0:3]) if v is None else np.asarray(v, dtype=float)
     return np.concatenate([u, v, np.zeros_like(u[0:3])])
