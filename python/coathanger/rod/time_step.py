@@ -103,10 +103,10 @@ def _new_rates(u, p, d):
     """The rates at t + dt: (V*, V, W, d3 at t + dt, impulse J), e-frame 3-vectors.
 
     V* = 2 X_t - Vo and W* = 2 W_mid - Wo are the midpoint rule's; the
-    state V and W = W* + I^-1 (J x d3n) are their projection on compatible
-    fields V' = W x d3n, J (a force impulse, J' = V* - V) its multiplier.
-    I = P diag(1, R, 1 + R) is the rotary inertia in the midpoint frame.
-    With inertia = 0 every rate is zero.
+    state V and W = W* + I'^-1 (J x d3n) are their projection on compatible
+    fields V' = W x d3n, J (the force impulse over P, J' = (V* - V)/P) its
+    multiplier. P I' = P diag(1, R, 1 + R) is the rotary inertia in the
+    midpoint frame. With inertia = 0 every rate is zero.
     """
     Xt, _, frame, dts, _, _ = _midpoint_rates(u, p, d)
     Vs = p.inertia * (2 * Xt - _vec(d[3:6]))
@@ -173,7 +173,7 @@ def _update(u, p, d):
 
 
 def step_model():
-    """The rod's time-step model (24 states UNAMES, 21 data DATANAMES, parameters PARNAMES)."""
+    """The rod's time-step model (24 states UNAMES, 27 data DATANAMES, parameters PARNAMES)."""
     from ..symbolic import Model
     return Model("rod_step", unames=UNAMES, datanames=DATANAMES, parnames=PARNAMES,
                  f=_f, bc=_bc, update=_update,
