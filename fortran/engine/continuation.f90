@@ -661,14 +661,18 @@ contains
     logical, intent(out) :: ok
     character(len=*), intent(out) :: why
     logical, intent(in), optional :: refactor
-    ! Near a branch point Newton converges only linearly: full Newton and
-    ! four times ITNW iterations there.
+    ! Near a branch point Newton converges only linearly: full Newton, four
+    ! times ITNW iterations there, and more while each correction still
+    ! shrinks steadily (a linear rate; a tight EPSU can need ~40), up to
+    ! max_singular_iterations.
     logical, intent(in), optional :: near_singular
     ! Chord iterations on the factorisation in place (an earlier point's
     ! Jacobian, re-bordered): see reused_chord_verdict.
     logical, intent(in), optional :: reuse
-    integer :: it, info, itmax, njac, stalled, verdict
-    real(dp) :: du, dp_, umax, pmax, best_du, du_last, dp_last
+    integer, parameter :: max_singular_iterations = 200
+    real(dp), parameter :: linear_rate = 0.95_dp
+    integer :: it, info, itmax, itcap, njac, stalled, verdict
+    real(dp) :: du, dp_, umax, pmax, best_du, du_last, dp_last, du_prev
     logical :: jac, chord_only
     ok = .false.
     why = ''
@@ -683,13 +687,16 @@ contains
     if (chord_only) njac = 0
     du_last = huge(1.0_dp)
     dp_last = huge(1.0_dp)
+    itcap = itmax
     if (present(near_singular)) then
        if (near_singular) then
           itmax = 4 * st%itnw
-          njac = itmax
+          itcap = max(itmax, max_singular_iterations)
+          njac = itcap
        end if
     end if
-    do it = 1, itmax
+    du_prev = huge(1.0_dp)
+    do it = 1, itcap
        jac = it <= njac
        call evaluate_system(ws, prob, st, x, jac, info)
        if (residual_has_nan(ws)) then
@@ -744,6 +751,10 @@ contains
           dp_last = dp_
           if (verdict == 0) cycle
        end if
+       if (it >= itmax .and. .not. (du <= st%epsu .and. dp_ <= st%epsl)) then
+          if (.not. du <= linear_rate * du_prev) exit
+       end if
+       du_prev = du
        if (du <= st%epsu .and. dp_ <= st%epsl) then
           ! A Jacobian evaluated this iteration, moved by a roundoff-sized
           ! correction (an exact predictor): that of the converged point.
@@ -765,7 +776,7 @@ contains
           return
        end if
     end do
-    write (why, '(a,i0,a,es9.2,a,es9.2)') 'Newton did not converge in ', itmax, &
+    write (why, '(a,i0,a,es9.2,a,es9.2)') 'Newton did not converge in ', nit, &
          ' iterations (ITNW); last relative corrections u ', du, ', par ', dp_
   end subroutine newton
 
