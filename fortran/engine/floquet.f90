@@ -12,9 +12,10 @@
 ! ... R_1 is block upper triangular, and a real multiplier is Z_ii times
 ! the product of the NTST pivots R_j(i,i): full relative accuracy whatever
 ! its modulus (multipliers spanning 1e+-20 and more), as in Fairgrieve and
-! Jepson's method. Blocks that have not separated after max_sweeps sweeps
-! (multipliers of nearly equal modulus) get their eigenvalues from the
-! block's product, formed: accurate, as their moduli are alike. The
+! Jepson's method. Blocks that have not separated (multipliers of alike
+! moduli, within spread_max, or any block after max_sweeps sweeps) get
+! their eigenvalues from the block's product, formed: accurate, as their
+! moduli are alike. The
 ! discretisation error is the collocation's (order 2 NCOL in NTST).
 module floquet
   use coathanger_kinds, only: dp
@@ -27,6 +28,9 @@ module floquet
   ! lower-left entries (Z orthogonal) below which its blocks have separated.
   integer, parameter :: max_sweeps = 100
   real(dp), parameter :: split_tol = 64.0_dp * epsilon(1.0_dp)
+  ! The largest ratio of moduli left inside one block: its formed product
+  ! then loses at most log10(spread_max) digits of the smallest.
+  real(dp), parameter :: spread_max = 100.0_dp
 
   public :: floquet_multipliers
 
@@ -92,19 +96,20 @@ contains
 
   ! The eigenvalues lam (n) of the product a(:,:,m) ... a(:,:,1) of the
   ! sequence a (n, n, m) by the periodic Schur iteration described above;
-  ! info = -1 if LAPACK fails or a pivot is not finite.
+  ! info = -1 if LAPACK fails or a pivot is not finite. The sweeps stop as
+  ! soon as every block of Z that has not separated holds multipliers of
+  ! alike moduli (within spread_max): its product, formed, then gives them
+  ! to full relative accuracy, and sweeping on to split them (slowly, at the
+  ! rate of their ratio) would change nothing.
   subroutine product_eigenvalues(a, lam, info)
     real(dp), intent(in) :: a(:,:,:)
     complex(dp), intent(out) :: lam(:)
     integer, intent(out) :: info
-    integer :: n, m, j, i, sweep, lo, hi, nb, lwork
+    integer :: n, m, j, i, sweep
     real(dp) :: q0(size(a, 1), size(a, 1)), q(size(a, 1), size(a, 1)), zq(size(a, 1), size(a, 1))
-    real(dp) :: rr(size(a, 1), size(a, 1), size(a, 3)), tau(size(a, 1)), work(64 * size(a, 1))
-    real(dp) :: b(size(a, 1), size(a, 1)), wr(size(a, 1)), wi(size(a, 1)), vdum(1, 1)
-    real(dp) :: logscale, s
-    logical :: split(0:size(a, 1))
+    real(dp) :: rr(size(a, 1), size(a, 1), size(a, 3))
+    logical :: split(0:size(a, 1)), alike
     n = size(a, 1); m = size(a, 3)
-    lwork = size(work)
     info = 0
     q0 = 0.0_dp
     do i = 1, n
@@ -114,92 +119,124 @@ contains
        q = q0
        do j = 1, m
           q = matmul(a(:, :, j), q)
-          call dgeqrf(n, n, q, n, tau, work, lwork, info)
-          if (info /= 0) exit
-          rr(:, :, j) = 0.0_dp
-          do i = 1, n
-             rr(1:i, i, j) = q(1:i, i)
-          end do
-          call dorgqr(n, n, n, q, n, tau, work, lwork, info)
-          if (info /= 0) exit
-          ! a positive diagonal: the iteration then converges to fixed Q
-          do i = 1, n
-             if (rr(i, i, j) < 0.0_dp) then
-                rr(i, i:, j) = -rr(i, i:, j)
-                q(:, i) = -q(:, i)
-             end if
-          end do
+          call qr_positive(q, rr(:, :, j))
        end do
-       if (info /= 0) then
-          info = -1
-          return
-       end if
        zq = matmul(transpose(q0), q)
        ! split after i when the columns 1..i of Z have left rows i+1..n
        split(0) = .true.; split(n) = .true.
        do i = 1, n - 1
           split(i) = maxval(abs(zq(i + 1:, 1:i))) <= split_tol
        end do
-       if (converged(split)) exit
+       call block_eigenvalues(alike)
+       if (info /= 0) return
+       if (alike) exit
        q0 = q
     end do
-    ! Each diagonal block of Z (R_m ... R_1), its product of triangular
-    ! blocks scaled as it is formed (log scale kept apart).
-    lo = 1
-    do hi = 1, n
-       if (.not. split(hi)) cycle
-       nb = hi - lo + 1
-       b = 0.0_dp
-       do i = 1, nb
-          b(i, i) = 1.0_dp
-       end do
-       logscale = 0.0_dp
-       do j = 1, m
-          b(1:nb, 1:nb) = matmul(rr(lo:hi, lo:hi, j), b(1:nb, 1:nb))
-          s = maxval(abs(b(1:nb, 1:nb)))
-          if (.not. (s > 0.0_dp .and. s <= huge(1.0_dp))) then
-             info = -1
-             return
-          end if
-          b(1:nb, 1:nb) = b(1:nb, 1:nb) / s
-          logscale = logscale + log(s)
-       end do
-       b(1:nb, 1:nb) = matmul(zq(lo:hi, lo:hi), b(1:nb, 1:nb))
-       call dgeev('N', 'N', nb, b, n, wr, wi, vdum, 1, vdum, 1, work, lwork, info)
-       if (info /= 0) then
-          info = -1
-          return
-       end if
-       lam(lo:hi) = cmplx(wr(1:nb), wi(1:nb), dp) * exp(logscale)
-       lo = hi + 1
-    end do
   contains
-    ! Every block of size 1, or 2 with a complex pair (a rotation that
-    ! does not settle: equal moduli).
-    logical function converged(sp)
-      logical, intent(in) :: sp(0:)
-      integer :: k, last
-      converged = .true.
-      last = 0
-      do k = 1, size(sp) - 1
-         if (.not. sp(k)) cycle
-         if (k - last > 2) converged = .false.
-         if (k - last == 2) converged = converged .and. rotation_block(last + 1)
-         last = k
+    ! lam from each diagonal block of Z (R_m ... R_1), its product of
+    ! triangular blocks scaled as it is formed (log scale kept apart);
+    ! alike: every block's moduli within a factor spread_max.
+    subroutine block_eigenvalues(alike)
+      logical, intent(out) :: alike
+      integer :: lo, hi, nb, jj, lwork
+      real(dp) :: b(size(a, 1), size(a, 1)), wr(size(a, 1)), wi(size(a, 1)), vdum(1, 1)
+      real(dp) :: work(64 * size(a, 1)), logscale, s, amax, amin
+      lwork = size(work)
+      alike = .true.
+      lo = 1
+      do hi = 1, n
+         if (.not. split(hi)) cycle
+         nb = hi - lo + 1
+         if (nb == 1) then
+            ! a 1x1 block: the product of its pivots, times Z_ii = +-1
+            logscale = 0.0_dp
+            do jj = 1, m
+               s = rr(lo, lo, jj)
+               if (.not. (s > 0.0_dp .and. s <= huge(1.0_dp))) then
+                  info = -1
+                  return
+               end if
+               logscale = logscale + log(s)
+            end do
+            lam(lo) = cmplx(zq(lo, lo) * exp(logscale), 0.0_dp, dp)
+            lo = hi + 1
+            cycle
+         end if
+         b = 0.0_dp
+         do i = 1, nb
+            b(i, i) = 1.0_dp
+         end do
+         logscale = 0.0_dp
+         do jj = 1, m
+            b(1:nb, 1:nb) = matmul(rr(lo:hi, lo:hi, jj), b(1:nb, 1:nb))
+            s = maxval(abs(b(1:nb, 1:nb)))
+            if (.not. (s > 0.0_dp .and. s <= huge(1.0_dp))) then
+               info = -1
+               return
+            end if
+            b(1:nb, 1:nb) = b(1:nb, 1:nb) / s
+            logscale = logscale + log(s)
+         end do
+         b(1:nb, 1:nb) = matmul(zq(lo:hi, lo:hi), b(1:nb, 1:nb))
+         call dgeev('N', 'N', nb, b, n, wr, wi, vdum, 1, vdum, 1, work, lwork, info)
+         if (info /= 0) then
+            info = -1
+            return
+         end if
+         lam(lo:hi) = cmplx(wr(1:nb), wi(1:nb), dp) * exp(logscale)
+         amax = maxval(abs(lam(lo:hi))); amin = minval(abs(lam(lo:hi)))
+         if (.not. (amin > 0.0_dp .and. amax <= spread_max * amin)) alike = .false.
+         lo = hi + 1
       end do
-    end function converged
-    logical function rotation_block(k)
-      integer, intent(in) :: k
-      real(dp) :: p(2, 2), tr, det
-      integer :: jj
-      p = zq(k:k + 1, k:k + 1)
-      do jj = m, 1, -1
-         p = matmul(p, rr(k:k + 1, k:k + 1, jj)) / max(maxval(abs(rr(k:k + 1, k:k + 1, jj))), tiny(1.0_dp))
-      end do
-      tr = p(1, 1) + p(2, 2)
-      det = p(1, 1) * p(2, 2) - p(1, 2) * p(2, 1)
-      rotation_block = tr**2 < 4.0_dp * det
-    end function rotation_block
+    end subroutine block_eigenvalues
   end subroutine product_eigenvalues
+
+  ! The QR factorisation of the square q by Householder reflections, q
+  ! overwritten by Q, r (upper triangular) with a nonnegative diagonal.
+  ! (LAPACK's dgeqrf/dorgqr cost far more in call overhead at these sizes.)
+  subroutine qr_positive(q, r)
+    real(dp), intent(inout) :: q(:,:)
+    real(dp), intent(out) :: r(:,:)
+    integer :: n, k, i
+    real(dp) :: v(size(q, 1), size(q, 1)), beta(size(q, 1)), alpha, nrm, w(size(q, 1))
+    n = size(q, 1)
+    r = q
+    do k = 1, n
+       nrm = norm2(r(k:n, k))
+       v(k:n, k) = r(k:n, k)
+       if (nrm == 0.0_dp) then
+          beta(k) = 0.0_dp
+          cycle
+       end if
+       alpha = -sign(nrm, r(k, k))
+       v(k, k) = v(k, k) - alpha
+       ! H = I - beta v v^T, v^T v = 2 nrm (nrm + |r_kk|)
+       beta(k) = 1.0_dp / (nrm * (nrm + abs(r(k, k))))
+       w(k:n) = beta(k) * matmul(v(k:n, k), r(k:n, k:n))
+       do i = k, n
+          r(k:n, i) = r(k:n, i) - v(k:n, k) * w(i)
+       end do
+       r(k + 1:n, k) = 0.0_dp
+    end do
+    ! Q = H_1 ... H_n, accumulated from the right end
+    q = 0.0_dp
+    do i = 1, n
+       q(i, i) = 1.0_dp
+    end do
+    do k = n, 1, -1
+       if (beta(k) == 0.0_dp) cycle
+       w(k:n) = beta(k) * matmul(v(k:n, k), q(k:n, k:n))
+       do i = k, n
+          q(k:n, i) = q(k:n, i) - v(k:n, k) * w(i)
+       end do
+    end do
+    ! a positive diagonal: the iteration then converges to fixed Q
+    do i = 1, n
+       if (r(i, i) < 0.0_dp) then
+          r(i, i:) = -r(i, i:)
+          q(:, i) = -q(:, i)
+       end if
+    end do
+  end subroutine qr_positive
 
 end module floquet
