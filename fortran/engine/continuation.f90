@@ -77,6 +77,9 @@ module continuation
      ! Periodic orbits (IPS=2): the phase condition's reference orbit.
      logical :: periodic = .false.
      type(phase_t) :: phase
+     ! and the basis the Floquet multipliers' sweeps converged to at the
+     ! last orbit, the next one's start
+     real(dp), allocatable :: floquet_basis(:,:)
   end type workspace_t
 
   public :: run_branch
@@ -926,9 +929,17 @@ contains
     type(settings_t), intent(in) :: st
     type(point_t), intent(inout) :: x
     complex(dp) :: mu(prob%ndim)
-    integer :: info
-    call floquet_multipliers(ws%col, prob, x%u, x%par, st%icp, mu, info)
+    integer :: info, i
+    if (.not. allocated(ws%floquet_basis)) then
+       allocate(ws%floquet_basis(prob%ndim, prob%ndim))
+       ws%floquet_basis = 0.0_dp
+       do i = 1, prob%ndim
+          ws%floquet_basis(i, i) = 1.0_dp
+       end do
+    end if
+    call floquet_multipliers(ws%col, prob, x%u, x%par, st%icp, mu, info, ws%floquet_basis)
     if (info /= 0 .or. .not. all(ieee_is_finite(real(mu))) .or. .not. all(ieee_is_finite(aimag(mu)))) then
+       deallocate(ws%floquet_basis)
        ws%nspecfail = ws%nspecfail + 1
        if (ws%nspecfail == 1) then
           if (info > 0) then

@@ -41,14 +41,19 @@ contains
   ! exactly 1 for the exact orbit) first, the others by the distance of |mu|
   ! from 1, complex pairs together. info /= 0: a singular interval block
   ! (info > 0, the interval) or a dgeev failure (info < 0).
-  subroutine floquet_multipliers(col, prob, u, par, icp, mu, info)
+  !
+  ! basis (ndim, ndim), optional: on entry an orthogonal start for the
+  ! sweeps (the last call's, at a nearby orbit: the sweeps then converge
+  ! at once), on exit the basis they converged to.
+  subroutine floquet_multipliers(col, prob, u, par, icp, mu, info, basis)
     type(collocation_t), intent(in) :: col
     type(problem_t), intent(in) :: prob
     real(dp), intent(in) :: u(:,:), par(:)
     integer, intent(in) :: icp(:)
     complex(dp), intent(out) :: mu(:)
     integer, intent(out) :: info
-    integer :: ndim, ncoll, n, j, k, i, piv(col%ncol * prob%ndim)
+    real(dp), intent(inout), optional :: basis(:,:)
+    integer :: ndim, ncoll, n, j, k, i
     real(dp) :: blk(col%ncol * prob%ndim, (col%ncol + 1) * prob%ndim + size(icp))
     real(dp) :: r(col%ncol * prob%ndim), a(col%ncol * prob%ndim, col%ncol * prob%ndim)
     real(dp) :: x(col%ncol * prob%ndim, prob%ndim)
@@ -68,14 +73,14 @@ contains
        a(:, 1:n) = blk(:, 1:n)
        a(:, n + 1:) = blk(:, n + ndim + 1:n + 2 * ndim)
        x = -blk(:, n + 1:n + ndim)
-       call dgesv(ncoll, ndim, a, ncoll, piv, x, ncoll, info)
+       call solve_small(a, x, info)
        if (info /= 0) then
           info = j
           return
        end if
        maps(:, :, j) = x(n + 1:, :)
     end do
-    call product_eigenvalues(maps, mu, info)
+    call product_eigenvalues(maps, mu, info, basis)
     if (info /= 0) return
     ! The trivial multiplier first, then by ||mu| - 1| (insertion sort:
     ! stable, so conjugate pairs stay together).
@@ -95,26 +100,32 @@ contains
   end subroutine floquet_multipliers
 
   ! The eigenvalues lam (n) of the product a(:,:,m) ... a(:,:,1) of the
-  ! sequence a (n, n, m) by the periodic Schur iteration described above;
+  ! sequence a (n, n, m) by the periodic Schur iteration described above,
+  ! from the basis q_start (n, n) if given (overwritten by the last sweep's);
   ! info = -1 if LAPACK fails or a pivot is not finite. The sweeps stop as
   ! soon as every block of Z that has not separated holds multipliers of
   ! alike moduli (within spread_max): its product, formed, then gives them
   ! to full relative accuracy, and sweeping on to split them (slowly, at the
   ! rate of their ratio) would change nothing.
-  subroutine product_eigenvalues(a, lam, info)
+  subroutine product_eigenvalues(a, lam, info, q_start)
     real(dp), intent(in) :: a(:,:,:)
     complex(dp), intent(out) :: lam(:)
     integer, intent(out) :: info
+    real(dp), intent(inout), optional :: q_start(:,:)
     integer :: n, m, j, i, sweep
     real(dp) :: q0(size(a, 1), size(a, 1)), q(size(a, 1), size(a, 1)), zq(size(a, 1), size(a, 1))
     real(dp) :: rr(size(a, 1), size(a, 1), size(a, 3))
     logical :: split(0:size(a, 1)), alike
     n = size(a, 1); m = size(a, 3)
     info = 0
-    q0 = 0.0_dp
-    do i = 1, n
-       q0(i, i) = 1.0_dp
-    end do
+    if (present(q_start)) then
+       q0 = q_start
+    else
+       q0 = 0.0_dp
+       do i = 1, n
+          q0(i, i) = 1.0_dp
+       end do
+    end if
     do sweep = 1, max_sweeps
        q = q0
        do j = 1, m
@@ -132,6 +143,7 @@ contains
        if (alike) exit
        q0 = q
     end do
+    if (present(q_start)) q_start = q
   contains
     ! lam from each diagonal block of Z (R_m ... R_1), its product of
     ! triangular blocks scaled as it is formed (log scale kept apart);
@@ -190,6 +202,46 @@ contains
       end do
     end subroutine block_eigenvalues
   end subroutine product_eigenvalues
+
+  ! x = a^-1 x by Gaussian elimination with partial pivoting (a, x
+  ! overwritten); info = 1 if a pivot is zero. (dgesv's call overhead is
+  ! most of its cost at the interval's size, NCOL*NDIM.)
+  subroutine solve_small(a, x, info)
+    real(dp), intent(inout) :: a(:,:), x(:,:)
+    integer, intent(out) :: info
+    integer :: n, k, p, j
+    real(dp) :: t
+    n = size(a, 1)
+    info = 0
+    do k = 1, n
+       p = k - 1 + maxloc(abs(a(k:n, k)), dim=1)
+       if (a(p, k) == 0.0_dp) then
+          info = 1
+          return
+       end if
+       if (p /= k) then
+          do j = k, n
+             t = a(k, j); a(k, j) = a(p, j); a(p, j) = t
+          end do
+          do j = 1, size(x, 2)
+             t = x(k, j); x(k, j) = x(p, j); x(p, j) = t
+          end do
+       end if
+       a(k + 1:n, k) = a(k + 1:n, k) / a(k, k)
+       do j = k + 1, n
+          a(k + 1:n, j) = a(k + 1:n, j) - a(k + 1:n, k) * a(k, j)
+       end do
+       do j = 1, size(x, 2)
+          x(k + 1:n, j) = x(k + 1:n, j) - a(k + 1:n, k) * x(k, j)
+       end do
+    end do
+    do j = 1, size(x, 2)
+       do k = n, 1, -1
+          x(k, j) = x(k, j) / a(k, k)
+          x(1:k - 1, j) = x(1:k - 1, j) - a(1:k - 1, k) * x(k, j)
+       end do
+    end do
+  end subroutine solve_small
 
   ! The QR factorisation of the square q by Householder reflections, q
   ! overwritten by Q, r (upper triangular) with a nonnegative diagonal.
