@@ -46,8 +46,27 @@ __all__ = [
 
 class ConstantsError(ValueError):
     """A bad AUTO constant: unknown key, bad value, or inconsistent with the
-    problem.  ``key``, ``value``, ``expected`` and ``source`` (the file) are
-    kept as attributes; the message names all that are known."""
+    problem.
+
+    The message names all of ``key``, ``value``, ``expected``, ``source`` and
+    ``line`` that are known; each is kept as an attribute of the same name.
+
+    Parameters
+    ----------
+    message : str
+        The whole message, place first (``"c.ab, line 3: ..."``).
+    key : str or None
+        The constant at fault (``"NTST"``), if one is.
+    value : object
+        The value given, as read.
+    expected : object
+        What would have been accepted: a value, a range in words, or the
+        closest valid key for an unknown one.
+    source : str or None
+        The file (or ``"<overrides>"``, ``"<command line>"``) the value came from.
+    line : int or None
+        The 1-based line of ``source``, when known.
+    """
 
     def __init__(self, message: str, key: Optional[str] = None,
                  value: Any = None, expected: Any = None,
@@ -99,7 +118,20 @@ _TY_NAMES = ("BP", "LP", "HB", "HH", "UZ", "PD", "TR", "EP", "MX", "RG", "BT", "
 
 
 def suggest_key(key: str) -> Optional[str]:
-    """The valid key closest to a misspelt one (case first, then difflib)."""
+    """The valid key closest to a misspelt one (case first, then difflib).
+
+    Parameters
+    ----------
+    key : str
+        A key that may not be valid (``"ntst"``, ``"NTS"``).
+
+    Returns
+    -------
+    str or None
+        The valid key that equals ``key`` but for case, else the closest one
+        by :func:`difflib.get_close_matches` (cutoff 0.6, tried as given and
+        in upper case); None when none is close.
+    """
     for k in ALL_KEYS:
         if k.lower() == key.lower():
             return k
@@ -134,7 +166,22 @@ _FORTRAN_NOE = re.compile(r"^([+-]?(?:\d+\.?\d*|\.\d+))([+-]\d{3})$")
 
 def auto_float(text: str) -> float:
     """A float as AUTO writes or accepts it: '1e-7', '1.0D-07', '1.7976+308'
-    (Fortran drops the E for 3-digit exponents)."""
+    (Fortran drops the E for 3-digit exponents).
+
+    Parameters
+    ----------
+    text : str
+        The number; surrounding white space is ignored.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If ``text`` is not a number in any of these forms.
+    """
     s = text.strip()
     try:
         return float(s)
@@ -389,11 +436,31 @@ class Constants(MutableMapping):
     """AUTO constants: a mapping over every AUTO key, the explicit values
     first and AUTO-07p's defaults otherwise.
 
-    ``c["NTST"]`` gives the value (set or default); ``c.explicit()`` the keys
-    that were set; ``c.is_set(key)``; ``c.updated(**overrides)`` a validated
-    copy with overrides (``DS='-'`` reverses DS, as in AUTO); ``c.source`` the
-    file it came from (used in error messages); ``c.to_text()`` an AUTO
-    constants file.  Setting an unknown key raises :class:`ConstantsError`.
+    ``c["NTST"]`` gives the value (set or default, a default is a fresh
+    copy); ``c.explicit()`` the keys that were set; ``c.is_set(key)``;
+    ``c.updated(**overrides)`` a validated copy with overrides (``DS='-'``
+    reverses DS, as in AUTO); ``c.to_text()`` an AUTO constants file.
+    Iteration and ``len`` are over every key of :data:`ALL_KEYS`.  Every value
+    set is checked and normalised for its key's kind (:data:`KEY_KINDS`).
+
+    Parameters
+    ----------
+    values : Mapping or None
+        Initial ``{key: value}`` pairs.
+    source : str
+        Where the values come from (a file name), used in error messages.
+    **kw
+        Further ``KEY=value`` pairs; they win over ``values``.
+
+    Attributes
+    ----------
+    source : str
+        As given: the file the constants came from.
+
+    Raises
+    ------
+    ConstantsError
+        On setting an unknown key or a value that is wrong for its key.
     """
 
     def __init__(self, values: Optional[Mapping] = None,
@@ -460,24 +527,79 @@ class Constants(MutableMapping):
 
     # --- extras
     def is_set(self, key: str) -> bool:
+        """Whether a key was set (not left to its default).
+
+        Parameters
+        ----------
+        key : str
+            A key of :data:`ALL_KEYS`.
+
+        Returns
+        -------
+        bool
+        """
         return key in self._values
 
     def explicit(self) -> dict[str, Any]:
-        """The keys that were set (file order), with their values."""
+        """The keys that were set (file order), with their values.
+
+        Returns
+        -------
+        dict
+            ``{key: value}``, a deep copy.
+        """
         return copy.deepcopy(self._values)
 
     def line_of(self, key: str) -> Optional[int]:
+        """The line of the source file that set a key.
+
+        Parameters
+        ----------
+        key : str
+            A key.
+
+        Returns
+        -------
+        int or None
+            1-based; None when the key was not set from a file's text (a
+            default, an item assignment, an override).
+        """
         return self._lines.get(key)
 
     def source_of(self, key: str) -> str:
-        """The file (or '<overrides>') a key's value came from."""
+        """The file (or '<overrides>') a key's value came from.
+
+        Parameters
+        ----------
+        key : str
+            A key.
+
+        Returns
+        -------
+        str
+            The source given to :meth:`updated` when the key was overridden
+            there, else :attr:`source`.
+        """
         return self._origins.get(key, self.source)
 
     def ignored(self) -> list[str]:
-        """Explicit keys that AUTO accepts but coathanger's engine ignores."""
+        """Explicit keys that AUTO accepts but coathanger's engine ignores.
+
+        Returns
+        -------
+        list of str
+            The keys set that are in :data:`IGNORED_KEYS`, in the order they
+            were set.
+        """
         return [k for k in self._values if k in IGNORED_KEYS]
 
     def copy(self) -> "Constants":
+        """A deep copy (values, lines and sources of overrides).
+
+        Returns
+        -------
+        Constants
+        """
         new = Constants(source=self.source)
         new._values = copy.deepcopy(self._values)
         new._lines = dict(self._lines)
@@ -486,8 +608,26 @@ class Constants(MutableMapping):
 
     def updated(self, _source: Optional[str] = None,
                 **overrides) -> "Constants":
-        """A copy with keyword overrides applied (validated like a file:
-        unknown keys and bad values raise ConstantsError)."""
+        """A copy with keyword overrides applied (validated like a file).
+
+        Parameters
+        ----------
+        _source : str or None
+            The name the overrides go by in error messages and
+            :meth:`source_of` (default ``"<overrides>"``).
+        **overrides
+            ``KEY=value`` pairs; ``DS='-'`` reverses DS.
+
+        Returns
+        -------
+        Constants
+            The copy; ``self`` is unchanged.
+
+        Raises
+        ------
+        ConstantsError
+            For an unknown key or a bad value.
+        """
         new = self.copy()
         saved = new.source
         new.source = _source or "<overrides>"
@@ -500,7 +640,19 @@ class Constants(MutableMapping):
         return new
 
     def to_text(self, explicit_only: bool = True) -> str:
-        """AUTO-07p constants-file text (new style, parseC's layout)."""
+        """AUTO-07p constants-file text (new style, parseC's layout).
+
+        Parameters
+        ----------
+        explicit_only : bool
+            Write only the keys that were set; False writes every key of the
+            layout, defaults too.
+
+        Returns
+        -------
+        str
+            ``KEY = value`` pairs, a few to a line, ending in a newline.
+        """
         return _format_constants(self, explicit_only)
 
 
@@ -754,13 +906,44 @@ BOM = "\ufeff"
 
 
 def bom_message(source: str) -> str:
-    """The error for a file (or text) that starts with a byte-order mark."""
+    """The error for a file (or text) that starts with a byte-order mark.
+
+    Parameters
+    ----------
+    source : str
+        The file's name, as the message gives it.
+
+    Returns
+    -------
+    str
+        The message (line 1 of ``source``, and how to fix the file).
+    """
     return (f"{source}, line 1: the file starts with a UTF-8 byte-order mark (BOM), "
             "which AUTO's files do not have: save it without the BOM")
 
 
 def parse_constants(text: str, source: str = "<string>") -> Constants:
-    """Parse the text of an AUTO constants file (new or old format)."""
+    """Parse the text of an AUTO constants file (new or old format).
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    source : str
+        Its name, for error messages and :attr:`Constants.source`.
+
+    Returns
+    -------
+    Constants
+        The values set in ``text``, each with its line.
+
+    Raises
+    ------
+    ConstantsError
+        For a byte-order mark, an unknown key, a value that does not parse or
+        is wrong for its key, or an old-format file that is cut short or has a
+        bad line; the message names the line.
+    """
     if text.startswith(BOM):
         raise ConstantsError(bom_message(source), source=source, line=1)
     consts = Constants(source=source)
@@ -771,8 +954,27 @@ def parse_constants(text: str, source: str = "<string>") -> Constants:
 
 
 def read_constants(path: Union[str, os.PathLike]) -> Constants:
-    """Read an AUTO constants file.  ``read_constants('exp')`` also finds
-    ``c.exp`` when no file ``exp`` exists."""
+    """Read an AUTO constants file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file; ``read_constants('exp')`` also finds ``c.exp`` when no file
+        ``exp`` exists.  It is read as UTF-8, undecodable bytes replaced.
+
+    Returns
+    -------
+    Constants
+        As :func:`parse_constants`, with the file's path as source.
+
+    Raises
+    ------
+    OSError
+        If the file cannot be opened (FileNotFoundError when neither it nor
+        ``c.`` + its name exists).
+    ConstantsError
+        As :func:`parse_constants`.
+    """
     p = os.fspath(path)
     if not os.path.exists(p):
         d, b = os.path.split(p)
@@ -786,10 +988,31 @@ def read_constants(path: Union[str, os.PathLike]) -> Constants:
 
 def parse_header_constants(text: str, source: str = "<b-file header>",
                            first_line: int = 1) -> Constants:
-    """Lenient parse of 'KEY = value' text (b-file headers): keys AUTO writes
-    there that are not constants (NUZR) and other text are skipped; a
-    constant whose value does not parse is a damaged header, refused naming
-    the line (``first_line`` is the line number of the text's first line)."""
+    """Lenient parse of 'KEY = value' text (b-file headers).
+
+    Keys AUTO writes there that are not constants (NUZR) and other text are
+    skipped; a constant whose value does not parse is a damaged header,
+    refused naming the line.
+
+    Parameters
+    ----------
+    text : str
+        The header's text (without its comment markers).
+    source : str
+        Its name in error messages.
+    first_line : int
+        The line number, in the file, of the text's first line.
+
+    Returns
+    -------
+    Constants
+        The constants found.
+
+    Raises
+    ------
+    ConstantsError
+        For a constant whose value does not parse or is wrong for its key.
+    """
     consts = Constants(source=source)
     _parse_pairs(text, consts, lenient=True, first_line=first_line)
     return consts
@@ -801,9 +1024,29 @@ def parse_header_constants(text: str, source: str = "<b-file header>",
 
 def parse_override(text: str, source: str = "<command line>"
                    ) -> tuple[str, Any]:
-    """Parse one override ``KEY=VALUE`` (AUTO syntax), e.g. ``"IRS=2"``,
-    ``"UZR={2: [3.0]}"``, ``"ICP=[1, 'omega']"``, ``"DS=-"``.  Returns
-    ``(key, value)`` with the value checked and normalised."""
+    """Parse one override ``KEY=VALUE`` (AUTO syntax).
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``"IRS=2"``, ``"UZR={2: [3.0]}"``, ``"ICP=[1, 'omega']"``,
+        ``"DS=-"``.
+    source : str
+        Where it came from, for error messages.
+
+    Returns
+    -------
+    tuple of (str, object)
+        ``(key, value)`` with the value checked and normalised for the key's
+        kind; ``DS=-`` gives ``("DS", "-")``, which :class:`Constants` reads as
+        "reverse DS".
+
+    Raises
+    ------
+    ConstantsError
+        If ``text`` is not ``KEY=VALUE``, the key is unknown, the value is
+        missing, does not parse or is wrong for the key.
+    """
     if not isinstance(text, str) or "=" not in text:
         raise ConstantsError(f"{source}: expected KEY=VALUE (e.g. NTST=50), "
                              f"got {text!r}", source=source)
@@ -831,7 +1074,25 @@ def parse_override(text: str, source: str = "<command line>"
 
 def parse_overrides(items: Iterable[str], source: str = "<command line>"
                     ) -> dict[str, Any]:
-    """Several overrides; later ones win."""
+    """Several overrides; later ones win.
+
+    Parameters
+    ----------
+    items : iterable of str
+        ``KEY=VALUE`` texts, as :func:`parse_override` takes.
+    source : str
+        Where they came from, for error messages.
+
+    Returns
+    -------
+    dict
+        ``{key: value}``.
+
+    Raises
+    ------
+    ConstantsError
+        As :func:`parse_override`, for the first bad item.
+    """
     out: dict[str, Any] = {}
     for it in items:
         k, v = parse_override(it, source)
@@ -849,8 +1110,25 @@ _INDEXED = re.compile(r"^\s*(PAR|U)\s*\(\s*(\d+)\s*\)\s*$", re.IGNORECASE)
 def resolve_parameter(key: Union[int, str], parnames: Mapping[int, str],
                       kind: str = "PAR") -> Optional[int]:
     """1-based index for an int, 'PAR(i)' (or 'U(i)'), a name, or 'PERIOD'
-    (11, as AUTO); a leading '-' on a name gives a negative index (AUTO's
-    NAMEIDX).  None when the name is unknown."""
+    (11, as AUTO).
+
+    Parameters
+    ----------
+    key : int or str
+        The entry; a leading '-' on a name gives a negative index (AUTO's
+        NAMEIDX).  An int is returned as it is (no range check).
+    parnames : Mapping of int to str
+        The names by 1-based index (of parameters or of components).
+    kind : str
+        ``"PAR"`` or ``"U"``: which of ``PAR(i)`` and ``U(i)`` is accepted
+        (and ``"PERIOD"`` only with ``"PAR"``).
+
+    Returns
+    -------
+    int or None
+        The index, signed; None when ``key`` is no name, form or integer
+        known (and for a bool).
+    """
     if isinstance(key, bool):
         return None
     if isinstance(key, int):
@@ -894,8 +1172,26 @@ def _merge_names(key: str, problem: dict[int, str], given: dict[int, str],
 
 
 def free_parameter_count(ips: int, ndim: int, nbc: int, nint: int, isw: int = 1) -> int:
-    """How many ICP entries are free: for equilibria (IPS=1) one, two when
-    a fold or a Hopf point is continued (ISW=2); NBC + NINT - NDIM + 1 for a BVP (IPS=4)."""
+    """How many ICP entries are free.
+
+    Parameters
+    ----------
+    ips : int
+        The problem type: 1 equilibria, 2 periodic orbits, 4 a BVP.
+    ndim, nbc, nint : int
+        The problem's dimension and its numbers of boundary and integral
+        conditions.
+    isw : int
+        AUTO's ISW (2: continue a fold or a Hopf point).
+
+    Returns
+    -------
+    int
+        For IPS=1 one, two with ISW=2; for IPS=2 ``2 + nint`` (the period and
+        one parameter, and one more per integral condition of an extended
+        problem); otherwise ``nbc + nint - ndim + 1`` (may be < 1 for a
+        problem with too few conditions).
+    """
     if ips == 1:
         return 2 if isw == 2 else 1
     if ips == 2:
@@ -913,22 +1209,54 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
              nint: int, npar: int, parnames: Any = None, unames: Any = None,
              source: Optional[str] = None, *,
              supported_ips: Sequence[int] = (4,)) -> Constants:
-    """Check constants against a BVP and return a resolved copy.
+    """Check constants against a problem and return a resolved copy.
 
-    Errors (:class:`ConstantsError`, naming key, value, expected value and
-    file): NDIM/NBC/NINT set and different from the problem's; IPS not a
-    supported problem type; NPAR smaller than the problem's parameter count;
-    an ICP/UZR/UZSTOP/THL/PAR entry naming an unknown parameter or an index
-    out of 1..npar (THU/U: components, 1..ndim); too few parameters in ICP
-    (a BVP has NBC + NINT - NDIM + 1 free parameters: the first that many ICP
-    entries); the same parameter twice among the free ones; NTST < 1; NCOL
-    outside 2..7; a malformed SP/STOP/IRS label.
+    The copy has NDIM, NBC, NINT, NPAR and IPS set (from the problem, or
+    ``supported_ips[0]``, when the constants leave them out),
+    ``parnames``/``unames`` merged with the problem's, ICP as 1-based ints,
+    and THL/UZR/UZSTOP/PAR/THU/U keyed by 1-based ints; UZR entries with a
+    negative index ('-lambda', AUTO's old way of saying "stop here") are
+    moved to UZSTOP.  With IPS=2, PAR(11) is the period, named ``PERIOD``,
+    and NPAR is at least 11.
 
-    The copy has NDIM, NBC, NINT, NPAR set (from the problem when the
-    constants leave them out), ``parnames``/``unames`` merged with the
-    problem's, ICP as 1-based ints, and THL/UZR/UZSTOP/PAR/THU/U keyed by
-    1-based ints; UZR entries with a negative index ('-lambda', AUTO's
-    old way of saying "stop here") are moved to UZSTOP.
+    Parameters
+    ----------
+    constants : Constants or Mapping
+        The constants (not changed).
+    ndim, nbc, nint, npar : int
+        The problem's dimension, numbers of boundary and integral conditions,
+        and number of parameters.
+    parnames, unames : Mapping of int to str, sequence of str, or None
+        The problem's names of parameters and of components (a sequence is
+        indexed from 1; empty names are skipped).
+    source : str or None
+        The name for error messages (default: the constants' source).
+    supported_ips : sequence of int
+        The problem types the caller can run; the first is the default.
+
+    Returns
+    -------
+    Constants
+        The resolved copy.
+
+    Raises
+    ------
+    ConstantsError
+        Naming key, value, expected value, file and line (and the override
+        that set it): NDIM/NBC/NINT set and different from the problem's; IPS
+        not in ``supported_ips``; NPAR smaller than the problem's parameter
+        count; IPS=2 with a problem whose PAR(11) is not ``PERIOD``;
+        ``parnames``/``unames`` that contradict the problem's; an integer
+        outside the engine's 32-bit range or its key's range
+        (:data:`INT_MINIMA`, :data:`INT_MAXIMA`); an unsupported ISW; a real
+        that must be > 0 and is not; DS = 0, DSMAX < DSMIN, |DS| < DSMIN,
+        RL0 >= RL1, A0 >= A1, a negative THL/THU weight; an
+        ICP/UZR/UZSTOP/THL/PAR entry naming an unknown parameter or an index
+        out of 1..npar (THU/U: components, 1..ndim); fewer than one free
+        parameter, or too few in ICP (:func:`free_parameter_count`); the same
+        parameter twice among the free ones; a malformed SP/STOP label; and,
+        when ``constants`` is a plain mapping, any key or value
+        :class:`Constants` refuses.
     """
     c = constants.copy() if isinstance(constants, Constants) else \
         Constants(constants)
@@ -1163,6 +1491,16 @@ def _format_constants(c: Constants, explicit_only: bool) -> str:
 
 def write_constants(path: Union[str, os.PathLike], constants: Constants,
                     explicit_only: bool = True) -> None:
-    """Write an AUTO-07p constants file."""
+    """Write an AUTO-07p constants file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file (overwritten).
+    constants : Constants
+        What to write.
+    explicit_only : bool
+        Only the keys that were set (see :meth:`Constants.to_text`).
+    """
     with open(path, "w", encoding="utf-8") as f:
         f.write(constants.to_text(explicit_only))

@@ -62,12 +62,35 @@ ALGEBRAIC_NTST, ALGEBRAIC_NCOL = 1, 2
 
 def run_npar(problem, ips: int) -> int:
     """The parameters of a run: the problem's, and for periodic orbits
-    (IPS=2) at least PAR(1..11), PAR(11) the period."""
+    (IPS=2) at least PAR(1..11), PAR(11) the period.
+
+    Parameters
+    ----------
+    problem : CompiledProblem
+        The problem (its ``npar`` is read).
+    ips : int
+        The problem type of the run.
+
+    Returns
+    -------
+    int
+        ``max(problem.npar, 11)`` for IPS=2, else ``problem.npar``.
+    """
     return max(problem.npar, PERIOD_SLOT) if ips == 2 else problem.npar
 
 
 class EngineError(RuntimeError):
-    """The engine stopped before the run could start, or on bad input."""
+    """The engine stopped before the run could start, or on bad input.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    status : int
+        The run status (:data:`coathanger.status.RUN`), kept as ``status``.
+    branch : Branch or None
+        What was computed, kept as ``branch``.
+    """
 
     def __init__(self, message, status=STATUS_INPUT, branch=None):
         super().__init__(message)
@@ -76,9 +99,24 @@ class EngineError(RuntimeError):
 
 
 class Interrupted(KeyboardInterrupt):
-    """Ctrl-C during a run. ``branch`` is what was computed until then (its
-    last point an EP with its solution stored, as at NMX), ``stats`` the
-    cost; :func:`coathanger.run` adds ``diagram``."""
+    """Ctrl-C during a run.
+
+    Parameters
+    ----------
+    message : str
+        The run's message.
+    branch : Branch or None
+        What was computed until then (its last point an EP with its solution
+        stored, as at NMX), kept as ``branch``.
+    stats : RunStats or None
+        The run's cost, kept as ``stats``.
+
+    Attributes
+    ----------
+    diagram : BifurcationDiagram or None
+        None here; :func:`coathanger.run` sets it to the diagram of
+        ``branch``.
+    """
 
     def __init__(self, message, branch=None, stats=None):
         super().__init__(message)
@@ -108,8 +146,26 @@ def _linearisation_args(lin):
 
 @dataclass
 class Start:
-    """A starting point: mesh ``t`` (ntst+1,), ``ncol``, node values ``u``
-    (nnodes, ndim), parameters ``par`` (npar,), optional tangent."""
+    """A starting point for :func:`run_engine`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (ntst+1,)
+        The mesh in [0, 1].
+    ncol : int
+        Collocation points per mesh interval.
+    u : ndarray, shape (nnodes, ndim)
+        The values at the nodes (:func:`node_coordinates`), ``nnodes =
+        ntst*ncol + 1``.
+    par : ndarray, shape (npar,)
+        The parameters, ``par[i-1] = PAR(i)``; the run takes the first
+        :func:`run_npar` of them and zeros for any missing.
+    udot : ndarray, shape (nnodes, ndim), or None
+        The profile's part of the tangent (None: zeros).
+    pardot : ndarray, shape (nfpar,), or None
+        The free parameters' part of the tangent (None, or another length:
+        zeros).
+    """
 
     t: np.ndarray
     ncol: int
@@ -120,17 +176,41 @@ class Start:
 
     @property
     def ntst(self) -> int:
+        """The number of mesh intervals, ``len(t) - 1``."""
         return len(self.t) - 1
 
     @classmethod
     def from_solution(cls, sol: Solution) -> "Start":
+        """The start at a stored solution, its mesh, profile and direction.
+
+        Parameters
+        ----------
+        sol : Solution
+            The solution (its arrays are shared, not copied).
+
+        Returns
+        -------
+        Start
+        """
         return cls(t=np.asarray(sol.mesh, float), ncol=sol.ncol, u=sol.u, par=sol.par,
                    udot=sol.udot, pardot=sol.pardot)
 
 
 @dataclass
 class RunStats:
-    """What a run cost: wall time, steps, Newton iterations, factorisations."""
+    """What a run cost.
+
+    Attributes
+    ----------
+    seconds : float
+        Wall time of the compiled call.
+    steps : int
+        Continuation steps.
+    newton : int
+        Newton iterations.
+    factorisations : int
+        Factorisations of the Jacobian.
+    """
 
     seconds: float
     steps: int
@@ -139,7 +219,20 @@ class RunStats:
 
 
 def node_coordinates(t: np.ndarray, ncol: int) -> np.ndarray:
-    """Node coordinates: each mesh interval with ncol-1 equally spaced interior nodes."""
+    """Node coordinates: each mesh interval with ncol-1 equally spaced interior nodes.
+
+    Parameters
+    ----------
+    t : array_like, shape (ntst+1,)
+        The mesh.
+    ncol : int
+        Collocation points per interval.
+
+    Returns
+    -------
+    ndarray, shape (ntst*ncol + 1,)
+        Each interval's left end and its interior nodes, then ``t[-1]``.
+    """
     t = np.asarray(t, float)
     h = np.diff(t)
     inner = t[:-1, None] + h[:, None] * (np.arange(ncol) / ncol)[None, :]
@@ -162,15 +255,65 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
                *, label0: int = 0, branch: int = 1, thl: Optional[dict] = None,
                thu: Optional[dict] = None, uzr: Sequence = (), names=None,
                constants=None, linearisation=None) -> tuple:
-    """One continuation run. ``settings`` maps INT_KEYS/REAL_KEYS names to
-    values (a missing one takes its default); ``icp`` are the free
-    parameters (1-based); ``uzr`` holds (parameter index, value, stop)
-    triples; ``constants`` (a :class:`~coathanger.constants.Constants`, if
-    given) names the file and line in errors. Returns (Branch, RunStats,
-    status, message); raises :class:`Interrupted` on Ctrl-C, ConstantsError
-    when the run would take more memory than the engine allows.
-    ``linearisation``: the problem's CompiledLinearisation, read with NEIG > 0
-    (the spectrum at every point; the engine refuses NEIG > 0 without one)."""
+    """One continuation run.
+
+    Parameters
+    ----------
+    problem : CompiledProblem
+        The problem.
+    settings : dict
+        Values by the names of :data:`INT_KEYS` and :data:`REAL_KEYS`; a
+        missing one (or None) takes its default.
+    icp : sequence of int
+        The free parameters, 1-based (nfpar of them).
+    start : Start
+        The starting point; ``start.u`` must have shape ``(ntst*ncol + 1,
+        ndim)``.
+    mode : int
+        How to start: one of the ``START_*`` constants.
+    label0 : int
+        The label after which the run numbers its labels.
+    branch : int
+        The branch number of the result.
+    thl : dict or None
+        Weights of parameters by 1-based index (others 1).
+    thu : dict or None
+        Weights of components by 1-based index (others 1).
+    uzr : sequence of tuple
+        ``(parameter index, value, stop)`` triples: the user points, ``stop``
+        true to end the run there.
+    names : object
+        Not used.
+    constants : Constants or None
+        When given, errors name its file and line.
+    linearisation : CompiledLinearisation or None
+        The problem's linearisation, read with NEIG > 0 (the spectrum at
+        every point; the engine refuses NEIG > 0 without one).
+
+    Returns
+    -------
+    tuple
+        ``(branch, stats, status, message)``: the :class:`Branch`, its
+        :class:`RunStats`, the status code (:data:`coathanger.status.RUN`)
+        and the engine's message.
+
+    Raises
+    ------
+    Interrupted
+        On Ctrl-C, with the branch so far.
+    ConstantsError
+        When an integer setting does not fit 32 bits or the run would take
+        more memory than the engine allows (:func:`check_workspace`).
+    EngineError
+        When ``start.u`` does not have the shape of the mesh.
+
+    Warns
+    -----
+    SpectrumFailedWarning
+        When the spectrum could not be computed at some points.
+    EventNotLocatedWarning
+        When an event was seen and not located (the run went on past it).
+    """
     core = _core_api()
     ints = {key: int(_setting(settings, key)) for key in INT_KEYS}
     ndim = problem.ndim
@@ -239,12 +382,21 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
 @functools.lru_cache(maxsize=None)
 def blas_thread_safe() -> bool:
     """Whether the BLAS/LAPACK linked to the extension may be called from two
-    threads at once. An OpenBLAS built SINGLE_THREADED is taken as not: its
-    buffer allocator (``blas_memory_alloc``) takes no lock unless built with
-    USE_LOCKING, which its configuration string does not say, and Debian's
-    0.3.21 serial build gives wrong numbers when two threads call
-    dgetrf/dtrsm/dgemm at once (docs/performance.md, benchmarks/blas_race.f90).
-    Other BLAS (reference, OpenBLAS with threads, MKL) are re-entrant."""
+    threads at once.
+
+    An OpenBLAS built SINGLE_THREADED is taken as not: its buffer allocator
+    (``blas_memory_alloc``) takes no lock unless built with USE_LOCKING,
+    which its configuration string does not say, and Debian's 0.3.21 serial
+    build gives wrong numbers when two threads call dgetrf/dtrsm/dgemm at
+    once (docs/performance.md, benchmarks/blas_race.f90). Other BLAS
+    (reference, OpenBLAS with threads, MKL) are re-entrant.
+
+    Returns
+    -------
+    bool
+        False for an OpenBLAS whose configuration says SINGLE_THREADED; the
+        answer is cached.
+    """
     from . import _core
     try:
         config = ctypes.CDLL(_core.__file__).openblas_get_config
@@ -258,9 +410,16 @@ _ENGINE_LOCK = threading.Lock()
 
 
 def engine_calls():
-    """Context for a compiled engine call: a process-wide lock when the BLAS
-    is not thread-safe (:func:`blas_thread_safe`), so that concurrent runs
-    take turns and give the numbers of sequential ones; else nothing."""
+    """Context for a compiled engine call.
+
+    Returns
+    -------
+    context manager
+        A process-wide lock when the BLAS is not thread-safe
+        (:func:`blas_thread_safe`), so that concurrent runs take turns and
+        give the numbers of sequential ones; else a
+        :func:`contextlib.nullcontext`.
+    """
     return contextlib.nullcontext() if blas_thread_safe() else _ENGINE_LOCK
 
 
@@ -310,8 +469,24 @@ def _call_cancellable(function, args, cancel) -> bool:
 
 
 def workspace_estimate(problem, ntst: int, ncol: int, nfpar: int) -> tuple:
-    """(bytes, limit): what a run's workspace takes and the most the engine
-    allows (both from the engine, settings.f90 workspace_bytes)."""
+    """What a run's workspace takes and the most the engine allows.
+
+    Both come from the engine (settings.f90 workspace_bytes).
+
+    Parameters
+    ----------
+    problem : CompiledProblem
+        The problem (its ``ndim``, ``nbc``, ``nint``).
+    ntst, ncol : int
+        The mesh.
+    nfpar : int
+        The number of free parameters.
+
+    Returns
+    -------
+    tuple of (float, float)
+        ``(bytes, limit)``.
+    """
     core = _core_api()
     nbytes, limit = core.coathanger_api.workspace_estimate(
         problem.ndim, problem.nbc, problem.nint, int(nfpar), int(ntst), int(ncol))
@@ -319,8 +494,25 @@ def workspace_estimate(problem, ntst: int, ncol: int, nfpar: int) -> tuple:
 
 
 def check_workspace(problem, ntst: int, ncol: int, nfpar: int, constants=None) -> None:
-    """ConstantsError naming NTST (file, line) if the run would take more
-    memory than the engine allows: refused before anything is allocated."""
+    """Refuse a run that would take more memory than the engine allows,
+    before anything is allocated.
+
+    Parameters
+    ----------
+    problem : CompiledProblem
+        The problem.
+    ntst, ncol : int
+        The mesh.
+    nfpar : int
+        The number of free parameters.
+    constants : Constants or None
+        When given, the error names its file and NTST's line.
+
+    Raises
+    ------
+    ConstantsError
+        Naming NTST, when :func:`workspace_estimate`'s bytes exceed its limit.
+    """
     nbytes, limit = workspace_estimate(problem, ntst, ncol, nfpar)
     if nbytes > limit:
         raise _settings_error(

@@ -8,7 +8,15 @@ __all__ = ["RunError", "NoConvergence", "NoConvergenceWarning"]
 
 
 class RunError(RuntimeError):
-    """A run could not be carried out; ``diagram`` holds what was computed."""
+    """A run could not be carried out; ``diagram`` holds what was computed.
+
+    Parameters
+    ----------
+    message : str
+        What went wrong, naming the problem.
+    diagram : BifurcationDiagram or None
+        What was computed before the run stopped (kept as ``diagram``).
+    """
 
     def __init__(self, message, diagram=None):
         super().__init__(message)
