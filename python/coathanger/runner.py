@@ -32,9 +32,21 @@ __all__ = ["run", "run_many", "problem", "NoConvergence", "RunError", "Constants
 
 
 def supported_ips(prob) -> tuple:
-    """The problem types a problem can be run as: IPS=1 (equilibria of
-    u' = f(u, p)) and IPS=2 (its periodic orbits) for one without boundary
-    or integral conditions, else IPS=4 (a BVP)."""
+    """The problem types a problem can be run as.
+
+    Parameters
+    ----------
+    prob : CompiledProblem
+        The problem (its ``nbc``, ``nint`` and ``cycle_locus``, if any).
+
+    Returns
+    -------
+    tuple of int
+        ``(1, 2)``, equilibria of u' = f(u, p) and its periodic orbits, for a
+        problem without boundary or integral conditions; ``(2,)`` for a locus
+        of cycles (:mod:`coathanger.cycle_loci`); else ``(4,)``, a BVP.  The
+        first is the default IPS.
+    """
     if getattr(prob, "cycle_locus", None):
         return (2,)     # a locus of cycles: periodic with conditions of its own (cycle_loci)
     return (1, 2) if prob.nbc == 0 and prob.nint == 0 else (4,)
@@ -94,7 +106,26 @@ def _linearisation_of(prob, consts, given=None):
 
 
 def problem(source):
-    """A loaded problem from a built-in name, a Model or a CompiledProblem."""
+    """A loaded problem from a built-in name, a Model or a CompiledProblem.
+
+    A built-in is loaded, and a Model compiled, once per process (keyed by
+    the name, or by the Model's identity); the cache is shared by threads.
+
+    Parameters
+    ----------
+    source : str, Model or CompiledProblem
+        A built-in problem's name, a symbolic model, or a loaded problem
+        (returned as it is).
+
+    Returns
+    -------
+    CompiledProblem
+
+    Raises
+    ------
+    TypeError
+        If ``source`` is none of these.
+    """
     from .compile import CompiledProblem, builtin_problem, compile_problem
     if isinstance(source, CompiledProblem):
         return source
@@ -174,16 +205,62 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
         **overrides) -> BifurcationDiagram:
     """Run one continuation, AUTO-style.
 
-    ``source``: a built-in problem name, a Model, a CompiledProblem, or a
-    labelled Solution to restart from (then ``problem`` and constants come
-    from its run unless given). ``c``: constants (file path, Constants or
-    dict). ``s``: where IRS labels are looked up (s-file path, diagram or
-    solutions). Keywords override constants (``NMX=50``, ``ICP=['B']``,
-    ``UZR={'B': [35]}``, ``PAR={'T': 2}``, ``ISW=-1``, ``DS='-'``).
-    ``problem=`` names the problem explicitly.
+    IPS=1 computes equilibria, IPS=2 periodic orbits (from an HB, a periodic
+    orbit or ``dat=``), IPS=4 a BVP; ISW=-1 switches branches at a BP (or,
+    of periodic orbits, a PD), ISW=2 continues a special point in two
+    parameters (:mod:`coathanger.codim2`).
 
-    An MX stop keeps the branch and warns (``strict=True`` raises
-    :class:`NoConvergence` carrying the diagram).
+    Parameters
+    ----------
+    source : str, Model, CompiledProblem, Solution, BifurcationDiagram, Branch or None
+        A built-in problem's name, a Model or a CompiledProblem; or a labelled
+        Solution to restart from (then the problem and the constants come
+        from its run unless given); or a diagram or branch, restarting from
+        its last labelled solution (or, with ``IRS=``, looking the label up
+        in it).
+    c : str, os.PathLike, Constants, Mapping or None
+        The constants: a file (AUTO format), a Constants or a dict.
+    s : str, os.PathLike, BifurcationDiagram, Branch, list of Solution, or None
+        Where IRS labels are looked up (an s-file, a diagram or branch, a list
+        of solutions).
+    strict : bool
+        Raise :class:`NoConvergence` at an MX stop instead of warning.
+    linearisation : Linearisation, CompiledLinearisation or None
+        With NEIG > 0, the linearisation whose spectrum is computed at every
+        point (default: the built-in problem's own).
+    **overrides
+        Constants that override ``c``, validated like a file (``NMX=50``,
+        ``ICP=['B']``, ``UZR={'B': [35]}``, ``PAR={'T': 2}``, ``ISW=-1``,
+        ``DS='-'``); and ``problem=``, naming the problem explicitly.
+
+    Returns
+    -------
+    BifurcationDiagram
+        One branch; its solutions carry the problem and the validated
+        constants, for a restart.
+
+    Raises
+    ------
+    ConstantsError
+        For constants that are wrong, for the problem or in themselves (the
+        message names the key and where it came from); an IRS that names no
+        solution or comes without ``s``; a start that IPS or ``dat=`` does
+        not allow; a solution of another NDIM; a run too large for the
+        engine; NEIG > 0 without a linearisation.
+    RunError
+        When no problem is given, the starting solution does not fit IPS or
+        ISW (IPS=2 from a point that is not an HB, ISW=-1 at a point that is
+        not a BP or PD), or the engine stops with an error; ``diagram`` holds
+        what was computed.
+    NoConvergence
+        With ``strict``, at an MX stop.
+    Interrupted
+        On Ctrl-C (a KeyboardInterrupt), with ``diagram`` the branch so far.
+
+    Warns
+    -----
+    NoConvergenceWarning
+        At an MX stop (without ``strict``); the branch so far is returned.
     """
     prob_source = overrides.pop("problem", None)
     start_sol: Optional[Solution] = None
@@ -392,16 +469,35 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
 
 
 def run_many(starts, executor=None, **overrides) -> list:
-    """``run(start, **overrides)`` for every start, concurrently; the
-    diagrams in the order of ``starts``.
+    """``run(start, **overrides)`` for every start, concurrently.
 
-    The engine releases the GIL while it computes, so the runs go to threads
-    (``executor``: a ``concurrent.futures`` executor; None: a thread pool
-    with one thread per core). Each run has its own workspace; the engine
-    calls overlap only if the linked BLAS is thread-safe
-    (:func:`coathanger.engine.blas_thread_safe`; the serial OpenBLAS is not,
-    and then the runs take turns): the numbers are those of sequential runs.
-    The first run that raises re-raises here, after all have ended."""
+    The engine releases the GIL while it computes, so the runs go to threads.
+    Each run has its own workspace; the engine calls overlap only if the
+    linked BLAS is thread-safe (:func:`coathanger.engine.blas_thread_safe`;
+    the serial OpenBLAS is not, and then the runs take turns): the numbers
+    are those of sequential runs.
+
+    Parameters
+    ----------
+    starts : iterable
+        What :func:`run` takes as ``source``, one per run.
+    executor : concurrent.futures.Executor or None
+        Where the runs go; None: a thread pool with one thread per core (at
+        most one per start), shut down at the end.
+    **overrides
+        Passed to every :func:`run`.
+
+    Returns
+    -------
+    list of BifurcationDiagram
+        In the order of ``starts``.
+
+    Raises
+    ------
+    Exception
+        The first run's (in the order of ``starts``) that raised, re-raised
+        here after all have ended.
+    """
     starts = list(starts)
     if executor is None:
         from concurrent.futures import ThreadPoolExecutor
