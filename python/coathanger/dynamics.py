@@ -65,7 +65,15 @@ def _ptr(a):
 
 
 class StepFailure(RuntimeError):
-    """A time step failed (Newton, at the smallest step allowed); the state is that of ``time``."""
+    """A time step failed (Newton, at the smallest step allowed); the state is that of ``time``.
+
+    Parameters
+    ----------
+    message : str
+        What failed, and at which time.
+    time : float
+        The time the state reached (kept as ``time``).
+    """
 
     def __init__(self, message, time):
         super().__init__(message)
@@ -74,7 +82,19 @@ class StepFailure(RuntimeError):
 
 @dataclass
 class StepStats:
-    """Counts of one :meth:`TimeStepper.advance`: substeps, most halvings, Newton iterations."""
+    """Counts of one :meth:`TimeStepper.advance`.
+
+    Attributes
+    ----------
+    substeps : int
+        Substeps taken, over all steps (a halved step takes more than one).
+    halvings : int
+        The most halvings any one step needed.
+    newton : int
+        Newton iterations, over all steps.
+    message : str
+        The engine's last remark ('' when none).
+    """
     substeps: int
     halvings: int
     newton: int
@@ -84,8 +104,31 @@ class StepStats:
 class StepProblem:
     """A compiled model with data: its routine addresses and dimensions.
 
-    Attributes: ``model``, ``name``, ``ndim``, ``ndata``, ``nbc``, ``npar``,
-    ``func_addr``, ``bcnd_addr``, ``update_addr``, ``library``.
+    Made by :func:`compile_step_model`.
+
+    Parameters
+    ----------
+    model : Model
+        The model with data (``datanames``, ``update``).
+    lib : ctypes.CDLL
+        The loaded shared object of its generated routines (kept, so that it
+        stays loaded).
+    library : str or os.PathLike
+        The shared object's path.
+
+    Attributes
+    ----------
+    model : Model
+        As given.
+    name : str
+        The model's name.
+    ndim, ndata, nbc, npar : int
+        The numbers of states, data, boundary conditions and parameters.
+    func_addr, bcnd_addr, update_addr : int
+        The addresses of the generated routines: the equations, the boundary
+        conditions and the data update.
+    library : str or os.PathLike
+        As given.
     """
 
     def __init__(self, model, lib, library):
@@ -105,7 +148,27 @@ class StepProblem:
 
 
 def compile_step_model(model, workdir=None) -> StepProblem:
-    """Generate (coathanger.symbolic.fortran_dynamic), compile (cached) and load a model with data."""
+    """Generate (coathanger.symbolic.fortran_dynamic), compile (cached) and load a model with data.
+
+    Parameters
+    ----------
+    model : Model
+        A model with data, with NBC = NDIM.
+    workdir : str or os.PathLike or None
+        The cache directory (default :func:`coathanger.compile.cache_dir`).
+
+    Returns
+    -------
+    StepProblem
+        The loaded routines.
+
+    Raises
+    ------
+    ValueError
+        If the model's NBC is not its NDIM.
+    CompileError
+        If compiling or loading fails.
+    """
     from .compile import _compile_and_load
     from .symbolic.fortran_dynamic import generate_fortran_dynamic
     if model.nbc != model.ndim:
@@ -185,7 +248,26 @@ class TimeStepper:
         self.time = 0.0
 
     def set_state(self, u, data, data_ends, time=0.0, umid=None):
-        """The state at ``time``: nodal u (ndim, nnodes), data (ndata, ncol, ntst), data_ends (ndata, 2)."""
+        """Set the state at ``time`` (the arrays are copied, in Fortran order).
+
+        Parameters
+        ----------
+        u : array (ndim, nnodes)
+            The state at the nodes, ``nnodes = ntst*ncol + 1``.
+        data : array (ndata, ncol, ntst)
+            The data at the Gauss points.
+        data_ends : array (ndata, 2)
+            The data at s = 0 and s = 1.
+        time : float
+            The time of the state.
+        umid : array (ndim, nnodes) or None
+            Newton's first guess of the next midpoint state (default ``u``).
+
+        Raises
+        ------
+        ValueError
+            If an array has another shape or a non-finite value.
+        """
         p = self.problem
         self.u = _farray(u, (p.ndim, self.nnodes), "u")
         self.data = _farray(data, (p.ndata, self.ncol, self.ntst), "data")
@@ -194,7 +276,30 @@ class TimeStepper:
         self.time = float(time)
 
     def advance(self, dt, nsteps=1) -> StepStats:
-        """``nsteps`` steps of size ``dt``; raises :class:`StepFailure` (state kept at the time reached)."""
+        """``nsteps`` steps of size ``dt``, the state updated in place.
+
+        Parameters
+        ----------
+        dt : float
+            The step, > 0.
+        nsteps : int
+            The number of steps, >= 1.
+
+        Returns
+        -------
+        StepStats
+            The counts of the steps.
+
+        Raises
+        ------
+        StepFailure
+            If a step fails at its smallest halving; the state is kept at the
+            time reached.
+        ValueError
+            Without a state (:meth:`set_state`), for a bad ``dt`` or
+            ``nsteps``, state arrays replaced by arrays not in Fortran order,
+            or input the engine refuses (the mesh, NCOL, the tolerances).
+        """
         if self.u is None:
             raise ValueError("TimeStepper.advance: no state (call set_state first)")
         dt = float(dt)
