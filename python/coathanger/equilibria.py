@@ -31,7 +31,21 @@ from .symbolic import Model
 
 
 def fold_model(model: Model) -> Model:
-    """The extended system of a fold of ``model``'s equilibria (see the module)."""
+    """The extended system of a fold of ``model``'s equilibria (see the module).
+
+    Parameters
+    ----------
+    model : Model
+        A model of u' = f(u, p) without boundary or integral conditions.
+
+    Returns
+    -------
+    Model
+        ``NAME_lp``: the states u then v (named ``v_`` + each state's name),
+        2 NDIM of them with u' = 0; its 2 NDIM + 1 conditions at s = 0 are
+        F = 0, F_u v = 0, <v, v> = 1; the parameters, their names and
+        defaults are ``model``'s.
+    """
     n = model.ndim
     vnames = [f"v_{x}" for x in model.unames]
     jac = sympy.Matrix(model.f).jacobian(list(model.u))
@@ -61,7 +75,28 @@ def _defaults(model):
 
 
 def hopf_model(model: Model) -> Model:
-    """The extended system of a Hopf point of ``model``'s equilibria (see the module)."""
+    """The extended system of a Hopf point of ``model``'s equilibria (see the module).
+
+    Parameters
+    ----------
+    model : Model
+        A model of u' = f(u, p) without boundary or integral conditions.
+
+    Returns
+    -------
+    Model
+        ``NAME_hb``: the states u, v_r (``vr_`` + each state's name), v_i
+        (``vi_`` + ...) and ``omega_hopf``, 3 NDIM + 1 of them with u' = 0;
+        its 3 NDIM + 2 conditions at s = 0 are those of the module; its
+        parameters are ``model``'s and then c in NDIM more slots, named
+        ``hopf_c1``, ``hopf_c2``, ....
+
+    Raises
+    ------
+    ValueError
+        If ``model`` already names a parameter ``hopf_cK`` (K <= NDIM) or a
+        state ``omega_hopf``.
+    """
     n = model.ndim
     vr, vi = [f"vr_{x}" for x in model.unames], [f"vi_{x}" for x in model.unames]
     w = "omega_hopf"
@@ -95,8 +130,35 @@ def hopf_model(model: Model) -> Model:
 
 
 def hopf_eigenvector(problem, u, par):
-    """(w, v_r, v_i, c) at a Hopf point: F_u (v_r + i v_i) = i w (v_r + i v_i), w > 0,
-    normalised so that <c, v_r> = 1, <c, v_i> = 0 with c = v_r / |v_r|^2."""
+    """The eigenvector at a Hopf point: F_u (v_r + i v_i) = i w (v_r + i v_i), w > 0.
+
+    The eigenvalue is that with Im > 0 nearest the imaginary axis. Its
+    eigenvector v (numpy's, or i v when v's real part is nearly 0) gives
+    c = Re v / |Re v|^2, and v is scaled so that <c, v_r> = 1, <c, v_i> = 0.
+
+    Parameters
+    ----------
+    problem : CompiledProblem
+        The problem (its ``eval_func``).
+    u : array_like, shape (ndim,)
+        The equilibrium.
+    par : array_like, shape (npar,)
+        The parameters.
+
+    Returns
+    -------
+    w : float
+        The frequency, > 0.
+    v_r, v_i : ndarray, shape (ndim,)
+        The real and imaginary parts of the eigenvector.
+    c : ndarray, shape (ndim,)
+        The normalising vector.
+
+    Raises
+    ------
+    ValueError
+        If F_u has no eigenvalue with Im > 0.
+    """
     _, dfdu = problem.eval_func(np.asarray(u, float), np.asarray(par, float), ijac=1)
     lam, vec = np.linalg.eig(np.asarray(dfdu, float))
     pairs = [k for k in range(len(lam)) if lam[k].imag > 0]
@@ -113,7 +175,23 @@ def hopf_eigenvector(problem, u, par):
 
 
 def null_vector(problem, u, par) -> np.ndarray:
-    """The unit null vector of F_u at a fold (its smallest singular direction)."""
+    """The unit null vector of F_u at a fold (its smallest singular direction).
+
+    Parameters
+    ----------
+    problem : CompiledProblem
+        The problem (its ``eval_func``).
+    u : array_like, shape (ndim,)
+        The equilibrium.
+    par : array_like, shape (npar,)
+        The parameters.
+
+    Returns
+    -------
+    ndarray, shape (ndim,)
+        The right singular vector of F_u's smallest singular value, of unit
+        length, its largest component (in magnitude) positive.
+    """
     _, dfdu = problem.eval_func(np.asarray(u, float), np.asarray(par, float), ijac=1)
     _, _, vt = np.linalg.svd(np.asarray(dfdu, float))
     v = vt[-1]
