@@ -11,6 +11,14 @@ doublings.  No boundary or integral conditions (NBC = NINT = 0).
 """
 
 def model():
+    """The Model of the problem (see the module's description).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+        'lor': the Lorenz equations in (x, y, z), parameters r, b, sigma at AUTO's
+        start, u = 0.
+    """
     from ..symbolic import Model
     return Model(
         "lor",
@@ -79,7 +87,15 @@ def starting_orbit(npoints: int = 117, rtol: float = 1e-12):
 
 def write_starting_orbit(path, npoints: int = 117) -> None:
     """Write :func:`starting_orbit` as a data file (columns t, x, y, z; AUTO's
-    ``dat=`` layout, as the demo's lor.dat), atomically."""
+    ``dat=`` layout, as the demo's lor.dat), atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file (replaced; written first to ``path + ".tmp"``).
+    npoints : int
+        Rows of the file.
+    """
     import os
     t, u = starting_orbit(npoints)
     tmp = os.fspath(path) + ".tmp"

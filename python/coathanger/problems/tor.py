@@ -13,6 +13,14 @@ torus bifurcation lies.  No boundary or integral conditions (NBC = NINT = 0).
 
 
 def model():
+    """The Model of the problem (see the module's description).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+        'tor': states x, y, z and parameters nu, beta, gamma, r, A3, B3 at AUTO's
+        start, u = 0.
+    """
     from ..symbolic import Model
     return Model(
         "tor",

@@ -18,7 +18,14 @@ __all__ = ["step_model", "standing_wave"]
 
 
 def step_model():
-    """The step model (states W, Q; data w_old, v_old; parameters dt, c)."""
+    """The step model (states W, Q; data w_old, v_old; parameters dt, c).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+        ``wave_step``: the module's equations, W = 0 at s = 0 and s = 1,
+        the data's update; defaults dt = 0.01, c = 0.
+    """
     from ..symbolic.model import Model
 
     def velocity(u, p, d):
@@ -38,10 +45,26 @@ def step_model():
 
 
 def standing_wave(s, t, c=0.0, mode=1):
-    """The exact standing wave with w_t(s, 0) = 0: (w, w_s, w_t) at points s (any shape) and time t.
+    """The exact standing wave with w_t(s, 0) = 0.
 
     w = exp(-c t / 2) sin(k s) (cos(W t) + c / (2 W) sin(W t)),  k = mode pi,
     W = sqrt(k^2 - c^2 / 4) (c < 2k: underdamped).
+
+    Parameters
+    ----------
+    s : array_like, any shape
+        Points in [0, 1].
+    t : float
+        The time.
+    c : float
+        The damping, 0 <= c < 2 k (c >= 2 k gives nan).
+    mode : int
+        The mode number (k = mode pi).
+
+    Returns
+    -------
+    w, w_s, w_t : ndarray, shape of ``s``
+        The displacement and its derivatives in s and t at ``(s, t)``.
     """
     k = mode * np.pi
     om = np.sqrt(k * k - c * c / 4)
