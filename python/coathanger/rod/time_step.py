@@ -173,7 +173,15 @@ def _update(u, p, d):
 
 
 def step_model():
-    """The rod's time-step model (24 states UNAMES, 27 data DATANAMES, parameters PARNAMES)."""
+    """The rod's time-step model (24 states UNAMES, 27 data DATANAMES, parameters PARNAMES).
+
+    Returns
+    -------
+    coathanger.symbolic.model.Model
+        ``rod_step``: the module's step, 24 boundary conditions; defaults
+        rod.py's, dt = 0.01 and inertia = 1.  Compile it with
+        :func:`coathanger.dynamics.compile_step_model`.
+    """
     from ..symbolic import Model
     return Model("rod_step", unames=UNAMES, datanames=DATANAMES, parnames=PARNAMES,
                  f=_f, bc=_bc, update=_update,
@@ -194,6 +202,19 @@ def rest_data(u, par):
     Positions and directors from u, zero rates, the directors' s-derivatives
     k x d_i with the statics' curvatures M/K (their values at the Gauss
     points of a collocation solution).
+
+    Parameters
+    ----------
+    u : array (18, ...) or (24, ...)
+        rod.py's states (rows past 18 are ignored), at any set of points:
+        e.g. (18, ncol, ntst) at the Gauss points, (18, 2) at the ends.
+    par : array (npar,)
+        Parameters (PARNAMES; R and Gamma are read, for the stiffnesses K).
+
+    Returns
+    -------
+    array (27, ...)
+        The data in the order of DATANAMES, at the points of ``u``.
     """
     u = np.asarray(u, dtype=float)
     p = SimpleNamespace(R=float(par[PARNAMES.index("R")]), Gamma=float(par[PARNAMES.index("Gamma")]))
@@ -370,8 +391,38 @@ def at_rest(problem, mesh, ncol, u, par):
 
     One step with inertia = 0 is the statics' Newton solve on this mesh and
     NCOL, so the start is at rest to Newton's tolerance in the discretisation.
-    Returns (stepper, rest state (18, nnodes), rest state at the Gauss points
-    (18, ncol, ntst)); the stepper's state has zero rates.
+
+    Parameters
+    ----------
+    problem : StepProblem
+        The compiled :func:`step_model`.
+    mesh : array (ntst+1,)
+        The mesh in s.
+    ncol : int
+        Collocation points per interval.
+    u : array (18, nnodes) or (24, nnodes)
+        The rod (rod.py's states; further rows are ignored), Newton's first
+        guess, ``nnodes = ntst*ncol + 1``.
+    par : array (npar,)
+        Parameters (PARNAMES); the statics solve uses a copy with inertia 0,
+        the stepper returned ``par`` as given.
+
+    Returns
+    -------
+    stepper : TimeStepper
+        At time 0 at the rest state, with zero rates and data from
+        :func:`rest_data`.
+    rest : array (18, nnodes)
+        The rest state at the nodes.
+    rest_gauss : array (18, ncol, ntst)
+        The rest state at the Gauss points.
+
+    Raises
+    ------
+    ValueError
+        If P <= 0, or an array does not fit the mesh.
+    StepFailure
+        If the statics' Newton solve fails.
     """
     from ..dynamics import TimeStepper, gauss_values
     par = _check_par(par)
