@@ -77,6 +77,36 @@ def helix_mesh(n, chi, settings):
 
 
 def compute(settings):
+    """The numbers of Fig. 4: the straight branch, its branch points and the helical branches.
+
+    The helical branches are computed in threads; one that fails is a
+    warning, and the others are still computed.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values (``_scene.parse_settings``): rod parameters and engine
+        constants; what is not given takes coathanger.rod.driver's defaults,
+        and the helical branches :data:`STEPS` and :func:`helix_mesh`.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params' (the rod's, the mesh and tolerances, the
+        problem), 'branch_points' (computed B), 'branch_points_exact',
+        'branch_point_n', 'branch_point_rel_error', 'expected_branch_points'
+        (``{"n", "B"}`` each), 'branches' (per b_n: ``n``, B and r per point,
+        ``r_limit``, NTST, NCOL, its stop, and the checks of
+        :func:`coathanger.rod.checks.check_branch_end` and
+        :func:`coathanger.rod.checks.helix_errors`), 'max_state_error',
+        'max_profile_error', 'max_B_error_rel' (over the branches; None
+        without any), 'warnings', 'straight' (B per point).
+
+    Raises
+    ------
+    ValueError
+        If the parameters are invalid or not isotropic (checks.validate).
+    """
     params, consts = _scene.split(settings)
     helix_consts = {**consts, **{k: v for k, v in STEPS.items() if k not in settings}}
     checks.validate(params, NAME, isotropic=True)
@@ -146,6 +176,15 @@ def _coefficients(n, keep):
 
 
 def draw(result, path):
+    """Draw Fig. 4: r/L against B, the branches over the exact helices.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
