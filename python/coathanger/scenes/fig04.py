@@ -34,7 +34,7 @@ FRACTION = 0.99       # branches stop at r = FRACTION / |n pi + chi|
 # ITNW/2 iterations; the chord iterations to EPSU = 1e-10 take 5-6 at any
 # step (each about a tenth of a factorisation), so ITNW = 12 lets the step
 # reach 1.6: 12 steps per branch (17 at ITNW 9, DSMAX 0.8; 38 at the
-# driver's 0.02..0.2), errors unchanged (docs/performance.md, section 8).
+# driver's 0.02..0.2), with the same errors (docs/performance.md, section 8).
 STEPS = {"DS": 0.3, "DSMAX": 1.6, "ITNW": 12}
 # The mesh of a helical branch: its error depends on NTST / Omega (Omega =
 # n pi + chi turns per length; b6's error at NTST 24 is b4's at 16), so each
