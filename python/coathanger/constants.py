@@ -1245,8 +1245,9 @@ def validate(constants: Union[Constants, Mapping], ndim: int, nbc: int,
         Naming key, value, expected value, file and line (and the override
         that set it): NDIM/NBC/NINT set and different from the problem's; IPS
         not in ``supported_ips``; NPAR smaller than the problem's parameter
-        count; IPS=2 with a problem whose PAR(11) is not ``PERIOD``;
-        ``parnames``/``unames`` that contradict the problem's; an integer
+        count; IPS=2 with a problem of 11 or more parameters whose PAR(11)
+        is not named ``PERIOD``; ``parnames``/``unames`` that contradict the
+        problem's; an integer
         outside the engine's 32-bit range or its key's range
         (:data:`INT_MINIMA`, :data:`INT_MAXIMA`); an unsupported ISW; a real
         that must be > 0 and is not; DS = 0, DSMAX < DSMIN, |DS| < DSMIN,

@@ -203,7 +203,8 @@ class RunStats:
     Attributes
     ----------
     seconds : float
-        Wall time of the compiled call.
+        Wall time of the compiled call (with any wait for the engine lock,
+        :func:`engine_calls`).
     steps : int
         Continuation steps.
     newton : int
