@@ -34,7 +34,7 @@ FRACTION = 0.99       # branches stop at r = FRACTION / |n pi + chi|
 # ITNW/2 iterations; the chord iterations to EPSU = 1e-10 take 5-6 at any
 # step (each about a tenth of a factorisation), so ITNW = 12 lets the step
 # reach 1.6: 12 steps per branch (17 at ITNW 9, DSMAX 0.8; 38 at the
-# driver's 0.02..0.2), errors unchanged (docs/performance.md, section 8).
+# driver's 0.02..0.2), with the same errors (docs/performance.md, section 8).
 STEPS = {"DS": 0.3, "DSMAX": 1.6, "ITNW": 12}
 # The mesh of a helical branch: its error depends on NTST / Omega (Omega =
 # n pi + chi turns per length; b6's error at NTST 24 is b4's at 16), so each
@@ -77,6 +77,36 @@ def helix_mesh(n, chi, settings):
 
 
 def compute(settings):
+    """The numbers of Fig. 4: the straight branch, its branch points and the helical branches.
+
+    The helical branches are computed in threads; one that fails is a
+    warning, and the others are still computed.
+
+    Parameters
+    ----------
+    settings : dict
+        The --set values (``_scene.parse_settings``): rod parameters and engine
+        constants; what is not given takes coathanger.rod.driver's defaults,
+        and the helical branches :data:`STEPS` and :func:`helix_mesh`.
+
+    Returns
+    -------
+    dict
+        JSON-ready: 'params' (the rod's, the mesh and tolerances, the
+        problem), 'branch_points' (computed B), 'branch_points_exact',
+        'branch_point_n', 'branch_point_rel_error', 'expected_branch_points'
+        (``{"n", "B"}`` each), 'branches' (per b_n: ``n``, B and r per point,
+        ``r_limit``, NTST, NCOL, its stop, and the checks of
+        :func:`coathanger.rod.checks.check_branch_end` and
+        :func:`coathanger.rod.checks.helix_errors`), 'max_state_error',
+        'max_profile_error', 'max_B_error_rel' (over the branches; None
+        without any), 'warnings', 'straight' (B per point).
+
+    Raises
+    ------
+    ValueError
+        If the parameters are invalid or not isotropic (checks.validate).
+    """
     params, consts = _scene.split(settings)
     helix_consts = {**consts, **{k: v for k, v in STEPS.items() if k not in settings}}
     checks.validate(params, NAME, isotropic=True)
@@ -146,6 +176,15 @@ def _coefficients(n, keep):
 
 
 def draw(result, path):
+    """Draw Fig. 4: r/L against B, the branches over the exact helices.
+
+    Parameters
+    ----------
+    result : dict
+        What :func:`compute` returns.
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
