@@ -166,8 +166,8 @@ def _find_solution(store, irs, source_name) -> tuple:
     if isinstance(store, (str, os.PathLike)):
         from .autofiles import read_s
         store = read_s(store)
-    if isinstance(store, Solution):
-        return store
+    if isinstance(store, Solution):   # the one solution given is the start, as in AUTO
+        return store, int(store.label)
     if isinstance(store, (list, tuple)):
         store = BifurcationDiagram([Branch(number=1, solutions=list(store))])
     try:
