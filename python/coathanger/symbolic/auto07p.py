@@ -11,7 +11,7 @@ can then run AUTO-07p on exactly the equations the coathanger engine solves.
 from __future__ import annotations
 
 
-from .fortran import FortranPrinter, _Block, _nonzeros, wrap_line, _float_literal
+from .fortran import Block, block_body, block_declarations, float_literal, nonzeros, printer_for
 from .model import Model
 
 __all__ = ["generate_auto07p", "auto07p_constants"]
@@ -20,53 +20,12 @@ _IND = "  "
 
 
 def _printer(model, arrays):
-    names = {}
-    for key, arr in arrays.items():
-        for i, sym in enumerate(getattr(model, key)):
-            names[sym] = f"{arr}({i + 1})"
-    for slot, sym in model.par_symbols:
-        names[sym] = f"PAR({slot})"
-    names[model.s] = "T"
-    return FortranPrinter(names)
+    return printer_for(model, arrays, par="PAR", s="T")
 
 
 def _lines(blocks_by_level, fills):
-    temps, logicals, body = [], [], []
-    for lev in (0, 1, 2):
-        for b in blocks_by_level.get(lev, []):
-            temps += b.temps
-            logicals += b.logicals
-    for lev in (0, 1, 2):
-        blocks = blocks_by_level.get(lev, [])
-        if lev == 0:
-            for b in blocks:
-                for ln in b.lines:
-                    body += wrap_line(ln, _IND)
-            continue
-        if not any(b.lines for b in blocks) and not fills.get(lev):
-            continue
-        body.append(f"{_IND}IF (IJAC >= {lev}) THEN")
-        for z in fills.get(lev, []):
-            body.append(f"{_IND}  {z}")
-        for b in blocks:
-            for ln in b.lines:
-                body += wrap_line(ln, _IND + "  ")
-        body.append(f"{_IND}END IF")
-    decl = []
-    for k in range(0, len(temps), 8):
-        decl.append(f"{_IND}DOUBLE PRECISION :: " + ", ".join(temps[k:k + 8]))
-    for k in range(0, len(logicals), 8):
-        decl.append(f"{_IND}LOGICAL :: " + ", ".join(logicals[k:k + 8]))
-    return decl, body
-
-
-def _shift_cols(matrix, offset, name):
-    tg, ex = _nonzeros(matrix, name)
-    out = []
-    for t in tg:
-        i, j = t[len(name) + 1:-1].split(", ")
-        out.append(f"{name}({i}, {int(j) + offset})")
-    return out, ex
+    return (block_declarations(blocks_by_level, _IND, "auto07p"),
+            block_body(blocks_by_level, fills, _IND, "auto07p"))
 
 
 def generate_auto07p(model: Model) -> str:
@@ -107,11 +66,11 @@ def generate_auto07p(model: Model) -> str:
 
     # FUNC
     pr = _printer(model, {"u": "U"})
-    tu, eu = _nonzeros(J["dfdu"], "DFDU")
-    tp, ep = _nonzeros(J["dfdp"], "DFDP")
-    decl, body = _lines({0: [_Block(pr, "tf", [f"F({i + 1})" for i in range(nd)], model.f)],
-                         1: [_Block(pr, "tu", tu, eu)], 2: [_Block(pr, "tp", tp, ep)]},
-                        {1: ["DFDU(:, :) = 0.0d0"], 2: [f"DFDP(:, 1:{npar}) = 0.0d0"] if npar else []})
+    tu, eu = nonzeros(J["dfdu"], "DFDU")
+    tp, ep = nonzeros(J["dfdp"], "DFDP")
+    decl, body = _lines({0: [Block(pr, "tf", [f"F({i + 1})" for i in range(nd)], model.f)],
+                         1: [Block(pr, "tu", tu, eu)], 2: [Block(pr, "tp", tp, ep)]},
+                        {1: ["DFDU(:, :)"], 2: [f"DFDP(:, 1:{npar})"] if npar else []})
     out += [
         "SUBROUTINE FUNC(NDIM, U, ICP, PAR, IJAC, F, DFDU, DFDP)",
         "  IMPLICIT NONE",
@@ -127,8 +86,8 @@ def generate_auto07p(model: Model) -> str:
     pv = model.start_par_vector()
     pr = _printer(model, {})
     # parameters first (the starting solution may depend on them)
-    stp = [f"{_IND}PAR({k}) = {_float_literal(float(pv[k - 1]))}" for k in range(1, npar + 1)]
-    blk = _Block(pr, "ts", [f"U({i + 1})" for i in range(nd)], model.start)
+    stp = [f"{_IND}PAR({k}) = {float_literal(float(pv[k - 1]))}" for k in range(1, npar + 1)]
+    blk = Block(pr, "ts", [f"U({i + 1})" for i in range(nd)], model.start)
     sdecl, sbody = _lines({0: [blk]}, {})
     out += [
         "SUBROUTINE STPNT(NDIM, U, PAR, T)",
@@ -142,13 +101,13 @@ def generate_auto07p(model: Model) -> str:
 
     # BCND: DBC(NBC, 2*NDIM + NPAR): u0 columns, u1 columns, par columns
     pr = _printer(model, {"u0": "U0", "u1": "U1"})
-    t0, e0 = _shift_cols(J["dbdu0"], 0, "DBC")
-    t1, e1 = _shift_cols(J["dbdu1"], nd, "DBC")
-    tq, eq = _shift_cols(J["dbdp"], 2 * nd, "DBC")
-    decl, body = _lines({0: [_Block(pr, "tb", [f"FB({i + 1})" for i in range(model.nbc)], model.bc)],
-                         1: [_Block(pr, "tv", t0 + t1, e0 + e1)], 2: [_Block(pr, "tq", tq, eq)]},
-                        {1: [f"DBC(:, 1:{2 * nd}) = 0.0d0"] if model.nbc else [],
-                         2: [f"DBC(:, {2 * nd + 1}:{2 * nd + npar}) = 0.0d0"] if model.nbc and npar else []})
+    t0, e0 = nonzeros(J["dbdu0"], "DBC", 0)
+    t1, e1 = nonzeros(J["dbdu1"], "DBC", nd)
+    tq, eq = nonzeros(J["dbdp"], "DBC", 2 * nd)
+    decl, body = _lines({0: [Block(pr, "tb", [f"FB({i + 1})" for i in range(model.nbc)], model.bc)],
+                         1: [Block(pr, "tv", t0 + t1, e0 + e1)], 2: [Block(pr, "tq", tq, eq)]},
+                        {1: [f"DBC(:, 1:{2 * nd})"] if model.nbc else [],
+                         2: [f"DBC(:, {2 * nd + 1}:{2 * nd + npar})"] if model.nbc and npar else []})
     out += [
         "SUBROUTINE BCND(NDIM, PAR, ICP, NBC, U0, U1, FB, IJAC, DBC)",
         "  IMPLICIT NONE",
@@ -162,12 +121,12 @@ def generate_auto07p(model: Model) -> str:
 
     # ICND: DINT(NINT, NDIM + NPAR)
     pr = _printer(model, {"u": "U"})
-    tw, ew = _shift_cols(J["didu"], 0, "DINT")
-    tr, er = _shift_cols(J["didp"], nd, "DINT")
-    decl, body = _lines({0: [_Block(pr, "ti", [f"FI({i + 1})" for i in range(model.nint)], model.ic)],
-                         1: [_Block(pr, "tw", tw, ew)], 2: [_Block(pr, "tr", tr, er)]},
-                        {1: [f"DINT(:, 1:{nd}) = 0.0d0"] if model.nint else [],
-                         2: [f"DINT(:, {nd + 1}:{nd + npar}) = 0.0d0"] if model.nint and npar else []})
+    tw, ew = nonzeros(J["didu"], "DINT", 0)
+    tr, er = nonzeros(J["didp"], "DINT", nd)
+    decl, body = _lines({0: [Block(pr, "ti", [f"FI({i + 1})" for i in range(model.nint)], model.ic)],
+                         1: [Block(pr, "tw", tw, ew)], 2: [Block(pr, "tr", tr, er)]},
+                        {1: [f"DINT(:, 1:{nd})"] if model.nint else [],
+                         2: [f"DINT(:, {nd + 1}:{nd + npar})"] if model.nint and npar else []})
     out += [
         "SUBROUTINE ICND(NDIM, PAR, ICP, NINT, U, UOLD, UDOT, UPOLD, FI, IJAC, DINT)",
         "  IMPLICIT NONE",

@@ -26,7 +26,7 @@ MAX_LINE = 100
 
 
 
-def _float_literal(x: float) -> str:
+def float_literal(x: float) -> str:
     """Shortest round-trip decimal of a double, as a Fortran double literal."""
     if not math.isfinite(x):
         raise ValueError(f"non-finite number {x!r} in a generated expression")
@@ -86,7 +86,7 @@ class FortranPrinter(FCodePrinter):
     _print_Dummy = _print_Symbol
 
     def _print_NumberSymbol(self, expr):
-        return _float_literal(float(expr.evalf(30)))
+        return float_literal(float(expr.evalf(30)))
 
     _print_Pi = _print_NumberSymbol
     _print_Exp1 = _print_NumberSymbol
@@ -95,7 +95,7 @@ class FortranPrinter(FCodePrinter):
     _print_Catalan = _print_NumberSymbol
 
     def _print_Integer(self, expr):
-        return _float_literal(float(int(expr)))
+        return float_literal(float(int(expr)))
 
     _print_Zero = _print_Integer
     _print_One = _print_Integer
@@ -103,12 +103,12 @@ class FortranPrinter(FCodePrinter):
 
     def _print_Rational(self, expr):
         p, q = int(expr.p), int(expr.q)
-        return f"{_float_literal(float(p))}/{_float_literal(float(q))}"
+        return f"{float_literal(float(p))}/{float_literal(float(q))}"
 
     _print_Half = _print_Rational
 
     def _print_Float(self, expr):
-        return _float_literal(float(expr))
+        return float_literal(float(expr))
 
     def _print_Pow(self, expr):
         b, e = expr.base, expr.exp
@@ -122,7 +122,7 @@ class FortranPrinter(FCodePrinter):
         if e.is_Integer:
             ei = int(e)
             if abs(ei) > 2**31 - 1:
-                return f"{self.parenthesize(b, PREC)}**{_float_literal(float(ei))}"
+                return f"{self.parenthesize(b, PREC)}**{float_literal(float(ei))}"
             if ei < 0:
                 return f"1.0d0/{self.parenthesize(b, PREC)}**{-ei}"
             return f"{self.parenthesize(b, PREC)}**{ei}"
@@ -168,7 +168,7 @@ def name_routine(rname, names):
         The routine's lines.
     """
     width = max([len(v) for v in names] + [1])
-    return _sub_header(rname, "i, name, length") + [
+    return sub_header(rname, "i, name, length") + [
         "    integer(c_int), value :: i, length",
         "    character(kind=c_char), intent(out) :: name(length)",
         f"    character(len={width}), parameter :: names({len(names)}) = [character(len={width}) :: "
@@ -249,8 +249,27 @@ def wrap_line(line: str, indent: str, width: int = MAX_LINE) -> list[str]:
     return out
 
 
-class _Block:
-    """Assignments of one ijac level, after cse, with their own temporaries."""
+class Block:
+    """Assignments of one ijac level, after cse, with their own temporaries.
+
+    Parameters
+    ----------
+    printer : FortranPrinter
+        Prints the expressions; the temporaries' names are added to it.
+    prefix : str
+        Prefix of the temporaries' names (``tf`` gives tf0, tf1, ...).
+    targets : sequence of str
+        What each expression is assigned to (``f(1)``, ``dfdu(2, 3)``).
+    exprs : sequence of sympy.Expr
+        One per target.
+
+    Attributes
+    ----------
+    temps, logicals : list of str
+        The real and the logical temporaries (cse of Piecewise conditions).
+    lines : list of str
+        The assignments, temporaries first, unwrapped and unindented.
+    """
 
     def __init__(self, printer, prefix, targets, exprs):
         self.prefix = prefix
@@ -275,62 +294,252 @@ class _Block:
             self.lines.append(f"{tgt} = {printer.doprint_expr(e)}")
 
 
-def _nonzeros(matrix, name):
+def level_blocks(printer, levels):
+    """One :class:`Block` per ijac level: the value, its state derivatives, its parameter ones.
+
+    Parameters
+    ----------
+    printer : FortranPrinter
+    levels : sequence of (str, (list of str, list of sympy.Expr))
+        Per level 0, 1, ...: the temporaries' prefix and the (targets, exprs).
+
+    Returns
+    -------
+    dict of int to list of Block
+        {level: [its block]}, built in level order (the printer learns the
+        temporaries' names as they come).
+    """
+    return {lev: [Block(printer, prefix, list(tg), list(ex))] for lev, (prefix, (tg, ex)) in enumerate(levels)}
+
+
+def nonzeros(matrix, name, col_offset=0):
+    """The nonzero entries of a matrix as assignments to a Fortran array.
+
+    Parameters
+    ----------
+    matrix : sympy.Matrix, shape (m, n)
+    name : str
+        The array's name.
+    col_offset : int, optional
+        Added to each column index (a block of a wider array).
+
+    Returns
+    -------
+    targets : list of str
+        ``name(i, j)``, 1-based.
+    exprs : list of sympy.Expr
+        The entries, in the same (row-major) order.
+    """
     tg, ex = [], []
     for i in range(matrix.rows):
         for j in range(matrix.cols):
             e = matrix[i, j]
             if e != 0:
-                tg.append(f"{name}({i + 1}, {j + 1})")
+                tg.append(f"{name}({i + 1}, {j + 1 + col_offset})")
                 ex.append(e)
     return tg, ex
 
 
-def _decls(names, indent="  ", kind="real(c_double)"):
+def declarations(names, indent="  ", kind="real(c_double)"):
+    """Declarations of ``names``, eight to a statement.
+
+    Parameters
+    ----------
+    names : sequence of str
+    indent : str, optional
+    kind : str, optional
+        The type (``real(c_double)``, ``logical``, ``DOUBLE PRECISION``).
+
+    Returns
+    -------
+    list of str
+    """
     out = []
     for k in range(0, len(names), 8):
         out.append(f"{indent}{kind} :: " + ", ".join(names[k:k + 8]))
     return out
 
 
-def _emit_routine(header, decl_lines, blocks_by_level, zero_fills, indent="  "):
-    """header: list of lines; blocks_by_level: {0: [blocks], 1: [...], 2: [...]}."""
+#: the spelling of the statements a routine's body needs: the engine's modules
+#: (lower case, iso_c_binding kinds) and AUTO-07p's user files (upper case)
+STYLES = {
+    "c": {"real": "real(c_double)", "logical": "logical", "if": "if (ijac >= {}) then", "end": "end if"},
+    "auto07p": {"real": "DOUBLE PRECISION", "logical": "LOGICAL", "if": "IF (IJAC >= {}) THEN",
+                "end": "END IF"},
+}
+
+
+def block_declarations(blocks_by_level, indent="  ", style="c"):
+    """The declarations of every temporary of the blocks, real then logical.
+
+    Parameters
+    ----------
+    blocks_by_level : dict of int to list of Block
+    indent : str, optional
+    style : {'c', 'auto07p'}, optional
+        See :data:`STYLES`.
+
+    Returns
+    -------
+    list of str
+    """
     temps, logicals = [], []
     for lev in (0, 1, 2):
         for b in blocks_by_level.get(lev, []):
             temps += b.temps
             logicals += b.logicals
-    body = (list(header) + [indent + d for d in decl_lines] + _decls(temps, indent)
-            + _decls(logicals, indent, "logical"))
+    return (declarations(temps, indent, STYLES[style]["real"])
+            + declarations(logicals, indent, STYLES[style]["logical"]))
+
+
+def block_body(blocks_by_level, zero_fills, indent="  ", style="c"):
+    """The statements of the blocks: level 0 always, level k under ``ijac >= k``.
+
+    Parameters
+    ----------
+    blocks_by_level : dict of int to list of Block
+        {0: [blocks], 1: [...], 2: [...]}.
+    zero_fills : dict of int to list of str
+        Arrays (or sections) set to zero before a level's assignments.
+    indent : str, optional
+    style : {'c', 'auto07p'}, optional
+        See :data:`STYLES`.
+
+    Returns
+    -------
+    list of str
+        Wrapped to :data:`MAX_LINE`; a derivative level with nothing to do is left out.
+    """
+    words = STYLES[style]
+    body = []
     for lev in (0, 1, 2):
         blocks = blocks_by_level.get(lev, [])
         fills = zero_fills.get(lev, [])
-        if lev == 0:
-            for b in blocks:
-                for ln in b.lines:
-                    body += wrap_line(ln, indent)
-            continue
-        if not any(b.lines for b in blocks) and not fills:
-            continue
-        body.append(f"{indent}if (ijac >= {lev}) then")
-        inner = indent + "  "
+        inner = indent if lev == 0 else indent + "  "
+        if lev > 0:
+            if not any(b.lines for b in blocks) and not fills:
+                continue
+            body.append(indent + words["if"].format(lev))
         for z in fills:
             body.append(f"{inner}{z} = 0.0d0")
         for b in blocks:
             for ln in b.lines:
                 body += wrap_line(ln, inner)
-        body.append(f"{indent}end if")
+        if lev > 0:
+            body.append(indent + words["end"])
     return body
 
 
-def _printer_for(model: Model, arrays):
-    """arrays: dict with keys 'u' / 'u0' / 'u1' -> Fortran array names."""
+def emit_routine(header, decl_lines, blocks_by_level, zero_fills, indent="  "):
+    """A routine's lines after its ``subroutine`` statement: declarations, then the blocks.
+
+    Parameters
+    ----------
+    header : sequence of str
+        Lines put first.
+    decl_lines : sequence of str
+        The arguments' declarations (indented here).
+    blocks_by_level : dict of int to list of Block
+        See :func:`block_body`.
+    zero_fills : dict of int to list of str
+        See :func:`block_body`.
+    indent : str, optional
+
+    Returns
+    -------
+    list of str
+    """
+    return (list(header) + [indent + d for d in decl_lines] + block_declarations(blocks_by_level, indent)
+            + block_body(blocks_by_level, zero_fills, indent))
+
+
+def subroutine(name, args, decl_lines, blocks_by_level, zero_fills):
+    """A whole ``bind(c)`` subroutine of a generated module.
+
+    Parameters
+    ----------
+    name : str
+        Its name, also its C name.
+    args : str
+        Its dummy arguments, comma separated.
+    decl_lines, blocks_by_level, zero_fills
+        See :func:`emit_routine`.
+
+    Returns
+    -------
+    list of str
+        Ending with a blank line.
+    """
+    return (sub_header(name, args) + emit_routine([], decl_lines, blocks_by_level, zero_fills, indent="    ")
+            + [f"  end subroutine {name}", ""])
+
+
+def func_blocks(model, printer, jacobians):
+    """The blocks of f(u), df/du and df/dp.
+
+    Parameters
+    ----------
+    model : Model
+    printer : FortranPrinter
+    jacobians : dict
+        ``model.jacobians()``.
+
+    Returns
+    -------
+    dict of int to list of Block
+    """
+    return level_blocks(printer, [("tf", ([f"f({i + 1})" for i in range(model.ndim)], model.f)),
+                                  ("tu", nonzeros(jacobians["dfdu"], "dfdu")),
+                                  ("tp", nonzeros(jacobians["dfdp"], "dfdp"))])
+
+
+def bcnd_blocks(model, printer, jacobians):
+    """The blocks of the boundary conditions, their derivatives in u(0) and u(1), and in the parameters.
+
+    Parameters
+    ----------
+    model : Model
+    printer : FortranPrinter
+    jacobians : dict
+        ``model.jacobians()``.
+
+    Returns
+    -------
+    dict of int to list of Block
+    """
+    t0, e0 = nonzeros(jacobians["dbdu0"], "dbdu0")
+    t1, e1 = nonzeros(jacobians["dbdu1"], "dbdu1")
+    return level_blocks(printer, [("tb", ([f"fb({i + 1})" for i in range(model.nbc)], model.bc)),
+                                  ("tv", (t0 + t1, e0 + e1)),
+                                  ("tq", nonzeros(jacobians["dbdp"], "dbdp"))])
+
+
+def printer_for(model: Model, arrays, par="par", s=None):
+    """A printer of the model's expressions that names its symbols as Fortran array entries.
+
+    Parameters
+    ----------
+    model : Model
+    arrays : dict of str to str
+        Model attribute ('u', 'u0', 'u1', 'd', ...) -> the Fortran array its
+        symbols are entries of.
+    par : str, optional
+        The parameter array.
+    s : str, optional
+        The Fortran name of the starting solution's variable ``model.s``.
+
+    Returns
+    -------
+    FortranPrinter
+    """
     names = {}
     for key, arr in arrays.items():
         for i, sym in enumerate(getattr(model, key)):
             names[sym] = f"{arr}({i + 1})"
     for slot, sym in model.par_symbols:
-        names[sym] = f"par({slot})"
+        names[sym] = f"{par}({slot})"
+    if s is not None:
+        names[model.s] = s
     return FortranPrinter(names)
 
 
@@ -399,65 +608,30 @@ def generate_fortran(model: Model) -> str:
         "! parameters: " + (", ".join(f"par({k}) = {v}" for k, v in model.parslots.items()) or "(none)"),
     ], f"problem_{n}", "c_int, c_double", [f"{n}_func", f"{n}_bcnd", f"{n}_icnd"])
 
-    # ---- func
-    pr = _printer_for(model, {"u": "u"})
-    tg, ex = _nonzeros(J["dfdu"], "dfdu")
-    tp, exp_ = _nonzeros(J["dfdp"], "dfdp")
-    blocks = {
-        0: [_Block(pr, "tf", [f"f({i + 1})" for i in range(model.ndim)], model.f)],
-        1: [_Block(pr, "tu", tg, ex)],
-        2: [_Block(pr, "tp", tp, exp_)],
-    }
-    decls = [
+    out += subroutine(f"{n}_func", "ndim, u, npar, par, ijac, f, dfdu, dfdp", [
         "integer(c_int), value :: ndim, npar, ijac",
         "real(c_double), intent(in) :: u(ndim), par(npar)",
         "real(c_double), intent(out) :: f(ndim), dfdu(ndim, ndim), dfdp(ndim, npar)",
-    ]
-    out += _sub_header(f"{n}_func", "ndim, u, npar, par, ijac, f, dfdu, dfdp")
-    out += _emit_routine([], decls, blocks, {1: ["dfdu"], 2: ["dfdp"]}, indent="    ")
-    out += [f"  end subroutine {n}_func", ""]
-
-    # ---- bcnd
-    pr = _printer_for(model, {"u0": "u0", "u1": "u1"})
-    t0, e0 = _nonzeros(J["dbdu0"], "dbdu0")
-    t1, e1 = _nonzeros(J["dbdu1"], "dbdu1")
-    tp, exp_ = _nonzeros(J["dbdp"], "dbdp")
-    blocks = {
-        0: [_Block(pr, "tb", [f"fb({i + 1})" for i in range(model.nbc)], model.bc)],
-        1: [_Block(pr, "tv", t0 + t1, e0 + e1)],
-        2: [_Block(pr, "tq", tp, exp_)],
-    }
-    out += _sub_header(f"{n}_bcnd", "ndim, u0, u1, npar, par, nbc, ijac, fb, dbdu0, dbdu1, dbdp")
-    decls = [
+    ], func_blocks(model, printer_for(model, {"u": "u"}), J), {1: ["dfdu"], 2: ["dfdp"]})
+    out += subroutine(f"{n}_bcnd", "ndim, u0, u1, npar, par, nbc, ijac, fb, dbdu0, dbdu1, dbdp", [
         "integer(c_int), value :: ndim, npar, nbc, ijac",
         "real(c_double), intent(in) :: u0(ndim), u1(ndim), par(npar)",
         "real(c_double), intent(out) :: fb(nbc), dbdu0(nbc, ndim), dbdu1(nbc, ndim), dbdp(nbc, npar)",
-    ]
-    out += _emit_routine([], decls, blocks, {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]}, indent="    ")
-    out += [f"  end subroutine {n}_bcnd", ""]
-
-    # ---- icnd
-    pr = _printer_for(model, {"u": "u"})
-    tg, ex = _nonzeros(J["didu"], "didu")
-    tp, exp_ = _nonzeros(J["didp"], "didp")
-    blocks = {
-        0: [_Block(pr, "ti", [f"fi({i + 1})" for i in range(model.nint)], model.ic)],
-        1: [_Block(pr, "tw", tg, ex)],
-        2: [_Block(pr, "tr", tp, exp_)],
-    }
-    out += _sub_header(f"{n}_icnd", "ndim, u, npar, par, nint, ijac, fi, didu, didp")
-    decls = [
+    ], bcnd_blocks(model, printer_for(model, {"u0": "u0", "u1": "u1"}), J),
+        {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]})
+    blocks = level_blocks(printer_for(model, {"u": "u"}), [
+        ("ti", ([f"fi({i + 1})" for i in range(model.nint)], model.ic)),
+        ("tw", nonzeros(J["didu"], "didu")), ("tr", nonzeros(J["didp"], "didp"))])
+    out += subroutine(f"{n}_icnd", "ndim, u, npar, par, nint, ijac, fi, didu, didp", [
         "integer(c_int), value :: ndim, npar, nint, ijac",
         "real(c_double), intent(in) :: u(ndim), par(npar)",
         "real(c_double), intent(out) :: fi(nint), didu(nint, ndim), didp(nint, npar)",
-    ]
-    fills = {1: ["didu"], 2: ["didp"]} if model.nint else {}
-    out += _emit_routine([], decls, blocks, fills, indent="    ")
-    out += [f"  end subroutine {n}_icnd", "", f"end module problem_{n}", ""]
+    ], blocks, {1: ["didu"], 2: ["didp"]} if model.nint else {})
+    out += [f"end module problem_{n}", ""]
     return "\n".join(out)
 
 
-def _sub_header(rname, args):
+def sub_header(rname, args):
     line = f"  subroutine {rname}({args}) bind(c, name=\"{rname}\")"
     if len(line) <= MAX_LINE:
         return [line]

@@ -17,7 +17,7 @@ solve). Same printer, common subexpressions and conventions as
 
 from __future__ import annotations
 
-from .fortran import _Block, _emit_routine, _nonzeros, _printer_for, _sub_header, module_preamble
+from .fortran import Block, bcnd_blocks, func_blocks, module_preamble, printer_for, subroutine
 from .model import Model
 
 __all__ = ["generate_fortran_dynamic", "dynamic_routine_names"]
@@ -79,37 +79,23 @@ def generate_fortran_dynamic(model: Model) -> str:
         "! parameters: " + (", ".join(f"par({k}) = {v}" for k, v in model.parslots.items()) or "(none)"),
     ], f"problem_{n}", "c_int, c_double", list(r.values()))
 
-    pr = _printer_for(model, {"u": "u", "d": "d"})
-    tg, ex = _nonzeros(J["dfdu"], "dfdu")
-    tp, exp_ = _nonzeros(J["dfdp"], "dfdp")
-    blocks = {0: [_Block(pr, "tf", [f"f({i + 1})" for i in range(model.ndim)], model.f)],
-              1: [_Block(pr, "tu", tg, ex)], 2: [_Block(pr, "tp", tp, exp_)]}
-    decls = ["integer(c_int), value :: ndim, ndata, npar, ijac",
-             "real(c_double), intent(in) :: u(ndim), d(ndata), par(npar)",
-             "real(c_double), intent(out) :: f(ndim), dfdu(ndim, ndim), dfdp(ndim, npar)"]
-    out += _sub_header(r["func"], "ndim, u, ndata, d, npar, par, ijac, f, dfdu, dfdp")
-    out += _emit_routine([], decls, blocks, {1: ["dfdu"], 2: ["dfdp"]}, indent="    ")
-    out += [f"  end subroutine {r['func']}", ""]
-
-    pr = _printer_for(model, {"u0": "u0", "u1": "u1", "d0": "d0", "d1": "d1"})
-    t0, e0 = _nonzeros(J["dbdu0"], "dbdu0")
-    t1, e1 = _nonzeros(J["dbdu1"], "dbdu1")
-    tp, exp_ = _nonzeros(J["dbdp"], "dbdp")
-    blocks = {0: [_Block(pr, "tb", [f"fb({i + 1})" for i in range(model.nbc)], model.bc)],
-              1: [_Block(pr, "tv", t0 + t1, e0 + e1)], 2: [_Block(pr, "tq", tp, exp_)]}
-    decls = ["integer(c_int), value :: ndim, ndata, npar, nbc, ijac",
-             "real(c_double), intent(in) :: u0(ndim), u1(ndim), d0(ndata), d1(ndata), par(npar)",
-             "real(c_double), intent(out) :: fb(nbc), dbdu0(nbc, ndim), dbdu1(nbc, ndim), dbdp(nbc, npar)"]
-    out += _sub_header(r["bcnd"], "ndim, u0, u1, ndata, d0, d1, npar, par, nbc, ijac, fb, dbdu0, dbdu1, dbdp")
-    out += _emit_routine([], decls, blocks, {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]}, indent="    ")
-    out += [f"  end subroutine {r['bcnd']}", ""]
-
-    pr = _printer_for(model, {"u": "u", "d": "d"})
-    blocks = {0: [_Block(pr, "tn", [f"dnew({i + 1})" for i in range(model.ndata)], model.update)]}
-    decls = ["integer(c_int), value :: ndim, ndata, npar",
-             "real(c_double), intent(in) :: u(ndim), d(ndata), par(npar)",
-             "real(c_double), intent(out) :: dnew(ndata)"]
-    out += _sub_header(r["update"], "ndim, u, ndata, d, npar, par, dnew")
-    out += _emit_routine([], decls, blocks, {}, indent="    ")
-    out += [f"  end subroutine {r['update']}", "", f"end module problem_{n}", ""]
+    out += subroutine(r["func"], "ndim, u, ndata, d, npar, par, ijac, f, dfdu, dfdp", [
+        "integer(c_int), value :: ndim, ndata, npar, ijac",
+        "real(c_double), intent(in) :: u(ndim), d(ndata), par(npar)",
+        "real(c_double), intent(out) :: f(ndim), dfdu(ndim, ndim), dfdp(ndim, npar)",
+    ], func_blocks(model, printer_for(model, {"u": "u", "d": "d"}), J), {1: ["dfdu"], 2: ["dfdp"]})
+    out += subroutine(r["bcnd"], "ndim, u0, u1, ndata, d0, d1, npar, par, nbc, ijac, fb, dbdu0, dbdu1, dbdp", [
+        "integer(c_int), value :: ndim, ndata, npar, nbc, ijac",
+        "real(c_double), intent(in) :: u0(ndim), u1(ndim), d0(ndata), d1(ndata), par(npar)",
+        "real(c_double), intent(out) :: fb(nbc), dbdu0(nbc, ndim), dbdu1(nbc, ndim), dbdp(nbc, npar)",
+    ], bcnd_blocks(model, printer_for(model, {"u0": "u0", "u1": "u1", "d0": "d0", "d1": "d1"}), J),
+        {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]})
+    update = Block(printer_for(model, {"u": "u", "d": "d"}), "tn",
+                   [f"dnew({i + 1})" for i in range(model.ndata)], model.update)
+    out += subroutine(r["update"], "ndim, u, ndata, d, npar, par, dnew", [
+        "integer(c_int), value :: ndim, ndata, npar",
+        "real(c_double), intent(in) :: u(ndim), d(ndata), par(npar)",
+        "real(c_double), intent(out) :: dnew(ndata)",
+    ], {0: [update]}, {})
+    out += [f"end module problem_{n}", ""]
     return "\n".join(out)

@@ -21,7 +21,7 @@ symbols -> ``u(i)``, ``u0(i)``, ``u1(i)``, ``par(k)``).
 
 from __future__ import annotations
 
-from .fortran import (_Block, _decls, _printer_for, _sub_header, module_preamble, name_routine, wrap_line,
+from .fortran import (Block, module_preamble, name_routine, nonzeros, printer_for, sub_header, subroutine,
                       wrap_lines)
 from .linear import MAX_DEGREE, Linearisation
 
@@ -60,23 +60,14 @@ def _targets(mats, array):
     """Nonzero entries of a list of coefficient matrices -> (targets, expressions)."""
     tg, ex = [], []
     for k, m in enumerate(mats):
-        for i in range(m.rows):
-            for j in range(m.cols):
-                e = m[i, j]
-                if e != 0:
-                    tg.append(f"{array}({i + 1}, {j + 1}, {k + 1})")
-                    ex.append(e)
+        t, e = nonzeros(m, array)
+        tg += [f"{x[:-1]}, {k + 1})" for x in t]
+        ex += e
     return tg, ex
 
 
-def _routine(name, args, decls, fills, block, indent="    "):
-    lines = _sub_header(name, args)
-    lines += [indent + d for d in decls] + _decls(block.temps, indent) + _decls(block.logicals, indent, "logical")
-    lines += [f"{indent}{z} = 0.0d0" for z in fills]
-    for ln in block.lines:
-        lines += wrap_line(ln, indent)
-    lines += [f"  end subroutine {name}", ""]
-    return lines
+def _routine(name, args, decls, fills, block):
+    return subroutine(name, args, decls, {0: [block]}, {0: fills})
 
 
 def generate_fortran_linear(lin: Linearisation) -> str:
@@ -107,32 +98,32 @@ def generate_fortran_linear(lin: Linearisation) -> str:
         "! perturbations: " + ", ".join(f"v({i + 1}) = {v}" for i, v in enumerate(lin.vnames)),
     ], f"linear_{n}", "c_int, c_double, c_char", [ode, bc, ic, dims, vname])
 
-    pr = _printer_for(model, {"u": "u"})
+    pr = printer_for(model, {"u": "u"})
     te, ee = _targets(lin.E, "e")
     tl, el = _targets(lin.L, "l")
     out += _routine(ode, "ndim, u, npar, par, nlin, e, l", [
         "integer(c_int), value :: ndim, npar, nlin",
         "real(c_double), intent(in) :: u(ndim), par(npar)",
         "real(c_double), intent(out) :: e(nlin, nlin, 3), l(nlin, nlin, 3)",
-    ], ["e", "l"], _Block(pr, "te", te + tl, ee + el))
+    ], ["e", "l"], Block(pr, "te", te + tl, ee + el))
 
-    pr = _printer_for(model, {"u0": "u0", "u1": "u1"})
+    pr = printer_for(model, {"u0": "u0", "u1": "u1"})
     ta, ea = _targets(lin.Ba, "ba")
     tb, eb = _targets(lin.Bb, "bb")
     out += _routine(bc, "ndim, u0, u1, npar, par, nlin, nbc, ba, bb", [
         "integer(c_int), value :: ndim, npar, nlin, nbc",
         "real(c_double), intent(in) :: u0(ndim), u1(ndim), par(npar)",
         "real(c_double), intent(out) :: ba(nbc, nlin, 3), bb(nbc, nlin, 3)",
-    ], ["ba", "bb"], _Block(pr, "tb", ta + tb, ea + eb))
+    ], ["ba", "bb"], Block(pr, "tb", ta + tb, ea + eb))
 
-    pr = _printer_for(model, {"u": "u"})
+    pr = printer_for(model, {"u": "u"})
     tq, eq = _targets(lin.Q, "q")
     out += _routine(ic, "ndim, u, npar, par, nlin, nq, q", [
         "integer(c_int), value :: ndim, npar, nlin, nq",
         "real(c_double), intent(in) :: u(ndim), par(npar)",
         "real(c_double), intent(out) :: q(nq, nlin, 3)",
-    ], ["q"], _Block(pr, "tq", tq, eq))
-    out += _sub_header(dims, "dims") + [
+    ], ["q"], Block(pr, "tq", tq, eq))
+    out += sub_header(dims, "dims") + [
         "    integer(c_int), intent(out) :: dims(5)",
         f"    dims = [{model.ndim}, {model.npar}, {lin.nlin}, {lin.nbc}, {lin.nq}]",
         f"  end subroutine {dims}", ""]

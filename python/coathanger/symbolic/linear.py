@@ -89,8 +89,8 @@ class Linearisation:
             raise ValueError(f"linearisation of {model.name!r}: repeated names in vnames")
         self.name = name or model.name
         if name is not None:
-            from .model import MAX_MODEL_NAME, _FORTRAN_NAME
-            if not isinstance(name, str) or not _FORTRAN_NAME.match(name) or len(name) > MAX_MODEL_NAME:
+            from .model import MAX_MODEL_NAME, FORTRAN_NAME
+            if not isinstance(name, str) or not FORTRAN_NAME.match(name) or len(name) > MAX_MODEL_NAME:
                 raise ValueError(f"linearisation name {name!r}: a Fortran identifier of at most "
                                  f"{MAX_MODEL_NAME} characters (letter first, then letters, digits or _)")
         self.doc = doc

@@ -34,7 +34,8 @@ __all__ = ["Model", "SymbolSet", "symbols_for", "S_NAME", "parse_expression", "E
 #: name of the independent variable of the starting solution
 S_NAME = "s"
 
-_FORTRAN_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+#: a Fortran identifier (letter, then letters, digits, underscores)
+FORTRAN_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _MAX_NAME = 63
 #: the longest affix the generated modules put around a model's name: the
 #: linearisation's NAME_lin_vname (problem_NAME, NAME_func, linear_NAME are shorter)
@@ -358,7 +359,7 @@ class Model:
                  defaults=None, start_par=None, npar=None, measures=None, doc="",
                  numeric_start=None, datanames=(), update=None):
         self.name = name
-        if not isinstance(name, str) or not _FORTRAN_NAME.match(name):
+        if not isinstance(name, str) or not FORTRAN_NAME.match(name):
             raise ValueError(f"model name {name!r} is not a valid Fortran identifier "
                              "(letter first, then letters, digits or _)")
         if len(name) > MAX_MODEL_NAME:
@@ -446,7 +447,7 @@ class Model:
         if not self.unames:
             raise ValueError(f"model {self.name!r}: no states declared")
         for kind, n in items:
-            if not isinstance(n, str) or not _FORTRAN_NAME.match(n) or len(n) > _MAX_NAME:
+            if not isinstance(n, str) or not FORTRAN_NAME.match(n) or len(n) > _MAX_NAME:
                 raise ValueError(f"model {self.name!r}: {kind} name {n!r} is not a valid Fortran identifier")
             if n == S_NAME:
                 raise ValueError(f"model {self.name!r}: {kind} name {n!r} is reserved for the "
