@@ -53,7 +53,7 @@ def start():
     """
     (w, lam), = loci.hopf_points_at_B(B_START, GAMMA, [2.0, 3.0])
     base = loci.b1_solution(w, B_START, gamma=GAMMA)
-    sp = loci._spectrum(base, 6, loci.SHIFT, eigenfunctions=True)
+    sp = loci.rod_spectrum(base, 6, loci.SHIFT, eigenfunctions=True)
     k = int(np.argmin(np.abs(sp.eigenvalues - lam)))
     return loci.extended_start(base, sp.eigenvalues[k], sp.eigenfunctions[k])
 
@@ -97,7 +97,7 @@ def ours(st, repeat):
     worst_d, worst_re = 0.0, 0.0
     for s in br.solutions:
         li = float(s.parameter("lam_i"))
-        lam = loci._spectrum(loci.base_solution(s), 4, 1j * li + 0.05).eigenvalues
+        lam = loci.rod_spectrum(loci.base_solution(s), 4, 1j * li + 0.05).eigenvalues
         k = int(np.argmin(np.abs(lam - 1j * li)))
         worst_d, worst_re = max(worst_d, abs(lam[k] - 1j * li)), max(worst_re, abs(lam[k].real))
     n = int(len(br.pt))

@@ -87,7 +87,7 @@ def _check_rod_locus(branch_solutions, B0):
     assert max(B) > B0 + 0.5                          # it moved along the locus
     for s in sols:
         li = float(s.parameter("lam_i"))
-        lam = loci._spectrum(loci.base_solution(s), 4, 1j * li + 0.05).eigenvalues
+        lam = loci.rod_spectrum(loci.base_solution(s), 4, 1j * li + 0.05).eigenvalues
         k = int(np.argmin(np.abs(lam - 1j * li)))
         assert abs(lam[k] - 1j * li) < 1e-8 * li      # i lam_i is an eigenvalue: on the axis
 

@@ -31,7 +31,7 @@ def _direct_check(L, every=8):
     for s in L.solutions[::every]:
         li = float(s.parameter("lam_i"))
         base = loci.base_solution(s)
-        lam = loci._spectrum(base, 4, 1j * li + 0.05).eigenvalues
+        lam = loci.rod_spectrum(base, 4, 1j * li + 0.05).eigenvalues
         k = int(np.argmin(np.abs(lam - 1j * li)))
         worst_dist = max(worst_dist, abs(lam[k] - 1j * li))
         worst_re = max(worst_re, abs(lam[k].real))
@@ -41,7 +41,7 @@ def _direct_check(L, every=8):
 def test_centring_in_M1_equals_kappa1_without_damping_and_differs_with_it():
     """LINBC = 3 puts (1 + gamma lam) on the centring row's m1: the same spectrum as
     LINBC = 1 when gamma = 0, a different one when gamma > 0."""
-    spec = lambda g, linbc: np.sort_complex(loci._spectrum(  # noqa: E731
+    spec = lambda g, linbc: np.sort_complex(loci.rod_spectrum(  # noqa: E731
         loci.b1_solution(2.0, 35.0, gamma=g, linbc=linbc), 4, loci.SHIFT).eigenvalues)
     a, b = spec(0.0, lin.LINBC_CENTRE), spec(0.0, lin.LINBC_CENTRE_M1)
     assert np.max(np.abs(a - b)) < 1e-10
@@ -54,7 +54,7 @@ def test_extended_start_has_the_measures_and_the_eigenfunction():
     """The start's v_r, v_i integrate to nu_r + i nu_i = 1 with the weight of rod_eigen, and
     are the direct spectrum's eigenfunction (a complex multiple)."""
     base = loci.b1_solution(HB_B35, 35.0, gamma=0.05)
-    sp = loci._spectrum(base, 4, loci.SHIFT, eigenfunctions=True)
+    sp = loci.rod_spectrum(base, 4, loci.SHIFT, eigenfunctions=True)
     k = int(np.argmin(np.abs(sp.eigenvalues - 3.7382j)))
     st = loci.extended_start(base, sp.eigenvalues[k], sp.eigenfunctions[k])
     v = st.u[:, 30:42] + 1j * st.u[:, 18:30]
@@ -96,7 +96,7 @@ def test_locus_005_ends_on_the_pitchfork_and_agrees_with_the_direct_spectrum(loc
     assert len(pf) == 1 and pf[0].rel_B_error < 1e-6 and pf[0].mirror_gap < 1e-7
     assert 2.7 < pf[0].omega < 2.8
     tb, = [e for e in L.ends if e.kind == "zero"]
-    lam = loci._spectrum(loci.b1_solution(tb.omega, tb.B), 4, 0.3).eigenvalues
+    lam = loci.rod_spectrum(loci.b1_solution(tb.omega, tb.B), 4, 0.3).eigenvalues
     assert np.min(np.abs(lam)) < 1e-6
     dist, re = _direct_check(L)
     assert dist < 1e-8 and re < 1e-8

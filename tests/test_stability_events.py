@@ -233,14 +233,14 @@ def test_core_bp_agrees_with_the_scene_special_point():
     params, consts = _scene.split({})
     sol0 = stability.solution_on_branch("straight", {**params, "B": 0.0}, consts)
     Bs = [25.0, 40.0]
-    rows, _ = _stability.spectra([stability._with_par(sol0, B=b) for b in Bs])
-    (sp,) = stability.locate_special_points(Bs, rows, lambda b: stability._with_par(sol0, B=b),
+    rows, _ = _stability.spectra([stability.with_par(sol0, B=b) for b in Bs])
+    (sp,) = stability.locate_special_points(Bs, rows, lambda b: stability.with_par(sol0, B=b),
                                             _stability.PAIRS, name="B",
                                             fixed=_stability.fixed_params({**params, "B": None}))
     assert sp["type"] == "BP"
     epss, dsmax = 1e-10, 8.0
     statics = {k: params[k] for k in driver.ROD_PARAMS}
-    br = coathanger.run("rod", ICP=["B"], PAR=driver._par(statics, ENDBC=0.0),
+    br = coathanger.run("rod", ICP=["B"], PAR=driver.rod_parameters(statics, ENDBC=0.0),
                         **{**ROD, "NTST": consts["NTST"], "NCOL": consts["NCOL"]}, ISP=0, NEIG=4,
                         EPSS=epss, DS=4.0, DSMAX=dsmax, RL1=40.0, NMX=50)[0]
     (bp,) = [s for s in br.solutions if s.ty_name == "BP"]

@@ -30,8 +30,8 @@ def test_zero_crossing_at_pi_cubed_sqrt_R(straight):
     R = 0.8
     sol = stability.solution_on_branch("straight", {"B": 0.0, "R": R}, {"NTST": 8})
     Bs = [25.0, 40.0]
-    rows = [stability.lowest_pairs(stability._with_par(sol, B=b), 2, refine=False)[0] for b in Bs]
-    found = stability.locate_special_points(Bs, rows, lambda b: stability._with_par(sol, B=b), 2,
+    rows = [stability.lowest_pairs(stability.with_par(sol, B=b), 2, refine=False)[0] for b in Bs]
+    found = stability.locate_special_points(Bs, rows, lambda b: stability.with_par(sol, B=b), 2,
                                             rtol=1e-8, fixed={"R": R, "omega": 0.0, "damping": 0.0})
     assert len(found) == 1
     sp = found[0]
@@ -45,7 +45,7 @@ def test_zero_crossing_at_pi_cubed_sqrt_R(straight):
 def test_straight_rod_lambda_squared_real(straight, B):
     # omega = T = gamma = 0: the straight rod's problem is symmetric definite in lambda^2
     # (Section 5.1), so every eigenvalue is real or imaginary, never complex.
-    sp = stability.point_spectrum(stability._with_par(straight, B=B), 16)
+    sp = stability.point_spectrum(stability.with_par(straight, B=B), 16)
     lam2 = sp.eigenvalues ** 2
     assert np.all(np.abs(lam2.imag) <= 1e-8 * (1.0 + np.abs(lam2)))
     # and the number of real pairs is the number of branch points below B

@@ -178,18 +178,18 @@ def cmd_scene(args) -> int:
         raise CLIError("scene: give a scene NAME (see --list)")
     if args.name not in scene_names():
         raise CLIError(f"scene: unknown scene {args.name!r}; known: {', '.join(scene_names())}")
-    from .scenes import _scene
+    from . import scenes
     if not args.quiet:
         # one line per continuation run: progress on long scenes
         import logging
         logging.basicConfig(level=logging.INFO, format="  %(message)s")
     mod = importlib.import_module(f"coathanger.scenes.{args.name}")
     try:
-        settings = _scene.parse_settings(args.set or [], getattr(mod, "SETTINGS", None))
+        settings = scenes.parse_settings(args.set or [], getattr(mod, "SETTINGS", None))
     except ValueError as exc:
         raise CLIError(f"scene: {exc}") from None
     t0 = time.perf_counter()
-    summary = _scene.run_scene(mod, args.out, settings)
+    summary = scenes.run_scene(mod, args.out, settings)
     print(f"{args.name}: wrote {summary['figure']} and {summary['json']} "
           f"({time.perf_counter() - t0:.2f} s)")
     return 0
@@ -249,7 +249,7 @@ def parse_spectrum_settings(items):
         is not one of :func:`linbc_values`; the message names the key as typed.
     """
     import ast
-    from .scenes import _scene
+    from . import scenes
     typed, rest = {}, []
     for item in items:
         given, eq, text = item.partition("=")
@@ -262,17 +262,17 @@ def parse_spectrum_settings(items):
                 raise CLIError(f"spectrum: {typed[key]}: not a number") from None
         rest.append(f"{key}={text}" if eq else item)   # the alias resolved
     try:
-        settings = _scene.parse_settings(rest)
+        settings = scenes.parse_settings(rest)
     except ValueError as exc:
         raise CLIError(f"spectrum: {exc}") from None
-    params = {k: v for k, v in settings.items() if k in _scene.ROD_PARAMS}
+    params = {k: v for k, v in settings.items() if k in scenes.ROD_PARAMS}
     for key, value in params.items():
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
             raise CLIError(f"spectrum: {typed[key]}: not a finite number")
     if "LINBC" in params and params["LINBC"] not in linbc_values():
         raise CLIError(f"spectrum: {typed['LINBC']}: LINBC must be one of "
                        + ", ".join(f"{v} ({what})" for v, what in linbc_values().items()))
-    constants = {k: v for k, v in settings.items() if k not in _scene.ROD_PARAMS}
+    constants = {k: v for k, v in settings.items() if k not in scenes.ROD_PARAMS}
     return params, constants
 
 
@@ -518,7 +518,7 @@ def error_line(exc: BaseException) -> tuple[str, int]:
     from .constants import ConstantsError
     from .engine import EngineError
     from .runner import NoConvergence, RunError
-    from .spectral import _STATUS_INPUT as SPECTRUM_INPUT, SpectrumError
+    from .spectral import STATUS_INPUT as SPECTRUM_INPUT, SpectrumError
     text = " ".join(str(exc).split()) or type(exc).__name__
     if isinstance(exc, CLIError):
         return text, exc.code

@@ -420,8 +420,34 @@ def _compiler():
     return path
 
 
-def _compile_and_load(stem_name, what, source, workdir, fflags):
-    """Compile one generated module (cached by a hash) into a shared object and load it."""
+def compile_and_load(stem_name, what, source, workdir, fflags):
+    """Compile one generated module (cached by a hash) into a shared object and load it.
+
+    Parameters
+    ----------
+    stem_name : str
+        The shared object's name before its hash (``problem_NAME``).
+    what : str
+        What it is, for error messages (``"problem 'rod'"``).
+    source : str
+        The Fortran source.
+    workdir : str or path-like or None
+        Where the shared objects are kept; None: :func:`cache_dir`.
+    fflags : sequence of str or None
+        Compiler flags; None: :data:`FFLAGS`.
+
+    Returns
+    -------
+    lib : ctypes.CDLL
+        The loaded library.
+    so : pathlib.Path
+        Its file.
+
+    Raises
+    ------
+    CompileError
+        The compiler failed (its output in the message).
+    """
     fc = _compiler()
     flags = list(FFLAGS if fflags is None else fflags)
     key = hashlib.sha256("\0".join([source, os.path.basename(fc)] + flags).encode()).hexdigest()[:20]
@@ -485,7 +511,7 @@ def compile_problem(model, workdir=None, fflags=None, source=None) -> CompiledPr
     if source is None:
         from .symbolic.fortran import generate_fortran  # sympy is imported only here
         source = generate_fortran(model)
-    lib, so = _compile_and_load(f"problem_{model.name}", f"problem {model.name!r}", source, workdir, fflags)
+    lib, so = compile_and_load(f"problem_{model.name}", f"problem {model.name!r}", source, workdir, fflags)
     return CompiledProblem(model.name, model, model.ndim, model.nbc, model.nint, model.npar,
                            model.unames, model.parnames, lib, so, source)
 
@@ -721,7 +747,7 @@ def compile_linearisation(lin, workdir=None, fflags=None) -> CompiledLinearisati
     if not isinstance(lin, Linearisation):
         raise TypeError(f"compile_linearisation needs a Linearisation, got {type(lin).__name__}")
     source = generate_fortran_linear(lin)
-    lib, so = _compile_and_load(f"linear_{lin.name}", f"linearisation {lin.name!r}", source, workdir, fflags)
+    lib, so = compile_and_load(f"linear_{lin.name}", f"linearisation {lin.name!r}", source, workdir, fflags)
     return CompiledLinearisation(lin.name, lin.model.name, lib, so, source, linearisation=lin)
 
 
@@ -758,3 +784,7 @@ def builtin_linearisation(name) -> CompiledLinearisation:
         raise CompileError(f"linearisation of {name!r}: the extension coathanger._core is not "
                            f"available ({exc})") from exc
     return CompiledLinearisation(name, name, ctypes.CDLL(_core.__file__), _core.__file__)
+
+
+# coathanger.dynamics still calls it by its old name
+_compile_and_load = compile_and_load

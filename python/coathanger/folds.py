@@ -31,6 +31,7 @@ import sympy
 
 from .codim2 import ExtendedRun
 from .errors import RunError
+from .memo import PerObject
 from .symbolic import Model, symbols_for
 
 __all__ = ["tangent_names", "direction_parname", "fold_bvp_model", "fold_locus",
@@ -200,7 +201,8 @@ def fold_parameters(nfpar, lp_icp, icp, point="an LP", run="fold"):
     return free, lp_icp[1:]
 
 
-_EXTENDED: dict = {}
+#: Model -> {(builder, its arguments): the compiled extended problem}
+_EXTENDED = PerObject()
 
 
 def _definition_key(model: Model, moving, functions=None) -> str:
@@ -249,22 +251,25 @@ def compiled_extension(model: Model, build, args, prefix, functions):
     -------
     coathanger.compile.CompiledProblem
     """
+    return _EXTENDED.get(model, lambda: _compile_extension(model, build, args, prefix, functions),
+                         key=(build, tuple(args)))
+
+
+def _compile_extension(model, build, args, prefix, functions):
+    """Generate (or read the cached source of) and compile one extended problem."""
     from .compile import cache_dir, compile_problem
     from .symbolic.fortran import generate_fortran
-    key = (id(model), build, tuple(args))
-    if key not in _EXTENDED:
-        extended = build(model, args)
-        path = cache_dir() / f"{prefix}_{extended.name}-{_definition_key(model, args, functions)}.f90"
-        if path.exists():
-            source = path.read_text()
-        else:
-            source = generate_fortran(extended)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".tmp{os.getpid()}")
-            tmp.write_text(source)
-            os.replace(tmp, path)
-        _EXTENDED[key] = (model, compile_problem(extended, source=source))
-    return _EXTENDED[key][1]
+    extended = build(model, args)
+    path = cache_dir() / f"{prefix}_{extended.name}-{_definition_key(model, args, functions)}.f90"
+    if path.exists():
+        source = path.read_text()
+    else:
+        source = generate_fortran(extended)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".tmp{os.getpid()}")
+        tmp.write_text(source)
+        os.replace(tmp, path)
+    return compile_problem(extended, source=source)
 
 
 def extended_problem(model: Model, moving):

@@ -24,6 +24,7 @@ import numpy as np
 
 from .codim2 import ExtendedRun
 from .errors import RunError
+from .memo import PerObject
 from .results import Solution, auto_integral
 
 __all__ = ["hopf_system", "critical_pair", "measure", "complex_start", "hopf_locus"]
@@ -34,7 +35,8 @@ NU = 1.0 + 0.0j
 COUNT = 4
 
 
-_GENERATED: dict = {}
+#: symbolic Linearisation -> its compiled complex eigen-system
+_GENERATED = PerObject()
 
 
 def hopf_system(problem, linearisation=None, *, load_problem):
@@ -71,11 +73,8 @@ def hopf_system(problem, linearisation=None, *, load_problem):
             raise RunError(f"ISW = 2 at an HB: the Hopf locus is generated from a symbolic Linearisation; "
                            f"{type(linearisation).__name__} {getattr(linearisation, 'name', '')!r} is compiled "
                            "only (give the Linearisation it was compiled from)")
-        if id(linearisation) not in _GENERATED:
-            from .symbolic.eigensystem import complex_system
-            _GENERATED[id(linearisation)] = (linearisation,
-                                             load_problem(complex_system(linearisation)))
-        return _GENERATED[id(linearisation)][1]
+        from .symbolic.eigensystem import complex_system
+        return _GENERATED.get(linearisation, lambda: load_problem(complex_system(linearisation)))
     if problem.name not in HOPF_SYSTEMS:
         raise RunError(f"ISW = 2 at an HB of problem {problem.name!r}: a Hopf locus needs the problem's "
                        f"complex eigen-system: give its Linearisation (run(..., linearisation=L)); "

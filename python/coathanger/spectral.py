@@ -16,11 +16,14 @@ from typing import Optional
 
 import numpy as np
 
+from .memo import PerObject
+
 __all__ = ["spectrum", "Spectrum", "SpectrumError", "SingularShiftError", "METHODS", "VERDICTS", "AXIS_RTOL"]
 
 #: method name -> api code (spectrum_api.f90)
 METHODS = {"arnoldi": 0, "dense": 1}
-_STATUS_INPUT, _STATUS_SINGULAR = 3, 4
+#: the engine's status codes of the spectrum: bad input, a singular operator
+STATUS_INPUT, STATUS_SINGULAR = 3, 4
 #: verdict code (spectrum_api.f90) -> name
 VERDICTS = {0: "undecided", 1: "stable", 2: "unstable"}
 #: Re lam > AXIS_RTOL max(1, |lam|): right of the axis (the engine's stab_rtol, docs/engine.md 5a)
@@ -43,7 +46,7 @@ class SpectrumError(RuntimeError):
         The engine's status code.
     """
 
-    def __init__(self, message, status=_STATUS_INPUT):
+    def __init__(self, message, status=STATUS_INPUT):
         super().__init__(message)
         self.status = status
 
@@ -127,20 +130,39 @@ class Spectrum:
                 f"NTST={self.ntst}, NCOL={self.ncol}, order {self.order}, {self.seconds * 1e3:.1f} ms)")
 
 
-_COMPILED = {}
+#: symbolic Linearisation -> its CompiledLinearisation
+_COMPILED = PerObject()
 
 
-def _linearisation_for(solution, problem, linearisation):
-    """The CompiledLinearisation to use (given, compiled at run time, or built in)."""
+def linearisation_for(solution, problem, linearisation):
+    """The CompiledLinearisation to use (given, compiled at run time, or built in).
+
+    Parameters
+    ----------
+    solution : coathanger.results.Solution
+        Its ``problem`` is used when neither ``problem`` nor ``linearisation`` is given.
+    problem : str or coathanger.compile.CompiledProblem or None
+        A built-in problem (its declared linearisation).
+    linearisation : Linearisation or CompiledLinearisation or None
+        Given: used (a symbolic one compiled once per object).
+
+    Returns
+    -------
+    coathanger.compile.CompiledLinearisation
+
+    Raises
+    ------
+    SpectrumError
+        No linearisation can be found (saying what to pass).
+    TypeError
+        ``problem`` or ``linearisation`` of the wrong type.
+    """
     from .compile import CompiledLinearisation, CompiledProblem, builtin_linearisation, compile_linearisation
     from .symbolic import Linearisation
     if isinstance(linearisation, CompiledLinearisation):
         return linearisation
     if isinstance(linearisation, Linearisation):
-        key = id(linearisation)
-        if key not in _COMPILED:
-            _COMPILED[key] = (linearisation, compile_linearisation(linearisation))
-        return _COMPILED[key][1]
+        return _COMPILED.get(linearisation, lambda: compile_linearisation(linearisation))
     if linearisation is not None:
         raise TypeError(f"linearisation must be a Linearisation or CompiledLinearisation, "
                         f"not {type(linearisation).__name__}")
@@ -244,7 +266,7 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
         check = method == "arnoldi"
     if check and method != "arnoldi":
         raise ValueError("check=True needs method='arnoldi'")
-    lin = _linearisation_for(solution, problem, linearisation)
+    lin = linearisation_for(solution, problem, linearisation)
     u = np.asarray(solution.u, float)
     if u.ndim != 2 or u.shape[1] != lin.ndim:
         raise SpectrumError(f"the solution has {u.shape[1] if u.ndim == 2 else '?'} components; the "
@@ -272,7 +294,7 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
     if status != 0:
         msg = _text(run.message).strip()
         where = f"spectrum of {lin.name!r} (NTST={ntst}, NCOL={ncol})"
-        if status == _STATUS_SINGULAR:
+        if status == STATUS_SINGULAR:
             raise SingularShiftError(f"{where}: {msg}", status)
         raise SpectrumError(f"{where}: {msg}", status)
     n = int(run.nfound)
@@ -309,3 +331,7 @@ def _text(value):
     if isinstance(value, np.ndarray):
         return b"".join(value.ravel().tolist()).decode(errors="replace")
     return str(value)
+
+
+# coathanger.runner still calls it by its old name
+_linearisation_for = linearisation_for

@@ -65,7 +65,18 @@ ENDBC_PIN, ENDBC_CENTRE, ENDBC_SLIDE = 0, 1, 2
 
 
 
-def _frame(u):
+def frame(u):
+    """The directors d1, d2, d3 as column vectors of their e-frame components.
+
+    Parameters
+    ----------
+    u : SymbolSet
+        The state symbols (``u.d11`` ... ``u.d33``).
+
+    Returns
+    -------
+    tuple of 3 sympy.Matrix, shape (3, 1)
+    """
     import sympy
     d1 = sympy.Matrix([u.d11, u.d12, u.d13])
     d2 = sympy.Matrix([u.d21, u.d22, u.d23])
@@ -90,7 +101,21 @@ def stiffnesses(p):
     return sympy.Integer(1), p.R, p.Gamma * (1 + p.R) / 2
 
 
-def _curvatures(u, p):
+def curvatures(u, p):
+    """The curvatures of the director frame from the statics constitutive law.
+
+    Parameters
+    ----------
+    u : SymbolSet
+        The state symbols (``u.M1``, ``u.M2``, ``u.M3``: the moments).
+    p : SymbolSet
+        The parameter symbols.
+
+    Returns
+    -------
+    tuple of 3 sympy.Expr
+        (k1, k2, k3) = (M1/K1, M2/K2, M3/K3), the stiffnesses of :func:`stiffnesses`.
+    """
     K1, K2, K3 = stiffnesses(p)
     return u.M1 / K1, u.M2 / K2, u.M3 / K3
 
@@ -114,13 +139,13 @@ def rhs(u, p, k=None):
     list of sympy.Expr, length 18
         u' in the order of :data:`UNAMES`.
     """
-    k1, k2, k3 = _curvatures(u, p) if k is None else k
+    k1, k2, k3 = curvatures(u, p) if k is None else k
     B, w2, P, R = p.B, p.omega ** 2, p.P, p.R
     x, y = u.x, u.y
     F1, F2, F3, M1, M2, M3 = u.F1, u.F2, u.F3, u.M1, u.M2, u.M3
     d11, d12, d13, d21, d22, d23, d31, d32, d33 = (u.d11, u.d12, u.d13, u.d21, u.d22, u.d23,
                                                    u.d31, u.d32, u.d33)
-    d1, d2, d3 = _frame(u)
+    d1, d2, d3 = frame(u)
     dd1 = k3 * d2 - k2 * d3
     dd2 = k1 * d3 - k3 * d1
     dd3 = k2 * d1 - k1 * d2
@@ -137,15 +162,28 @@ def rhs(u, p, k=None):
     ]
 
 
-def _common_bcs(u0, u1, p):
-    """The 17 boundary conditions shared by ``rod`` and ``rod_int``."""
+def common_bcs(u0, u1, p):
+    """The 17 boundary conditions shared by ``rod`` and ``rod_int``.
+
+    Parameters
+    ----------
+    u0, u1 : SymbolSet
+        The state symbols at s = 0 and s = 1.
+    p : SymbolSet
+        The parameter symbols.
+
+    Returns
+    -------
+    list of sympy.Expr, length 17
+        Residuals, zero when the conditions hold.
+    """
     import sympy
     chi, T = p.chi, p.T
     v0 = sympy.Matrix([sympy.sin(chi), sympy.cos(chi), 0])
     e2 = sympy.Matrix([0, 1, 0])
     e3 = sympy.Matrix([0, 0, 1])
-    a1, a2, a3 = _frame(u0)
-    b1, b2, b3 = _frame(u1)
+    a1, a2, a3 = frame(u0)
+    b1, b2, b3 = frame(u1)
     F0 = u0.F1 * a1 + u0.F2 * a2 + u0.F3 * a3
     M0 = u0.M1 * a1 + u0.M2 * a2 + u0.M3 * a3
     M1 = u1.M1 * b1 + u1.M2 * b2 + u1.M3 * b3
@@ -179,8 +217,8 @@ def end_condition(u1, p, endbc, k1=None):
     sympy.Expr
     """
     if k1 is None:
-        k1 = _curvatures(u1, p)[0]
-    b1, b2, b3 = _frame(u1)
+        k1 = curvatures(u1, p)[0]
+    b1, b2, b3 = frame(u1)
     F1 = u1.F1 * b1 + u1.F2 * b2 + u1.F3 * b3
     return [u1.y, k1 * u1.y - (1 - u1.d33 ** 2), F1[1]][endbc]
 
@@ -206,7 +244,7 @@ def bcs(u0, u1, p):
         (end_condition(u1, p, 1), p.ENDBC < three_halves),
         (end_condition(u1, p, 2), True),
     )
-    return _common_bcs(u0, u1, p) + [sel]
+    return common_bcs(u0, u1, p) + [sel]
 
 
 def centring_integrand(u, p):
@@ -300,7 +338,7 @@ def model_int():
     """
     from ..symbolic import Model
     return Model(
-        "rod_int", unames=UNAMES, parnames=PARNAMES, f=rhs, bc=_common_bcs,
+        "rod_int", unames=UNAMES, parnames=PARNAMES, f=rhs, bc=common_bcs,
         ic=centring_integrand,
         start=straight_rod, defaults=DEFAULTS, measures=MEASURES,
         doc="quasi-stationary whirling rod, centring by the integral condition int y ds = 0",
@@ -309,3 +347,7 @@ def model_int():
 
 #: the built-in problems this module defines (coathanger.problems.BUILTIN)
 MODELS = {"rod": model, "rod_int": model_int}
+
+
+# the rod's time step (rod/time_step.py) still calls these by their old names
+_common_bcs, _frame = common_bcs, frame

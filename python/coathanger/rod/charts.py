@@ -228,7 +228,7 @@ def R_B_column(R, B, *, pairs=PAIRS, constants=None, **params):
         if j not in found:
             out.append(None)
             continue
-        sol = stability._with_par(found[j], LINBC=p["LINBC"])
+        sol = stability.with_par(found[j], LINBC=p["LINBC"])
         reps, sp = stability.lowest_pairs(sol, pairs, symmetric=True, refine=False)
         max_re, top, unstable = cell_verdict(reps, sp)
         out.append({"max_re": max_re, "lambda": top, "unstable": unstable,

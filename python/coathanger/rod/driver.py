@@ -114,7 +114,20 @@ def problem_for(params) -> str:
     return end_conditions(params)[0]
 
 
-def _par(params, **extra):
+def rod_parameters(params, **extra):
+    """The rod's parameters by name: the defaults, the rod's entries of ``params``, then ``extra``.
+
+    Parameters
+    ----------
+    params : dict
+        Settings; entries that are not rod parameters (:data:`ROD_PARAMS`) are left out.
+    **extra
+        Parameters set last.
+
+    Returns
+    -------
+    dict of str to float
+    """
     p = dict(DEFAULT_PARAMS)
     p.update({k: v for k, v in params.items() if k in ROD_PARAMS})
     p.update(extra)
@@ -175,7 +188,7 @@ def straight_branch(params, constants=None, *, B_max=None, nbp=6, problem=None) 
             top = (nbp * math.pi) ** 3 * math.sqrt(params.get("R", 1.0))
         B_max = 1.08 * abs(top) + 50.0
     extra = {"ENDBC": endbc} if problem == "rod" else {}
-    own = dict(ICP=["B"], PAR=_par(params, **extra), ISP=2, ILP=0, STOP=[f"BP{nbp}"],
+    own = dict(ICP=["B"], PAR=rod_parameters(params, **extra), ISP=2, ILP=0, STOP=[f"BP{nbp}"],
                RL1=B_max, DS=1.0, DSMAX=constants.pop("DSMAX_STRAIGHT", 150.0), NMX=2000)
     d = run(problem, **_merged(own, {k: v for k, v in constants.items() if k != "DSMAX"}))
     if not len(d[0]):

@@ -93,7 +93,7 @@ def _perturbed(u, p, xt, alpha, Ft, kt, Mt, delta):
         vals[f"M{i + 1}"] = getattr(u, f"M{i + 1}") + delta * Mt[i]
         for j in range(3):
             vals[f"d{i + 1}{j + 1}"] = d[i][j]
-    k0 = rod._curvatures(u, p)
+    k0 = rod.curvatures(u, p)
     kappa = [k0[i] + delta * kt[i] for i in range(3)]
     return SimpleNamespace(**vals), kappa, d
 
@@ -127,11 +127,27 @@ def state_perturbation(u, p, v, lam):
     return _first_order([getattr(pert, n) for n in rod.UNAMES], delta)
 
 
-def _inertia(p, X_t, X_tt, d, d_t, d_tt):
+def inertia(p, X_t, X_tt, d, d_t, d_tt):
     """The time-derivative terms of (eq:lmomentum) and (eq:amomentum), e-frame.
 
     Force: x_tt + 2 omega x x_t.  Moment: P [R (d1 x d1_tt + 2 d1 x (omega x d1_t))
     + (d2 x d2_tt + 2 d2 x (omega x d2_t))].  The centrifugal terms are in rod.rhs.
+
+    Parameters
+    ----------
+    p : SymbolSet
+        The parameter symbols (``p.omega``, ``p.P``, ``p.R``).
+    X_t, X_tt : sympy.Matrix, shape (3, 1)
+        First and second time derivatives of the centreline.
+    d : sequence of 2 sympy.Matrix, shape (3, 1)
+        The directors d1, d2.
+    d_t, d_tt : sequence of 2 sympy.Matrix, shape (3, 1)
+        Their first and second time derivatives.
+
+    Returns
+    -------
+    force, moment : sympy.Matrix, shape (3, 1)
+        The inertial force and moment per unit length, e-frame components.
     """
     w = p.omega * _E3
     force = X_tt + 2 * _cross(w, X_t)
@@ -160,7 +176,7 @@ def _derive_equations(model, lam, v, dv):
 
     state = [sympy.sympify(getattr(pert, n)) for n in rod.UNAMES]
     X = sympy.Matrix(state[0:3])
-    force_in, moment_in = _inertia(p, sympy.diff(X, t), sympy.diff(X, t, 2), d,
+    force_in, moment_in = inertia(p, sympy.diff(X, t), sympy.diff(X, t, 2), d,
                                    [sympy.diff(di, t) for di in d], [sympy.diff(di, t, 2) for di in d])
     g = [0] * 18
     for k in range(3):
@@ -231,7 +247,7 @@ def _linear_bcs(model, lam, va, vb, with_end):
     delta = sympy.Symbol("delta")
     pa, _, _ = _perturbed_end(model.u0, p, va, lam, delta)
     pb, kb, _ = _perturbed_end(model.u1, p, vb, lam, delta)
-    common = _first_order(rod._common_bcs(pa, pb, p), delta)
+    common = _first_order(rod.common_bcs(pa, pb, p), delta)
     ortho = common[6:12]                    # |d_i|^2 - 1, d_i . d_j at s = 0
     if any(e != 0 for e in ortho):
         raise AssertionError("linearised orthonormality conditions do not vanish identically")
@@ -341,3 +357,7 @@ def linearisation(problem="rod"):
     lin = Linearisation(model, VNAMES, E, L, Ba, Bb, Q=Q, doc=doc)
     _CACHE[model.name] = (model, lin)
     return lin
+
+
+# the rod's time step (rod/time_step.py) still calls it by its old name
+_inertia = inertia

@@ -156,7 +156,24 @@ def _critical(lam, tol=1e-6):
     return c[np.argmax(c.real)]
 
 
-def _spectrum(sol, count, shift, eigenfunctions=False):
+def rod_spectrum(sol, count, shift, eigenfunctions=False):
+    """The direct spectrum of a rod solution nearest a shift (no rightmost estimate).
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        A solution of the built-in ``rod``.
+    count : int
+        How many eigenvalues.
+    shift : complex
+        Their centre.
+    eigenfunctions : bool, optional
+        Return the eigenfunctions too.
+
+    Returns
+    -------
+    coathanger.spectral.Spectrum
+    """
     from ..spectral import spectrum
     return spectrum(sol, count=count, shift=shift, problem="rod", estimate=False,
                     eigenfunctions=eigenfunctions)
@@ -214,7 +231,7 @@ def hopf_points_at_B(B, gamma, omegas, *, linbc=lin.LINBC_AS_ENDBC, count=6, shi
     shift = SHIFT if shift is None else shift
     def re(w):
         s = b1_solution(w, B, gamma=gamma, linbc=linbc, ntst=ntst, ncol=ncol)
-        return float(_critical(_spectrum(s, count, shift).eigenvalues).real)
+        return float(_critical(rod_spectrum(s, count, shift).eigenvalues).real)
 
     def re_or_nan(w):      # nan where b1 does not exist (B below B_1(omega))
         return re(w) if B > exact.branch_point(1, omega=w) else math.nan
@@ -225,7 +242,7 @@ def hopf_points_at_B(B, gamma, omegas, *, linbc=lin.LINBC_AS_ENDBC, count=6, shi
         if vals[k] == 0.0 or vals[k] * vals[k + 1] < 0:
             w = _secant(re, omegas[k], omegas[k + 1])
             s = b1_solution(w, B, gamma=gamma, linbc=linbc, ntst=ntst, ncol=ncol)
-            out.append((w, complex(_critical(_spectrum(s, count, shift).eigenvalues))))
+            out.append((w, complex(_critical(rod_spectrum(s, count, shift).eigenvalues))))
     return out
 
 
@@ -447,12 +464,12 @@ def undamped_locus(B_values, *, linbc=lin.LINBC_AS_ENDBC, delta=1e-4):
     """
     rows = []
     for B in B_values:
-        lam0 = _spectrum(b1_solution(0.0, B, linbc=linbc), 6, SHIFT).eigenvalues
+        lam0 = rod_spectrum(b1_solution(0.0, B, linbc=linbc), 6, SHIFT).eigenvalues
         lam0 = lam0[lam0.imag > 1e-6]
         l0 = lam0[np.argmin(lam0.imag)]
 
         def near(w):
-            lam = _spectrum(b1_solution(w, B, linbc=linbc), 6, SHIFT).eigenvalues
+            lam = rod_spectrum(b1_solution(w, B, linbc=linbc), 6, SHIFT).eigenvalues
             return lam[np.argmin(np.abs(lam - l0))]
         rows.append((B, l0.imag, l0.real, (near(delta).real - near(-delta).real) / (2 * delta)))
     a = np.array(rows)
@@ -524,7 +541,7 @@ def hopf_locus(gamma, linbc=lin.LINBC_AS_ENDBC, *, B_start=35.0, omegas=None, st
         start = found[0]
     w, lam = start
     base = b1_solution(w, B_start, gamma=gamma, linbc=linbc)
-    spec = _spectrum(base, 6, SHIFT, eigenfunctions=True)
+    spec = rod_spectrum(base, 6, SHIFT, eigenfunctions=True)
     k = int(np.argmin(np.abs(spec.eigenvalues - lam)))
     if abs(spec.eigenvalues[k] - lam) > 1e-8 * max(1.0, abs(lam)):
         raise RuntimeError(f"hopf_locus: the eigenvalue {lam} is not in the spectrum at the start")

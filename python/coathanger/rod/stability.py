@@ -63,9 +63,22 @@ def parse_branch(branch) -> int:
     return int(m.group(1))
 
 
-def _with_par(sol, **values):
-    """A copy of ``sol`` with parameters changed that do not change the equilibrium
-    (B on the straight rod; damping, LINBC everywhere)."""
+def with_par(sol, **values):
+    """A copy of ``sol`` with parameters changed that do not change the equilibrium.
+
+    B on the straight rod; damping, LINBC everywhere.
+
+    Parameters
+    ----------
+    sol : coathanger.results.Solution
+        A solution of the rod.
+    **values
+        New values by parameter name.
+
+    Returns
+    -------
+    coathanger.results.Solution
+    """
     out = sol.copy()
     for k, v in values.items():
         out.par[_PARNAMES.index(k)] = float(v)
@@ -211,12 +224,12 @@ def solution_on_branch(branch, params, constants=None):
     extra = {"damping": p["damping"], "LINBC": p["LINBC"]}
     statics = {k: p[k] for k in driver.ROD_PARAMS}
     if n == 0:
-        d = run("rod", PAR=driver._par(statics, ENDBC=0.0), ICP=["B"], NMX=1, ISP=0, ILP=0,
+        d = run("rod", PAR=driver.rod_parameters(statics, ENDBC=0.0), ICP=["B"], NMX=1, ISP=0, ILP=0,
                 **{k: v for k, v in consts.items() if k in ("NTST", "NCOL", "EPSL", "EPSU", "EPSS",
                                                             "ITNW", "NWTN", "IAD")})
         if not d[0].solutions:
             raise RunError(f"the straight rod: no solution ({d.message})", d)
-        return _with_par(d[0].solutions[0], **extra)
+        return with_par(d[0].solutions[0], **extra)
     bp, B_n = helical_start(n, p, consts)
     B = float(p["B"])
     if not B > B_n:
@@ -231,7 +244,7 @@ def solution_on_branch(branch, params, constants=None):
     sol = uz[0]
     if p["omega"] != 0.0:
         sol = continue_to(sol, "omega", p["omega"], ds=0.05, dsmax=0.1)
-    return _with_par(sol, **extra)
+    return with_par(sol, **extra)
 
 
 def point_spectrum(sol, count, *, estimate=False, refine=True, shifts=None, eigenfunctions=False):
@@ -414,9 +427,20 @@ def connect_paths(rows):
     return out
 
 
-def _n_off_axis(reps):
-    """Eigenvalues right of the imaginary axis (representatives have none on the left
-    in the symmetric case)."""
+def n_off_axis(reps):
+    """How many eigenvalues lie right of the imaginary axis.
+
+    Representatives have none on the left in the symmetric case.
+
+    Parameters
+    ----------
+    reps : array_like, shape (k,)
+        Complex eigenvalues.
+
+    Returns
+    -------
+    int
+    """
     reps = np.asarray(reps)
     return int(np.count_nonzero(~on_axis(reps) & (reps.real > 0)))
 
@@ -511,7 +535,7 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
     fixed = dict(fixed or {})
     for i in range(len(values) - 1):
         a, b = float(values[i]), float(values[i + 1])
-        na, nb = _n_off_axis(reps_rows[i]), _n_off_axis(reps_rows[i + 1])
+        na, nb = n_off_axis(reps_rows[i]), n_off_axis(reps_rows[i + 1])
         if na == nb:
             continue
         lo_val, hi_val, lo_n = a, b, na
@@ -535,13 +559,13 @@ def locate_special_points(values, reps_rows, solution_at, k, *, name="B", rtol=1
         while abs(hi_val - lo_val) > rtol * max(1.0, abs(lo_val)) and steps < max_steps:
             mid = 0.5 * (lo_val + hi_val)
             reps_mid, _ = lowest_pairs(solution_at(mid), k, symmetric=symmetric, refine=False)
-            if _n_off_axis(reps_mid) == lo_n:
+            if n_off_axis(reps_mid) == lo_n:
                 lo_val, reps_lo = mid, reps_mid
             else:
                 hi_val, reps_h = mid, reps_mid
             steps += 1
         at = 0.5 * (lo_val + hi_val)
-        more, fewer = (reps_h, reps_lo) if _n_off_axis(reps_h) > _n_off_axis(reps_lo) else (reps_lo, reps_h)
+        more, fewer = (reps_h, reps_lo) if n_off_axis(reps_h) > n_off_axis(reps_lo) else (reps_lo, reps_h)
         new, lam = changed_pair(more, fewer)
         lam = 0.5 * (lam + new)
         # symmetric: two imaginary pairs collide and leave the axis; otherwise a

@@ -216,7 +216,7 @@ def locate_crossings(omegas, rows, solution_at, fixed, *, rtol=1e-11, max_steps=
     omegas = np.asarray(omegas, float)
     at_zero = [i for i, (w, r) in enumerate(zip(omegas, rows)) if w == 0.0 and np.min(np.abs(r)) < 1e-6]
     for i in range(len(omegas) - 1):
-        na, nb = (stability._n_off_axis(rows[j]) for j in (i, i + 1))
+        na, nb = (stability.n_off_axis(rows[j]) for j in (i, i + 1))
         if na == nb:
             continue
         direction = "leaves the axis" if nb > na else "returns to the axis"
@@ -314,7 +314,7 @@ def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, 
     omegas, sols = all_omegas[keep], [all_sols[i] for i in keep]
     conds, special_all, backward = [], [], 0.0
     for linbc, label in conditions_for(params):
-        at = [stability._with_par(s, damping=gamma, LINBC=linbc) for s in sols]
+        at = [stability.with_par(s, damping=gamma, LINBC=linbc) for s in sols]
         # omega != 0: lambda enters linearly, the eigenvalues with Im >= 0 are the paths
         if gamma > 0:
             rows, back = damped_rows(at, k)
@@ -322,7 +322,7 @@ def sweep(params, consts, B_fix=B_FIX, omega_max=OMEGA_MAX, k=_stability.PAIRS, 
             rows, back = _stability.spectra(at, k=k, symmetric=False)
         backward = max(backward, back)
         continuer = _stability.nearest_solution_continuer(all_omegas, all_sols, "omega")
-        solution_at = lambda w, lb=linbc: stability._with_par(continuer(w), damping=gamma, LINBC=lb)
+        solution_at = lambda w, lb=linbc: stability.with_par(continuer(w), damping=gamma, LINBC=lb)
         fixed = _stability.fixed_params({**params, "B": B_fix, "omega": None})
         if gamma > 0:
             special = locate_crossings(omegas, rows, solution_at, fixed)

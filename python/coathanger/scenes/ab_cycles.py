@@ -22,7 +22,7 @@ import numpy as np
 
 from . import _scene
 from ._families import complex_pairs, stability_runs
-from .auto_demos import _constants
+from .auto_demos import demo_constants
 
 NAME = "ab_cycles"
 DESCRIPTION = "AUTO demo ab: equilibria and cycles from every HB in (Da, max u1), stability, HB/LP, period"
@@ -109,9 +109,9 @@ def compute(settings):
     """
     from coathanger import run
     b_value = settings.get("B", 17.0)
-    start = run("ab", c=_constants("ab.1"))
+    start = run("ab", c=demo_constants("ab.1"))
     uz = next(s for s in start.solutions if abs(s.par[1] - b_value) < 1e-6)
-    equilibria = run(uz, c=_constants("ab.2"))
+    equilibria = run(uz, c=demo_constants("ab.2"))
     eq = equilibria.branches[0]
     families = [_family(f"equilibria, B = {b_value:g}", eq, b_value, periodic=False)]
     special = []
@@ -130,7 +130,7 @@ def compute(settings):
             point.update(period=None, multipliers=[])
         special.append(point)
     for hb in equilibria("HB"):
-        br = run(hb, c=_constants("ab.3")).branches[0]
+        br = run(hb, c=demo_constants("ab.3")).branches[0]
         fam = _family(f"cycles from HB {hb.label} (Da = {hb.par[0]:.5f})", br, b_value, periodic=True)
         fam["end"] = _homoclinic_end(eq, br)
         families.append(fam)

@@ -39,8 +39,23 @@ DESCRIPTION = "AUTO-07p demos exp (Bratu fold) and bvp (branch points, switching
 FOLD = 3.513830719125161
 
 
-def _constants(name):
-    """AUTO's constants file demos/c.NAME: installed beside the scenes, or in the source tree."""
+def demo_constants(name):
+    """AUTO's constants file demos/c.NAME: installed beside the scenes, or in the source tree.
+
+    Parameters
+    ----------
+    name : str
+        The demo's name after ``c.`` (``"exp"``, ``"ab.1"``).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    FileNotFoundError
+        Neither place holds it (naming both).
+    """
     for folder in (HERE, HERE.parents[2] / "demos"):
         if (folder / f"c.{name}").is_file():
             return folder / f"c.{name}"
@@ -72,7 +87,7 @@ def exp_script():
         r1 + r2.
     """
     from coathanger import run
-    r1 = run("exp", c=_constants("exp"))
+    r1 = run("exp", c=demo_constants("exp"))
     r2 = run(r1, NTST=20)
     return r1 + r2
 
@@ -86,7 +101,7 @@ def bvp_script():
         All branches, labels 1, 2, ...
     """
     from coathanger import run
-    bvp = run("bvp", c=_constants("bvp"))
+    bvp = run("bvp", c=demo_constants("bvp"))
     for bp in bvp("BP"):
         switch = dict(ISW=-1, DSMAX=10, UZR={2: [-6.0, -3.0, 3.0, 6.0]},
                       UZSTOP={1: [0.0, 5.5], 2: [-9.0, 9.0]})

@@ -58,11 +58,11 @@ def compute(settings):
     B_end = PAST_BP2 * exact_bp[1]
     sol0 = stability.solution_on_branch("straight", {**params, "B": 0.0}, consts)
     Bs = np.linspace(0.0, B_end, npoints)
-    sols = [stability._with_par(sol0, B=b) for b in Bs]
+    sols = [stability.with_par(sol0, B=b) for b in Bs]
     rows, backward = _stability.spectra(sols)
     out = _stability.paths_json(Bs, rows, "B")
     special = stability.locate_special_points(
-        Bs, rows, lambda b: stability._with_par(sol0, B=b), _stability.PAIRS, name="B",
+        Bs, rows, lambda b: stability.with_par(sol0, B=b), _stability.PAIRS, name="B",
         fixed=_stability.fixed_params({**params, "B": None}))
     _stability.name_special_paths(special, Bs, out["paths"], "B")
     for sp in special:

@@ -103,7 +103,7 @@ def compute(settings):
     sol0 = stability.solution_on_branch("straight", {**params, "B": 0.0}, consts)
     # up to just below BP1: at BP1 itself 0 is a defective double eigenvalue
     Bs = np.linspace(0.0, B_1 * (1.0 - 1e-3), NSTRAIGHT)
-    rows_s, back_s = _stability.spectra([stability._with_par(sol0, B=b) for b in Bs])
+    rows_s, back_s = _stability.spectra([stability.with_par(sol0, B=b) for b in Bs])
     B = np.concatenate([Bs, Bh])
     out = _stability.paths_json(B, rows_s + rows_h, "B")
     fixed = _stability.fixed_params({**params, "B": None})

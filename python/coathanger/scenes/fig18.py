@@ -82,7 +82,7 @@ def compute(settings):
     d = driver.helical_branch(bp, 1, B_stop=B_end + 0.5, constants={**consts, "UZR": {"B": grid}})
     sols = {float(s.par[0]): s for s in d[0].solutions if s.ty_name == "UZ"}
     Bs = np.array(sorted(sols))
-    sols = [stability._with_par(sols[b], LINBC=params["LINBC"]) for b in Bs]
+    sols = [stability.with_par(sols[b], LINBC=params["LINBC"]) for b in Bs]
     rows, backward = _stability.spectra(sols, k=K_PAIRS)
     # a quartet +-a +-ib has two representatives a +- ib: folded to a + i|b| so that the
     # point-to-point assignment does not pair a conjugate with another path
@@ -90,7 +90,7 @@ def compute(settings):
     out = _stability.paths_json(Bs, rows, "B")
     continuer = _stability.nearest_solution_continuer(Bs, sols, "B")
     special = stability.locate_special_points(
-        Bs, rows, lambda b: stability._with_par(continuer(b), LINBC=params["LINBC"]), K_PAIRS,
+        Bs, rows, lambda b: stability.with_par(continuer(b), LINBC=params["LINBC"]), K_PAIRS,
         name="B", fixed=_stability.fixed_params({**params, "B": None}))
     _stability.name_special_paths(special, Bs, out["paths"], "B")
     for p in out["paths"]:

@@ -24,7 +24,7 @@ import numpy as np
 
 from . import _scene
 from ._families import complex_pairs, stability_runs
-from .auto_demos import _constants
+from .auto_demos import demo_constants
 
 NAME = "lorenz_pd"
 DESCRIPTION = "AUTO demo lor: the Lorenz cycles' period doublings PD1, PD2, PD3 (c.lor.1-3), max x vs r, orbits"
@@ -53,9 +53,9 @@ def compute(settings):
     with tempfile.TemporaryDirectory() as tmp:
         dat = os.path.join(tmp, "lor.dat")
         write_starting_orbit(dat)
-        runs = [run("lor", c=_constants("lor.1"), dat=dat)]
+        runs = [run("lor", c=demo_constants("lor.1"), dat=dat)]
     for k in (2, 3):
-        runs.append(run(runs[-1]("PD")[0], c=_constants(f"lor.{k}")))
+        runs.append(run(runs[-1]("PD")[0], c=demo_constants(f"lor.{k}")))
     families, special, orbits = [], [], []
     for k, diagram in enumerate(runs):
         b = diagram.branches[0]
