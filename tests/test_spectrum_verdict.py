@@ -218,8 +218,8 @@ def test_cli_huge_damping_reports_no_unstable_value(tmp_path, capsys):
 # --------------------------------------------------------------- engine
 def test_engine_point_beyond_bp1_is_not_called_stable():
     # NEIG = 6 nearest 0 at B = 1e6 are imaginary; the point is unstable (PT > 0)
-    from coathanger.rod.driver import _par
-    d = coathanger.run("rod", ICP=["B"], PAR=_par({"B": 1e6}, ENDBC=0.0), NTST=16, NCOL=6, ISP=0, ILP=0,
+    from coathanger.rod.driver import rod_parameters
+    d = coathanger.run("rod", ICP=["B"], PAR=rod_parameters({"B": 1e6}, ENDBC=0.0), NTST=16, NCOL=6, ISP=0, ILP=0,
                        NEIG=6, DS=1.0, NMX=2)
     br = d[0]
     lam = br.eigenvalues[np.isfinite(br.eigenvalues)]

@@ -156,8 +156,8 @@ ROD = dict(NTST=16, NCOL=6, IAD=0, EPSL=1e-10, EPSU=1e-10, ITNW=9, NWTN=1, ILP=0
 
 
 def straight_rod(**kw):
-    from coathanger.rod.driver import _par
-    return coathanger.run("rod", ICP=["B"], PAR=_par({}, ENDBC=0.0),
+    from coathanger.rod.driver import rod_parameters
+    return coathanger.run("rod", ICP=["B"], PAR=rod_parameters({}, ENDBC=0.0),
                           **{**ROD, "DS": 1.0, "DSMAX": 4.0, "RL1": 33.0, "NMX": 100, **kw})
 
 

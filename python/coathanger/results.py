@@ -41,7 +41,7 @@ __all__ = [
     "TY_NAMES", "TY_REGULAR", "TY_RG", "TY_UZ", "TY_LP", "TY_BP", "TY_EP",
     "TY_MX", "ty_name", "ty_code", "parse_label_spec", "normalize_names",
     "newton_cotes_weights", "auto_l2norm", "auto_integral",
-    "auto_l2norm_component", "Solution", "Point", "Branch",
+    "auto_l2norm_component", "NamedComponents", "Solution", "Point", "Branch",
     "BifurcationDiagram",
 ]
 
@@ -436,8 +436,94 @@ def _jsonable(x: Any) -> Any:
 # Solution
 # --------------------------------------------------------------------------
 
+class NamedComponents:
+    """Components and parameters by name: what a Solution and a Branch share.
+
+    For a class with ``unames`` and ``parnames`` ({1-based index: name}),
+    ``ndim`` and ``npar``.
+    """
+
+    def uname(self, i: int) -> str:
+        """The name of a component.
+
+        Parameters
+        ----------
+        i : int
+            The component, 1-based.
+
+        Returns
+        -------
+        str
+            Its uname, or 'U(i)' when it has none.
+        """
+        return self.unames.get(i, f"U({i})")
+
+    def parname(self, i: int) -> str:
+        """The name of a parameter.
+
+        Parameters
+        ----------
+        i : int
+            The parameter, 1-based.
+
+        Returns
+        -------
+        str
+            Its parname, or 'PAR(i)' when it has none.
+        """
+        return self.parnames.get(i, f"PAR({i})")
+
+    def component_index(self, key: Union[int, str]) -> int:
+        """The 1-based index of a component.
+
+        Parameters
+        ----------
+        key : int or str
+            A 1-based index, 'U(i)' or a uname.
+
+        Returns
+        -------
+        int
+            The index, in 1..ndim.
+
+        Raises
+        ------
+        KeyError
+            If no component has that index or name.
+        """
+        i = _resolve(key, self.unames, "U", self.ndim)
+        if i is None:
+            raise KeyError(f"no solution component {key!r} (components: "
+                           f"{[self.uname(k) for k in range(1, self.ndim + 1)]})")
+        return i
+
+    def parameter_index(self, key: Union[int, str]) -> int:
+        """The 1-based index of a parameter.
+
+        Parameters
+        ----------
+        key : int or str
+            A 1-based index, 'PAR(i)' or a parname.
+
+        Returns
+        -------
+        int
+            The index, in 1..npar.
+
+        Raises
+        ------
+        KeyError
+            If no parameter has that index or name.
+        """
+        i = _resolve(key, self.parnames, "PAR", self.npar)
+        if i is None:
+            raise KeyError(f"no parameter {key!r} (parameters: "
+                           f"{[self.parname(k) for k in range(1, self.npar + 1)]})")
+        return i
+
+
 @dataclass(eq=False)
-class Solution:
+class Solution(NamedComponents):
     """One labelled solution, as in an AUTO s-file.
 
     The constructor converts the arrays to float and checks their sizes; the
@@ -603,84 +689,6 @@ class Solution:
         return (f"Solution(label={self.label}, {self.ty_name or self.ty!r}, "
                 f"branch={self.branch}, pt={self.pt}, ntst={self.ntst}, "
                 f"ncol={self.ncol}, ndim={self.ndim}, npar={self.npar})")
-
-    def uname(self, i: int) -> str:
-        """The name of a component.
-
-        Parameters
-        ----------
-        i : int
-            The component, 1-based.
-
-        Returns
-        -------
-        str
-            Its uname, or 'U(i)' when it has none.
-        """
-        return self.unames.get(i, f"U({i})")
-
-    def parname(self, i: int) -> str:
-        """The name of a parameter.
-
-        Parameters
-        ----------
-        i : int
-            The parameter, 1-based.
-
-        Returns
-        -------
-        str
-            Its parname, or 'PAR(i)' when it has none.
-        """
-        return self.parnames.get(i, f"PAR({i})")
-
-    def component_index(self, key: Union[int, str]) -> int:
-        """The 1-based index of a component.
-
-        Parameters
-        ----------
-        key : int or str
-            A 1-based index, 'U(i)' or a uname.
-
-        Returns
-        -------
-        int
-            The index, in 1..ndim.
-
-        Raises
-        ------
-        KeyError
-            If no component has that index or name.
-        """
-        i = _resolve(key, self.unames, "U", self.ndim)
-        if i is None:
-            raise KeyError(f"no solution component {key!r} (components: "
-                           f"{[self.uname(k) for k in range(1, self.ndim + 1)]})")
-        return i
-
-    def parameter_index(self, key: Union[int, str]) -> int:
-        """The 1-based index of a parameter.
-
-        Parameters
-        ----------
-        key : int or str
-            A 1-based index, 'PAR(i)' or a parname.
-
-        Returns
-        -------
-        int
-            The index, in 1..npar.
-
-        Raises
-        ------
-        KeyError
-            If no parameter has that index or name.
-        """
-        i = _resolve(key, self.parnames, "PAR", self.npar)
-        if i is None:
-            raise KeyError(f"no parameter {key!r} (parameters: "
-                           f"{[self.parname(k) for k in range(1, self.npar + 1)]})")
-        return i
 
     def component(self, key: Union[int, str]) -> np.ndarray:
         """One component of the profile.
@@ -918,7 +926,7 @@ def _as_2d(a, n: int, width: Optional[int], what: str) -> np.ndarray:
 
 
 @dataclass(eq=False)
-class Branch:
+class Branch(NamedComponents):
     """One branch: a row per computed point plus the labelled solutions.
 
     Unknown values are NaN (e.g. parameters that a b-file does not list). The
@@ -1096,36 +1104,6 @@ class Branch:
                          zip(self.ty, self.lab) if l != 0)
         return (f"Branch({self.number}, {self.npoints} points, icp={self.icp}, "
                 f"labels: {labs or 'none'}, {len(self.solutions)} solutions)")
-
-    def uname(self, i: int) -> str:
-        """The name of a component.
-
-        Parameters
-        ----------
-        i : int
-            The component, 1-based.
-
-        Returns
-        -------
-        str
-            Its uname, or 'U(i)' when it has none.
-        """
-        return self.unames.get(i, f"U({i})")
-
-    def parname(self, i: int) -> str:
-        """The name of a parameter.
-
-        Parameters
-        ----------
-        i : int
-            The parameter, 1-based.
-
-        Returns
-        -------
-        str
-            Its parname, or 'PAR(i)' when it has none.
-        """
-        return self.parnames.get(i, f"PAR({i})")
 
     def icp_indices(self) -> list[int]:
         """ICP as 1-based indices, names resolved through ``parnames``.
