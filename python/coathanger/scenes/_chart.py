@@ -217,6 +217,64 @@ def executor_for(own):
             cluster.close()
 
 
+def result(params, grid, how, chart, known=None, loci=None):
+    """A chart scene's JSON: its parameters, the chart, the known points, the loci checked.
+
+    Parameters
+    ----------
+    params : dict
+        The scene's parameters.
+    grid : dict
+        Its grid keys.
+    how : str
+        Where the chart ran (:func:`executor_for`).
+    chart : dict
+        The chart (:func:`coathanger.rod.charts.chart_omega_B` or ``chart_R_B``).
+    known : list, optional
+        Known points to check (:func:`known_checks`); None: no 'known_points'.
+    loci : list, optional
+        The loci read from a figure's JSON; with them, 'loci' and 'check'
+        (:func:`coathanger.rod.charts.check_boundary`).
+
+    Returns
+    -------
+    dict
+        'params' (with 'grid' and 'run_on'), 'chart', and 'known_points',
+        'loci', 'check' when given.
+    """
+    out = {"params": {**params, "grid": grid, "run_on": how}, "chart": chart}
+    if known is not None:
+        out["known_points"] = known_checks(chart, known)
+    if loci is not None:
+        out["loci"] = loci
+        out["check"] = charts.check_boundary(chart, loci)
+    return out
+
+
+def chart_title(result, head, locus):
+    """A chart's title: what it shows, its cells, how many are unstable or failed, the check.
+
+    Parameters
+    ----------
+    result : dict
+        What the scene's compute returned.
+    head : str
+        What the chart shows.
+    locus : str
+        What the boundary was checked against ('HH loci', 'Hopf locus').
+
+    Returns
+    -------
+    str
+    """
+    c = result["chart"]
+    n_unst = sum(bool(v) for row in c["unstable"] for v in row)
+    text = f"{head} ({c['cells']} cells, {n_unst} unstable, {len(c['failures'])} failed)"
+    if "check" in result:
+        text += f"\nsign changes on the {locus} within {result['check']['tol']:g} cell: {result['check']['ok']}"
+    return text
+
+
 def known_checks(chart, points):
     """Each known point with whether the chart's neighbouring cells bracket it along an axis.
 

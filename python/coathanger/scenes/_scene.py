@@ -92,6 +92,39 @@ def split(settings, scene_params=None, scene_constants=None):
     return params, consts
 
 
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (scenes draw to files, never to a screen).
+
+    Returns
+    -------
+    module
+        ``matplotlib.pyplot``.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def save_figure(fig, path, dpi=130, tight=True):
+    """Write a scene's figure and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or os.PathLike
+        The image file (its suffix chooses the format).
+    dpi : int, optional
+    tight : bool, optional
+        Lay it out with ``tight_layout`` first (False: the scene placed the axes).
+    """
+    import matplotlib.pyplot as plt
+    if tight:
+        fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+
+
 def run_scene(module, out, settings) -> dict:
     """Compute a scene, time it, and write NAME.json and NAME.png into a directory.
 

@@ -177,9 +177,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     fig, (ax, axp) = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1.3, 1]})
     _draw_families(ax, result, "max_u1")
     _draw_points(ax, result, annotate=True)
@@ -236,8 +234,7 @@ def draw(result, path):
     axp.set_title("(b) period toward the homoclinic end (while Da - Da_end is resolved)", fontsize=10)
     axp.legend(fontsize=7.5, loc="upper left")
     fig.subplots_adjust(left=0.055, right=0.99, bottom=0.1, top=0.93, wspace=0.17)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path, tight=False)
 
 
 if __name__ == "__main__":

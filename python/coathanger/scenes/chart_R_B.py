@@ -67,14 +67,9 @@ def compute(settings):
     with _chart.executor_for(own) as (executor, workers, how):
         chart = charts.chart_R_B(R, dB, params=rod, constants=constants,
                                  pairs=own.get("pairs", charts.PAIRS), executor=executor, workers=workers)
-    out = {"params": {**params, "grid": g, "run_on": how}, "chart": chart}
-    if all(rod[k] == _scene.DEFAULT_PARAMS[k] for k in rod):
-        out["known_points"] = _chart.known_checks(chart, [
-            (f"HH at R = 0.553 (docs/results.md): B = {b}", (0.553, b), "y") for b in HH_R0553])
-    if loci is not None:
-        out["loci"] = loci
-        out["check"] = charts.check_boundary(chart, loci)
-    return out
+    known = ([(f"HH at R = 0.553 (docs/results.md): B = {b}", (0.553, b), "y") for b in HH_R0553]
+             if all(rod[k] == _scene.DEFAULT_PARAMS[k] for k in rod) else None)
+    return _chart.result(params, g, how, chart, known, loci)
 
 
 def draw(result, path):
@@ -87,12 +82,8 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    c = result["chart"]
-    n_unst = sum(bool(v) for row in c["unstable"] for v in row)
-    title = (f"b1, $\\omega$ = $\\gamma$ = 0: max Re $\\lambda$ (the {c['pairs']} lowest pairs) "
-             f"({c['cells']} cells, {n_unst} unstable, {len(c['failures'])} failed)")
-    if "check" in result:
-        title += f"\nsign changes on the HH loci within {result['check']['tol']:g} cell: {result['check']['ok']}"
+    title = _chart.chart_title(result, f"b1, $\\omega$ = $\\gamma$ = 0: max Re $\\lambda$ (the "
+                         f"{result['chart']['pairs']} lowest pairs)", "HH loci")
     _chart.draw(result, path, title, boundary="indicator", xlabel="R",
                 panels=(("B", "linear"), ("dB", "log")))
 

@@ -72,15 +72,10 @@ def compute(settings):
     with _chart.executor_for(own) as (executor, workers, how):
         chart = charts.chart_omega_B(omega, B, params["damping"], params=rod, ntst=consts["NTST"],
                                      ncol=consts["NCOL"], executor=executor, workers=workers)
-    out = {"params": {**params, "grid": g, "run_on": how}, "chart": chart}
     default_rod = all(rod[k] == _scene.DEFAULT_PARAMS[k] for k in rod)
-    if default_rod and params["damping"] == GAMMA:
-        out["known_points"] = _chart.known_checks(chart, [
-            (f"Hopf, B = 35 (docs/results.md): omega = {HOPF_B35}", (HOPF_B35, 35.0), "x")])
-    if loci is not None:
-        out["loci"] = loci
-        out["check"] = charts.check_boundary(chart, loci)
-    return out
+    known = ([(f"Hopf, B = 35 (docs/results.md): omega = {HOPF_B35}", (HOPF_B35, 35.0), "x")]
+             if default_rod and params["damping"] == GAMMA else None)
+    return _chart.result(params, g, how, chart, known, loci)
 
 
 def draw(result, path):
@@ -94,12 +89,9 @@ def draw(result, path):
         The image file (its suffix chooses the format).
     """
     p = result["params"]
-    c = result["chart"]
-    n_unst = sum(bool(v) for row in c["unstable"] for v in row)
-    title = (f"b1, R = 1, $\\gamma$ = {p['damping']:g}: max Re $\\lambda$ of the exact whirling helices "
-             f"({c['cells']} cells, {n_unst} unstable, {len(c['failures'])} failed)")
-    if "check" in result:
-        title += f"\nsign changes on the Hopf locus within {result['check']['tol']:g} cell: {result['check']['ok']}"
+    title = _chart.chart_title(
+        result, f"b1, R = 1, $\\gamma$ = {p['damping']:g}: max Re $\\lambda$ of the exact "
+        "whirling helices", "Hopf locus")
     _chart.draw(result, path, title, boundary="max_re", xlabel="$\\omega$")
 
 

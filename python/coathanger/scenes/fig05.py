@@ -191,9 +191,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(8.5, 6.8), sharey=True, layout="constrained")
     caption = result.get("caption_B", [])
     for i, sh in enumerate(result["shapes"]):
@@ -218,8 +216,7 @@ def draw(result, path):
     dev = f"; max |x - x$_{{exact}}$| = {max(devs):.1e}" if devs else ""
     fig.suptitle("helical modes b1-b4 at constant curvature $\\kappa^2$ = 8 "
                  f"(caption's $\\kappa$ = 8){dev}", fontsize=10)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path, tight=False)
 
 
 if __name__ == "__main__":

@@ -116,9 +116,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     p = result["params"]
     keep = {k: p[k] for k in ("T", "omega", "chi", "P", "R", "Gamma")}
     shapes = result["shapes"]
@@ -151,8 +149,7 @@ def draw(result, path):
             fig.legend(loc="outside lower center", ncol=2, fontsize=8.5, frameon=False)
     fig.suptitle(f"two helices on branch b6 (BP6 = {result['branch_point_b6']:.2f}); "
                  "x, y scale enlarged relative to z", fontsize=10)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path, tight=False)
 
 
 if __name__ == "__main__":

@@ -160,9 +160,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     p = result["params"]
     keep = {k: p[k] for k in ("T", "chi", "P", "R", "Gamma")}
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
@@ -188,9 +186,7 @@ def draw(result, path):
                  % (p["B"], p["R"], p["P"], result["max_error"]), fontsize=10)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 0.83))
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path)
 
 
 if __name__ == "__main__":

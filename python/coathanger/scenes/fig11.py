@@ -116,9 +116,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     p = result["params"]
     keep = {k: p[k] for k in KEEP}
     fig, ax = plt.subplots(figsize=(7, 4.6))
@@ -144,9 +142,7 @@ def draw(result, path):
     ax.set_title("whirling rod, $\\omega$ = %g, R = %g (problem %s, $\\int y\\,ds = 0$)"
                  % (p["omega"], p["R"], p["problem"]), fontsize=10)
     ax.legend(fontsize=7.5, loc="upper right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path)
 
 
 if __name__ == "__main__":

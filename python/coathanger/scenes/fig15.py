@@ -180,9 +180,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     sets = [(result["loci"], "-", TITLES.get(result["LINBC"], result["LINBC_name"]))]
     if "loci_centre_M1" in result:
         sets.append((result["loci_centre_M1"], "--", TITLES[lin.LINBC_CENTRE_M1]))
@@ -220,9 +218,7 @@ def draw(result, path):
                      "open: pair meets at 0 on b1; x: at the pitchfork, not located", fontsize=8.5)
         ax.legend(fontsize=7.5, loc="lower right")
         ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path)
 
 
 if __name__ == "__main__":

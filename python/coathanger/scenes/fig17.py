@@ -212,9 +212,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     p = result["params"]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8))
     bmax = max(max(b["B"]) for b in result["branches"])
@@ -267,9 +265,7 @@ def draw(result, path):
     bx.set_xlabel("B")
     bx.set_ylabel("deviation from a helix (0 on a helix)")
     bx.set_title("distance from a helix along b1..b3", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path)
 
 
 if __name__ == "__main__":

@@ -102,9 +102,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     from matplotlib.patches import Polygon
 
     fig, ax = plt.subplots(figsize=(5.6, 4.6))
@@ -154,9 +152,7 @@ def draw(result, path):
                  f"dots: ends on the pitchfork; square: end at the origin",
                  fontsize=9)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path)
 
 
 if __name__ == "__main__":

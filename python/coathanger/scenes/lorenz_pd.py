@@ -93,9 +93,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     fig, (ax, axo) = plt.subplots(1, 2, figsize=(11.5, 4.8), gridspec_kw={"width_ratios": [1.2, 1]})
     colours = {f["name"]: f"C{k}" for k, f in enumerate(result["families"])}
     for f in result["families"]:
@@ -131,8 +129,7 @@ def draw(result, path):
     lo, hi = axo.get_ylim()
     axo.set_ylim(lo, hi + 0.25 * (hi - lo))
     fig.subplots_adjust(left=0.06, right=0.99, bottom=0.1, top=0.88, wspace=0.2)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path, tight=False)
 
 
 if __name__ == "__main__":
