@@ -109,6 +109,20 @@ def critical_pair(eigenvalues, tol=1e-6) -> complex:
     return complex(lam[np.argmin(np.abs(lam.real))])
 
 
+def _slots(ext):
+    """{parameter name: its 1-based slot} of the complex eigen-system."""
+    return {name: k for k, name in ext.parnames.items()}
+
+
+def _base_par(ext, sol):
+    """The slots, and the system's parameter vector (npar,): the base's, zeros after."""
+    slots = _slots(ext)
+    nbase = slots["lam_r"] - 1
+    par = np.zeros(ext.npar)
+    par[:nbase] = np.asarray(sol.par, float)[:nbase]
+    return slots, par
+
+
 def measure(ext, sol, v) -> complex:
     """int w.v ds for an eigenfunction at a base solution.
 
@@ -135,10 +149,7 @@ def measure(ext, sol, v) -> complex:
     """
     base = np.asarray(sol.u, float)
     n = base.shape[1]
-    slots = {name: k for k, name in ext.parnames.items()}
-    nbase = slots["lam_r"] - 1
-    par = np.zeros(ext.npar)
-    par[:nbase] = np.asarray(sol.par, float)[:nbase]
+    _, par = _base_par(ext, sol)
     u_ext = np.hstack([base, v.imag, v.real])
     if u_ext.shape[1] != ext.ndim:
         raise ValueError(f"{ext.name}: {u_ext.shape[1]} components from a base of {n} and "
@@ -181,10 +192,7 @@ def complex_start(ext, sol, lam, v, nu=NU) -> Solution:
         raise ValueError(f"{ext.name}: the eigenfunction at lam = {lam:.10g} has measure "
                          f"{m:.3g}: the weight misses it")
     v = (complex(nu) / m) * v
-    slots = {name: k for k, name in ext.parnames.items()}
-    nbase = slots["lam_r"] - 1
-    par = np.zeros(ext.npar)
-    par[:nbase] = np.asarray(sol.par, float)[:nbase]
+    slots, par = _base_par(ext, sol)
     for name, val in (("lam_r", lam.real), ("lam_i", lam.imag), ("nu_r", complex(nu).real),
                       ("nu_i", complex(nu).imag)):
         par[slots[name] - 1] = val
@@ -202,19 +210,20 @@ def _eigenpair(problem, start_sol, linearisation=None):
     spectrum near the eigenvalue the run stored (or, for a solution read from a
     file, near the axis)."""
     from .spectral import spectrum
+
+    def near(shift, count):
+        return spectrum(start_sol, count=count, shift=shift, estimate=False, eigenfunctions=True,
+                        linearisation=linearisation, problem=None if linearisation is not None else problem)
     if start_sol.eigenvalues is not None and np.any(np.isfinite(start_sol.eigenvalues)):
         lam0 = critical_pair(start_sol.eigenvalues)
         # beside the eigenvalue, not on it (a singular shift)
-        spec = spectrum(start_sol, count=COUNT, shift=lam0 + 1e-3 * (1 + abs(lam0)), estimate=False,
-                        eigenfunctions=True, linearisation=linearisation,
-                        problem=None if linearisation is not None else problem)
+        spec = near(lam0 + 1e-3 * (1 + abs(lam0)), COUNT)
         k = int(np.argmin(np.abs(spec.eigenvalues - lam0)))
         if abs(spec.eigenvalues[k] - lam0) > 1e-6 * max(1.0, abs(lam0)):
             raise RunError(f"ISW = 2 at HB {start_sol.label}: the direct spectrum has no eigenvalue at the "
                            f"stored {lam0:.10g} (nearest {spec.eigenvalues[k]:.10g})")
     else:
-        spec = spectrum(start_sol, count=2 * COUNT, shift=0.5j, estimate=False, eigenfunctions=True,
-                        linearisation=linearisation, problem=None if linearisation is not None else problem)
+        spec = near(0.5j, 2 * COUNT)
         lam0 = critical_pair(spec.eigenvalues)
         k = int(np.argmin(np.abs(spec.eigenvalues - lam0)))
     return complex(spec.eigenvalues[k]), np.asarray(spec.eigenfunctions[k], complex)
@@ -257,7 +266,7 @@ def hopf_locus(request):
     if lam.imag <= 0:
         raise RunError(f"ISW = 2 at HB {start_sol.label}: the crossing eigenvalue {lam} is not complex")
     start = complex_start(ext, start_sol, complex(0.0, lam.imag), v)
-    slots = {name: k for k, name in ext.parnames.items()}
+    slots = _slots(ext)
     c = consts.copy()
     for key in ("NDIM", "NBC", "NINT", "NPAR", "IRS", "THU", "U", "unames", "parnames"):
         if key in c:

@@ -314,6 +314,13 @@ MEASURES = {
 }
 
 
+def _model(name, **own):
+    """A Model of the rod's equations, start and measures; ``own``: its conditions and doc."""
+    from ..symbolic import Model
+    return Model(name, unames=UNAMES, parnames=PARNAMES, f=rhs, start=straight_rod, defaults=DEFAULTS,
+                 measures=MEASURES, **own)
+
+
 def model():
     """The Model of ``rod`` (18 boundary conditions, the last selected by ENDBC).
 
@@ -321,12 +328,8 @@ def model():
     -------
     coathanger.symbolic.model.Model
     """
-    from ..symbolic import Model
-    return Model(
-        "rod", unames=UNAMES, parnames=PARNAMES, f=rhs, bc=bcs,
-        start=straight_rod, defaults=DEFAULTS, measures=MEASURES,
-        doc="quasi-stationary whirling rod, 18th BC selected by PAR(8)=ENDBC (0 y=0, 1 centring, 2 sliding)",
-    )
+    return _model("rod", bc=bcs,
+                  doc="quasi-stationary whirling rod, 18th BC selected by PAR(8)=ENDBC (0 y=0, 1 centring, 2 sliding)")
 
 
 def model_int():
@@ -336,13 +339,8 @@ def model_int():
     -------
     coathanger.symbolic.model.Model
     """
-    from ..symbolic import Model
-    return Model(
-        "rod_int", unames=UNAMES, parnames=PARNAMES, f=rhs, bc=common_bcs,
-        ic=centring_integrand,
-        start=straight_rod, defaults=DEFAULTS, measures=MEASURES,
-        doc="quasi-stationary whirling rod, centring by the integral condition int y ds = 0",
-    )
+    return _model("rod_int", bc=common_bcs, ic=centring_integrand,
+                  doc="quasi-stationary whirling rod, centring by the integral condition int y ds = 0")
 
 
 #: the built-in problems this module defines (coathanger.problems.BUILTIN)
