@@ -474,8 +474,8 @@ def subroutine(name, args, decl_lines, blocks_by_level, zero_fills):
             + [f"  end subroutine {name}", ""])
 
 
-def func_blocks(model, printer, jacobians):
-    """The blocks of f(u), df/du and df/dp.
+def routine_blocks(model, printer, jacobians, routine):
+    """The blocks of a model's routine: its values, their state derivatives, their parameter ones.
 
     Parameters
     ----------
@@ -483,35 +483,23 @@ def func_blocks(model, printer, jacobians):
     printer : FortranPrinter
     jacobians : dict
         ``model.jacobians()``.
+    routine : {'func', 'bcnd'}
+        f(u) with df/du and df/dp, or the boundary conditions with their
+        derivatives in u(0) and u(1) (one block) and in the parameters.
 
     Returns
     -------
     dict of int to list of Block
     """
-    return level_blocks(printer, [("tf", ([f"f({i + 1})" for i in range(model.ndim)], model.f)),
-                                  ("tu", nonzeros(jacobians["dfdu"], "dfdu")),
-                                  ("tp", nonzeros(jacobians["dfdp"], "dfdp"))])
-
-
-def bcnd_blocks(model, printer, jacobians):
-    """The blocks of the boundary conditions, their derivatives in u(0) and u(1), and in the parameters.
-
-    Parameters
-    ----------
-    model : Model
-    printer : FortranPrinter
-    jacobians : dict
-        ``model.jacobians()``.
-
-    Returns
-    -------
-    dict of int to list of Block
-    """
-    t0, e0 = nonzeros(jacobians["dbdu0"], "dbdu0")
-    t1, e1 = nonzeros(jacobians["dbdu1"], "dbdu1")
-    return level_blocks(printer, [("tb", ([f"fb({i + 1})" for i in range(model.nbc)], model.bc)),
-                                  ("tv", (t0 + t1, e0 + e1)),
-                                  ("tq", nonzeros(jacobians["dbdp"], "dbdp"))])
+    if routine == "func":
+        levels = [("tf", ([f"f({i + 1})" for i in range(model.ndim)], model.f)),
+                  ("tu", nonzeros(jacobians["dfdu"], "dfdu")), ("tp", nonzeros(jacobians["dfdp"], "dfdp"))]
+    else:
+        t0, e0 = nonzeros(jacobians["dbdu0"], "dbdu0")
+        t1, e1 = nonzeros(jacobians["dbdu1"], "dbdu1")
+        levels = [("tb", ([f"fb({i + 1})" for i in range(model.nbc)], model.bc)),
+                  ("tv", (t0 + t1, e0 + e1)), ("tq", nonzeros(jacobians["dbdp"], "dbdp"))]
+    return level_blocks(printer, levels)
 
 
 def printer_for(model: Model, arrays, par="par", s=None):
@@ -612,12 +600,12 @@ def generate_fortran(model: Model) -> str:
         "integer(c_int), value :: ndim, npar, ijac",
         "real(c_double), intent(in) :: u(ndim), par(npar)",
         "real(c_double), intent(out) :: f(ndim), dfdu(ndim, ndim), dfdp(ndim, npar)",
-    ], func_blocks(model, printer_for(model, {"u": "u"}), J), {1: ["dfdu"], 2: ["dfdp"]})
+    ], routine_blocks(model, printer_for(model, {"u": "u"}), J, "func"), {1: ["dfdu"], 2: ["dfdp"]})
     out += subroutine(f"{n}_bcnd", "ndim, u0, u1, npar, par, nbc, ijac, fb, dbdu0, dbdu1, dbdp", [
         "integer(c_int), value :: ndim, npar, nbc, ijac",
         "real(c_double), intent(in) :: u0(ndim), u1(ndim), par(npar)",
         "real(c_double), intent(out) :: fb(nbc), dbdu0(nbc, ndim), dbdu1(nbc, ndim), dbdp(nbc, npar)",
-    ], bcnd_blocks(model, printer_for(model, {"u0": "u0", "u1": "u1"}), J),
+    ], routine_blocks(model, printer_for(model, {"u0": "u0", "u1": "u1"}), J, "bcnd"),
         {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]})
     blocks = level_blocks(printer_for(model, {"u": "u"}), [
         ("ti", ([f"fi({i + 1})" for i in range(model.nint)], model.ic)),

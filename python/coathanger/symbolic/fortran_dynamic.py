@@ -17,7 +17,7 @@ solve). Same printer, common subexpressions and conventions as
 
 from __future__ import annotations
 
-from .fortran import Block, bcnd_blocks, func_blocks, module_preamble, printer_for, subroutine
+from .fortran import Block, module_preamble, printer_for, routine_blocks, subroutine
 from .model import Model
 
 __all__ = ["generate_fortran_dynamic", "dynamic_routine_names"]
@@ -83,12 +83,13 @@ def generate_fortran_dynamic(model: Model) -> str:
         "integer(c_int), value :: ndim, ndata, npar, ijac",
         "real(c_double), intent(in) :: u(ndim), d(ndata), par(npar)",
         "real(c_double), intent(out) :: f(ndim), dfdu(ndim, ndim), dfdp(ndim, npar)",
-    ], func_blocks(model, printer_for(model, {"u": "u", "d": "d"}), J), {1: ["dfdu"], 2: ["dfdp"]})
+    ], routine_blocks(model, printer_for(model, {"u": "u", "d": "d"}), J, "func"), {1: ["dfdu"], 2: ["dfdp"]})
     out += subroutine(r["bcnd"], "ndim, u0, u1, ndata, d0, d1, npar, par, nbc, ijac, fb, dbdu0, dbdu1, dbdp", [
         "integer(c_int), value :: ndim, ndata, npar, nbc, ijac",
         "real(c_double), intent(in) :: u0(ndim), u1(ndim), d0(ndata), d1(ndata), par(npar)",
         "real(c_double), intent(out) :: fb(nbc), dbdu0(nbc, ndim), dbdu1(nbc, ndim), dbdp(nbc, npar)",
-    ], bcnd_blocks(model, printer_for(model, {"u0": "u0", "u1": "u1", "d0": "d0", "d1": "d1"}), J),
+    ], routine_blocks(model, printer_for(model, {"u0": "u0", "u1": "u1", "d0": "d0", "d1": "d1"}), J,
+                       "bcnd"),
         {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]})
     update = Block(printer_for(model, {"u": "u", "d": "d"}), "tn",
                    [f"dnew({i + 1})" for i in range(model.ndata)], model.update)
