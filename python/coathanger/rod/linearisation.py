@@ -46,6 +46,7 @@ identically: the perturbation is orthonormal by construction).
 
 from __future__ import annotations
 
+import threading
 from types import SimpleNamespace
 
 import sympy
@@ -293,8 +294,10 @@ def _select(p, forms):
     return sympy.Piecewise((as_endbc, p.LINBC < 0), (by_linbc, True))
 
 
+#: model name -> (the Model, its Linearisation); (states, parameters) -> (E, L)
 _CACHE = {}
 _EQUATIONS = {}
+_LOCK = threading.RLock()
 
 
 def linearisation(problem="rod"):
@@ -326,8 +329,14 @@ def linearisation(problem="rod"):
     model = shared(rod.MODELS[problem]) if problem in ("rod", "rod_int") else problem
     if not isinstance(model, Model) or model.name not in ("rod", "rod_int"):
         raise ValueError(f"linearisation: expected the problem 'rod' or 'rod_int', got {problem!r}")
-    if model.name in _CACHE and _CACHE[model.name][0] is model:
+    with _LOCK:     # the chart executor's threads ask at once: derive it once
+        if model.name not in _CACHE or _CACHE[model.name][0] is not model:
+            _CACHE[model.name] = (model, _derive_linearisation(model))
         return _CACHE[model.name][1]
+
+
+def _derive_linearisation(model):
+    """The Linearisation of the Model rod or rod_int (see :func:`linearisation`)."""
     lam = sympy.Symbol("lambda")
     v, dv = _v_symbols(), _v_symbols("_s")
     # rod and rod_int share the equations (same symbols): derive them once
@@ -354,9 +363,7 @@ def linearisation(problem="rod"):
         Q = _coeff_matrices(qrows, v, lam)
     doc = ("rod linearised about a quasi-stationary solution; last BC by LINBC (<0 as ENDBC)"
            if with_end else "rod linearised about a quasi-stationary solution; int y^t ds = 0")
-    lin = Linearisation(model, VNAMES, E, L, Ba, Bb, Q=Q, doc=doc)
-    _CACHE[model.name] = (model, lin)
-    return lin
+    return Linearisation(model, VNAMES, E, L, Ba, Bb, Q=Q, doc=doc)
 
 
 # the rod's time step (rod/time_step.py) still calls it by its old name

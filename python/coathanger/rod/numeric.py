@@ -7,22 +7,26 @@ engine's generated Fortran solves. Parameters by name, defaults the model's.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import sympy
 
 from ..problems import get_model
 
 _CACHE = {}
+_LOCK = threading.Lock()
 
 
 def _functions(name):
-    if name not in _CACHE:
-        m = get_model(name)
-        pars = [sym for _, sym in sorted(m.par_symbols)]
-        f = sympy.lambdify(list(m.u) + pars, list(m.f), modules="numpy")
-        bc = sympy.lambdify(list(m.u0) + list(m.u1) + pars, list(m.bc), modules="numpy")
-        _CACHE[name] = (m, f, bc)
-    return _CACHE[name]
+    with _LOCK:     # threads of a sweep ask at once: lambdify once
+        if name not in _CACHE:
+            m = get_model(name)
+            pars = [sym for _, sym in sorted(m.par_symbols)]
+            f = sympy.lambdify(list(m.u) + pars, list(m.f), modules="numpy")
+            bc = sympy.lambdify(list(m.u0) + list(m.u1) + pars, list(m.bc), modules="numpy")
+            _CACHE[name] = (m, f, bc)
+        return _CACHE[name]
 
 
 def _stack(values, shape):
