@@ -83,8 +83,6 @@ def helix_solution(B, omega=0.0, damping=0.0, *, n=1, ntst=16, ncol=6, **params)
     ValueError
         An unknown parameter (named), or B on the straight side of the branch point.
     """
-    from ..results import Solution
-    from ..engine import node_coordinates
     unknown = sorted(set(params) - set(_ROD_KEYS))
     if unknown:
         raise ValueError(f"helix_solution: unknown parameter(s) {', '.join(unknown)}; known: "
@@ -93,11 +91,8 @@ def helix_solution(B, omega=0.0, damping=0.0, *, n=1, ntst=16, ncol=6, **params)
          "damping": float(damping), "R": 1.0, "ENDBC": float(rod_model.ENDBC_CENTRE)}
     h = exact.helix_at_B(n, p["B"], T=p["T"], omega=p["omega"], chi=p["chi"], P=p["P"], R=1.0,
                          Gamma=p["Gamma"])
-    t = node_coordinates(np.linspace(0.0, 1.0, int(ntst) + 1), int(ncol))
     par = np.array([float(p[k]) for k in rod_model.PARNAMES])
-    return Solution(label=1, ty=9, pt=1, branch=1, ntst=int(ntst), ncol=int(ncol), t=t,
-                    u=h.state(t).T.copy(), par=par, unames=dict(enumerate(rod_model.UNAMES, 1)),
-                    parnames=dict(enumerate(rod_model.PARNAMES, 1)), problem="rod")
+    return h.solution(par, ntst, ncol, label=1, ty=9, pt=1, problem="rod")
 
 
 def cell_verdict(lam, sp=None):

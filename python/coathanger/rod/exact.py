@@ -281,6 +281,32 @@ class Helix:
         """
         return self._eval(s)[0]
 
+    def solution(self, par, ntst, ncol, **header):
+        """The helix at the collocation nodes of a uniform mesh, as a Solution of ``rod``.
+
+        Parameters
+        ----------
+        par : array_like, shape (npar,)
+            The parameters, in the rod's PARNAMES order.
+        ntst, ncol : int
+            Mesh intervals and collocation nodes per interval.
+        **header
+            Solution fields (label, ty, pt, problem); label, ty, pt default to 0.
+
+        Returns
+        -------
+        coathanger.results.Solution
+            ``u`` of shape (ntst * ncol + 1, 18).
+        """
+        from ..engine import node_coordinates
+        from ..problems import rod as rod_model
+        from ..results import Solution
+        t = node_coordinates(np.linspace(0.0, 1.0, int(ntst) + 1), int(ncol))
+        fields = {"label": 0, "ty": 0, "pt": 0, **header}
+        return Solution(branch=1, ntst=int(ntst), ncol=int(ncol), t=t, u=self.state(t).T.copy(),
+                        par=np.asarray(par, float), unames=dict(enumerate(rod_model.UNAMES, 1)),
+                        parnames=dict(enumerate(rod_model.PARNAMES, 1)), **fields)
+
     def derivative(self, s):
         """Analytic derivative u'(s) of :meth:`state`.
 

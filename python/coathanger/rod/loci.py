@@ -37,7 +37,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..engine import node_coordinates
 from ..problems import rod as rod_model
 from ..results import Solution
 from . import exact
@@ -108,9 +107,7 @@ def b1_solution(omega, B=None, *, theta=None, gamma=0.0, linbc=lin.LINBC_AS_ENDB
     h = (exact.helix_at_B(1, B, omega=omega) if theta is None
          else exact.helix(1, theta, omega=omega))
     par = _par(B=h.B, omega=omega, ENDBC=rod_model.ENDBC_CENTRE, damping=gamma, LINBC=linbc)
-    t = node_coordinates(np.linspace(0.0, 1.0, ntst + 1), ncol)
-    return _solution(t, h.state(t).T.copy(), par, ntst, ncol, rod_model.UNAMES,
-                     enumerate(rod_model.PARNAMES, 1))
+    return h.solution(par, ntst, ncol)
 
 
 def base_solution(sol) -> Solution:
