@@ -255,8 +255,8 @@ def test_b1_helix_shape_long(rod_step, omega):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the midpoint rule's velocity data drift in the directions the "
-                   "constraints do not see: ~5e-8 by t = 100 (docs/dynamics.md, Known limits)")
+@pytest.mark.xfail(strict=True, reason="the angular-velocity data drift (2.5e-8 by t = 100, the velocity "
+                   "2e-10): undamped high modes near rho = -1 collect roundoff (docs/dynamics.md, Known limits)")
 def test_b1_helix_rates_long(rod_step):
     _, rates = _helix_stays(rod_step, 1.0, 100.0)
     assert rates < 1e-9, rates
@@ -387,8 +387,6 @@ def _midpoint_energy(ts, x_old, d_old, mesh, ncol, par, dt):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the velocity data's unconstrained components are forced at "
-                   "second order in the amplitude and feed back (docs/dynamics.md, Known limits)")
 def test_undamped_straight_rod_energy_to_order_two(rod_step):
     # B = omega = T = damping = 0, pin end (conservative): a mode of amplitude 5e-3;
     # the midpoint energy's relative change over 1.2 time units should fall ~4x when dt halves
@@ -416,3 +414,154 @@ def test_undamped_straight_rod_energy_to_order_two(rod_step):
         energies = np.array(energies)
         changes.append(np.max(abs(energies - energies[0])) / energies[0])
     assert changes[1] < 0.3 * changes[0], changes
+
+
+# ---------------------------------------------------------------- energy balance of the rod
+
+def _rod_energy(ts, par):
+    """H = int 1/2 |v|^2 + 1/2 w.I w + 1/2 sum K_i kappa_i^2 ds - B A + T z(0) at the data's time.
+
+    By Gauss quadrature of the data: velocity v, angular velocity w (I = P diag(1, R, 1 + R) in
+    the director frame), curvatures from the directors and their s-derivatives; A = 1/2 int
+    e3.(x x x') ds (x' = d3) the area whose rate B A' is the magnetic load's power
+    (docs/dynamics.md derives H and which end conditions keep it).
+    """
+    from coathanger.rod.time_step import PARNAMES
+    P, R, G, B, T = (par[PARNAMES.index(n)] for n in ("P", "R", "Gamma", "B", "T"))
+    d = ts.data
+    wg = _gauss_weights(ts.t, ts.ncol)
+    D = [d[6:9], d[9:12], d[12:15]]
+    S = [d[18:21], d[21:24], d[24:27]]
+    kappa = [0.5 * (np.sum(S[(i + 1) % 3] * D[(i + 2) % 3], 0) - np.sum(S[(i + 2) % 3] * D[(i + 1) % 3], 0))
+             for i in range(3)]
+    K = (1.0, R, G * (1 + R) / 2)
+    wb = [np.sum(d[15:18] * Di, 0) for Di in D]
+    inertia = (P, P * R, P * (1 + R))
+    e = 0.5 * np.sum(d[3:6] ** 2, 0) + 0.5 * sum(inertia[i] * wb[i] ** 2 + K[i] * kappa[i] ** 2 for i in range(3))
+    area = 0.5 * (d[0] * d[13] - d[1] * d[12])
+    return float(np.sum(wg * (e - B * area)) + T * ts.data_ends[2, 0])
+
+
+def _rod_dissipation(ts, par, kappa_old, dt):
+    """gamma int sum K_i kappa_t_i^2 at the last step's midpoint, kappa_t = 2 (kappa_mid - kappa_old)/dt."""
+    from coathanger.rod.time_step import PARNAMES
+    R, G, gam = (par[PARNAMES.index(n)] for n in ("R", "Gamma", "damping"))
+    K = np.array([1.0, R, G * (1 + R) / 2])[:, None, None]
+    c = 2 * gam / dt
+    Mg = gauss_values(ts.t, ts.ncol, ts.umid)[0][6:9]
+    kmid = (Mg / K + c * kappa_old) / (1 + c)
+    kt = 2 * (kmid - kappa_old) / dt
+    return float(gam * np.sum(_gauss_weights(ts.t, ts.ncol) * np.sum(K * kt ** 2, 0)))
+
+
+def _data_curvature(ts):
+    d = ts.data
+    D = [d[6:9], d[9:12], d[12:15]]
+    S = [d[18:21], d[21:24], d[24:27]]
+    return np.array([0.5 * (np.sum(S[(i + 1) % 3] * D[(i + 2) % 3], 0) - np.sum(S[(i + 2) % 3] * D[(i + 1) % 3], 0))
+                     for i in range(3)])
+
+
+def _straight_rod_run(rod_step, dt, t_end, amplitude, ntst=16, ncol=4, **params):
+    """A mode of the straight rod (pin end) started with amplitude; energies and dissipations per step."""
+    import stability_points as sp
+    from coathanger.rod.time_step import at_rest, mode_start
+    m, prob = rod_step
+    mesh = np.linspace(0.0, 1.0, ntst + 1)
+    sol = sp.straight_solution(ntst, ncol, **{k: v for k, v in params.items() if k != "damping"})
+    spec = sp.spectrum(sol, "paper", count=8, shift=0.0, eigenfunctions=True)
+    k = [k for k in np.argsort(abs(spec.eigenvalues)) if spec.eigenvalues[k].imag > 1e-6][0]
+    lam, v = spec.eigenvalues[k], spec.eigenfunctions[k].T
+    v = v / np.max(abs(v[0:3]))
+    vg = gauss_values(mesh, ncol, v.real)[0] + 1j * gauss_values(mesh, ncol, v.imag)[0]
+    par = m.par_vector(ENDBC=0.0, dt=dt, **params)
+    ts, rest, ug = at_rest(prob, mesh, ncol, np.asarray(sol.u).T, par)
+    h_rest = _rod_energy(ts, par)
+    ts.set_state(*mode_start(rest, ug, par, v, vg, lam, amplitude))
+    energies, losses = [_rod_energy(ts, par) - h_rest], []
+    for _ in range(int(round(t_end / dt))):
+        kappa_old = _data_curvature(ts)
+        ts.advance(dt)
+        energies.append(_rod_energy(ts, par) - h_rest)
+        losses.append(dt * _rod_dissipation(ts, par, kappa_old, dt))
+    return np.array(energies), np.array(losses)
+
+
+def _energy_change(energies):
+    return np.max(abs(energies - energies[0])) / energies[0]
+
+
+def test_rod_energy_conserved_to_order_two_short(rod_step):
+    # undamped, omega = B = 0, tension T = 2 (its potential T z(0)), pin end: conservative; the
+    # discrete energy H (by quadrature of the data) moves by O(dt^2): a quarter per halving
+    changes = [_energy_change(_straight_rod_run(rod_step, dt, 0.6, 5e-3, T=2.0)[0]) for dt in (0.04, 0.02)]
+    assert changes[1] < 0.3 * changes[0] and changes[1] < 1e-3, changes
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("params", [{}, {"T": 2.0}])
+def test_rod_energy_conserved_to_order_two(rod_step, params):
+    dts = np.array([0.04, 0.02, 0.01])
+    changes = [_energy_change(_straight_rod_run(rod_step, dt, 1.2, 5e-3, **params)[0]) for dt in dts]
+    order = _order(dts, changes)
+    assert 1.8 < order < 2.3, (changes, order)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="with the magnetic load (B = 20) H moves by 1.8e-6 relative at "
+                   "amplitude 5e-3, the same at every dt and NTST (docs/dynamics.md, Known limits)")
+def test_rod_energy_with_magnetic_load_to_order_two(rod_step):
+    changes = [_energy_change(_straight_rod_run(rod_step, dt, 0.6, 5e-3, B=20.0)[0]) for dt in (0.04, 0.02)]
+    assert changes[1] < 0.3 * changes[0], changes
+
+
+def test_damped_rod_energy_decays_by_the_dissipation(rod_step):
+    # damping 0.02, T = 2, pin end: H decreases at every step, and each step's decrease is dt
+    # times the dissipation gamma int sum K_i kappa_t_i^2 at the midpoint up to O(dt^3) (a
+    # second-order scheme's local error): an eighth per halving of dt
+    residuals = []
+    for dt in (0.04, 0.02):
+        energies, losses = _straight_rod_run(rod_step, dt, 0.6, 5e-3, T=2.0, damping=0.02)
+        drops = -np.diff(energies)
+        assert np.all(drops > 0), drops
+        assert energies[0] - energies[-1] > 0.1 * energies[0]      # not a trivially small loss
+        residuals.append(np.max(abs(drops - losses)))
+        total = abs(np.sum(drops - losses)) / np.sum(losses)
+    assert residuals[1] < 0.15 * residuals[0], residuals
+    assert total < 1e-3, total
+
+
+def test_magnetic_load_has_the_area_potential(rod_step):
+    # the load B d3 x e3 on the midpoint directors does, over each step, the work
+    # int f . (x(t+dt) - x(t)) = B (A(t+dt) - A(t)), A = 1/2 int e3.(x x x') (x' = d3 in the data):
+    # exact for the scheme (the ends move along lines through the axis: no boundary term)
+    import stability_points as sp
+    from coathanger.rod.time_step import at_rest, mode_start
+    m, prob = rod_step
+    ntst, ncol, dt, B = 16, 4, 0.02, 20.0
+    mesh = np.linspace(0.0, 1.0, ntst + 1)
+    sol = sp.straight_solution(ntst, ncol, B=B)
+    spec = sp.spectrum(sol, "paper", count=8, shift=0.0, eigenfunctions=True)
+    k = [k for k in np.argsort(abs(spec.eigenvalues)) if spec.eigenvalues[k].imag > 1e-6][0]
+    lam, v = spec.eigenvalues[k], spec.eigenfunctions[k].T
+    v = v / np.max(abs(v[0:3]))
+    vg = gauss_values(mesh, ncol, v.real)[0] + 1j * gauss_values(mesh, ncol, v.imag)[0]
+    par = m.par_vector(ENDBC=0.0, dt=dt, B=B)
+    ts, rest, ug = at_rest(prob, mesh, ncol, np.asarray(sol.u).T, par)
+    ts.set_state(*mode_start(rest, ug, par, v, vg, lam, 5e-3))
+    wg = _gauss_weights(mesh, ncol)
+
+    def area(d):
+        return np.sum(wg * 0.5 * (d[0] * d[13] - d[1] * d[12]))
+
+    worst, largest = 0.0, 0.0
+    for _ in range(30):
+        x0, a0 = ts.data[0:3].copy(), area(ts.data)
+        ts.advance(dt)
+        d3 = gauss_values(mesh, ncol, ts.umid)[0][15:18]
+        f = B * np.stack([d3[1], -d3[0], np.zeros_like(d3[0])])
+        work = np.sum(wg * np.sum(f * (ts.data[0:3] - x0), axis=0))
+        worst = max(worst, abs(work - B * (area(ts.data) - a0)))
+        largest = max(largest, abs(work))
+    # roundoff of sums of ~100 products of size B |x| |d3| ~ 20 * 5e-3
+    assert largest > 1e-7 and worst < 1e3 * np.finfo(float).eps * B * 5e-3, (worst, largest)

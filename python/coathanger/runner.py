@@ -35,6 +35,8 @@ def supported_ips(prob) -> tuple:
     """The problem types a problem can be run as: IPS=1 (equilibria of
     u' = f(u, p)) and IPS=2 (its periodic orbits) for one without boundary
     or integral conditions, else IPS=4 (a BVP)."""
+    if getattr(prob, "cycle_locus", None):
+        return (2,)     # a locus of cycles: periodic with conditions of its own (cycle_loci)
     return (1, 2) if prob.nbc == 0 and prob.nint == 0 else (4,)
 
 
@@ -197,6 +199,11 @@ def run(source=None, c=None, *, s=None, strict: bool = False, linearisation=None
             s = source if s is None else s
     elif source is not None:
         prob_source = source if prob_source is None else prob_source
+    if getattr(start_sol, "cycle_locus", None) is not None and prob_source is None:
+        # a point of a locus of cycles: the locus goes on, on the base problem with its run's
+        # constants (ISW = 2) unless c= is given, as AUTO's run(r4, ...) (coathanger.cycle_loci)
+        prob_source = start_sol.cycle_locus[2]
+        c = start_sol.constants if c is None else c
     if prob_source is None and start_sol is not None:
         prob_source = start_sol.problem
     if prob_source is None and isinstance(s, (BifurcationDiagram, Branch)):

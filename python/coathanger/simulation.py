@@ -162,7 +162,7 @@ def simulate(branch="straight", params=None, *, perturb=1, amplitude=1e-6, t_end
         by_directors = size <= 1e-8 * np.max(np.abs(v[9:18]))
         v = v / (np.max(np.abs(v[9:18])) if by_directors else size)
         vg = gauss_values(mesh, ncol, v.real)[0] + 1j * gauss_values(mesh, ncol, v.imag)[0]
-        ts.set_state(*rts.mode_start(rest, ug, par, v, vg, lam, amplitude))
+        ts.set_state(*rts.mode_start(rest, ug, par, v, vg, lam, amplitude, mesh=mesh))
 
     nsteps = max(1, int(math.ceil(t_end / dt - 1e-9)))
 
@@ -170,7 +170,7 @@ def simulate(branch="straight", params=None, *, perturb=1, amplitude=1e-6, t_end
         if by_directors:
             return (ts.u[9:18] - rest[9:18]).ravel()
         return (ts.data[0:3] - ug[0:3]).ravel()
-    times, states, q = [0.0], [ts.u.T.copy()], [perturbation()]
+    times, states, q = [0.0], [ts.u[:18].T.copy()], [perturbation()]
     status, halvings, newton = "completed", 0, 0
     try:
         for n in range(1, nsteps + 1):
@@ -184,7 +184,7 @@ def simulate(branch="straight", params=None, *, perturb=1, amplitude=1e-6, t_end
                 print(f"simulate: t = {ts.time:.6g}: {st.message}", file=sys.stderr)
             q.append(perturbation())
             if n % save_every == 0 or n == nsteps:
-                state = ts.u.copy()
+                state = ts.u[:18].copy()      # rod.py's states (the rates are in ts.data)
                 state[3:9] = ts.umid[3:9]      # forces and moments: at the midpoint
                 times.append(ts.time)
                 states.append(state.T.copy())

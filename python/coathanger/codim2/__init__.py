@@ -12,7 +12,8 @@ problem loader, ``run`` itself for a preliminary run) comes in the request.
 The handlers: :mod:`coathanger.equilibria` (folds and Hopf points of
 equilibria, IPS = 1), :mod:`coathanger.folds`, :mod:`coathanger.branch_points`
 and :mod:`coathanger.hopf_bvp` (folds, branch points and Hopf points of
-BVPs, IPS = 4).
+BVPs, IPS = 4), :mod:`coathanger.cycle_loci` (folds, period doublings and
+torus bifurcations of periodic orbits, IPS = 2).
 """
 
 from __future__ import annotations
