@@ -24,6 +24,7 @@ import numpy as np
 
 from .codim2 import ExtendedRun
 from .errors import RunError
+from .memo import PerObject
 from .results import Solution, auto_integral
 
 __all__ = ["hopf_system", "critical_pair", "measure", "complex_start", "hopf_locus"]
@@ -34,7 +35,8 @@ NU = 1.0 + 0.0j
 COUNT = 4
 
 
-_GENERATED: dict = {}
+#: symbolic Linearisation -> its compiled complex eigen-system
+_GENERATED = PerObject()
 
 
 def hopf_system(problem, linearisation=None, *, load_problem):
@@ -71,11 +73,8 @@ def hopf_system(problem, linearisation=None, *, load_problem):
             raise RunError(f"ISW = 2 at an HB: the Hopf locus is generated from a symbolic Linearisation; "
                            f"{type(linearisation).__name__} {getattr(linearisation, 'name', '')!r} is compiled "
                            "only (give the Linearisation it was compiled from)")
-        if id(linearisation) not in _GENERATED:
-            from .symbolic.eigensystem import complex_system
-            _GENERATED[id(linearisation)] = (linearisation,
-                                             load_problem(complex_system(linearisation)))
-        return _GENERATED[id(linearisation)][1]
+        from .symbolic.eigensystem import complex_system
+        return _GENERATED.get(linearisation, lambda: load_problem(complex_system(linearisation)))
     if problem.name not in HOPF_SYSTEMS:
         raise RunError(f"ISW = 2 at an HB of problem {problem.name!r}: a Hopf locus needs the problem's "
                        f"complex eigen-system: give its Linearisation (run(..., linearisation=L)); "
@@ -110,6 +109,20 @@ def critical_pair(eigenvalues, tol=1e-6) -> complex:
     return complex(lam[np.argmin(np.abs(lam.real))])
 
 
+def _slots(ext):
+    """{parameter name: its 1-based slot} of the complex eigen-system."""
+    return {name: k for k, name in ext.parnames.items()}
+
+
+def _base_par(ext, sol):
+    """The slots, and the system's parameter vector (npar,): the base's, zeros after."""
+    slots = _slots(ext)
+    nbase = slots["lam_r"] - 1
+    par = np.zeros(ext.npar)
+    par[:nbase] = np.asarray(sol.par, float)[:nbase]
+    return slots, par
+
+
 def measure(ext, sol, v) -> complex:
     """int w.v ds for an eigenfunction at a base solution.
 
@@ -136,10 +149,7 @@ def measure(ext, sol, v) -> complex:
     """
     base = np.asarray(sol.u, float)
     n = base.shape[1]
-    slots = {name: k for k, name in ext.parnames.items()}
-    nbase = slots["lam_r"] - 1
-    par = np.zeros(ext.npar)
-    par[:nbase] = np.asarray(sol.par, float)[:nbase]
+    _, par = _base_par(ext, sol)
     u_ext = np.hstack([base, v.imag, v.real])
     if u_ext.shape[1] != ext.ndim:
         raise ValueError(f"{ext.name}: {u_ext.shape[1]} components from a base of {n} and "
@@ -182,10 +192,7 @@ def complex_start(ext, sol, lam, v, nu=NU) -> Solution:
         raise ValueError(f"{ext.name}: the eigenfunction at lam = {lam:.10g} has measure "
                          f"{m:.3g}: the weight misses it")
     v = (complex(nu) / m) * v
-    slots = {name: k for k, name in ext.parnames.items()}
-    nbase = slots["lam_r"] - 1
-    par = np.zeros(ext.npar)
-    par[:nbase] = np.asarray(sol.par, float)[:nbase]
+    slots, par = _base_par(ext, sol)
     for name, val in (("lam_r", lam.real), ("lam_i", lam.imag), ("nu_r", complex(nu).real),
                       ("nu_i", complex(nu).imag)):
         par[slots[name] - 1] = val
@@ -203,19 +210,20 @@ def _eigenpair(problem, start_sol, linearisation=None):
     spectrum near the eigenvalue the run stored (or, for a solution read from a
     file, near the axis)."""
     from .spectral import spectrum
+
+    def near(shift, count):
+        return spectrum(start_sol, count=count, shift=shift, estimate=False, eigenfunctions=True,
+                        linearisation=linearisation, problem=None if linearisation is not None else problem)
     if start_sol.eigenvalues is not None and np.any(np.isfinite(start_sol.eigenvalues)):
         lam0 = critical_pair(start_sol.eigenvalues)
         # beside the eigenvalue, not on it (a singular shift)
-        spec = spectrum(start_sol, count=COUNT, shift=lam0 + 1e-3 * (1 + abs(lam0)), estimate=False,
-                        eigenfunctions=True, linearisation=linearisation,
-                        problem=None if linearisation is not None else problem)
+        spec = near(lam0 + 1e-3 * (1 + abs(lam0)), COUNT)
         k = int(np.argmin(np.abs(spec.eigenvalues - lam0)))
         if abs(spec.eigenvalues[k] - lam0) > 1e-6 * max(1.0, abs(lam0)):
             raise RunError(f"ISW = 2 at HB {start_sol.label}: the direct spectrum has no eigenvalue at the "
                            f"stored {lam0:.10g} (nearest {spec.eigenvalues[k]:.10g})")
     else:
-        spec = spectrum(start_sol, count=2 * COUNT, shift=0.5j, estimate=False, eigenfunctions=True,
-                        linearisation=linearisation, problem=None if linearisation is not None else problem)
+        spec = near(0.5j, 2 * COUNT)
         lam0 = critical_pair(spec.eigenvalues)
         k = int(np.argmin(np.abs(spec.eigenvalues - lam0)))
     return complex(spec.eigenvalues[k]), np.asarray(spec.eigenfunctions[k], complex)
@@ -258,7 +266,7 @@ def hopf_locus(request):
     if lam.imag <= 0:
         raise RunError(f"ISW = 2 at HB {start_sol.label}: the crossing eigenvalue {lam} is not complex")
     start = complex_start(ext, start_sol, complex(0.0, lam.imag), v)
-    slots = {name: k for k, name in ext.parnames.items()}
+    slots = _slots(ext)
     c = consts.copy()
     for key in ("NDIM", "NBC", "NINT", "NPAR", "IRS", "THU", "U", "unames", "parnames"):
         if key in c:

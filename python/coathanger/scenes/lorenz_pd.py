@@ -24,7 +24,7 @@ import numpy as np
 
 from . import _scene
 from ._families import complex_pairs, stability_runs
-from .auto_demos import _constants
+from .auto_demos import demo_constants
 
 NAME = "lorenz_pd"
 DESCRIPTION = "AUTO demo lor: the Lorenz cycles' period doublings PD1, PD2, PD3 (c.lor.1-3), max x vs r, orbits"
@@ -53,9 +53,9 @@ def compute(settings):
     with tempfile.TemporaryDirectory() as tmp:
         dat = os.path.join(tmp, "lor.dat")
         write_starting_orbit(dat)
-        runs = [run("lor", c=_constants("lor.1"), dat=dat)]
+        runs = [run("lor", c=demo_constants("lor.1"), dat=dat)]
     for k in (2, 3):
-        runs.append(run(runs[-1]("PD")[0], c=_constants(f"lor.{k}")))
+        runs.append(run(runs[-1]("PD")[0], c=demo_constants(f"lor.{k}")))
     families, special, orbits = [], [], []
     for k, diagram in enumerate(runs):
         b = diagram.branches[0]
@@ -93,9 +93,7 @@ def draw(result, path):
     path : str or os.PathLike
         The image file (its suffix chooses the format).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = _scene.pyplot()
     fig, (ax, axo) = plt.subplots(1, 2, figsize=(11.5, 4.8), gridspec_kw={"width_ratios": [1.2, 1]})
     colours = {f["name"]: f"C{k}" for k, f in enumerate(result["families"])}
     for f in result["families"]:
@@ -131,8 +129,7 @@ def draw(result, path):
     lo, hi = axo.get_ylim()
     axo.set_ylim(lo, hi + 0.25 * (hi - lo))
     fig.subplots_adjust(left=0.06, right=0.99, bottom=0.1, top=0.88, wspace=0.2)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    _scene.save_figure(fig, path, tight=False)
 
 
 if __name__ == "__main__":
