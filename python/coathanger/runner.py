@@ -24,6 +24,7 @@ from . import engine
 from .constants import Constants, ConstantsError, free_parameter_count, read_constants, validate
 from .engine import ALGEBRAIC_NCOL, ALGEBRAIC_NTST
 from .errors import NoConvergence, NoConvergenceWarning, RunError
+from .memo import PerObject
 from .results import BifurcationDiagram, Branch, Solution
 
 log = logging.getLogger("coathanger")
@@ -73,6 +74,8 @@ def _equilibrium_start(sol: Solution) -> "engine.Start":
 _PROBLEMS: dict = {}
 # Runs in threads (run_many) load a problem once, not once per thread.
 _PROBLEMS_LOCK = threading.Lock()
+#: compiled problems of the Models run, by the Model itself (an id() could be a dead one's)
+_MODEL_PROBLEMS = PerObject()
 
 
 def _linearisation_of(prob, consts, given=None):
@@ -137,11 +140,7 @@ def problem(source):
             return _PROBLEMS[key]
     from .symbolic import Model
     if isinstance(source, Model):
-        key = ("model", id(source))
-        with _PROBLEMS_LOCK:
-            if key not in _PROBLEMS:
-                _PROBLEMS[key] = compile_problem(source)
-            return _PROBLEMS[key]
+        return _MODEL_PROBLEMS.get(source, lambda: compile_problem(source))
     raise TypeError(f"not a problem: {source!r} (give a built-in name, a Model or a CompiledProblem)")
 
 
