@@ -34,7 +34,7 @@ contains
   subroutine run_continuation(run, func_addr, bcnd_addr, icnd_addr, ndim, nbc, nint, npar, &
        model_npar, nfpar, icp, int_names, ivalues, real_names, rvalues, thl, thu, nuzr, uzr_index, uzr_value, &
        uzr_stop, start_mode, ntst0, ncol0, nnodes0, t0, u0, par0, udot0, pardot0, label0, cancel, &
-       lin_ode_addr, lin_bc_addr, lin_ic_addr, lin_npar, nlin, lin_nbc, lin_nq)
+       lin_ode_addr, lin_bc_addr, lin_ic_addr, lin_npar, nlin, lin_nbc, lin_nq, ic_reference)
     type(continuation_run), intent(inout) :: run
     integer(kind=8), intent(in) :: func_addr, bcnd_addr, icnd_addr
     integer, intent(in) :: ndim, nbc, nint, npar, model_npar, nfpar
@@ -56,6 +56,10 @@ contains
     ! The problem's linearisation (spectrum.f90), all addresses 0 if it declares none.
     integer(kind=8), intent(in) :: lin_ode_addr, lin_bc_addr, lin_ic_addr
     integer, intent(in) :: lin_npar, nlin, lin_nbc, lin_nq
+    ! /= 0: the problem's integral conditions take the reference solution
+    ! (the last accepted one) after the states, icnd's u(2 ndim); IPS=2 only
+    integer, intent(in), optional :: ic_reference
+    integer :: icref
     type(linear_problem_t) :: lp
     logical :: has_lin
     type(problem_t) :: prob
@@ -64,6 +68,8 @@ contains
     logical :: ok
 
     run%record = empty     ! a run value given twice starts from nothing
+    icref = 0
+    if (present(ic_reference)) icref = ic_reference
 
     if (nnodes0 /= ntst0 * ncol0 + 1) then
        run%status = status_input
@@ -119,7 +125,15 @@ contains
        prob%nint_model = nint
        prob%nbc = ndim
        prob%nint = 1 + nint
-    else if (st%ips /= 4) then
+       prob%ic_reference = icref /= 0 .and. nint > 0
+    end if
+    if (icref /= 0 .and. .not. prob%periodic) then
+       run%status = status_input
+       run%message = 'integral conditions against the last solution are for periodic orbits (IPS=2) '// &
+            'with conditions of their own'
+       return
+    end if
+    if (st%ips /= 1 .and. st%ips /= 2 .and. st%ips /= 4) then
        run%status = status_input
        write (run%message, '(a,i0,a)') 'IPS = ', st%ips, ' is not a problem type of the engine (1, 2 or 4)'
        return

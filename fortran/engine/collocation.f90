@@ -133,7 +133,8 @@ contains
   ! Residuals r_coll, r_bc, r_dense(1:nint) at (u, par); with jacobian the
   ! blocks of sys as well (its dense rows 1:nint; the caller owns the last row).
   ! A periodic problem's one integral condition is the phase condition
-  ! against phase (periodic.f90), which it then needs.
+  ! against phase (periodic.f90), which it then needs; its own conditions
+  ! see phase's reference as well if prob%ic_reference.
   ! A problem with data (prob%ndata > 0) needs data(ndata, ncol, ntst) at the
   ! Gauss points and data_ends(ndata, 2) at s = 0 and 1.
   subroutine collocation_evaluate(col, prob, u, par, icp, jacobian, sys, r_coll, r_bc, r_dense, phase, &
@@ -150,6 +151,7 @@ contains
     integer :: ndim, npar, j, i, m, c, ijac, nfpar, kind, jj, nint, n
     real(dp) :: fb(prob%nbc), db0(prob%nbc, prob%ndim), db1(prob%nbc, prob%ndim), dbp(prob%nbc, prob%npar)
     real(dp) :: fi(max(1, prob%nint)), didu(max(1, prob%nint), prob%ndim), didp(max(1, prob%nint), prob%npar)
+    real(dp) :: uref(2 * prob%ndim), didr(max(1, prob%nint - 1), 2 * prob%ndim)
     ndim = prob%ndim; npar = prob%npar; nint = prob%nint
     nfpar = size(icp)
     ijac = merge(2, 0, jacobian)
@@ -191,8 +193,17 @@ contains
           didu(1, 1:n) = phase%upold(1:n, i)
           if (nint > 1) then
              m = prob%npar_model
-             call prob%icnd(ndim, u(:, i), m, par(1:m), nint - 1, ijac, fi(2:nint), didu(2:nint, :), &
-                  didp(2:nint, 1:m))
+             if (prob%ic_reference) then
+                uref(1:ndim) = u(:, i)
+                uref(ndim + 1:) = phase%uold(:, i)
+                didr = 0.0_dp
+                call prob%icnd(2 * ndim, uref, m, par(1:m), nint - 1, ijac, fi(2:nint), didr, &
+                     didp(2:nint, 1:m))
+                didu(2:nint, :) = didr(:, 1:ndim)
+             else
+                call prob%icnd(ndim, u(:, i), m, par(1:m), nint - 1, ijac, fi(2:nint), didu(2:nint, :), &
+                     didp(2:nint, 1:m))
+             end if
           end if
        else
           call prob%icnd(ndim, u(:, i), npar, par, nint, ijac, fi, didu, didp)

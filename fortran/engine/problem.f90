@@ -56,6 +56,10 @@ module problem_interface
      ! nphase components (periodic, phase condition); the problem's own
      ! nbc_model boundary and nint_model integral conditions follow.
      integer :: nphase = 0, nbc_model = 0, nint_model = 0
+     ! Its integral conditions see the reference too (the last accepted
+     ! solution, all ndim components, as the phase condition's): icnd is
+     ! called with 2 ndim states, u then the reference at the same node.
+     logical :: ic_reference = .false.
      procedure(func_routine), pointer, nopass :: func => null()
      procedure(bcnd_routine), pointer, nopass :: bcnd => null()
      procedure(icnd_routine), pointer, nopass :: icnd => null()

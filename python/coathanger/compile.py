@@ -200,6 +200,8 @@ class CompiledProblem:
         # (start parameters, start routine or None) of a built-in described by its compiled module
         self._start = start
         self.ndim, self.nbc, self.nint, self.npar = int(ndim), int(nbc), int(nint), int(npar)
+        # its integral conditions take the last solution after the states (Model.uref)
+        self.ic_reference = bool(getattr(model, "ic_reference", False))
         self.unames = tuple(unames)
         self.parnames = dict(parnames)
         self.library = str(library)
@@ -392,8 +394,12 @@ class CompiledProblem:
         Raises
         ------
         ValueError
-            If ``u`` or ``par`` has the wrong shape.
+            If ``u`` or ``par`` has the wrong shape, or the conditions take
+            the last solution (``ic_reference``).
         """
+        if self.ic_reference:
+            raise ValueError(f"problem {self.name!r}: its integral conditions take the last solution "
+                             "(Model.uref) as well; they are evaluated by the engine only")
         u, par = self._vec(u, "u"), self._par(par)
         n, p, m = self.ndim, self.npar, self.nint
         fi = np.zeros(max(m, 1))

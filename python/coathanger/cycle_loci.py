@@ -10,16 +10,20 @@ eigenfunction of the linearised orbit, with T = PAR(11)::
     PD   v' = T f_u v              v(0) = -v(1)      int v.v ds = PAR(13)
     TR   v' = T f_u v              v(1) = cos(th) v(0) - sin(th) w(0)
          w' = T f_u w              w(1) = sin(th) v(0) + cos(th) w(0)
-                                                     int f.w ds = 0,  int v.v + w.w ds = PAR(13)
+                                   int v.w_old - w.v_old ds = 0,  int v.v + w.w ds = PAR(13)
 
 with th = PAR(12) (AUTO's torus angle), b = PAR(14) = dT / T (the fold's
-tangent in the period). The fold's ``int v.f = 0`` and the torus' ``int f.w
-= 0`` pick one eigenfunction of the family v + c f (LP) and of the rotations
-(v + iw) exp(i phi) (TR); AUTO writes them against the previous step's
-orbit and eigenfunction, here against the current orbit's f, which needs no
-reference and is generic. The engine solves these as IPS=2 problems with
-conditions of their own (NBC < NDIM: the first NDIM - NBC components are the
-orbit, fortran/engine/api.f90).
+tangent in the period), (v_old, w_old) the last accepted step's. The fold's
+``int v.f = 0`` picks one eigenfunction of the family v + c f (against the
+current orbit's f: an LP's orbit is no equilibrium). The torus' condition
+picks one of the rotations (v + iw) exp(i phi) as AUTO's does, against the
+last step (the engine's reference, Model.uref): a condition against f, such
+as int f.w = 0, degenerates where the orbit shrinks to an equilibrium (f ->
+0; tor's TR locus passes such a zero-Hopf point, AUTO's c.tor.5), and any
+condition int q(u, v, w) ds without reference is blind there to the
+rotation that is a time shift of v + iw. The engine solves these as IPS=2
+problems with conditions of their own (NBC < NDIM: the first NDIM - NBC
+components are the orbit, fortran/engine/api.f90).
 
 As AUTO, ``run(tr, ISW=2, ICP=[1, 2, 11])`` at the special point first
 generates starting data: five steps with PAR(ICP(2)) fixed in which the
@@ -41,6 +45,7 @@ import sympy
 from .codim2 import ExtendedRun
 from .errors import RunError
 from .symbolic import Model, symbols_for
+from .symbolic.model import reference_symbols
 
 __all__ = ["cycle_locus_model", "cycle_locus", "CYCLE_KINDS", "THETA_SLOT", "NORM_SLOT",
            "DPERIOD_SLOT"]
@@ -111,7 +116,11 @@ def cycle_locus_model(model: Model, kind: str) -> Model:
         rhs = list(f) + list(fu * v) + list(fu * w)
         bc = list(v1 - sympy.cos(th) * v0 + sympy.sin(th) * w0) + \
             list(w1 - sympy.cos(th) * w0 - sympy.sin(th) * v0)
-        ic = [f.dot(w), v.dot(v) + w.dot(w) - norm]
+        # the rotation against the last solution's (v, w), not against f:
+        # f vanishes where the orbit shrinks to an equilibrium (tor's zero-Hopf)
+        ref = reference_symbols(unames)
+        vr, wr = (col(ref, names) for names in (vnames, wnames))
+        ic = [v.dot(wr) - w.dot(vr), v.dot(v) + w.dot(w) - norm]
     defaults = dict(zip(model.parslots.values(), model.defaults[[k - 1 for k in model.parslots]]))
     ext = Model(f"{model.name}_{kind.lower()}c", unames=unames, parnames=parnames, f=rhs, bc=bc, ic=ic,
                 defaults=defaults, npar=max(parnames),

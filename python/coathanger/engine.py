@@ -216,7 +216,10 @@ def run_engine(problem, settings: dict, icp: Sequence[int], start: Start, mode: 
             *_linearisation_args(linearisation))
     t_start = time.perf_counter()
     with engine_calls():
-        interrupted = _call_cancellable(core.coathanger_api.run_continuation, args, cancel)
+        # (an optional argument of the engine's: integral conditions that read the last solution)
+        run_continuation = functools.partial(core.coathanger_api.run_continuation,
+                                             ic_reference=int(getattr(problem, "ic_reference", False)))
+        interrupted = _call_cancellable(run_continuation, args, cancel)
     seconds = time.perf_counter() - t_start
     result = _branch_from_run(run, problem, icp, branch, settings, names, periodic=ints["IPS"] == 2)
     rec = run.record

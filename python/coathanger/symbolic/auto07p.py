@@ -161,7 +161,7 @@ def generate_auto07p(model: Model) -> str:
     ]
 
     # ICND: DINT(NINT, NDIM + NPAR)
-    pr = _printer(model, {"u": "U"})
+    pr = _printer(model, {"u": "U", "uref": "UOLD"})
     tw, ew = _shift_cols(J["didu"], 0, "DINT")
     tr, er = _shift_cols(J["didp"], nd, "DINT")
     decl, body = _lines({0: [_Block(pr, "ti", [f"FI({i + 1})" for i in range(model.nint)], model.ic)],

@@ -436,8 +436,10 @@ def generate_fortran(model: Model) -> str:
     out += _emit_routine([], decls, blocks, {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]}, indent="    ")
     out += [f"  end subroutine {n}_bcnd", ""]
 
-    # ---- icnd
+    # ---- icnd (with uref: called with 2 ndim states, the last solution's after u)
     pr = _printer_for(model, {"u": "u"})
+    if model.ic_reference:
+        pr = FortranPrinter({**pr._names, **{sym: f"u({model.ndim + i + 1})" for i, sym in enumerate(model.uref)}})
     tg, ex = _nonzeros(J["didu"], "didu")
     tp, exp_ = _nonzeros(J["didp"], "didp")
     blocks = {

@@ -29,7 +29,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import sympy
 
-__all__ = ["Model", "SymbolSet", "symbols_for", "S_NAME", "parse_expression", "ExpressionError"]
+__all__ = ["Model", "SymbolSet", "symbols_for", "reference_symbols", "S_NAME", "parse_expression",
+           "ExpressionError"]
 
 #: name of the independent variable of the starting solution
 S_NAME = "s"
@@ -50,6 +51,11 @@ def _state_symbol(name):
 def _end_symbol(name, end):
     # "x(0)" / "x(1)": cannot collide with any declared (identifier) name
     return sympy.Symbol(f"{name}({end})", real=True)
+
+
+def _ref_symbol(name):
+    # "x(ref)": the last accepted solution's x, in integral conditions
+    return sympy.Symbol(f"{name}(ref)", real=True)
 
 
 def _par_symbol(name):
@@ -287,6 +293,25 @@ def symbols_for(unames, parnames):
     )
 
 
+def reference_symbols(unames):
+    """The symbols of the last accepted solution's states, for integral
+    conditions that pick one solution of a family against it (as the phase
+    condition of periodic orbits picks the phase).
+
+    Parameters
+    ----------
+    unames : sequence of str
+        State names.
+
+    Returns
+    -------
+    SymbolSet
+        ``NAME(ref)`` for each state (a model's ``uref``).
+    """
+    unames = list(unames)
+    return SymbolSet(unames, [_ref_symbol(n) for n in unames])
+
+
 class Model:
     """A boundary value problem declared symbolically.
 
@@ -377,9 +402,10 @@ class Model:
 
         self.u, self.u0, self.u1, self.p, self.s = symbols_for(self.unames, self.parslots)
         self.d, self.d0, self.d1 = symbols_for(self.datanames, ())[:3]
+        self.uref = reference_symbols(self.unames)
         # name -> canonical symbol, for expressions built from user-made symbols
         self._canon = {}
-        for ss in (self.u, self.u0, self.u1, self.p, self.d, self.d0, self.d1):
+        for ss in (self.u, self.u0, self.u1, self.p, self.d, self.d0, self.d1, self.uref):
             for sym in ss:
                 self._canon[sym.name] = sym
         self._canon[self.s.name] = self.s
@@ -401,7 +427,10 @@ class Model:
         if self.datanames and len(self.update) != self.ndata:
             raise ValueError(f"model {name!r}: update has {len(self.update)} components but there are "
                              f"{self.ndata} data ({', '.join(self.datanames)})")
-        self.ic = self._exprs(ic, "ic", (self.u, self.p), allowed=set(self.u) | set(self.p))
+        self.ic = self._exprs(ic, "ic", (self.u, self.p), allowed=set(self.u) | set(self.p) | set(self.uref))
+        #: the integral conditions use the last solution (``uref``): the engine
+        #: gives it for periodic orbits (IPS=2) with conditions of their own
+        self.ic_reference = any(e.free_symbols & set(self.uref) for e in self.ic)
         if len(self.f) != self.ndim:
             raise ValueError(f"model {name!r}: f has {len(self.f)} components but there are "
                              f"{self.ndim} states ({', '.join(self.unames)})")
@@ -513,7 +542,7 @@ class Model:
                 hint = {
                     "f": "states, data and parameters",
                     "update": "states, data and parameters",
-                    "ic": "states and parameters",
+                    "ic": "states, their last solution uref.NAME and parameters",
                     "bc": "u0.NAME / u1.NAME end values (of states and data) and parameters",
                     "start": "s and parameters",
                 }[what]
@@ -860,6 +889,9 @@ class Model:
             Alone for ijac = 0; else a tuple with didu (nint, ndim) and, for
             ijac = 2, didp (nint, npar).
         """
+        if self.ic_reference:
+            raise ValueError(f"model {self.name!r}: its integral conditions take the last solution "
+                             "(uref) as well; they are evaluated by the engine only")
         L, n, m = self._lambdified(), self.ndim, self.nint
         args = list(np.asarray(u, dtype=float)) + self._par_arg(par)
         out = [self._arr(L["ic"](*args), (m,))]
