@@ -119,15 +119,16 @@ def _pinned(run_kwargs, pins, key):
 @pytest.mark.parametrize("side", ["up", "down"])
 def test_tor_locus_side_by_side_with_auto(tor_start, auto_tor_loci, side):
     """c.tor.5 from run 4's EP: the TR locus in (PAR(1), PAR(2)), PAR(11)
-    and PAR(12) free. AUTO's run goes up in PAR(2) to the locus' end at
-    (-0.6, 0.6), where theta -> 0, steps across it onto the mirrored locus
-    (theta < 0) and retraces the curve past the start to PAR(2) = 0.457. Ours
+    and PAR(12) free. AUTO's run goes up in PAR(2) to (-0.6, 0.6), a
+    zero-Hopf point where the orbit shrinks to the equilibrium u = 0 (theta ->
+    0 as the amplitude squared), passes through amplitude 0 onto the mirrored
+    orbit and retraces the curve past the start to PAR(2) = 0.457. Ours
     is pinned (UZR on PAR(2)) at AUTO's points: up (DS as in c.tor.5) and
     down (DS < 0); there PAR(1) and the period agree with AUTO's to its
     printed digits (11: 5e-12 relative rounding; 1.4e-11 at most when
     written, the two meshes' collocation errors apart) to 3e-11. Ours
-    stops (MX) at the end instead of crossing it: within 1e-5 of (-0.6, 0.6)
-    and theta < 1e-2."""
+    stops (MX) at the end instead of passing it (c.tor.5's ITNW, NWTN: Newton
+    does not converge across): within 1e-5 of (-0.6, 0.6) and theta < 1e-2."""
     a5 = auto_tor_loci[1].branches[0]
     start = tor_start.solutions[-1]
     ks = [4, 9, 14, 19, 23] if side == "up" else [84, 89, 94, 99]
@@ -150,6 +151,53 @@ def test_tor_locus_side_by_side_with_auto(tor_start, auto_tor_loci, side):
         assert abs(end[0] + 0.6) < 1e-5 and abs(end[1] - 0.6) < 1e-5 and 0 < end[11] < 1e-2
     else:
         assert r.status == STATUS_OK and len(b) == 100
+
+
+def test_tor_locus_passes_the_zero_hopf_point_as_autos(tor_start, auto_tor_loci):
+    """c.tor.5 with full Newton (NWTN = ITNW = 7: with c.tor.5's NWTN = 3 the
+    chord iterations diverge on the steps across, above): the TR locus passes
+    the zero-Hopf point (-0.6, 0.6) as AUTO's does. The orbit shrinks to the
+    equilibrium u = 0 and comes back mirrored (u(0) changes sign, tor's u ->
+    -u), theta -> 0 there (as the amplitude squared; AUTO's stays positive,
+    ours may continue with -theta, the same torus) and the run retraces the
+    curve. Labels as AUTO's (NPR = 25: RG, RG, RG, then EP at NMX = 100; ours
+    takes more, shorter steps across, so that its retrace reaches AUTO's last
+    point later: NMX = 300 for the pins), and pinned at AUTO's points after
+    its passage (UZR on PAR(2), the hits after ours) PAR(1) and the period
+    agree with AUTO's to 3e-11 as before it, the orbits being those before
+    the passage, mirrored."""
+    from coathanger.results import auto_l2norm
+    a5 = auto_tor_loci[1].branches[0]
+    ka = int(np.argmax(a5.par[:, 1]))
+    ks = [40, 60, 84, 99]
+    assert all(k > ka for k in ks)
+    pins = [float(a5.par[k, 1]) for k in ks]
+    base = dict(source=tor_start.solutions[-1], c=DEMOS / "c.tor.5", NWTN=7)
+    r = ch.run(**base)
+    b = r.branches[0]
+    assert r.status == STATUS_OK and len(b) == len(a5) == 100
+    assert [ty for _, ty in _labelled(b)] == [ty for _, ty in _labelled(a5)] == ["RG", "RG", "RG", "EP"]
+    k = int(np.argmax(b.par[:, 1]))
+    assert abs(b.par[k, 0] + 0.6) < 1e-5 and abs(b.par[k, 1] - 0.6) < 1e-5
+    # theta -> 0 there; beyond it either sign is the same torus (theta, w -> -theta, -w),
+    # the two branches tangent at the point: AUTO's stays positive, ours may not
+    assert np.min(np.abs(b.par[k - 1:k + 2, 11])) < 1e-4
+    # ours spends more (shorter) steps across: its retrace reaches AUTO's last point later
+    r = _pinned(dict(base, NMX=300), pins, 2)
+    after = [s for s in r("UZ") if s.pt > k]
+    before = [s for s in r("UZ") if s.pt <= k]
+    for kk, p2 in zip(ks, pins):
+        hits = [s for s in after if abs(s.par[1] - p2) < 1e-12]
+        assert hits, (kk, p2)
+        np.testing.assert_allclose(hits[0].par[0], a5.par[kk, 0], rtol=3e-11, atol=0)
+        np.testing.assert_allclose(hits[0].par[10], a5.par[kk, 10], rtol=3e-11, atol=0)
+        # the same orbit as before the passage (its L2 norm, to the two
+        # meshes' collocation error), mirrored through the zero amplitude
+        twin = [s for s in before if abs(s.par[1] - p2) < 1e-12]
+        if twin:
+            norms = [auto_l2norm(x.t, np.asarray(x.u)[:, :3], x.ncol) for x in (twin[0], hits[0])]
+            np.testing.assert_allclose(norms[1], norms[0], rtol=1e-8)
+            assert np.sign(np.asarray(twin[0].u)[0, 0]) == -np.sign(np.asarray(hits[0].u)[0, 0])
 
 
 def test_tor_locus_orbits_have_the_torus_multiplier(tor_start):
