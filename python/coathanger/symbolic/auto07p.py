@@ -120,7 +120,7 @@ def generate_auto07p(model: Model) -> str:
     ]
 
     # ICND: DINT(NINT, NDIM + NPAR)
-    pr = _printer(model, {"u": "U"})
+    pr = _printer(model, {"u": "U", "uref": "UOLD"})
     tw, ew = nonzeros(J["didu"], "DINT", 0)
     tr, er = nonzeros(J["didp"], "DINT", nd)
     decl, body = _lines({0: [Block(pr, "ti", [f"FI({i + 1})" for i in range(model.nint)], model.ic)],

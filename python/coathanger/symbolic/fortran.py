@@ -607,12 +607,18 @@ def generate_fortran(model: Model) -> str:
         "real(c_double), intent(out) :: fb(nbc), dbdu0(nbc, ndim), dbdu1(nbc, ndim), dbdp(nbc, npar)",
     ], routine_blocks(model, printer_for(model, {"u0": "u0", "u1": "u1"}), J, "bcnd"),
         {1: ["dbdu0", "dbdu1"], 2: ["dbdp"]})
-    blocks = level_blocks(printer_for(model, {"u": "u"}), [
+    # With reference states (Model.uref) icnd gets 2 NDIM states: the last
+    # accepted solution's follow the current ones.
+    ic_printer = printer_for(model, {"u": "u"})
+    if model.ic_reference:
+        ic_printer = FortranPrinter({**ic_printer._names,
+                                     **{sym: f"u({model.ndim + i + 1})" for i, sym in enumerate(model.uref)}})
+    blocks = level_blocks(ic_printer, [
         ("ti", ([f"fi({i + 1})" for i in range(model.nint)], model.ic)),
         ("tw", nonzeros(J["didu"], "didu")), ("tr", nonzeros(J["didp"], "didp"))])
     out += subroutine(f"{n}_icnd", "ndim, u, npar, par, nint, ijac, fi, didu, didp", [
         "integer(c_int), value :: ndim, npar, nint, ijac",
-        "real(c_double), intent(in) :: u(ndim), par(npar)",
+        f"real(c_double), intent(in) :: u({'2 * ndim' if model.ic_reference else 'ndim'}), par(npar)",
         "real(c_double), intent(out) :: fi(nint), didu(nint, ndim), didp(nint, npar)",
     ], blocks, {1: ["didu"], 2: ["didp"]} if model.nint else {})
     out += [f"end module problem_{n}", ""]
