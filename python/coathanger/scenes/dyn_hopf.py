@@ -55,7 +55,7 @@ QUICK = {"NTST": 16, "NCOL": 6, "dt": 0.05, "offsets": (0.05, 0.1, 0.2), "t_end"
 FULL = {"NTST": 16, "NCOL": 6, "dt": 0.05, "offsets": (0.025, 0.05, 0.1, 0.2, 0.4, 0.6),
         "t_end": 300.0, "amplitude": 0.08, "below": 0.2, "t_below": 20.0}
 #: saturated: the envelope's spread (relative) over SAT_PERIODS periods is below this
-SAT_TOL = 0.003
+SAT_TOL = 0.005
 #: the periods over which saturation is judged
 SAT_PERIODS = 10
 
