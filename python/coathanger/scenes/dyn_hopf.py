@@ -100,7 +100,7 @@ def _spectrum_right(sol, count=12):
 def _at(base, omega, linbc):
     from coathanger.rod import stability
     sol = stability.continue_to(base, "omega", float(omega), ds=0.05, dsmax=0.1)
-    return stability._with_par(sol, damping=GAMMA, LINBC=float(linbc))
+    return stability.with_par(sol, damping=GAMMA, LINBC=float(linbc))
 
 
 def locate_hopf(base, linbc, guess, rtol=1e-9, max_steps=12):
