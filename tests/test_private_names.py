@@ -92,15 +92,9 @@ def test_the_check_sees_both_forms(tmp_path):
     assert "coathanger.spectral import _STATUS" in found[0] and "other._helper" in found[1]
 
 
-#: uses in modules other work is changing (runner, dynamics, the rod's time step):
-#: (file, old name) -> its public name, which the old one is an alias of until they switch
-PENDING = {
-    ("runner.py", "_linearisation_for"): ("coathanger.spectral", "linearisation_for"),
-    ("dynamics.py", "_compile_and_load"): ("coathanger.compile", "compile_and_load"),
-    ("time_step.py", "_inertia"): ("coathanger.rod.linearisation", "inertia"),
-    ("time_step.py", "_frame"): ("coathanger.problems.rod", "frame"),
-    ("time_step.py", "_common_bcs"): ("coathanger.problems.rod", "common_bcs"),
-}
+#: (file, old name) -> its public name, which the old one is an alias of while a
+#: module still uses it: none now
+PENDING = {}
 
 
 def _pending(violation):

@@ -792,5 +792,3 @@ def builtin_linearisation(name) -> CompiledLinearisation:
     return CompiledLinearisation(name, name, ctypes.CDLL(_core.__file__), _core.__file__)
 
 
-# coathanger.dynamics still calls it by its old name
-_compile_and_load = compile_and_load

@@ -169,13 +169,13 @@ def compile_step_model(model, workdir=None) -> StepProblem:
     CompileError
         If compiling or loading fails.
     """
-    from .compile import _compile_and_load
+    from .compile import compile_and_load
     from .symbolic.fortran_dynamic import generate_fortran_dynamic
     if model.nbc != model.ndim:
         raise ValueError(f"model {model.name!r}: a time step needs NBC = NDIM boundary conditions "
                          f"(has {model.nbc} for {model.ndim} states)")
     source = generate_fortran_dynamic(model)
-    lib, so = _compile_and_load(f"problem_{model.name}", f"model {model.name!r}", source, workdir, None)
+    lib, so = compile_and_load(f"problem_{model.name}", f"model {model.name!r}", source, workdir, None)
     return StepProblem(model, lib, so)
 
 

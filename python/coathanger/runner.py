@@ -90,8 +90,8 @@ def _linearisation_of(prob, consts, given=None):
                              "to BVPs", key="NEIG", value=consts["NEIG"])
     from .compile import builtin_linearisation
     if given is not None:
-        from .spectral import _linearisation_for
-        lin = _linearisation_for(None, prob, given)
+        from .spectral import linearisation_for
+        lin = linearisation_for(None, prob, given)
         if lin.ndim != prob.ndim:
             raise ConstantsError(f"{consts.source}: the linearisation {lin.name!r} is about a problem with "
                                  f"NDIM = {lin.ndim}, not {prob.name!r} (NDIM = {prob.ndim})", key="NEIG",

@@ -326,5 +326,3 @@ def spectrum(solution, count=6, shift=0.0, eigenfunctions=False, *, method="arno
                     verdict=verdict, rightmost=rightmost, check=chk, rejected=rejected)
 
 
-# coathanger.runner still calls it by its old name
-_linearisation_for = linearisation_for

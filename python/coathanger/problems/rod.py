@@ -347,5 +347,3 @@ def model_int():
 MODELS = {"rod": model, "rod_int": model_int}
 
 
-# the rod's time step (rod/time_step.py) still calls these by their old names
-_common_bcs, _frame = common_bcs, frame

@@ -366,5 +366,3 @@ def _derive_linearisation(model):
     return Linearisation(model, VNAMES, E, L, Ba, Bb, Q=Q, doc=doc)
 
 
-# the rod's time step (rod/time_step.py) still calls it by its old name
-_inertia = inertia

@@ -74,7 +74,7 @@ def _midpoint_rates(u, p, d):
     dt = p.dt
     X = _vec([u.x, u.y, u.z])
     Xo, Vo = _vec(d[0:3]), _vec(d[3:6])
-    frame = list(rod._frame(u))
+    frame = list(rod.frame(u))
     do = [_vec(d[6 + 3 * i: 9 + 3 * i]) for i in range(3)]
     wo = _vec(d[15:18])
     Xt = 2 * (X - Xo) / dt
@@ -121,9 +121,9 @@ def _new_rates(u, p, d):
 
 
 def _f(u, p, d):
-    from .linearisation import _inertia
+    from .linearisation import inertia
     Xt, Xtt, frame, dts, dtts, kappa = _midpoint_rates(u, p, d)
-    force, moment = _inertia(p, Xt, Xtt, frame, dts, dtts)
+    force, moment = inertia(p, Xt, Xtt, frame, dts, dtts)
     f = list(rod.rhs(u, p, k=kappa))
     for k in range(3):
         f[3 + k] += p.inertia * frame[k].dot(force)
@@ -156,7 +156,7 @@ def _bc(u0, u1, p, d0, d1):
     half = sympy.Rational(1, 2)
     sel = sympy.Piecewise((forms[0], p.ENDBC < half), (forms[1], p.ENDBC < 3 * half),
                           (forms[2], p.ENDBC < 5 * half), (forms[3], True))
-    return rod._common_bcs(u0, u1, p) + [sel] + _rate_bcs(u0, u1, p, d0, d1)
+    return rod.common_bcs(u0, u1, p) + [sel] + _rate_bcs(u0, u1, p, d0, d1)
 
 
 def _update(u, p, d):
